@@ -1,0 +1,13 @@
+// Per-draw push constants of the mesh passes (G-buffer, back-face, shadow map),
+// mirrored by DrawPush in src/render/geometry.rs.
+#ifndef DRAW_GLSL
+#define DRAW_GLSL
+
+layout(push_constant) uniform DrawPush {
+    mat4 model;        // object to world
+    vec4 albedo;       // rgb: rho (linear), a: unused
+    vec4 specular;     // rgb: F0, a: GGX roughness
+    vec4 flags;        // x: 1 if the surface sends indirect light (equation 3); y: view slot (cube face)
+} draw;
+
+#endif

@@ -1,0 +1,17 @@
+// Point lights: direction and inverse-square falloff.
+#ifndef LIGHTS_GLSL
+#define LIGHTS_GLSL
+#include "frame.glsl"
+
+// Unit direction from view-space p to light i, and the irradiance factor I / d^2 it
+// delivers to a surface facing it. d is kept above occlusion.y (1e-4 of the scene's
+// size): a light lying on a surface gives a large but finite value, not Inf.
+vec3 light_direction(int i, vec3 p, out vec3 irradiance_normal) {
+    vec3 to_light = frame.lights[i].position_view.xyz - p;
+    float d2 = max(dot(to_light, to_light), frame.occlusion.y * frame.occlusion.y);
+    irradiance_normal = frame.lights[i].intensity.rgb / d2;
+    float len = sqrt(dot(to_light, to_light));
+    return len > 0.0 ? to_light / len : vec3(0.0, 0.0, 1.0);
+}
+
+#endif

@@ -1,0 +1,38 @@
+// The occluder test shared by DO (equation 2), the bounce (equation 3) and the DO
+// shadow correction (report 1.2.4).
+#ifndef OCCLUSION_GLSL
+#define OCCLUSION_GLSL
+#include "frame.glsl"
+
+// Depth peeling (report fig. 5): with the back-face depth, a sample is an occluder only
+// between the front and the back face at its pixel.
+layout(constant_id = 1) const bool USE_BACKFACE = true;
+
+// Tolerance of the depth comparison: 1e-4 of the depth (fp32 view depth is exact to
+// ~1e-7 relative, so this is well above rounding, including at near = 1e-4,
+// far = 1e5) plus 2 % of r_max, which covers the depth change across one pixel of a
+// slanted surface, so that a plane does not occlude itself.
+float occlusion_bias(float depth) { return depth * 1e-4 + frame.sampling.x * 0.02; }
+
+// Whether view-space sample point s is hidden from the eye by the surface at its pixel.
+// `px` receives the pixel it projects to (valid when this returns true).
+bool sample_occluded(sampler2D front_depth, sampler2D back_depth, vec3 s, out ivec2 px) {
+    vec2 uv;
+    px = ivec2(0);
+    // Report 2.2.3: a sample outside the frustum has no surface point: visible.
+    if (!project_to_screen(s, uv)) return false;
+    px = uv_to_pixel(uv);
+    float front = texelFetch(front_depth, px, 0).r;
+    if (is_empty_depth(front)) return false;
+    float ds = -s.z;
+    float bias = occlusion_bias(ds);
+    if (ds <= front + bias) return false;
+    if (USE_BACKFACE) {
+        float back = texelFetch(back_depth, px, 0).r;
+        // Behind the back face: the direction passes behind a thin object.
+        if (ds > back + bias) return false;
+    }
+    return true;
+}
+
+#endif

@@ -1,0 +1,57 @@
+#version 450
+// SSAO pass (report 1.1, Shanmugam & Arikan 2007): the occlusion of equation 1,
+//   fColor = (1 - occlusion) * colorResponse.
+// Neighbour pixels within r_far of P are occluders, each standing for a small sphere
+// of radius r = r_far / sqrt(N) (N spheres tile the sampled disc). A sphere C occludes
+// the solid angle of its cap, weighted by the cosine to the normal:
+//   A(C) = 2 pi (1 - cos(asin(r / |PC|))) * max(n . PC/|PC|, 0).
+// The view-direction trick: every occluder is pushed away from the eye by a small
+// offset, so that neighbours on the same plane drop below P's tangent plane.
+#include "frame.glsl"
+#include "tangent.glsl"
+
+layout(set = 1, binding = 0) uniform sampler2D view_depth;
+layout(set = 1, binding = 1) uniform sampler2D normals;
+
+layout(location = 0) out float out_occlusion;
+
+void main() {
+    ivec2 px = ivec2(gl_FragCoord.xy);
+    vec2 uv = pixel_uv(px);
+    float depth = texelFetch(view_depth, px, 0).r;
+    if (is_empty_depth(depth)) {
+        out_occlusion = 0.0;
+        return;
+    }
+    vec3 n = texelFetch(normals, px, 0).xyz;
+    vec3 p = view_position(uv, depth);
+    mat3 frame_n = tangent_frame(n);
+    ivec2 tile_px = px % int(frame.sampling.z);
+    int count = int(frame.sampling.y);
+    float r_far = frame.sampling.x;
+    float r_sphere = r_far / sqrt(float(count));
+    float offset = frame.occlusion.x;
+    float occlusion = 0.0;
+    for (int i = 0; i < count; ++i) {
+        vec4 s = texelFetch(sample_directions, ivec3(tile_px, i), 0);
+        // The hemisphere sample's tangential part picks a neighbour within r_far.
+        vec3 q = p + frame_n * vec3(s.xy, 0.0) * r_far;
+        vec2 quv;
+        if (!project_to_screen(q, quv)) continue;
+        ivec2 qpx = uv_to_pixel(quv);
+        float qd = texelFetch(view_depth, qpx, 0).r;
+        if (is_empty_depth(qd)) continue;
+        vec3 c = view_position(pixel_uv(qpx), qd);
+        // Range check of figure 3: only occluders within r_far of P count.
+        if (abs(qd - depth) > r_far) continue;
+        c += normalize(c) * offset;
+        vec3 pc = c - p;
+        float dist = length(pc);
+        if (dist < 1e-6 * depth) continue;
+        float sin_cap = min(r_sphere / dist, 1.0);
+        float cap = TAU * (1.0 - sqrt(1.0 - sin_cap * sin_cap));
+        occlusion += cap * max(dot(n, pc / dist), 0.0);
+    }
+    // The cosine-weighted hemisphere integrates to pi: full occlusion is pi.
+    out_occlusion = clamp(occlusion / PI, 0.0, 1.0);
+}

@@ -1,0 +1,218 @@
+//! The scene on the GPU: one vertex and one index buffer, the albedo textures with a
+//! descriptor set each, and one draw per mesh.
+
+use std::sync::Arc;
+
+use ash::vk;
+use glam::{Mat4, Vec3};
+
+use crate::error::Result;
+use crate::scene::{Scene, Vertex};
+use crate::vk::{pipeline, upload, Binding, Buffer, DescriptorPool, DescriptorSetLayout, Device, Image, ImageDesc, Sampler, VertexLayout, Write};
+
+/// Per-draw push constants, mirrored by `glsl/common/draw.glsl`.
+#[derive(Clone, Copy, Debug)]
+#[repr(C)]
+pub struct DrawPush {
+    pub model: [f32; 16],
+    pub albedo: [f32; 4],
+    pub specular: [f32; 4],
+    pub flags: [f32; 4],
+}
+
+impl DrawPush {
+    pub fn bytes(&self) -> &[u8] {
+        // SAFETY: repr(C) f32 data without padding.
+        unsafe { std::slice::from_raw_parts(self as *const Self as *const u8, std::mem::size_of::<Self>()) }
+    }
+}
+
+/// One mesh to draw.
+pub struct Draw {
+    pub first_index: u32,
+    pub index_count: u32,
+    pub vertex_offset: i32,
+    /// The descriptor set of its albedo texture (set 1 of the G-buffer pass).
+    pub texture_set: vk::DescriptorSet,
+    /// Model matrix and material, except for the main model's rotation.
+    pub push: DrawPush,
+    pub main: bool,
+}
+
+/// The scene's GPU resources.
+pub struct GpuScene {
+    pub vertices: Buffer,
+    pub indices: Buffer,
+    pub draws: Vec<Draw>,
+    /// Layout of a texture set: binding 0, the albedo map.
+    pub texture_layout: DescriptorSetLayout,
+    _texture_pool: DescriptorPool,
+    _textures: Vec<Image>,
+    _sampler: Sampler,
+    /// Pivot of the main model's rotation: the centre of its world bounds.
+    pub main_pivot: Vec3,
+}
+
+/// Vertex layout of [`Vertex`].
+pub fn vertex_layout() -> VertexLayout {
+    VertexLayout {
+        stride: std::mem::size_of::<Vertex>() as u32,
+        attributes: vec![
+            (0, vk::Format::R32G32B32_SFLOAT, 0),
+            (1, vk::Format::R32G32B32_SFLOAT, 12),
+            (2, vk::Format::R32G32_SFLOAT, 24),
+        ],
+    }
+}
+
+impl GpuScene {
+    /// Uploads `scene`. Fails cleanly (with the byte count) when GPU memory runs out.
+    pub fn new(device: &Arc<Device>, scene: &Scene) -> Result<GpuScene> {
+        let vertex_count: usize = scene.meshes.iter().map(|m| m.vertices.len()).sum();
+        let index_count: usize = scene.meshes.iter().map(|m| m.indices.len()).sum();
+        let mut vertices: Vec<Vertex> = Vec::with_capacity(vertex_count);
+        let mut indices: Vec<u32> = Vec::with_capacity(index_count);
+        let mut ranges = Vec::new();
+        for m in &scene.meshes {
+            ranges.push((indices.len() as u32, m.indices.len() as u32, vertices.len() as i32));
+            vertices.extend_from_slice(&m.vertices);
+            indices.extend_from_slice(&m.indices);
+        }
+        // SAFETY: Vertex is repr(C) f32 data; u32 indices likewise.
+        let vbytes = unsafe { std::slice::from_raw_parts(vertices.as_ptr() as *const u8, std::mem::size_of_val(vertices.as_slice())) };
+        let ibytes = unsafe { std::slice::from_raw_parts(indices.as_ptr() as *const u8, std::mem::size_of_val(indices.as_slice())) };
+        let vertex_buffer = upload::buffer(device, "scene vertices", vk::BufferUsageFlags::VERTEX_BUFFER, vbytes)?;
+        let index_buffer = upload::buffer(device, "scene indices", vk::BufferUsageFlags::INDEX_BUFFER, ibytes)?;
+
+        // Textures: the scene's, then a 1x1 white one for untextured materials.
+        let sampler = Sampler::new(device, true, true, "albedo sampler")?;
+        let mut textures = Vec::new();
+        let mut sources: Vec<(String, u32, u32, Vec<u8>)> =
+            scene.textures.iter().map(|t| (t.name.clone(), t.width, t.height, t.rgba.clone())).collect();
+        sources.push(("white".into(), 1, 1, vec![255; 4]));
+        for (name, w, h, rgba) in &sources {
+            let image = Image::new(
+                device,
+                ImageDesc::new_2d(
+                    format!("texture {name}"),
+                    vk::Format::R8G8B8A8_SRGB,
+                    *w,
+                    *h,
+                    vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+                ),
+            )?;
+            upload::image(device, &image, &[rgba.clone()])?;
+            textures.push(image);
+        }
+        let bindings = [Binding::fragment_image(0)];
+        let texture_layout = DescriptorSetLayout::new(device, &bindings, "albedo texture layout")?;
+        let pool = DescriptorPool::new(device, textures.len() as u32, &bindings, "albedo texture pool")?;
+        let mut sets = Vec::new();
+        for t in &textures {
+            let set = pool.allocate(&texture_layout, &t.desc.name)?;
+            pipeline::write_set(
+                device,
+                set,
+                &[Write::Image {
+                    binding: 0,
+                    view: t.view,
+                    sampler: sampler.raw,
+                }],
+            );
+            sets.push(set);
+        }
+        let white = sets.len() - 1;
+
+        let mut draws = Vec::new();
+        for (m, (first_index, index_count, vertex_offset)) in scene.meshes.iter().zip(ranges) {
+            let mat = &scene.materials[m.material];
+            draws.push(Draw {
+                first_index,
+                index_count,
+                vertex_offset,
+                texture_set: sets[mat.texture.unwrap_or(white)],
+                push: DrawPush {
+                    model: m.transform.to_cols_array(),
+                    albedo: mat.albedo.extend(1.0).to_array(),
+                    specular: mat.specular.extend(mat.roughness).to_array(),
+                    flags: [if mat.bounce { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
+                },
+                main: m.main,
+            });
+        }
+
+        let mut lo = Vec3::splat(f32::MAX);
+        let mut hi = Vec3::splat(f32::MIN);
+        for m in scene.meshes.iter().filter(|m| m.main) {
+            for v in &m.vertices {
+                let p = m.transform.transform_point3(Vec3::from(v.position));
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        let main_pivot = if lo.x <= hi.x { (lo + hi) * 0.5 } else { Vec3::ZERO };
+        Ok(GpuScene {
+            vertices: vertex_buffer,
+            indices: index_buffer,
+            draws,
+            texture_layout,
+            _texture_pool: pool,
+            _textures: textures,
+            _sampler: sampler,
+            main_pivot,
+        })
+    }
+
+    /// Bytes of GPU memory the scene holds.
+    pub fn bytes(&self) -> u64 {
+        self.vertices.bytes() + self.indices.bytes() + self._textures.iter().map(|t| t.bytes).sum::<u64>()
+    }
+
+    /// The push constants of `draw` with the main model turned by `main_rotation_deg`
+    /// about the vertical axis through its centre.
+    pub fn push_for(&self, draw: &Draw, main_rotation_deg: f32) -> DrawPush {
+        let mut push = draw.push;
+        if draw.main && main_rotation_deg != 0.0 {
+            let spin = Mat4::from_translation(self.main_pivot)
+                * Mat4::from_rotation_y(main_rotation_deg.to_radians())
+                * Mat4::from_translation(-self.main_pivot);
+            push.model = (spin * Mat4::from_cols_array(&draw.push.model)).to_cols_array();
+        }
+        push
+    }
+
+    /// Binds the vertex and index buffers and records every draw, binding each texture
+    /// set at `texture_set_index` when given (the G-buffer) or none (depth-only passes).
+    /// `view_slot` goes to the vertex shader in `flags.y` (e.g. a cube-map face).
+    pub fn record_draws(
+        &self,
+        device: &Device,
+        cmd: vk::CommandBuffer,
+        layout: vk::PipelineLayout,
+        texture_set_index: Option<u32>,
+        main_rotation_deg: f32,
+        view_slot: u32,
+    ) {
+        unsafe {
+            device.raw.cmd_bind_vertex_buffers(cmd, 0, &[self.vertices.raw], &[0]);
+            device.raw.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
+            for d in &self.draws {
+                if let Some(index) = texture_set_index {
+                    device
+                        .raw
+                        .cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, index, &[d.texture_set], &[]);
+                }
+                let mut push = self.push_for(d, main_rotation_deg);
+                push.flags[1] = view_slot as f32;
+                device.raw.cmd_push_constants(
+                    cmd,
+                    layout,
+                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                    0,
+                    push.bytes(),
+                );
+                device.raw.cmd_draw_indexed(cmd, d.index_count, 1, d.first_index, d.vertex_offset, 0);
+            }
+        }
+    }
+}

@@ -1,0 +1,177 @@
+//! The buffers a user can look at (`--output NAME`, the viewer's test rendering).
+
+use super::targets::Target;
+use crate::settings::Mode;
+
+/// How a buffer is turned into a picture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum View {
+    /// Linear radiance, times the exposure, sRGB-encoded.
+    Radiance,
+    /// A colour in [0, 1] shown as it is.
+    Color,
+    /// One channel in [0, 1] as grey.
+    Channel(u32),
+    /// A unit vector as 0.5 + 0.5·v.
+    SignedVector,
+    /// Linear depth on a log scale.
+    Depth,
+}
+
+/// One output of the test rendering.
+#[derive(Clone, Copy, Debug)]
+pub struct Output {
+    pub name: &'static str,
+    pub target: Target,
+    pub view: View,
+    pub description: &'static str,
+    /// What the frame must run for this output to exist, for the listing.
+    pub needs: &'static str,
+}
+
+/// Every output, in the order the viewer's left/right keys step through them.
+pub const OUTPUTS: &[Output] = &[
+    Output {
+        name: "final",
+        target: Target::Final,
+        view: View::Radiance,
+        description: "fColor: the frame (equation 4; equation 1 in SSAO mode; L_pbr in PBR mode)",
+        needs: "any mode",
+    },
+    Output {
+        name: "view_depth",
+        target: Target::ViewDepth,
+        view: View::Depth,
+        description: "G-buffer: linear view depth (log scale)",
+        needs: "any mode",
+    },
+    Output {
+        name: "normal",
+        target: Target::Normal,
+        view: View::SignedVector,
+        description: "G-buffer: view-space normal",
+        needs: "any mode",
+    },
+    Output {
+        name: "albedo",
+        target: Target::Albedo,
+        view: View::Color,
+        description: "G-buffer: albedo rho",
+        needs: "any mode",
+    },
+    Output {
+        name: "coverage",
+        target: Target::Albedo,
+        view: View::Channel(3),
+        description: "G-buffer: coverage mask in albedo alpha (report 2.2.1)",
+        needs: "any mode",
+    },
+    Output {
+        name: "specular_f0",
+        target: Target::Material,
+        view: View::Color,
+        description: "G-buffer: specular reflectance F0",
+        needs: "any mode",
+    },
+    Output {
+        name: "roughness",
+        target: Target::Material,
+        view: View::Channel(3),
+        description: "G-buffer: GGX roughness",
+        needs: "any mode",
+    },
+    Output {
+        name: "bounce_senders",
+        target: Target::Normal,
+        view: View::Channel(3),
+        description: "G-buffer: surfaces that send indirect light (per-object bounce flag)",
+        needs: "any mode",
+    },
+    Output {
+        name: "backface_depth",
+        target: Target::BackfaceDepth,
+        view: View::Depth,
+        description: "back-face depth for depth peeling (report fig. 5)",
+        needs: "mode=ssdo, backface=on",
+    },
+    Output {
+        name: "ldir_raw",
+        target: Target::LdirRaw,
+        view: View::Radiance,
+        description: "L_dir of equation 2 before the blur",
+        needs: "mode=ssdo",
+    },
+    Output {
+        name: "visibility_raw",
+        target: Target::LdirRaw,
+        view: View::Channel(3),
+        description: "plain directional occlusion: mean visibility V",
+        needs: "mode=ssdo",
+    },
+    Output {
+        name: "ldir_blurred",
+        target: Target::LdirBlurred,
+        view: View::Radiance,
+        description: "L_dir after the geometry-aware blur",
+        needs: "mode=ssdo, blur=on",
+    },
+    Output {
+        name: "visibility_blurred",
+        target: Target::LdirBlurred,
+        view: View::Channel(3),
+        description: "DO visibility after the geometry-aware blur",
+        needs: "mode=ssdo, blur=on",
+    },
+    Output {
+        name: "lspecular",
+        target: Target::Lspecular,
+        view: View::Radiance,
+        description: "GGX specular of the lights and the sky",
+        needs: "mode=ssdo",
+    },
+    Output {
+        name: "lpbr",
+        target: Target::Lpbr,
+        view: View::Radiance,
+        description: "PBR reference: diffuse + specular, no occlusion",
+        needs: "any mode",
+    },
+    Output {
+        name: "ssao_raw",
+        target: Target::SsaoRaw,
+        view: View::Channel(0),
+        description: "SSAO occlusion of equation 1 before the blur (white = occluded)",
+        needs: "mode=ssao",
+    },
+    Output {
+        name: "ssao_blurred",
+        target: Target::SsaoBlurred,
+        view: View::Channel(0),
+        description: "SSAO occlusion after the geometry-aware blur",
+        needs: "mode=ssao, blur=on",
+    },
+];
+
+/// The output called `name`.
+pub fn find(name: &str) -> Option<&'static Output> {
+    OUTPUTS.iter().find(|o| o.name == name)
+}
+
+/// The target that holds output `o` in `mode` (in PBR mode the frame is L_pbr).
+pub fn target_in(o: &Output, mode: Mode) -> Target {
+    if o.target == Target::Final && mode == Mode::Pbr {
+        Target::Lpbr
+    } else {
+        o.target
+    }
+}
+
+/// The listing printed by `--list-outputs`.
+pub fn listing() -> String {
+    let width = OUTPUTS.iter().map(|o| o.name.len()).max().unwrap_or(0);
+    OUTPUTS
+        .iter()
+        .map(|o| format!("{:width$}  {}  [{}]", o.name, o.description, o.needs))
+        .collect::<Vec<_>>()
+        .join("\n")
+}

@@ -1,0 +1,345 @@
+//! One file per pass. A pass owns its pipeline, layout and descriptor set; `new` builds
+//! them and `record` records its commands. What it reads and writes is declared by its
+//! `io` function, which the frame plan uses, and from which the executor derives every
+//! barrier: passes never write barriers.
+
+pub mod accumulate;
+pub mod backface;
+pub mod blur;
+pub mod display;
+pub mod gbuffer;
+pub mod lighting;
+pub mod ssao;
+pub mod ssdo;
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::geometry::GpuScene;
+use super::targets::{Target, Targets};
+use crate::error::Result;
+use crate::scene::Scene;
+use crate::settings::Settings;
+use crate::vk::{
+    pipeline, AttachmentDesc, Binding, DescriptorPool, DescriptorSetLayout, Device, Framebuffer, GraphicsDesc, Load, Pipeline,
+    PipelineLayout, RenderPass, Sampler, Write,
+};
+
+/// What a pass reads (sampled in its fragment shader) and writes (as attachments).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct PassIo {
+    pub reads: Vec<Target>,
+    pub writes: Vec<Target>,
+}
+
+/// Everything a pass needs to build itself.
+pub struct BuildCtx<'a> {
+    pub device: &'a Arc<Device>,
+    pub targets: &'a Targets,
+    /// Layout of set 0: frame uniforms, sky map, sample directions.
+    pub frame_layout: &'a DescriptorSetLayout,
+    /// Nearest-filtering sampler for the screen-space inputs (fetched with texelFetch).
+    pub nearest: &'a Sampler,
+    pub settings: &'a Settings,
+    pub scene: &'a Scene,
+    pub geometry: &'a GpuScene,
+}
+
+impl BuildCtx<'_> {
+    /// Specialisation constants every screen-space shader may declare (ids 0 and 1 of
+    /// `glsl/common`): the sky kind and depth peeling.
+    pub fn common_constants(&self) -> Vec<(u32, u32)> {
+        let sky_is_map = matches!(self.scene.sky, crate::scene::Sky::Map { .. });
+        vec![(0, sky_is_map as u32), (1, self.settings.backface as u32)]
+    }
+}
+
+/// Everything a pass needs to record itself into a frame.
+pub struct RecordCtx<'a> {
+    pub device: &'a Device,
+    pub cmd: vk::CommandBuffer,
+    /// Set 0 of this frame in flight.
+    pub frame_set: vk::DescriptorSet,
+    pub geometry: &'a GpuScene,
+    pub settings: &'a Settings,
+}
+
+/// A pass of the frame.
+pub trait Pass {
+    /// Records the pass. Its inputs and outputs are already in the layouts it declared.
+    fn record(&self, ctx: &RecordCtx<'_>);
+}
+
+/// The machinery of a full-screen fragment pass: render pass and framebuffer over its
+/// outputs, a pipeline drawing one triangle, and set 1 holding its inputs in order
+/// (binding k = k-th input). Shared by every screen-space pass; it is not a pass itself.
+pub struct FullscreenPipeline {
+    render_pass: RenderPass,
+    framebuffer: Framebuffer,
+    pipeline: Pipeline,
+    layout: PipelineLayout,
+    _set_layout: DescriptorSetLayout,
+    _pool: DescriptorPool,
+    set: vk::DescriptorSet,
+    extent: vk::Extent2D,
+}
+
+impl FullscreenPipeline {
+    /// Builds the pipeline of `fragment_spirv` reading `inputs` and writing `outputs`.
+    pub fn new(
+        ctx: &BuildCtx<'_>,
+        name: &str,
+        fragment_spirv: &[u8],
+        inputs: &[Target],
+        outputs: &[Target],
+        push_bytes: u32,
+        constants: &[(u32, u32)],
+    ) -> Result<FullscreenPipeline> {
+        let device = ctx.device;
+        let colors: Vec<AttachmentDesc> = outputs
+            .iter()
+            .map(|t| AttachmentDesc {
+                format: t.format(),
+                load: Load::Overwrite,
+                layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            })
+            .collect();
+        let render_pass = RenderPass::new(device, &colors, None, &format!("{name} render pass"))?;
+        let views: Vec<vk::ImageView> = outputs.iter().map(|t| ctx.targets.get(*t).view).collect();
+        let extent = ctx.targets.extent();
+        let framebuffer = Framebuffer::new(device, &render_pass, &views, extent, &format!("{name} framebuffer"))?;
+        let bindings: Vec<Binding> = (0..inputs.len() as u32).map(Binding::fragment_image).collect();
+        let set_layout = DescriptorSetLayout::new(device, &bindings, &format!("{name} inputs"))?;
+        let pool = DescriptorPool::new(device, 1, &bindings, &format!("{name} pool"))?;
+        let set = pool.allocate(&set_layout, &format!("{name} inputs"))?;
+        let writes: Vec<Write> = inputs
+            .iter()
+            .enumerate()
+            .map(|(i, t)| Write::Image {
+                binding: i as u32,
+                view: ctx.targets.get(*t).view,
+                sampler: ctx.nearest.raw,
+            })
+            .collect();
+        pipeline::write_set(device, set, &writes);
+        let layout = PipelineLayout::new(device, &[ctx.frame_layout, &set_layout], push_bytes, &format!("{name} layout"))?;
+        let mut all_constants = ctx.common_constants();
+        all_constants.extend_from_slice(constants);
+        let pipeline = Pipeline::graphics(
+            device,
+            &GraphicsDesc {
+                name,
+                vertex_spirv: crate::shaders::FULLSCREEN_VERT,
+                fragment_spirv: Some(fragment_spirv),
+                layout: &layout,
+                render_pass: &render_pass,
+                color_count: outputs.len() as u32,
+                vertices: None,
+                cull: vk::CullModeFlags::NONE,
+                depth_test: false,
+                depth_write: false,
+                depth_bias: None,
+                specialization: &all_constants,
+            },
+        )?;
+        Ok(FullscreenPipeline {
+            render_pass,
+            framebuffer,
+            pipeline,
+            layout,
+            _set_layout: set_layout,
+            _pool: pool,
+            set,
+            extent,
+        })
+    }
+
+    /// Records the full-screen triangle with optional push constants.
+    pub fn record(&self, ctx: &RecordCtx<'_>, push: Option<&[u8]>) {
+        let d = &ctx.device.raw;
+        let begin = vk::RenderPassBeginInfo::default()
+            .render_pass(self.render_pass.raw)
+            .framebuffer(self.framebuffer.raw)
+            .render_area(vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent: self.extent,
+            });
+        unsafe {
+            d.cmd_begin_render_pass(ctx.cmd, &begin, vk::SubpassContents::INLINE);
+            d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
+            pipeline::set_viewport(ctx.device, ctx.cmd, self.extent);
+            d.cmd_bind_descriptor_sets(
+                ctx.cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                self.layout.raw,
+                0,
+                &[ctx.frame_set, self.set],
+                &[],
+            );
+            if let Some(bytes) = push {
+                d.cmd_push_constants(
+                    ctx.cmd,
+                    self.layout.raw,
+                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                    0,
+                    bytes,
+                );
+            }
+            d.cmd_draw(ctx.cmd, 3, 1, 0, 0);
+            d.cmd_end_render_pass(ctx.cmd);
+        }
+    }
+}
+
+/// Views plain-old-data push constants as bytes.
+pub fn push_bytes<T: Copy>(value: &T) -> &[u8] {
+    // SAFETY: callers pass repr(C) structs of 4-byte scalars without padding.
+    unsafe { std::slice::from_raw_parts(value as *const T as *const u8, std::mem::size_of::<T>()) }
+}
+
+/// The machinery of a pass that draws the scene's meshes: render pass over colour
+/// targets and a depth target, one framebuffer per set of views (several for layered
+/// targets such as cube maps), and a pipeline with the scene's vertex layout. Shared by
+/// the G-buffer, back-face and shadow-map passes.
+pub struct MeshPipeline {
+    render_pass: RenderPass,
+    framebuffers: Vec<Framebuffer>,
+    pipeline: Pipeline,
+    layout: PipelineLayout,
+    extent: vk::Extent2D,
+    clears: Vec<vk::ClearValue>,
+    textured: bool,
+}
+
+/// How a [`MeshPipeline`] is made.
+pub struct MeshDesc<'a> {
+    pub name: &'a str,
+    pub fragment_spirv: Option<&'a [u8]>,
+    /// Colour formats with their clear colours.
+    pub colors: &'a [(vk::Format, [f32; 4])],
+    pub depth_format: vk::Format,
+    /// One list of views (colours, then depth) per framebuffer.
+    pub framebuffers: &'a [Vec<vk::ImageView>],
+    pub extent: vk::Extent2D,
+    pub cull: vk::CullModeFlags,
+    /// Bind each draw's albedo texture as set 1.
+    pub textured: bool,
+    pub depth_bias: Option<(f32, f32)>,
+    /// Descriptor sets after set 0 (frame) and the texture set.
+    pub extra_sets: &'a [&'a DescriptorSetLayout],
+    pub vertex_spirv: &'a [u8],
+}
+
+impl MeshPipeline {
+    pub fn new(ctx: &BuildCtx<'_>, desc: &MeshDesc<'_>) -> Result<MeshPipeline> {
+        let device = ctx.device;
+        let colors: Vec<AttachmentDesc> = desc
+            .colors
+            .iter()
+            .map(|(format, _)| AttachmentDesc {
+                format: *format,
+                load: Load::Clear,
+                layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            })
+            .collect();
+        let depth = AttachmentDesc {
+            format: desc.depth_format,
+            load: Load::Clear,
+            layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+        };
+        let render_pass = RenderPass::new(device, &colors, Some(depth), &format!("{} render pass", desc.name))?;
+        let framebuffers = desc
+            .framebuffers
+            .iter()
+            .enumerate()
+            .map(|(i, views)| Framebuffer::new(device, &render_pass, views, desc.extent, &format!("{} framebuffer {i}", desc.name)))
+            .collect::<Result<Vec<_>>>()?;
+        let mut sets: Vec<&DescriptorSetLayout> = vec![ctx.frame_layout];
+        if desc.textured {
+            sets.push(&ctx.geometry.texture_layout);
+        }
+        sets.extend_from_slice(desc.extra_sets);
+        let layout = PipelineLayout::new(
+            device,
+            &sets,
+            std::mem::size_of::<super::geometry::DrawPush>() as u32,
+            &format!("{} layout", desc.name),
+        )?;
+        let pipeline = Pipeline::graphics(
+            device,
+            &GraphicsDesc {
+                name: desc.name,
+                vertex_spirv: desc.vertex_spirv,
+                fragment_spirv: desc.fragment_spirv,
+                layout: &layout,
+                render_pass: &render_pass,
+                color_count: colors.len() as u32,
+                vertices: Some(super::geometry::vertex_layout()),
+                cull: desc.cull,
+                depth_test: true,
+                depth_write: true,
+                depth_bias: desc.depth_bias,
+                specialization: &[],
+            },
+        )?;
+        let mut clears: Vec<vk::ClearValue> = desc
+            .colors
+            .iter()
+            .map(|(_, c)| vk::ClearValue {
+                color: vk::ClearColorValue { float32: *c },
+            })
+            .collect();
+        clears.push(vk::ClearValue {
+            depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 },
+        });
+        Ok(MeshPipeline {
+            render_pass,
+            framebuffers,
+            pipeline,
+            layout,
+            extent: desc.extent,
+            clears,
+            textured: desc.textured,
+        })
+    }
+
+    /// Draws every mesh into framebuffer `index`, with `extra_sets` bound after the
+    /// frame (and texture) sets and `view_slot` passed to the vertex shader in
+    /// `draw.flags.y` (the cube face of a shadow map).
+    pub fn record(&self, ctx: &RecordCtx<'_>, index: usize, extra_sets: &[vk::DescriptorSet], view_slot: u32) {
+        let d = &ctx.device.raw;
+        let begin = vk::RenderPassBeginInfo::default()
+            .render_pass(self.render_pass.raw)
+            .framebuffer(self.framebuffers[index].raw)
+            .render_area(vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent: self.extent,
+            })
+            .clear_values(&self.clears);
+        let first_extra = if self.textured { 2 } else { 1 };
+        unsafe {
+            d.cmd_begin_render_pass(ctx.cmd, &begin, vk::SubpassContents::INLINE);
+            d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
+            pipeline::set_viewport(ctx.device, ctx.cmd, self.extent);
+            d.cmd_bind_descriptor_sets(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.layout.raw, 0, &[ctx.frame_set], &[]);
+            if !extra_sets.is_empty() {
+                d.cmd_bind_descriptor_sets(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.layout.raw, first_extra, extra_sets, &[]);
+            }
+        }
+        ctx.geometry.record_draws(
+            ctx.device,
+            ctx.cmd,
+            self.layout.raw,
+            self.textured.then_some(1),
+            ctx.settings.main_rotation,
+            view_slot,
+        );
+        unsafe { d.cmd_end_render_pass(ctx.cmd) };
+    }
+
+    /// Number of framebuffers (views) this pipeline draws into.
+    pub fn views(&self) -> usize {
+        self.framebuffers.len()
+    }
+}

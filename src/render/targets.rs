@@ -1,0 +1,170 @@
+//! Every image a frame may use, named by what it holds, with its format and size.
+//! Only the targets the frame plan names are created; size-dependent ones are recreated
+//! on resize.
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::error::Result;
+use crate::vk::{Device, Image, ImageDesc, ImageState};
+
+/// An image of the frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Target {
+    /// Hardware depth of the G-buffer pass, reused by the back-face pass.
+    Depth,
+    /// Linear view depth of the nearest front face (−z in view space); far where empty.
+    ViewDepth,
+    /// View-space normal (xyz); w = 1 where the surface sends indirect light.
+    Normal,
+    /// Albedo ρ (sRGB-encoded) and the coverage mask of §2.2.1 in alpha.
+    Albedo,
+    /// Specular F0 (rgb) and GGX roughness (a).
+    Material,
+    /// Linear view depth of the nearest back face (depth peeling, report fig. 5).
+    BackfaceDepth,
+    /// λ_i·ω_i per tile pixel, one layer per sample (§2.2.2).
+    SampleDirections,
+    /// L_dir of equation 2 (rgb) and plain DO visibility (a).
+    LdirRaw,
+    /// L_dir after the horizontal blur.
+    LdirBlurH,
+    /// L_dir after the geometry-aware blur.
+    LdirBlurred,
+    /// SSAO occlusion of equation 1.
+    SsaoRaw,
+    SsaoBlurH,
+    SsaoBlurred,
+    /// GGX specular radiance of the point lights and the sky.
+    Lspecular,
+    /// PBR reference radiance, no occlusion.
+    Lpbr,
+    /// fColor: the frame's radiance (equation 4, or 1 in SSAO mode).
+    Final,
+    /// What is shown, sRGB: the final frame or a test-rendering output.
+    Display,
+}
+
+impl Target {
+    /// The image's debug name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Target::Depth => "depth",
+            Target::ViewDepth => "view_depth",
+            Target::Normal => "normal",
+            Target::Albedo => "albedo",
+            Target::Material => "material",
+            Target::BackfaceDepth => "backface_depth",
+            Target::SampleDirections => "sample_directions",
+            Target::LdirRaw => "ldir_raw",
+            Target::LdirBlurH => "ldir_blur_h",
+            Target::LdirBlurred => "ldir_blurred",
+            Target::SsaoRaw => "ssao_raw",
+            Target::SsaoBlurH => "ssao_blur_h",
+            Target::SsaoBlurred => "ssao_blurred",
+            Target::Lspecular => "lspecular",
+            Target::Lpbr => "lpbr",
+            Target::Final => "final",
+            Target::Display => "display",
+        }
+    }
+
+    /// The image format.
+    pub fn format(self) -> vk::Format {
+        match self {
+            Target::Depth => vk::Format::D32_SFLOAT,
+            // fp32: with near 1e-4 and far 1e5, half floats would lose the depth order.
+            Target::ViewDepth | Target::BackfaceDepth => vk::Format::R32_SFLOAT,
+            Target::Normal => vk::Format::R16G16B16A16_SFLOAT,
+            Target::Albedo => vk::Format::R8G8B8A8_SRGB,
+            Target::Material => vk::Format::R8G8B8A8_UNORM,
+            Target::SampleDirections => vk::Format::R16G16B16A16_SFLOAT,
+            Target::SsaoRaw | Target::SsaoBlurH | Target::SsaoBlurred => vk::Format::R16_SFLOAT,
+            Target::LdirRaw
+            | Target::LdirBlurH
+            | Target::LdirBlurred
+            | Target::Lspecular
+            | Target::Lpbr
+            | Target::Final => vk::Format::R16G16B16A16_SFLOAT,
+            Target::Display => vk::Format::R8G8B8A8_SRGB,
+        }
+    }
+
+    /// Whether the image follows the window size.
+    pub fn is_screen_sized(self) -> bool {
+        !matches!(self, Target::SampleDirections)
+    }
+}
+
+/// One live image and what it has been through.
+pub struct TargetImage {
+    pub image: Image,
+    pub state: ImageState,
+}
+
+/// The frame's images.
+pub struct Targets {
+    pub width: u32,
+    pub height: u32,
+    images: BTreeMap<Target, TargetImage>,
+}
+
+impl Targets {
+    /// Creates the screen-sized targets in `wanted` with the usage each needs.
+    pub fn new(device: &Arc<Device>, width: u32, height: u32, wanted: &BTreeMap<Target, vk::ImageUsageFlags>) -> Result<Targets> {
+        let mut images = BTreeMap::new();
+        for (target, usage) in wanted {
+            if !target.is_screen_sized() {
+                continue;
+            }
+            let desc = ImageDesc::new_2d(target.name(), target.format(), width, height, *usage | vk::ImageUsageFlags::TRANSFER_SRC);
+            images.insert(
+                *target,
+                TargetImage {
+                    image: Image::new(device, desc)?,
+                    state: ImageState::default(),
+                },
+            );
+        }
+        Ok(Targets { width, height, images })
+    }
+
+    /// Adds an image made elsewhere (the sample array), in `state`.
+    pub fn insert(&mut self, target: Target, image: Image, state: ImageState) {
+        self.images.insert(target, TargetImage { image, state });
+    }
+
+    /// The image of `target`. The plan guarantees every target a pass names exists.
+    pub fn get(&self, target: Target) -> &Image {
+        &self
+            .images
+            .get(&target)
+            .unwrap_or_else(|| panic!("target {} is not part of this frame", target.name()))
+            .image
+    }
+
+    /// The image and its state, if this frame has it.
+    pub fn entry_mut(&mut self, target: Target) -> Option<&mut TargetImage> {
+        self.images.get_mut(&target)
+    }
+
+    /// Whether this frame has `target`.
+    pub fn contains(&self, target: Target) -> bool {
+        self.images.contains_key(&target)
+    }
+
+    /// Every live target with its bytes.
+    pub fn memory(&self) -> Vec<(Target, u64)> {
+        self.images.iter().map(|(t, i)| (*t, i.image.bytes)).collect()
+    }
+
+    /// The extent of the screen-sized targets.
+    pub fn extent(&self) -> vk::Extent2D {
+        vk::Extent2D {
+            width: self.width,
+            height: self.height,
+        }
+    }
+}

@@ -1,0 +1,520 @@
+//! The TOML scene file. See `assets/default.toml` for a commented example.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use glam::{EulerRot, Mat4, Quat, Vec3};
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::obj::{load_obj, sanitise, MaterialOverride, ObjOptions};
+use super::{shapes, Camera, Files, Material, Mesh, PointLight, Scene, Sky, SkyMap};
+use crate::error::{Error, Result};
+use crate::settings::Settings;
+
+/// An RGB triple, or one number for grey.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(untagged)]
+enum Rgb {
+    Grey(f32),
+    Rgb([f32; 3]),
+}
+
+impl Rgb {
+    fn vec(self) -> Vec3 {
+        match self {
+            Rgb::Grey(g) => Vec3::splat(g),
+            Rgb::Rgb(c) => Vec3::from(c),
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    camera: Spanned<CameraEntry>,
+    sky: Option<Spanned<SkyEntry>>,
+    #[serde(default)]
+    light: Vec<Spanned<LightEntry>>,
+    #[serde(default)]
+    mesh: Vec<Spanned<MeshEntry>>,
+    #[serde(default)]
+    sphere: Vec<Spanned<SphereEntry>>,
+    #[serde(default)]
+    quad: Vec<Spanned<QuadEntry>>,
+    #[serde(default)]
+    settings: BTreeMap<String, Spanned<toml::Value>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraEntry {
+    eye: [f32; 3],
+    target: [f32; 3],
+    #[serde(default = "default_up")]
+    up: [f32; 3],
+    /// Vertical field of view in degrees.
+    #[serde(default = "default_fov")]
+    fov_y: f32,
+    #[serde(default = "default_near")]
+    near: f32,
+    #[serde(default = "default_far")]
+    far: f32,
+}
+
+fn default_up() -> [f32; 3] {
+    [0.0, 1.0, 0.0]
+}
+fn default_fov() -> f32 {
+    45.0
+}
+fn default_near() -> f32 {
+    0.05
+}
+fn default_far() -> f32 {
+    100.0
+}
+fn yes() -> bool {
+    true
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SkyEntry {
+    /// Constant radiance.
+    radiance: Option<Rgb>,
+    /// An equirectangular `.hdr` map.
+    map: Option<String>,
+    /// Multiplies the map.
+    #[serde(default = "one")]
+    scale: f32,
+}
+
+fn one() -> f32 {
+    1.0
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightEntry {
+    name: Option<String>,
+    position: [f32; 3],
+    /// Radiant intensity in W/sr.
+    intensity: Rgb,
+    #[serde(default = "yes")]
+    shadows: bool,
+}
+
+/// Material values a shape or mesh entry may set (serde's `flatten` cannot be combined
+/// with `deny_unknown_fields`, so each entry lists them itself).
+fn material_override(albedo: Option<Rgb>, specular: Option<Rgb>, roughness: Option<f32>, bounce: Option<bool>) -> MaterialOverride {
+    MaterialOverride {
+        albedo: albedo.map(Rgb::vec),
+        specular: specular.map(Rgb::vec),
+        roughness,
+        bounce,
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MaterialEntry {
+    albedo: Option<Rgb>,
+    specular: Option<Rgb>,
+    roughness: Option<f32>,
+    bounce: Option<bool>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MeshEntry {
+    obj: String,
+    /// A number or [x, y, z].
+    scale: Option<Rgb>,
+    /// Degrees about X, then Y, then Z.
+    rotate: Option<[f32; 3]>,
+    translate: Option<[f32; 3]>,
+    #[serde(default)]
+    exclude: Vec<String>,
+    #[serde(default)]
+    main: bool,
+    #[serde(default)]
+    recompute_normals: bool,
+    albedo: Option<Rgb>,
+    specular: Option<Rgb>,
+    roughness: Option<f32>,
+    bounce: Option<bool>,
+    #[serde(default)]
+    materials: BTreeMap<String, MaterialEntry>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SphereEntry {
+    center: [f32; 3],
+    radius: f32,
+    #[serde(default = "default_rings")]
+    rings: u32,
+    #[serde(default)]
+    main: bool,
+    albedo: Option<Rgb>,
+    specular: Option<Rgb>,
+    roughness: Option<f32>,
+    bounce: Option<bool>,
+}
+
+fn default_rings() -> u32 {
+    32
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct QuadEntry {
+    origin: [f32; 3],
+    edge_u: [f32; 3],
+    edge_v: [f32; 3],
+    #[serde(default = "default_divisions")]
+    divisions: u32,
+    albedo: Option<Rgb>,
+    specular: Option<Rgb>,
+    roughness: Option<f32>,
+    bounce: Option<bool>,
+}
+
+fn default_divisions() -> u32 {
+    1
+}
+
+/// 1-based line of a byte offset.
+fn line_of(text: &str, offset: usize) -> usize {
+    text.as_bytes()[..offset.min(text.len())].iter().filter(|b| **b == b'\n').count() + 1
+}
+
+/// Loads and parses a scene file.
+pub fn load_scene(files: &Files, path: &Path) -> Result<Scene> {
+    let bytes = files.read(path)?;
+    let text = String::from_utf8(bytes).map_err(|_| Error::input(path, None, "not UTF-8 text: not a TOML scene file?"))?;
+    parse_scene(files, &text, path)
+}
+
+/// Parses scene text; `path` names it in messages and anchors relative paths.
+pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
+    let file: SceneFile = toml::from_str(text).map_err(|e| {
+        let line = e.span().map(|s| line_of(text, s.start));
+        Error::input(path, line, e.message().trim().to_string())
+    })?;
+    let at = |span: std::ops::Range<usize>| Some(line_of(text, span.start));
+
+    let cam_span = file.camera.span();
+    let c = file.camera.into_inner();
+    let camera = Camera {
+        eye: Vec3::from(c.eye),
+        target: Vec3::from(c.target),
+        up: Vec3::from(c.up),
+        fov_y_deg: c.fov_y,
+        near: c.near,
+        far: c.far,
+    };
+    camera.check().map_err(|m| Error::input(path, at(cam_span), m))?;
+
+    let sky = match file.sky {
+        None => Sky::Constant(Vec3::ZERO),
+        Some(s) => {
+            let span = s.span();
+            let s = s.into_inner();
+            match (s.radiance, s.map) {
+                (Some(_), Some(_)) => return Err(Error::input(path, at(span), "sky: give radiance or map, not both")),
+                (Some(r), None) => {
+                    let r = r.vec();
+                    if !r.is_finite() || r.min_element() < 0.0 {
+                        return Err(Error::input(path, at(span), format!("sky radiance {r:?} must be finite and non-negative")));
+                    }
+                    Sky::Constant(r)
+                }
+                (None, Some(m)) => {
+                    if !(s.scale.is_finite() && s.scale >= 0.0) {
+                        return Err(Error::input(path, at(span), "sky scale must be finite and non-negative"));
+                    }
+                    let map_path = files.resolve(path, &m);
+                    let map = SkyMap::load(files, &map_path).map_err(|e| match e {
+                        Error::Io { .. } => Error::input(path, at(span.clone()), format!("sky map: {e}")),
+                        other => other,
+                    })?;
+                    Sky::Map { map, scale: s.scale }
+                }
+                (None, None) => Sky::Constant(Vec3::ZERO),
+            }
+        }
+    };
+
+    let mut lights = Vec::new();
+    for (i, l) in file.light.into_iter().enumerate() {
+        let span = l.span();
+        let l = l.into_inner();
+        let position = Vec3::from(l.position);
+        let intensity = l.intensity.vec();
+        if !position.is_finite() {
+            return Err(Error::input(path, at(span), "light position must be finite"));
+        }
+        if !intensity.is_finite() || intensity.min_element() < 0.0 {
+            return Err(Error::input(path, at(span), format!("light intensity {intensity:?} must be finite and non-negative")));
+        }
+        lights.push(PointLight {
+            name: l.name.unwrap_or_else(|| format!("light {i}")),
+            position,
+            intensity,
+            casts_shadows: l.shadows,
+        });
+    }
+
+    let mut scene = Scene {
+        source: path.to_path_buf(),
+        meshes: Vec::new(),
+        materials: Vec::new(),
+        textures: Vec::new(),
+        camera,
+        lights,
+        sky,
+        settings: Settings::default(),
+    };
+
+    for entry in file.mesh {
+        let span = entry.span();
+        let m = entry.into_inner();
+        let transform = placement(m.scale, m.rotate, m.translate).map_err(|msg| Error::input(path, at(span.clone()), msg))?;
+        let obj_path = files.resolve(path, &m.obj);
+        let options = ObjOptions {
+            exclude: m.exclude.clone(),
+            all_materials: material_override(m.albedo, m.specular, m.roughness, m.bounce),
+            by_name: m
+                .materials
+                .iter()
+                .map(|(k, v)| (k.clone(), material_override(v.albedo, v.specular, v.roughness, v.bounce)))
+                .collect(),
+            recompute_normals: m.recompute_normals,
+        };
+        let parts = load_obj(files, &obj_path, &options, &mut scene.materials, &mut scene.textures).map_err(|e| match e {
+            // A missing OBJ is reported at the line of the scene file that names it.
+            Error::Io { .. } => Error::input(path, at(span.clone()), format!("obj: {e}")),
+            other => other,
+        })?;
+        for part in parts {
+            scene.meshes.push(Mesh {
+                name: part.name,
+                vertices: part.vertices,
+                indices: part.indices,
+                material: part.material,
+                transform,
+                main: m.main,
+            });
+        }
+    }
+
+    for entry in file.sphere {
+        let span = entry.span();
+        let s = entry.into_inner();
+        let centre = Vec3::from(s.center);
+        if !centre.is_finite() || !(s.radius.is_finite() && s.radius > 0.0) {
+            return Err(Error::input(path, at(span), "sphere needs a finite center and a positive radius"));
+        }
+        let (vertices, indices) = shapes::sphere(s.radius, s.rings);
+        let over = material_override(s.albedo, s.specular, s.roughness, s.bounce);
+        let name = format!("sphere {}", scene.meshes.len());
+        let material = push_material(&mut scene, &over, name);
+        scene.meshes.push(Mesh {
+            name: format!("sphere at {centre}"),
+            vertices,
+            indices,
+            material,
+            transform: Mat4::from_translation(centre),
+            main: s.main,
+        });
+    }
+
+    for entry in file.quad {
+        let span = entry.span();
+        let q = entry.into_inner();
+        let (o, u, v) = (Vec3::from(q.origin), Vec3::from(q.edge_u), Vec3::from(q.edge_v));
+        if !(o.is_finite() && u.is_finite() && v.is_finite()) || u.cross(v).length_squared() <= 0.0 {
+            return Err(Error::input(path, at(span), "quad needs finite origin and two non-parallel edges"));
+        }
+        let (vertices, indices) = shapes::quad(o, u, v, q.divisions);
+        let over = material_override(q.albedo, q.specular, q.roughness, q.bounce);
+        let name = format!("quad {}", scene.meshes.len());
+        let material = push_material(&mut scene, &over, name);
+        scene.meshes.push(Mesh {
+            name: format!("quad at {o}"),
+            vertices,
+            indices,
+            material,
+            transform: Mat4::IDENTITY,
+            main: false,
+        });
+    }
+
+    if scene.meshes.is_empty() {
+        return Err(Error::input(path, None, "the scene has no geometry: add a [[mesh]], [[sphere]] or [[quad]]"));
+    }
+
+    for (key, value) in &file.settings {
+        let line = at(value.span());
+        let text_value = match value.get_ref() {
+            toml::Value::String(s) => s.clone(),
+            toml::Value::Boolean(b) => if *b { "on" } else { "off" }.to_string(),
+            toml::Value::Integer(i) => i.to_string(),
+            toml::Value::Float(f) => f.to_string(),
+            toml::Value::Array(items) => items
+                .iter()
+                .map(|v| match v {
+                    toml::Value::String(s) => s.clone(),
+                    other => other.to_string(),
+                })
+                .collect::<Vec<_>>()
+                .join(","),
+            other => other.to_string(),
+        };
+        scene
+            .settings
+            .set(key, &text_value)
+            .map_err(|m| Error::input(path, line, format!("[settings] {m}")))?;
+    }
+    scene.validate()?;
+    Ok(scene)
+}
+
+fn push_material(scene: &mut Scene, over: &MaterialOverride, name: String) -> usize {
+    let mut m = Material {
+        name,
+        ..Material::default()
+    };
+    over.apply(&mut m);
+    scene.materials.push(sanitise(m));
+    scene.materials.len() - 1
+}
+
+fn placement(scale: Option<Rgb>, rotate: Option<[f32; 3]>, translate: Option<[f32; 3]>) -> Result<Mat4, String> {
+    let scale = scale.map(Rgb::vec).unwrap_or(Vec3::ONE);
+    if !scale.is_finite() || scale.abs().min_element() <= 0.0 {
+        return Err(format!("scale {scale:?} must be finite and non-zero"));
+    }
+    let r = Vec3::from(rotate.unwrap_or([0.0; 3]));
+    let t = Vec3::from(translate.unwrap_or([0.0; 3]));
+    if !r.is_finite() || !t.is_finite() {
+        return Err("rotate and translate must be finite".into());
+    }
+    // Extrinsic X, then Y, then Z: R = Rz · Ry · Rx.
+    let rotation = Quat::from_euler(EulerRot::ZYX, r.z.to_radians(), r.y.to_radians(), r.x.to_radians());
+    Ok(Mat4::from_scale_rotation_translation(scale, rotation, t))
+}
+
+/// A bare OBJ: framed by a camera looking at its bounds, lit by a sky and one light.
+pub fn load_bare_obj(files: &Files, path: &Path) -> Result<Scene> {
+    let mut materials = Vec::new();
+    let mut textures = Vec::new();
+    let parts = load_obj(files, path, &ObjOptions::default(), &mut materials, &mut textures)?;
+    let meshes: Vec<Mesh> = parts
+        .into_iter()
+        .map(|p| Mesh {
+            name: p.name,
+            vertices: p.vertices,
+            indices: p.indices,
+            material: p.material,
+            transform: Mat4::IDENTITY,
+            main: true,
+        })
+        .collect();
+    let mut scene = Scene {
+        source: path.to_path_buf(),
+        meshes,
+        materials,
+        textures,
+        camera: Camera {
+            eye: Vec3::Z,
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_deg: 40.0,
+            near: 0.01,
+            far: 10.0,
+        },
+        lights: Vec::new(),
+        sky: Sky::Constant(Vec3::splat(0.6)),
+        settings: Settings::default(),
+    };
+    let (lo, hi) = scene.bounds();
+    let centre = (lo + hi) * 0.5;
+    // Half the diagonal, never zero, so a single point or a flat mesh still frames.
+    let radius = ((hi - lo).length() * 0.5).max(1e-6);
+    let fov = 40.0f32;
+    let distance = radius / (fov.to_radians() * 0.5).sin() * 1.1;
+    let dir = Vec3::new(0.35, 0.3, 1.0).normalize();
+    scene.camera = Camera {
+        eye: centre + dir * distance,
+        target: centre,
+        up: Vec3::Y,
+        fov_y_deg: fov,
+        near: (distance - radius * 1.5).max(distance * 1e-3),
+        far: (distance + radius) * 4.0,
+    };
+    let light_pos = centre + Vec3::new(radius * 1.5, radius * 3.0, radius * 2.0);
+    let d2 = (light_pos - centre).length_squared();
+    // Irradiance at the centre of about 2 W/m² (a bright but not burnt-out surface).
+    scene.lights.push(PointLight {
+        name: "key".into(),
+        position: light_pos,
+        intensity: Vec3::splat(2.0 * d2),
+        casts_shadows: true,
+    });
+    scene.settings.radius = radius * 0.15;
+    scene.validate()?;
+    Ok(scene)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Scene> {
+        parse_scene(&Files::Disk, text, Path::new("t.toml"))
+    }
+
+    const CAMERA: &str = "[camera]\neye = [0, 1, 5]\ntarget = [0, 0, 0]\n";
+
+    #[test]
+    fn a_minimal_scene_parses() {
+        let s = parse(&format!(
+            "{CAMERA}[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nalbedo = [0.5, 0.2, 0.1]\n[[light]]\nposition = [0, 3, 0]\nintensity = 10\n[settings]\nsamples = \"8x4\"\nblur = false\nlights = [0]\n"
+        ))
+        .unwrap();
+        assert_eq!(s.meshes.len(), 1);
+        assert_eq!(s.lights[0].intensity, Vec3::splat(10.0));
+        assert_eq!((s.settings.samples_phi, s.settings.samples_theta), (8, 4));
+        assert!(!s.settings.blur);
+        assert_eq!(s.materials[s.meshes[0].material].albedo, Vec3::new(0.5, 0.2, 0.1));
+    }
+
+    #[test]
+    fn unknown_keys_and_wrong_types_name_the_line() {
+        let e = parse(&format!("{CAMERA}[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\ncolour = 3\n")).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.starts_with("t.toml:7:"), "{msg}");
+        assert!(msg.contains("colour"), "{msg}");
+        let e = parse(&format!("{CAMERA}[[sphere]]\ncenter = [0, 0, 0]\nradius = \"big\"\n")).unwrap_err();
+        assert!(e.to_string().starts_with("t.toml:6:"), "{e}");
+        let e = parse(&format!("{CAMERA}[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\n[settings]\nfoo = 1\n")).unwrap_err();
+        assert!(e.to_string().starts_with("t.toml:8:") && e.to_string().contains("known settings"), "{e}");
+    }
+
+    #[test]
+    fn degenerate_cameras_name_the_camera_table() {
+        let e = parse("[camera]\neye = [1, 1, 1]\ntarget = [1, 1, 1]\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\n").unwrap_err();
+        assert!(e.to_string().contains("equals target"), "{e}");
+        assert!(e.to_string().starts_with("t.toml:"), "{e}");
+    }
+
+    #[test]
+    fn a_missing_obj_names_the_scene_line() {
+        let e = parse(&format!("{CAMERA}\n[[mesh]]\nobj = \"nope/missing.obj\"\n")).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.starts_with("t.toml:5:") && msg.contains("missing.obj"), "{msg}");
+    }
+}

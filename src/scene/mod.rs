@@ -1,0 +1,270 @@
+//! Scenes: meshes (OBJ/MTL and analytic shapes), materials, camera, point lights, sky.
+
+mod assets;
+mod camera;
+mod file;
+mod obj;
+mod shapes;
+mod sky;
+
+use std::path::{Path, PathBuf};
+
+use glam::{Mat4, Vec3};
+
+pub use assets::{Files, BUILTIN_SCENE_NAME};
+pub use camera::Camera;
+pub use sky::{Sky, SkyMap};
+
+use crate::error::{Error, Result};
+use crate::settings::Settings;
+
+/// One vertex as the GPU reads it (32 bytes).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
+pub struct Vertex {
+    pub position: [f32; 3],
+    pub normal: [f32; 3],
+    pub uv: [f32; 2],
+}
+
+/// An RGBA8 texture in sRGB.
+#[derive(Clone, Debug)]
+pub struct Texture {
+    pub name: String,
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+}
+
+/// A material: Lambertian albedo plus a GGX specular lobe.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub name: String,
+    /// ρ, linear RGB in [0, 1] (MTL `Kd`).
+    pub albedo: Vec3,
+    /// F0 of the specular lobe, linear RGB (MTL `Ks`).
+    pub specular: Vec3,
+    /// GGX roughness α in [0.02, 1] (from MTL `Ns`).
+    pub roughness: f32,
+    /// Index into [`Scene::textures`] multiplying the albedo (MTL `map_Kd`).
+    pub texture: Option<usize>,
+    /// Whether surfaces of this material send indirect light (equation 3).
+    pub bounce: bool,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            name: "default".into(),
+            albedo: Vec3::splat(0.8),
+            specular: Vec3::ZERO,
+            roughness: 0.5,
+            texture: None,
+            bounce: true,
+        }
+    }
+}
+
+/// Converts a Phong exponent (MTL `Ns`) to GGX roughness: α = sqrt(2 / (Ns + 2)).
+pub fn roughness_from_shininess(ns: f32) -> f32 {
+    // Ns below 0 is meaningless; the clamp keeps α within the range GGX handles
+    // without a delta-like lobe (0.02) and without exceeding a fully rough lobe (1).
+    (2.0 / (ns.max(0.0) + 2.0)).sqrt().clamp(0.02, 1.0)
+}
+
+/// A triangle mesh with one material, placed by `transform`.
+#[derive(Clone, Debug)]
+pub struct Mesh {
+    pub name: String,
+    pub vertices: Vec<Vertex>,
+    pub indices: Vec<u32>,
+    pub material: usize,
+    pub transform: Mat4,
+    /// The report's "main model", turned by the R key / `main_rotation`.
+    pub main: bool,
+}
+
+/// A point light emitting `intensity` W/sr in every direction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointLight {
+    pub name: String,
+    pub position: Vec3,
+    /// Radiant intensity, W/sr per RGB channel.
+    pub intensity: Vec3,
+    pub casts_shadows: bool,
+}
+
+/// A whole scene, ready to upload.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// Where it came from (a file, or the built-in scene's name).
+    pub source: PathBuf,
+    pub meshes: Vec<Mesh>,
+    pub materials: Vec<Material>,
+    pub textures: Vec<Texture>,
+    pub camera: Camera,
+    pub lights: Vec<PointLight>,
+    pub sky: Sky,
+    /// The scene file's `[settings]`, over the defaults.
+    pub settings: Settings,
+}
+
+impl Scene {
+    /// The built-in default scene: the report's room (a Cornell box with coloured walls),
+    /// two coloured spheres, the Stanford bunny and three point lights.
+    pub fn builtin() -> Result<Scene> {
+        file::load_scene(&Files::Builtin, Path::new(BUILTIN_SCENE_NAME))
+    }
+
+    /// Loads a `.toml` scene file, or a bare `.obj` (framed automatically, lit by a sky
+    /// and one light).
+    pub fn load(path: &Path) -> Result<Scene> {
+        let is_obj = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.eq_ignore_ascii_case("obj"))
+            .unwrap_or(false);
+        if is_obj {
+            file::load_bare_obj(&Files::Disk, path)
+        } else {
+            file::load_scene(&Files::Disk, path)
+        }
+    }
+
+    /// Parses a scene from TOML text; relative paths resolve against `base_dir`.
+    pub fn from_toml_str(text: &str, name: &Path) -> Result<Scene> {
+        file::parse_scene(&Files::Disk, text, name)
+    }
+
+    /// Number of triangles over all meshes.
+    pub fn triangle_count(&self) -> usize {
+        self.meshes.iter().map(|m| m.indices.len() / 3).sum()
+    }
+
+    /// The world-space bounding box of all meshes, as (min, max).
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let mut lo = Vec3::splat(f32::MAX);
+        let mut hi = Vec3::splat(f32::MIN);
+        for m in &self.meshes {
+            for v in &m.vertices {
+                let p = m.transform.transform_point3(Vec3::from(v.position));
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        if lo.x > hi.x {
+            (Vec3::ZERO, Vec3::ZERO)
+        } else {
+            (lo, hi)
+        }
+    }
+
+    /// Checks what the loaders cannot see alone: every index in range, every number finite.
+    pub fn validate(&self) -> Result<()> {
+        for m in &self.meshes {
+            let n = m.vertices.len() as u32;
+            if let Some(bad) = m.indices.iter().find(|i| **i >= n) {
+                return Err(Error::input(&self.source, None, format!("mesh {}: index {bad} out of range (vertices: {n})", m.name)));
+            }
+            if m.vertices.iter().any(|v| v.position.iter().chain(&v.normal).chain(&v.uv).any(|x| !x.is_finite())) {
+                return Err(Error::input(&self.source, None, format!("mesh {}: a vertex is NaN or infinite", m.name)));
+            }
+            if m.material >= self.materials.len() {
+                return Err(Error::input(&self.source, None, format!("mesh {}: no material {}", m.name, m.material)));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Computes smooth, area-weighted vertex normals for the vertices whose normal is
+/// missing or zero. A vertex that only touches zero-area triangles gets the normal of
+/// its mesh's first non-degenerate triangle, or +Y: never NaN.
+pub fn fill_missing_normals(vertices: &mut [Vertex], indices: &[u32], only_missing: bool) {
+    let needs: Vec<bool> = vertices
+        .iter()
+        .map(|v| {
+            let n = Vec3::from(v.normal);
+            !only_missing || !n.is_finite() || n.length_squared() < 1e-12
+        })
+        .collect();
+    if !needs.iter().any(|b| *b) {
+        return;
+    }
+    let mut acc = vec![Vec3::ZERO; vertices.len()];
+    let mut fallback = None;
+    for tri in indices.chunks_exact(3) {
+        let [a, b, c] = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
+        if a >= vertices.len() || b >= vertices.len() || c >= vertices.len() {
+            continue;
+        }
+        let pa = Vec3::from(vertices[a].position);
+        let pb = Vec3::from(vertices[b].position);
+        let pc = Vec3::from(vertices[c].position);
+        // The cross product's length is twice the area: summing it weights by area.
+        let n = (pb - pa).cross(pc - pa);
+        if !n.is_finite() {
+            continue;
+        }
+        if fallback.is_none() && n.length_squared() > 0.0 {
+            fallback = Some(n.normalize());
+        }
+        for i in [a, b, c] {
+            acc[i] += n;
+        }
+    }
+    let fallback = fallback.unwrap_or(Vec3::Y);
+    for (i, v) in vertices.iter_mut().enumerate() {
+        if needs[i] {
+            let n = acc[i];
+            v.normal = if n.length_squared() > 1e-30 { n.normalize() } else { fallback }.to_array();
+        } else {
+            v.normal = Vec3::from(v.normal).normalize().to_array();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn normals_of_a_quad_point_up_and_degenerate_triangles_do_not_make_nan() {
+        let p = |x: f32, z: f32| Vertex {
+            position: [x, 0.0, z],
+            ..Default::default()
+        };
+        let mut v = vec![p(0.0, 0.0), p(0.0, 1.0), p(1.0, 1.0), p(1.0, 0.0), p(5.0, 5.0)];
+        // Two CCW triangles seen from +Y, plus a zero-area one using vertex 4 three times.
+        let idx = [0, 1, 2, 0, 2, 3, 4, 4, 4];
+        fill_missing_normals(&mut v, &idx, true);
+        for vert in &v[..4] {
+            assert!((Vec3::from(vert.normal) - Vec3::Y).length() < 1e-6, "{:?}", vert.normal);
+        }
+        assert!(Vec3::from(v[4].normal).is_finite());
+        assert!((Vec3::from(v[4].normal).length() - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn builtin_scene_loads() {
+        let s = Scene::builtin().expect("the built-in scene loads");
+        assert_eq!(s.lights.len(), 3);
+        assert!(s.triangle_count() > 69_000, "{}", s.triangle_count());
+        assert!(s.meshes.iter().any(|m| m.main));
+        s.validate().unwrap();
+        for m in &s.meshes {
+            for v in &m.vertices {
+                let n = Vec3::from(v.normal);
+                assert!((n.length() - 1.0).abs() < 1e-3, "{}: {:?}", m.name, n);
+            }
+        }
+    }
+
+    #[test]
+    fn roughness_mapping() {
+        assert!((roughness_from_shininess(0.0) - 1.0).abs() < 1e-6);
+        assert!(roughness_from_shininess(1e9) >= 0.02);
+        // NaN.max(0) is 0 in Rust: a NaN exponent becomes a fully rough lobe, not a NaN.
+        assert_eq!(roughness_from_shininess(f32::NAN), 1.0);
+    }
+}

@@ -1,0 +1,418 @@
+//! Renderer settings: the same names in a scene file's `[settings]` table and in `--set`.
+
+use std::fmt;
+
+/// How the frame is shaded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Mode {
+    /// Screen-space directional occlusion: equations 2 (and 3, 4).
+    Ssdo,
+    /// Screen-space ambient occlusion: equation 1.
+    Ssao,
+    /// Physically based shading with no occlusion (the reference of the report's test rendering).
+    Pbr,
+}
+
+impl Mode {
+    /// The name used on the command line and in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Ssdo => "ssdo",
+            Mode::Ssao => "ssao",
+            Mode::Pbr => "pbr",
+        }
+    }
+}
+
+/// Which lights are on: `all`, `none`, or a list of indices into the scene's lights.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum LightSelection {
+    All,
+    Only(Vec<usize>),
+}
+
+impl LightSelection {
+    /// Whether light `index` is on.
+    pub fn is_on(&self, index: usize) -> bool {
+        match self {
+            LightSelection::All => true,
+            LightSelection::Only(list) => list.contains(&index),
+        }
+    }
+
+    /// Switches light `index` on or off, given `count` lights in the scene.
+    pub fn toggle(&mut self, index: usize, count: usize) {
+        let mut on: Vec<usize> = (0..count).filter(|i| self.is_on(*i)).collect();
+        if let Some(pos) = on.iter().position(|i| *i == index) {
+            on.remove(pos);
+        } else if index < count {
+            on.push(index);
+            on.sort_unstable();
+        }
+        *self = if on.len() == count {
+            LightSelection::All
+        } else {
+            LightSelection::Only(on)
+        };
+    }
+}
+
+/// Where the bounce pass reads the sender's L_dir from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BounceSource {
+    Raw,
+    Blurred,
+}
+
+/// Every setting of the renderer. `Default` is the report's configuration with the
+/// deficiencies of its conclusion fixed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    pub mode: Mode,
+    /// samplingPhi: strata in elevation.
+    pub samples_phi: u32,
+    /// samplingTheta: strata in azimuth.
+    pub samples_theta: u32,
+    /// r_max: the sampling radius in scene units (SSAO's r_far too).
+    pub radius: f32,
+    /// Geometry-aware blur of L_dir / AO (and of L_ind and shadows).
+    pub blur: bool,
+    /// Indirect bounce (equation 3).
+    pub bounce: bool,
+    /// Shadow maps for the shadow-casting lights.
+    pub shadows: bool,
+    /// The DO correction of Peter Panning (report §1.2.4).
+    pub shadow_correction: bool,
+    /// Which lights are on.
+    pub lights: LightSelection,
+    /// Seed of the sample-direction pattern.
+    pub seed: u64,
+    /// Side M of the interleaved M×M sample pattern.
+    pub tile: u32,
+    /// Depth peeling with the back-face depth (report fig. 5).
+    pub backface: bool,
+    /// Scale of linear radiance before sRGB encoding.
+    pub exposure: f32,
+    /// Half-width in pixels of the geometry-aware blur.
+    pub blur_radius: u32,
+    /// Relative depth difference at which the blur weight falls to 1/e.
+    pub blur_depth_sigma: f32,
+    /// Exponent of the blur's normal weight max(0, n·n')^p.
+    pub blur_normal_power: f32,
+    /// SSAO: how far occluders move along the view direction (fraction of the radius).
+    pub ssao_offset: f32,
+    /// A_s of equation 3: the area a sender pixel stands for, in scene units².
+    pub bounce_area: f32,
+    /// Bounce reads the sender's raw or blurred L_dir.
+    pub bounce_source: BounceSource,
+    /// bias_min of §2.2.5, in shadow-map depth units (distance / far).
+    pub shadow_bias_min: f32,
+    /// Side in texels of each cube-map face.
+    pub shadow_map_size: u32,
+    /// K: samples of the DO shadow correction between P and P + b·l.
+    pub shadow_samples: u32,
+    /// The buffer shown (the report's test rendering); `final` is the frame.
+    pub output: String,
+    /// Rotation of the scene's main model about its vertical axis, in degrees.
+    pub main_rotation: f32,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            mode: Mode::Ssdo,
+            samples_phi: 4,
+            samples_theta: 4,
+            radius: 0.5,
+            blur: true,
+            bounce: true,
+            shadows: true,
+            shadow_correction: true,
+            lights: LightSelection::All,
+            seed: 1,
+            tile: 4,
+            backface: true,
+            exposure: 1.0,
+            blur_radius: 4,
+            blur_depth_sigma: 0.05,
+            blur_normal_power: 8.0,
+            ssao_offset: 0.1,
+            bounce_area: 0.05,
+            bounce_source: BounceSource::Blurred,
+            shadow_bias_min: 0.0005,
+            shadow_map_size: 512,
+            shadow_samples: 4,
+            output: "final".into(),
+            main_rotation: 0.0,
+        }
+    }
+}
+
+/// The known setting names, with a line of help each, in the order `--set` lists them.
+pub const KNOWN: &[(&str, &str)] = &[
+    ("mode", "ssdo | ssao | pbr"),
+    ("samples", "PHIxTHETA, e.g. 4x4 (N = PHI*THETA directions)"),
+    ("radius", "sampling radius r_max in scene units (> 0)"),
+    ("blur", "on | off: geometry-aware blur"),
+    ("bounce", "on | off: indirect bounce (equation 3)"),
+    ("shadows", "on | off: shadow maps"),
+    ("shadow_correction", "on | off: DO correction of Peter Panning"),
+    ("lights", "all | none | comma-separated light indices, e.g. 0,2"),
+    ("seed", "seed of the sample pattern (integer)"),
+    ("tile", "side M of the interleaved MxM sample pattern (1..=16)"),
+    ("backface", "on | off: depth peeling with back-face depth"),
+    ("exposure", "scale of radiance before sRGB encoding (> 0)"),
+    ("blur_radius", "blur half-width in pixels (0..=16)"),
+    ("blur_depth_sigma", "relative depth tolerance of the blur (> 0)"),
+    ("blur_normal_power", "exponent of the blur's normal weight (>= 0)"),
+    ("ssao_offset", "SSAO view-direction offset, fraction of the radius (>= 0)"),
+    ("bounce_area", "A_s of equation 3, scene units squared (>= 0)"),
+    ("bounce_source", "raw | blurred: which L_dir the bounce reads"),
+    ("shadow_bias_min", "bias_min of the shadow test (>= 0)"),
+    ("shadow_map_size", "cube face side in texels (16..=4096)"),
+    ("shadow_samples", "K samples of the DO shadow correction (1..=32)"),
+    ("output", "buffer to show (see --list-outputs)"),
+    ("main_rotation", "rotation of the main model in degrees"),
+];
+
+/// The most sample directions: one layer each in the direction array.
+pub const MAX_SAMPLES: u32 = 2048;
+
+fn parse_bool(key: &str, value: &str) -> Result<bool, String> {
+    match value.trim().to_ascii_lowercase().as_str() {
+        "on" | "true" | "1" | "yes" => Ok(true),
+        "off" | "false" | "0" | "no" => Ok(false),
+        other => Err(format!("{key}: expected on or off, got \"{other}\"")),
+    }
+}
+
+fn parse_f32(key: &str, value: &str, min: f32, max: f32) -> Result<f32, String> {
+    let v: f32 = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("{key}: expected a number, got \"{value}\""))?;
+    if !v.is_finite() || v < min || v > max {
+        return Err(format!("{key}: {v} is outside {min}..={max}"));
+    }
+    Ok(v)
+}
+
+fn parse_u32(key: &str, value: &str, min: u32, max: u32) -> Result<u32, String> {
+    let v: u32 = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("{key}: expected a whole number, got \"{value}\""))?;
+    if v < min || v > max {
+        return Err(format!("{key}: {v} is outside {min}..={max}"));
+    }
+    Ok(v)
+}
+
+/// Parses `PHIxTHETA`, e.g. `4x4`.
+pub fn parse_samples(value: &str) -> Result<(u32, u32), String> {
+    let (a, b) = value
+        .trim()
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("samples: expected PHIxTHETA such as 4x4, got \"{value}\""))?;
+    let phi: u32 = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("samples: \"{a}\" is not a whole number"))?;
+    let theta: u32 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("samples: \"{b}\" is not a whole number"))?;
+    if phi == 0 || theta == 0 {
+        return Err(format!("samples: {phi}x{theta} has no directions; both factors must be at least 1"));
+    }
+    let n = phi as u64 * theta as u64;
+    if n > MAX_SAMPLES as u64 {
+        return Err(format!("samples: {phi}x{theta} = {n} directions; at most {MAX_SAMPLES} are supported"));
+    }
+    Ok((phi, theta))
+}
+
+impl Settings {
+    /// Sets `key` from its textual value. Unknown keys list the known ones.
+    pub fn set(&mut self, key: &str, value: &str) -> Result<(), String> {
+        let key = key.trim();
+        match key {
+            "mode" => {
+                self.mode = match value.trim().to_ascii_lowercase().as_str() {
+                    "ssdo" => Mode::Ssdo,
+                    "ssao" => Mode::Ssao,
+                    "pbr" => Mode::Pbr,
+                    other => return Err(format!("mode: expected ssdo, ssao or pbr, got \"{other}\"")),
+                }
+            }
+            "samples" => (self.samples_phi, self.samples_theta) = parse_samples(value)?,
+            // Radii below 1e-6 vanish against depth precision; above 1e6 every sample
+            // leaves the frustum. Both ends still render (issue: extreme cases).
+            "radius" => self.radius = parse_f32(key, value, 1e-6, 1e6)?,
+            "blur" => self.blur = parse_bool(key, value)?,
+            "bounce" => self.bounce = parse_bool(key, value)?,
+            "shadows" => self.shadows = parse_bool(key, value)?,
+            "shadow_correction" => self.shadow_correction = parse_bool(key, value)?,
+            "lights" => {
+                let v = value.trim().to_ascii_lowercase();
+                self.lights = match v.as_str() {
+                    "all" => LightSelection::All,
+                    "none" | "" => LightSelection::Only(Vec::new()),
+                    list => {
+                        let mut out = Vec::new();
+                        for part in list.split(',') {
+                            let i: usize = part
+                                .trim()
+                                .parse()
+                                .map_err(|_| format!("lights: \"{part}\" is not a light index (expected all, none or e.g. 0,2)"))?;
+                            out.push(i);
+                        }
+                        out.sort_unstable();
+                        out.dedup();
+                        LightSelection::Only(out)
+                    }
+                }
+            }
+            "seed" => {
+                self.seed = value
+                    .trim()
+                    .parse()
+                    .map_err(|_| format!("seed: expected a whole number, got \"{value}\""))?
+            }
+            "tile" => self.tile = parse_u32(key, value, 1, 16)?,
+            "backface" => self.backface = parse_bool(key, value)?,
+            "exposure" => self.exposure = parse_f32(key, value, 1e-6, 1e6)?,
+            "blur_radius" => self.blur_radius = parse_u32(key, value, 0, 16)?,
+            "blur_depth_sigma" => self.blur_depth_sigma = parse_f32(key, value, 1e-6, 1e6)?,
+            "blur_normal_power" => self.blur_normal_power = parse_f32(key, value, 0.0, 1024.0)?,
+            "ssao_offset" => self.ssao_offset = parse_f32(key, value, 0.0, 10.0)?,
+            "bounce_area" => self.bounce_area = parse_f32(key, value, 0.0, 1e6)?,
+            "bounce_source" => {
+                self.bounce_source = match value.trim().to_ascii_lowercase().as_str() {
+                    "raw" => BounceSource::Raw,
+                    "blurred" => BounceSource::Blurred,
+                    other => return Err(format!("bounce_source: expected raw or blurred, got \"{other}\"")),
+                }
+            }
+            "shadow_bias_min" => self.shadow_bias_min = parse_f32(key, value, 0.0, 1.0)?,
+            "shadow_map_size" => self.shadow_map_size = parse_u32(key, value, 16, 4096)?,
+            "shadow_samples" => self.shadow_samples = parse_u32(key, value, 1, 32)?,
+            "output" => self.output = value.trim().to_string(),
+            "main_rotation" => self.main_rotation = parse_f32(key, value, -1e6, 1e6)?,
+            _ => {
+                let known: Vec<&str> = KNOWN.iter().map(|(k, _)| *k).collect();
+                return Err(format!("unknown setting \"{key}\"; known settings: {}", known.join(", ")));
+            }
+        }
+        Ok(())
+    }
+
+    /// Applies `key=value`.
+    pub fn apply(&mut self, assignment: &str) -> Result<(), String> {
+        let (key, value) = assignment
+            .split_once('=')
+            .ok_or_else(|| format!("--set expects key=value, got \"{assignment}\""))?;
+        self.set(key, value)
+    }
+
+    /// Total number of sample directions N.
+    pub fn sample_count(&self) -> u32 {
+        self.samples_phi * self.samples_theta
+    }
+
+    /// The textual value of `key`, as `set` accepts it.
+    pub fn get(&self, key: &str) -> Option<String> {
+        let onoff = |b: bool| if b { "on" } else { "off" }.to_string();
+        Some(match key {
+            "mode" => self.mode.name().into(),
+            "samples" => format!("{}x{}", self.samples_phi, self.samples_theta),
+            "radius" => self.radius.to_string(),
+            "blur" => onoff(self.blur),
+            "bounce" => onoff(self.bounce),
+            "shadows" => onoff(self.shadows),
+            "shadow_correction" => onoff(self.shadow_correction),
+            "lights" => match &self.lights {
+                LightSelection::All => "all".into(),
+                LightSelection::Only(v) if v.is_empty() => "none".into(),
+                LightSelection::Only(v) => v.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(","),
+            },
+            "seed" => self.seed.to_string(),
+            "tile" => self.tile.to_string(),
+            "backface" => onoff(self.backface),
+            "exposure" => self.exposure.to_string(),
+            "blur_radius" => self.blur_radius.to_string(),
+            "blur_depth_sigma" => self.blur_depth_sigma.to_string(),
+            "blur_normal_power" => self.blur_normal_power.to_string(),
+            "ssao_offset" => self.ssao_offset.to_string(),
+            "bounce_area" => self.bounce_area.to_string(),
+            "bounce_source" => match self.bounce_source {
+                BounceSource::Raw => "raw".into(),
+                BounceSource::Blurred => "blurred".into(),
+            },
+            "shadow_bias_min" => self.shadow_bias_min.to_string(),
+            "shadow_map_size" => self.shadow_map_size.to_string(),
+            "shadow_samples" => self.shadow_samples.to_string(),
+            "output" => self.output.clone(),
+            "main_rotation" => self.main_rotation.to_string(),
+            _ => return None,
+        })
+    }
+}
+
+impl fmt::Display for Settings {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let parts: Vec<String> = KNOWN
+            .iter()
+            .filter_map(|(k, _)| self.get(k).map(|v| format!("{k}={v}")))
+            .collect();
+        write!(f, "{}", parts.join(" "))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_known_key_round_trips() {
+        let defaults = Settings::default();
+        for (key, _) in KNOWN {
+            let value = defaults.get(key).expect("every known key has a value");
+            let mut s = Settings::default();
+            s.set(key, &value).unwrap_or_else(|e| panic!("{key}={value}: {e}"));
+            assert_eq!(s, defaults, "{key}");
+        }
+    }
+
+    #[test]
+    fn unknown_key_lists_the_known_ones() {
+        let err = Settings::default().set("radiuss", "1").unwrap_err();
+        assert!(err.contains("unknown setting \"radiuss\""), "{err}");
+        assert!(err.contains("radius") && err.contains("shadow_correction"), "{err}");
+    }
+
+    #[test]
+    fn samples_parse_and_reject() {
+        assert_eq!(parse_samples("8x4"), Ok((8, 4)));
+        assert!(parse_samples("0x0").unwrap_err().contains("at least 1"));
+        assert!(parse_samples("4").is_err());
+        assert!(parse_samples("64x64").unwrap_err().contains("at most"));
+    }
+
+    #[test]
+    fn booleans_and_lights() {
+        let mut s = Settings::default();
+        s.apply("blur=off").unwrap();
+        assert!(!s.blur);
+        assert!(s.apply("blur=maybe").is_err());
+        s.apply("lights=2,0").unwrap();
+        assert_eq!(s.lights, LightSelection::Only(vec![0, 2]));
+        assert!(s.lights.is_on(2) && !s.lights.is_on(1));
+        s.lights.toggle(1, 3);
+        assert_eq!(s.lights, LightSelection::All);
+        s.lights.toggle(0, 3);
+        assert_eq!(s.lights, LightSelection::Only(vec![1, 2]));
+        assert!(s.apply("radius=nan").is_err());
+        assert!(s.apply("radius=-1").is_err());
+    }
+}

@@ -1,0 +1,89 @@
+//! Command pools, command buffers and one-shot submissions (uploads, read-backs).
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::{CommandPool, Device, Fence};
+use crate::error::{Result, VkContext};
+
+impl CommandPool {
+    /// A pool on the device's queue family whose buffers can be reset one by one.
+    pub fn new(device: &Arc<Device>, name: &str) -> Result<CommandPool> {
+        let info = vk::CommandPoolCreateInfo::default()
+            .queue_family_index(device.queue_family)
+            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+        let raw = unsafe { device.raw.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
+        Ok(CommandPool::from_raw(device, raw, name))
+    }
+
+    /// Allocates one primary command buffer (freed with the pool).
+    pub fn allocate(&self, name: &str) -> Result<vk::CommandBuffer> {
+        let info = vk::CommandBufferAllocateInfo::default()
+            .command_pool(self.raw)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        let cmd = unsafe { self.device.raw.allocate_command_buffers(&info) }.vk("vkAllocateCommandBuffers")?[0];
+        self.device.set_name(cmd, name);
+        Ok(cmd)
+    }
+}
+
+/// Begins a command buffer for one submission.
+pub fn begin(device: &Device, cmd: vk::CommandBuffer) -> Result<()> {
+    unsafe {
+        device
+            .raw
+            .reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
+            .vk("vkResetCommandBuffer")?;
+        device
+            .raw
+            .begin_command_buffer(
+                cmd,
+                &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+            )
+            .vk("vkBeginCommandBuffer")
+    }
+}
+
+/// Ends `cmd` and submits it with optional semaphores, signalling `fence`.
+pub fn submit(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    wait: &[(vk::Semaphore, vk::PipelineStageFlags2)],
+    signal: &[vk::Semaphore],
+    fence: vk::Fence,
+) -> Result<()> {
+    unsafe { device.raw.end_command_buffer(cmd) }.vk("vkEndCommandBuffer")?;
+    let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+    let waits: Vec<_> = wait
+        .iter()
+        .map(|(s, stage)| vk::SemaphoreSubmitInfo::default().semaphore(*s).stage_mask(*stage))
+        .collect();
+    let signals: Vec<_> = signal
+        .iter()
+        .map(|s| {
+            vk::SemaphoreSubmitInfo::default()
+                .semaphore(*s)
+                .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS)
+        })
+        .collect();
+    let info = vk::SubmitInfo2::default()
+        .command_buffer_infos(&cmds)
+        .wait_semaphore_infos(&waits)
+        .signal_semaphore_infos(&signals);
+    device.queue_submit2(&[info], fence)
+}
+
+/// Records `f` into a fresh command buffer, submits it and waits for it to finish.
+/// For uploads and read-backs, never in the frame loop.
+pub fn one_shot<R>(device: &Arc<Device>, name: &str, f: impl FnOnce(vk::CommandBuffer) -> Result<R>) -> Result<R> {
+    let pool = CommandPool::new(device, name)?;
+    let cmd = pool.allocate(name)?;
+    begin(device, cmd)?;
+    let result = f(cmd)?;
+    let fence = Fence::new(device, false, name)?;
+    submit(device, cmd, &[], &[], fence.raw)?;
+    fence.wait()?;
+    Ok(result)
+}

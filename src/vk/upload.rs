@@ -1,0 +1,78 @@
+//! One-shot uploads from host memory to device-local buffers and images.
+
+use std::sync::Arc;
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use super::sync::{image_barrier, Access, ImageState};
+use super::{commands, Buffer, Device, Image};
+use crate::error::Result;
+
+/// A device-local buffer of `usage` holding `bytes`.
+pub fn buffer(device: &Arc<Device>, name: &str, usage: vk::BufferUsageFlags, bytes: &[u8]) -> Result<Buffer> {
+    let mut staging = Buffer::new(device, &format!("{name} staging"), bytes.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
+    staging.write(0, bytes)?;
+    let dst = Buffer::new(device, name, bytes.len() as u64, usage | vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuOnly)?;
+    commands::one_shot(device, name, |cmd| {
+        let region = vk::BufferCopy {
+            src_offset: 0,
+            dst_offset: 0,
+            size: bytes.len().max(4) as u64,
+        };
+        unsafe { device.raw.cmd_copy_buffer(cmd, staging.raw, dst.raw, &[region]) };
+        Ok(())
+    })?;
+    Ok(dst)
+}
+
+/// Fills every mip level and layer of `image` from `levels` (one byte vector per mip,
+/// layers consecutive), leaving it ready for fragment sampling. Returns its state.
+pub fn image(device: &Arc<Device>, image: &Image, levels: &[Vec<u8>]) -> Result<ImageState> {
+    let total: usize = levels.iter().map(Vec::len).sum();
+    let mut staging = Buffer::new(device, &format!("{} staging", image.desc.name), total as u64, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
+    let mut offsets = Vec::new();
+    let mut offset = 0u64;
+    for level in levels {
+        staging.write(offset, level)?;
+        offsets.push(offset);
+        offset += level.len() as u64;
+    }
+    let mut state = ImageState::default();
+    commands::one_shot(device, &image.desc.name, |cmd| {
+        let to_dst = state.transition(Access::TransferDst, true).expect("first use needs a barrier");
+        let barriers = [image_barrier(image.raw, image.full_range(), &to_dst)];
+        device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&barriers));
+        let regions: Vec<vk::BufferImageCopy> = offsets
+            .iter()
+            .enumerate()
+            .map(|(mip, off)| vk::BufferImageCopy {
+                buffer_offset: *off,
+                buffer_row_length: 0,
+                buffer_image_height: 0,
+                image_subresource: vk::ImageSubresourceLayers {
+                    aspect_mask: vk::ImageAspectFlags::COLOR,
+                    mip_level: mip as u32,
+                    base_array_layer: 0,
+                    layer_count: image.desc.layers,
+                },
+                image_offset: vk::Offset3D::default(),
+                image_extent: vk::Extent3D {
+                    width: (image.desc.width >> mip).max(1),
+                    height: (image.desc.height >> mip).max(1),
+                    depth: 1,
+                },
+            })
+            .collect();
+        unsafe {
+            device
+                .raw
+                .cmd_copy_buffer_to_image(cmd, staging.raw, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &regions)
+        };
+        let to_read = state.transition(Access::FragmentSampled, false).expect("a write needs a barrier before reads");
+        let barriers = [image_barrier(image.raw, image.full_range(), &to_read)];
+        device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&barriers));
+        Ok(())
+    })?;
+    Ok(state)
+}
