@@ -64,11 +64,8 @@ fn main() {
         });
         match compiler.compile_into_spirv(&source, kind, &rel, "main", Some(&options)) {
             Ok(artifact) => {
-                let file_name = path
-                    .file_name()
-                    .expect("a shader source has a file name")
-                    .to_string_lossy()
-                    .to_string();
+                let file_name =
+                    path.file_name().expect("a shader source has a file name").to_string_lossy().to_string();
                 let spv = out.join(format!("{file_name}.spv"));
                 std::fs::write(&spv, artifact.as_binary_u8()).unwrap_or_else(|e| panic!("{}: {e}", spv.display()));
                 let ident = file_name.replace(['.', '-'], "_").to_uppercase();

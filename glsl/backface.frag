@@ -3,8 +3,6 @@
 // face's linear depth, for depth peeling (fig. 5).
 
 layout(location = 0) in vec3 v_view_position;
-layout(location = 1) in vec3 v_view_normal;
-layout(location = 2) in vec2 v_uv;
 
 layout(location = 0) out float out_backface_depth;
 

@@ -12,6 +12,7 @@
 
 layout(set = 1, binding = 0) uniform sampler2D view_depth;
 layout(set = 1, binding = 1) uniform sampler2D normals;
+layout(set = 1, binding = 2) uniform sampler2DArray sample_directions;
 
 layout(location = 0) out float out_occlusion;
 

@@ -20,6 +20,7 @@ layout(set = 1, binding = 0) uniform sampler2D view_depth;
 layout(set = 1, binding = 1) uniform sampler2D normals;
 layout(set = 1, binding = 2) uniform sampler2D albedo;
 layout(set = 1, binding = 3) uniform sampler2D backface_depth;
+layout(set = 1, binding = 4) uniform sampler2DArray sample_directions;
 
 layout(location = 0) out vec4 out_ldir; // rgb: L_dir, a: visibility
 

@@ -7,10 +7,7 @@ use std::path::PathBuf;
 pub enum Error {
     /// A Vulkan call returned an error code.
     #[error("Vulkan: {call} failed: {result:?}")]
-    Vk {
-        call: &'static str,
-        result: ash::vk::Result,
-    },
+    Vk { call: &'static str, result: ash::vk::Result },
     /// The Vulkan loader could not be opened.
     #[error("Vulkan loader: {0} (is libvulkan1 installed? on Debian: apt-get install libvulkan1 mesa-vulkan-drivers)")]
     Loader(String),
@@ -29,11 +26,7 @@ pub enum Error {
     Limit(String),
     /// A scene, OBJ, MTL or texture file is wrong. `line` is 1-based where known.
     #[error("{}{}: {message}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
-    Input {
-        path: PathBuf,
-        line: Option<usize>,
-        message: String,
-    },
+    Input { path: PathBuf, line: Option<usize>, message: String },
     /// A setting, flag or output name is wrong.
     #[error("{0}")]
     Settings(String),
@@ -52,11 +45,7 @@ pub enum Error {
 impl Error {
     /// An input error at a file and optional line.
     pub fn input(path: impl Into<PathBuf>, line: Option<usize>, message: impl Into<String>) -> Self {
-        Error::Input {
-            path: path.into(),
-            line,
-            message: message.into(),
-        }
+        Error::Input { path: path.into(), line, message: message.into() }
     }
 }
 

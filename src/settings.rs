@@ -49,11 +49,7 @@ impl LightSelection {
             on.push(index);
             on.sort_unstable();
         }
-        *self = if on.len() == count {
-            LightSelection::All
-        } else {
-            LightSelection::Only(on)
-        };
+        *self = if on.len() == count { LightSelection::All } else { LightSelection::Only(on) };
     }
 }
 
@@ -187,10 +183,7 @@ fn parse_bool(key: &str, value: &str) -> Result<bool, String> {
 }
 
 fn parse_f32(key: &str, value: &str, min: f32, max: f32) -> Result<f32, String> {
-    let v: f32 = value
-        .trim()
-        .parse()
-        .map_err(|_| format!("{key}: expected a number, got \"{value}\""))?;
+    let v: f32 = value.trim().parse().map_err(|_| format!("{key}: expected a number, got \"{value}\""))?;
     if !v.is_finite() || v < min || v > max {
         return Err(format!("{key}: {v} is outside {min}..={max}"));
     }
@@ -198,10 +191,7 @@ fn parse_f32(key: &str, value: &str, min: f32, max: f32) -> Result<f32, String> 
 }
 
 fn parse_u32(key: &str, value: &str, min: u32, max: u32) -> Result<u32, String> {
-    let v: u32 = value
-        .trim()
-        .parse()
-        .map_err(|_| format!("{key}: expected a whole number, got \"{value}\""))?;
+    let v: u32 = value.trim().parse().map_err(|_| format!("{key}: expected a whole number, got \"{value}\""))?;
     if v < min || v > max {
         return Err(format!("{key}: {v} is outside {min}..={max}"));
     }
@@ -214,14 +204,8 @@ pub fn parse_samples(value: &str) -> Result<(u32, u32), String> {
         .trim()
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("samples: expected PHIxTHETA such as 4x4, got \"{value}\""))?;
-    let phi: u32 = a
-        .trim()
-        .parse()
-        .map_err(|_| format!("samples: \"{a}\" is not a whole number"))?;
-    let theta: u32 = b
-        .trim()
-        .parse()
-        .map_err(|_| format!("samples: \"{b}\" is not a whole number"))?;
+    let phi: u32 = a.trim().parse().map_err(|_| format!("samples: \"{a}\" is not a whole number"))?;
+    let theta: u32 = b.trim().parse().map_err(|_| format!("samples: \"{b}\" is not a whole number"))?;
     if phi == 0 || theta == 0 {
         return Err(format!("samples: {phi}x{theta} has no directions; both factors must be at least 1"));
     }
@@ -261,10 +245,9 @@ impl Settings {
                     list => {
                         let mut out = Vec::new();
                         for part in list.split(',') {
-                            let i: usize = part
-                                .trim()
-                                .parse()
-                                .map_err(|_| format!("lights: \"{part}\" is not a light index (expected all, none or e.g. 0,2)"))?;
+                            let i: usize = part.trim().parse().map_err(|_| {
+                                format!("lights: \"{part}\" is not a light index (expected all, none or e.g. 0,2)")
+                            })?;
                             out.push(i);
                         }
                         out.sort_unstable();
@@ -274,10 +257,8 @@ impl Settings {
                 }
             }
             "seed" => {
-                self.seed = value
-                    .trim()
-                    .parse()
-                    .map_err(|_| format!("seed: expected a whole number, got \"{value}\""))?
+                self.seed =
+                    value.trim().parse().map_err(|_| format!("seed: expected a whole number, got \"{value}\""))?
             }
             "tile" => self.tile = parse_u32(key, value, 1, 16)?,
             "backface" => self.backface = parse_bool(key, value)?,
@@ -309,9 +290,8 @@ impl Settings {
 
     /// Applies `key=value`.
     pub fn apply(&mut self, assignment: &str) -> Result<(), String> {
-        let (key, value) = assignment
-            .split_once('=')
-            .ok_or_else(|| format!("--set expects key=value, got \"{assignment}\""))?;
+        let (key, value) =
+            assignment.split_once('=').ok_or_else(|| format!("--set expects key=value, got \"{assignment}\""))?;
         self.set(key, value)
     }
 
@@ -361,10 +341,7 @@ impl Settings {
 
 impl fmt::Display for Settings {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let parts: Vec<String> = KNOWN
-            .iter()
-            .filter_map(|(k, _)| self.get(k).map(|v| format!("{k}={v}")))
-            .collect();
+        let parts: Vec<String> = KNOWN.iter().filter_map(|(k, _)| self.get(k).map(|v| format!("{k}={v}"))).collect();
         write!(f, "{}", parts.join(" "))
     }
 }

@@ -30,7 +30,6 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
 } frame;
 
 layout(set = 0, binding = 1) uniform sampler2D sky_map;
-layout(set = 0, binding = 2) uniform sampler2DArray sample_directions;
 
 // True where the scene's sky is an equirectangular map (set per frame, not branched on).
 layout(constant_id = 0) const bool SKY_IS_MAP = false;

@@ -39,11 +39,8 @@ fn write_access(target: Target) -> Access {
 /// writes that overwrite the whole image (every pass clears or covers its outputs).
 pub fn transition(device: &crate::vk::Device, cmd: vk::CommandBuffer, targets: &mut Targets, io: &PassIo) {
     let mut barriers = Vec::new();
-    let accesses = io
-        .reads
-        .iter()
-        .map(|t| (*t, Access::FragmentSampled))
-        .chain(io.writes.iter().map(|t| (*t, write_access(*t))));
+    let accesses =
+        io.reads.iter().map(|t| (*t, Access::FragmentSampled)).chain(io.writes.iter().map(|t| (*t, write_access(*t))));
     for (target, access) in accesses {
         let Some(entry) = targets.entry_mut(target) else { continue };
         if let Some(t) = entry.state.transition(access, access.writes()) {
@@ -69,24 +66,12 @@ pub fn record_frame(
     for (name, io, pass) in passes {
         transition(ctx.device, ctx.cmd, targets, io);
         ctx.device.begin_label(ctx.cmd, name);
-        let start = if per_pass {
-            timestamps.write(ctx.cmd, vk::PipelineStageFlags2::TOP_OF_PIPE)
-        } else {
-            None
-        };
+        let start = if per_pass { timestamps.write(ctx.cmd, vk::PipelineStageFlags2::TOP_OF_PIPE) } else { None };
         pass.record(ctx);
         // The end stamp waits for all earlier work, so start..end is the pass's span.
-        let end = if per_pass {
-            timestamps.write(ctx.cmd, vk::PipelineStageFlags2::ALL_COMMANDS)
-        } else {
-            None
-        };
+        let end = if per_pass { timestamps.write(ctx.cmd, vk::PipelineStageFlags2::ALL_COMMANDS) } else { None };
         ctx.device.end_label(ctx.cmd);
-        stamps.passes.push(PassStamps {
-            name: name.clone(),
-            start,
-            end,
-        });
+        stamps.passes.push(PassStamps { name: name.clone(), start, end });
     }
     stamps.frame_end = timestamps.write(ctx.cmd, vk::PipelineStageFlags2::ALL_COMMANDS);
     stamps
@@ -111,11 +96,7 @@ impl FrameStamps {
             _ => None,
         };
         FrameTimings {
-            passes: self
-                .passes
-                .iter()
-                .filter_map(|p| span(p.start, p.end).map(|ms| (p.name.clone(), ms)))
-                .collect(),
+            passes: self.passes.iter().filter_map(|p| span(p.start, p.end).map(|ms| (p.name.clone(), ms))).collect(),
             frame_ms: span(self.frame_start, self.frame_end).unwrap_or(0.0),
         }
     }

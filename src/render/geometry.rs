@@ -8,7 +8,10 @@ use glam::{Mat4, Vec3};
 
 use crate::error::Result;
 use crate::scene::{Scene, Vertex};
-use crate::vk::{pipeline, upload, Binding, Buffer, DescriptorPool, DescriptorSetLayout, Device, Image, ImageDesc, Sampler, VertexLayout, Write};
+use crate::vk::{
+    pipeline, upload, Binding, Buffer, DescriptorPool, DescriptorSetLayout, Device, Image, ImageDesc, Sampler,
+    VertexLayout, Write,
+};
 
 /// Per-draw push constants, mirrored by `glsl/common/draw.glsl`.
 #[derive(Clone, Copy, Debug)]
@@ -53,16 +56,14 @@ pub struct GpuScene {
     pub main_pivot: Vec3,
 }
 
-/// Vertex layout of [`Vertex`].
-pub fn vertex_layout() -> VertexLayout {
-    VertexLayout {
-        stride: std::mem::size_of::<Vertex>() as u32,
-        attributes: vec![
-            (0, vk::Format::R32G32B32_SFLOAT, 0),
-            (1, vk::Format::R32G32B32_SFLOAT, 12),
-            (2, vk::Format::R32G32_SFLOAT, 24),
-        ],
+/// Vertex layout of [`Vertex`]: position, normal, uv; or the position alone.
+pub fn vertex_layout(position_only: bool) -> VertexLayout {
+    let mut attributes = vec![(0, vk::Format::R32G32B32_SFLOAT, 0)];
+    if !position_only {
+        attributes.push((1, vk::Format::R32G32B32_SFLOAT, 12));
+        attributes.push((2, vk::Format::R32G32_SFLOAT, 24));
     }
+    VertexLayout { stride: std::mem::size_of::<Vertex>() as u32, attributes }
 }
 
 impl GpuScene {
@@ -79,8 +80,12 @@ impl GpuScene {
             indices.extend_from_slice(&m.indices);
         }
         // SAFETY: Vertex is repr(C) f32 data; u32 indices likewise.
-        let vbytes = unsafe { std::slice::from_raw_parts(vertices.as_ptr() as *const u8, std::mem::size_of_val(vertices.as_slice())) };
-        let ibytes = unsafe { std::slice::from_raw_parts(indices.as_ptr() as *const u8, std::mem::size_of_val(indices.as_slice())) };
+        let vbytes = unsafe {
+            std::slice::from_raw_parts(vertices.as_ptr() as *const u8, std::mem::size_of_val(vertices.as_slice()))
+        };
+        let ibytes = unsafe {
+            std::slice::from_raw_parts(indices.as_ptr() as *const u8, std::mem::size_of_val(indices.as_slice()))
+        };
         let vertex_buffer = upload::buffer(device, "scene vertices", vk::BufferUsageFlags::VERTEX_BUFFER, vbytes)?;
         let index_buffer = upload::buffer(device, "scene indices", vk::BufferUsageFlags::INDEX_BUFFER, ibytes)?;
 
@@ -101,7 +106,7 @@ impl GpuScene {
                     vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
                 ),
             )?;
-            upload::image(device, &image, &[rgba.clone()])?;
+            upload::image(device, &image, std::slice::from_ref(rgba))?;
             textures.push(image);
         }
         let bindings = [Binding::fragment_image(0)];
@@ -110,15 +115,7 @@ impl GpuScene {
         let mut sets = Vec::new();
         for t in &textures {
             let set = pool.allocate(&texture_layout, &t.desc.name)?;
-            pipeline::write_set(
-                device,
-                set,
-                &[Write::Image {
-                    binding: 0,
-                    view: t.view,
-                    sampler: sampler.raw,
-                }],
-            );
+            pipeline::write_set(device, set, &[Write::Image { binding: 0, view: t.view, sampler: sampler.raw }]);
             sets.push(set);
         }
         let white = sets.len() - 1;
@@ -198,9 +195,14 @@ impl GpuScene {
             device.raw.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
             for d in &self.draws {
                 if let Some(index) = texture_set_index {
-                    device
-                        .raw
-                        .cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, index, &[d.texture_set], &[]);
+                    device.raw.cmd_bind_descriptor_sets(
+                        cmd,
+                        vk::PipelineBindPoint::GRAPHICS,
+                        layout,
+                        index,
+                        &[d.texture_set],
+                        &[],
+                    );
                 }
                 let mut push = self.push_for(d, main_rotation_deg);
                 push.flags[1] = view_slot as f32;

@@ -35,8 +35,8 @@ use crate::error::{Error, Result};
 use crate::scene::{Camera, Scene, Sky};
 use crate::settings::{Mode, Settings};
 use crate::vk::{
-    commands, upload, Binding, Buffer, CommandPool, DescriptorPool, DescriptorSetLayout, Device, Fence, Image, ImageDesc,
-    ImageState, Sampler, Timestamps, Write,
+    commands, upload, Binding, Buffer, CommandPool, DescriptorPool, DescriptorSetLayout, Device, Fence, Image,
+    ImageDesc, ImageState, Sampler, Timestamps, Write,
 };
 
 /// What a planned pass is.
@@ -76,32 +76,19 @@ pub struct FramePlan {
 
 impl FramePlan {
     fn add(&mut self, name: &str, kind: PassKind, io: PassIo) {
-        self.passes.push(PlannedPass {
-            name: name.to_string(),
-            kind,
-            io,
-        });
+        self.passes.push(PlannedPass { name: name.to_string(), kind, io });
     }
 
     fn leave_out(&mut self, name: &str, reason: impl Into<String>) {
-        self.left_out.push(LeftOut {
-            name: name.to_string(),
-            reason: reason.into(),
-        });
+        self.left_out.push(LeftOut { name: name.to_string(), reason: reason.into() });
     }
 
     /// Adds the two directions of a geometry-aware blur from `source` to `dest`.
     fn add_blur(&mut self, name: &str, source: Target, scratch: Target, dest: Target) {
-        for (suffix, s, d, direction) in [("h", source, scratch, Direction::Horizontal), ("v", scratch, dest, Direction::Vertical)] {
-            self.add(
-                &format!("{name}_{suffix}"),
-                PassKind::Blur {
-                    source: s,
-                    dest: d,
-                    direction,
-                },
-                BlurPass::io(s, d),
-            );
+        for (suffix, s, d, direction) in
+            [("h", source, scratch, Direction::Horizontal), ("v", scratch, dest, Direction::Vertical)]
+        {
+            self.add(&format!("{name}_{suffix}"), PassKind::Blur { source: s, dest: d, direction }, BlurPass::io(s, d));
         }
     }
 
@@ -212,14 +199,7 @@ pub fn plan_frame(settings: &Settings) -> Result<FramePlan> {
             output.needs
         )));
     }
-    plan.add(
-        "display",
-        PassKind::Display {
-            shown,
-            view: output.view,
-        },
-        DisplayPass::io(shown),
-    );
+    plan.add("display", PassKind::Display { shown, view: output.view }, DisplayPass::io(shown));
     Ok(plan)
 }
 
@@ -258,10 +238,7 @@ pub struct RendererOptions {
 
 impl Default for RendererOptions {
     fn default() -> Self {
-        RendererOptions {
-            frames_in_flight: 1,
-            pass_timestamps: true,
-        }
+        RendererOptions { frames_in_flight: 1, pass_timestamps: true }
     }
 }
 
@@ -307,15 +284,16 @@ pub struct Renderer {
 }
 
 /// Bindings of set 0 (mirrored in `glsl/common/frame.glsl`).
-const FRAME_BINDINGS: [Binding; 3] = [
+const FRAME_BINDINGS: [Binding; 2] = [
     Binding {
         binding: 0,
         kind: vk::DescriptorType::UNIFORM_BUFFER,
         count: 1,
-        stages: vk::ShaderStageFlags::from_raw(vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw()),
+        stages: vk::ShaderStageFlags::from_raw(
+            vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw(),
+        ),
     },
     Binding::fragment_image(1),
-    Binding::fragment_image(2),
 ];
 
 /// Checks a requested size against the device.
@@ -331,7 +309,14 @@ pub fn check_size(device: &Device, width: u32, height: u32) -> Result<()> {
 
 impl Renderer {
     /// Uploads `scene` and builds the frame for `settings` at `width`×`height`.
-    pub fn new(device: Arc<Device>, scene: &Scene, settings: &Settings, width: u32, height: u32, options: RendererOptions) -> Result<Renderer> {
+    pub fn new(
+        device: Arc<Device>,
+        scene: &Scene,
+        settings: &Settings,
+        width: u32,
+        height: u32,
+        options: RendererOptions,
+    ) -> Result<Renderer> {
         check_size(&device, width, height)?;
         let samples = settings.sample_count();
         if samples > device.max_array_layers() {
@@ -410,7 +395,8 @@ impl Renderer {
         let mut targets = Targets::new(device, width, height, &plan.target_usage())?;
         if plan.target_usage().contains_key(&Target::SampleDirections) {
             // M×M×N texels: independent of the window (issue: memory does not grow).
-            let pattern = SamplePattern::generate(settings.samples_phi, settings.samples_theta, settings.tile, settings.seed);
+            let pattern =
+                SamplePattern::generate(settings.samples_phi, settings.samples_theta, settings.tile, settings.seed);
             let sample_image = Image::new(
                 device,
                 ImageDesc::new_array(
@@ -419,7 +405,9 @@ impl Renderer {
                     pattern.tile,
                     pattern.tile,
                     pattern.count(),
-                    vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::TRANSFER_SRC,
+                    vk::ImageUsageFlags::SAMPLED
+                        | vk::ImageUsageFlags::TRANSFER_DST
+                        | vk::ImageUsageFlags::TRANSFER_SRC,
                 ),
             )?;
             let half = pattern.as_half();
@@ -432,22 +420,16 @@ impl Renderer {
         let (lo, hi) = scene_depth_range(scene);
         let mut passes: Vec<(String, PassIo, Box<dyn Pass>)> = Vec::new();
         {
-            let ctx = BuildCtx {
-                device,
-                targets: &targets,
-                frame_layout,
-                nearest,
-                settings,
-                scene,
-                geometry,
-            };
+            let ctx = BuildCtx { device, targets: &targets, frame_layout, nearest, settings, scene, geometry };
             for p in &plan.passes {
                 let pass: Box<dyn Pass> = match &p.kind {
                     PassKind::Gbuffer => Box::new(GbufferPass::new(&ctx)?),
                     PassKind::Backface => Box::new(BackfacePass::new(&ctx)?),
                     PassKind::Ssdo => Box::new(SsdoPass::new(&ctx)?),
                     PassKind::Ssao => Box::new(SsaoPass::new(&ctx)?),
-                    PassKind::Blur { source, dest, direction } => Box::new(BlurPass::new(&ctx, &p.name, *source, *dest, *direction)?),
+                    PassKind::Blur { source, dest, direction } => {
+                        Box::new(BlurPass::new(&ctx, &p.name, *source, *dest, *direction)?)
+                    }
                     PassKind::Lighting { pbr_only } => Box::new(LightingPass::new(&ctx, *pbr_only)?),
                     PassKind::Accumulate { mode, blurred } => Box::new(AccumulatePass::new(&ctx, *mode, *blurred)?),
                     PassKind::Display { shown, view } => Box::new(DisplayPass::new(&ctx, *shown, *view, (lo, hi))?),
@@ -458,30 +440,18 @@ impl Renderer {
         Ok(Frame { plan, targets, passes })
     }
 
-    /// Points every frame-in-flight's set 0 at its uniforms, the sky and the sample
-    /// array. A frame without the array (PBR mode) has no pass that reads binding 2.
+    /// Points every frame-in-flight's set 0 at its uniforms and the sky.
     fn write_frame_sets(&self) {
         for c in &self.contexts {
-            let mut writes = vec![
+            let writes = [
                 Write::Uniform {
                     binding: 0,
                     buffer: c.uniforms.raw,
                     offset: 0,
                     range: std::mem::size_of::<FrameUniforms>() as u64,
                 },
-                Write::Image {
-                    binding: 1,
-                    view: self.sky_image.view,
-                    sampler: self.sky_sampler.raw,
-                },
+                Write::Image { binding: 1, view: self.sky_image.view, sampler: self.sky_sampler.raw },
             ];
-            if self.frame.targets.contains(Target::SampleDirections) {
-                writes.push(Write::Image {
-                    binding: 2,
-                    view: self.frame.targets.get(Target::SampleDirections).view,
-                    sampler: self.nearest.raw,
-                });
-            }
             crate::vk::pipeline::write_set(&self.device, c.set, &writes);
         }
     }
@@ -510,10 +480,18 @@ impl Renderer {
         // Plan first, so that a bad output name leaves the renderer as it was.
         plan_frame(settings)?;
         self.wait_all()?;
-        let frame = Self::build_frame(&self.device, &self.scene, settings, &self.geometry, &self.frame_layout, &self.nearest, self.width, self.height)?;
+        let frame = Self::build_frame(
+            &self.device,
+            &self.scene,
+            settings,
+            &self.geometry,
+            &self.frame_layout,
+            &self.nearest,
+            self.width,
+            self.height,
+        )?;
         self.frame = frame;
         self.settings = settings.clone();
-        self.write_frame_sets();
         Ok(())
     }
 
@@ -524,10 +502,18 @@ impl Renderer {
         }
         check_size(&self.device, width, height)?;
         self.wait_all()?;
-        self.frame = Self::build_frame(&self.device, &self.scene, &self.settings, &self.geometry, &self.frame_layout, &self.nearest, width, height)?;
+        self.frame = Self::build_frame(
+            &self.device,
+            &self.scene,
+            &self.settings,
+            &self.geometry,
+            &self.frame_layout,
+            &self.nearest,
+            width,
+            height,
+        )?;
         self.width = width;
         self.height = height;
-        self.write_frame_sets();
         Ok(())
     }
 
@@ -656,18 +642,16 @@ impl Renderer {
         let format = target.format();
         let texel = crate::vk::resources::texel_bytes(format);
         let size = w as u64 * h as u64 * layers as u64 * texel;
-        let buffer = Buffer::new(&device, &format!("read {}", target.name()), size, vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuToCpu)?;
+        let buffer = Buffer::new(
+            &device,
+            &format!("read {}", target.name()),
+            size,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )?;
         let targets = &mut self.frame.targets;
         commands::one_shot(&device, &format!("read {}", target.name()), |cmd| {
-            executor::transition(
-                &device,
-                cmd,
-                targets,
-                &PassIo {
-                    reads: vec![],
-                    writes: vec![],
-                },
-            );
+            executor::transition(&device, cmd, targets, &PassIo { reads: vec![], writes: vec![] });
             let entry = targets.entry_mut(target).expect("checked above");
             if let Some(t) = entry.state.transition(crate::vk::Access::TransferSrc, false) {
                 let barriers = [crate::vk::sync::image_barrier(entry.image.raw, entry.image.full_range(), &t)];
@@ -684,28 +668,22 @@ impl Renderer {
                     layer_count: layers,
                 },
                 image_offset: vk::Offset3D::default(),
-                image_extent: vk::Extent3D {
-                    width: w,
-                    height: h,
-                    depth: 1,
-                },
+                image_extent: vk::Extent3D { width: w, height: h, depth: 1 },
             };
             unsafe {
-                device
-                    .raw
-                    .cmd_copy_image_to_buffer(cmd, entry.image.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, buffer.raw, &[region])
+                device.raw.cmd_copy_image_to_buffer(
+                    cmd,
+                    entry.image.raw,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    buffer.raw,
+                    &[region],
+                )
             };
             Ok(())
         })?;
         let bytes = buffer.read()?;
         let (channels, data) = decode(format, bytes);
-        Ok(TargetPixels {
-            target,
-            width: w,
-            height: h * layers,
-            channels,
-            data,
-        })
+        Ok(TargetPixels { target, width: w, height: h * layers, channels, data })
     }
 
     /// The shown image as sRGB bytes.
@@ -724,18 +702,17 @@ impl Renderer {
                 ]
             })
             .collect();
-        image::RgbaImage::from_raw(px.width, px.height, bytes).ok_or_else(|| Error::Settings("display read-back has the wrong size".into()))
+        image::RgbaImage::from_raw(px.width, px.height, bytes)
+            .ok_or_else(|| Error::Settings("display read-back has the wrong size".into()))
     }
 
     /// Bytes of GPU memory by what holds them: every target, the scene, the sky.
     pub fn memory(&self) -> Vec<(String, u64)> {
-        let mut rows: Vec<(String, u64)> = self.frame.targets.memory().into_iter().map(|(t, b)| (t.name().to_string(), b)).collect();
+        let mut rows: Vec<(String, u64)> =
+            self.frame.targets.memory().into_iter().map(|(t, b)| (t.name().to_string(), b)).collect();
         rows.push(("scene geometry and textures".into(), self.geometry.bytes()));
         rows.push(("sky map".into(), self.sky_image.bytes));
-        rows.push((
-            "uniform buffers".into(),
-            self.contexts.iter().map(|c| c.uniforms.bytes()).sum(),
-        ));
+        rows.push(("uniform buffers".into(), self.contexts.iter().map(|c| c.uniforms.bytes()).sum()));
         rows
     }
 }
@@ -754,18 +731,18 @@ fn upload_sky(device: &Arc<Device>, sky: &Sky) -> Result<(Image, f32)> {
         Sky::Constant(_) => ("sky (constant)".to_string(), vec![(1, 1, vec![[1.0f32; 4]])], 1, 1),
         Sky::Map { map, .. } => (format!("sky {}", map.name), map.mip_chain(), map.width, map.height),
     };
-    let mut desc = ImageDesc::new_2d(name, vk::Format::R16G16B16A16_SFLOAT, w, h, vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST);
+    let mut desc = ImageDesc::new_2d(
+        name,
+        vk::Format::R16G16B16A16_SFLOAT,
+        w,
+        h,
+        vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+    );
     desc.mips = levels.len() as u32;
     let image = Image::new(device, desc)?;
     let bytes: Vec<Vec<u8>> = levels
         .iter()
-        .map(|(_, _, texels)| {
-            texels
-                .iter()
-                .flatten()
-                .flat_map(|v| half::f16::from_f32(*v).to_le_bytes())
-                .collect()
-        })
+        .map(|(_, _, texels)| texels.iter().flatten().flat_map(|v| half::f16::from_f32(*v).to_le_bytes()).collect())
         .collect();
     upload::image(device, &image, &bytes)?;
     Ok((image, (w * h) as f32))
@@ -809,7 +786,9 @@ fn decode(format: vk::Format, bytes: &[u8]) -> (u32, Vec<f32>) {
             4,
             bytes
                 .chunks_exact(4)
-                .flat_map(|c| [srgb8_to_linear(c[0]), srgb8_to_linear(c[1]), srgb8_to_linear(c[2]), c[3] as f32 / 255.0])
+                .flat_map(|c| {
+                    [srgb8_to_linear(c[0]), srgb8_to_linear(c[1]), srgb8_to_linear(c[2]), c[3] as f32 / 255.0]
+                })
                 .collect(),
         ),
         _ => (4, bytes.iter().map(|b| *b as f32 / 255.0).collect()),
@@ -834,6 +813,7 @@ pub fn linear_to_srgb8(v: f32) -> u8 {
 }
 
 #[cfg(test)]
+#[allow(clippy::field_reassign_with_default)]
 mod tests {
     use super::*;
 
@@ -902,7 +882,12 @@ mod tests {
                 let mut written = vec![Target::SampleDirections];
                 for p in &plan.passes {
                     for r in &p.io.reads {
-                        assert!(written.contains(r), "{mode:?} blur={blur}: {} reads {} before it is written", p.name, r.name());
+                        assert!(
+                            written.contains(r),
+                            "{mode:?} blur={blur}: {} reads {} before it is written",
+                            p.name,
+                            r.name()
+                        );
                     }
                     written.extend(&p.io.writes);
                 }

@@ -119,10 +119,12 @@ mod tests {
         let pixels = 16;
         let mut mean = 0.0;
         for px in 0..pixels {
-            let s: f32 = (0..n).map(|i| {
-                let t = p.data[i * pixels + px];
-                t[2] / t[3] * (TAU / n as f32)
-            }).sum();
+            let s: f32 = (0..n)
+                .map(|i| {
+                    let t = p.data[i * pixels + px];
+                    t[2] / t[3] * (TAU / n as f32)
+                })
+                .sum();
             mean += s / pixels as f32;
         }
         assert!((mean - std::f32::consts::PI).abs() < 0.02, "{mean}");

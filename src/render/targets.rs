@@ -48,6 +48,27 @@ pub enum Target {
 }
 
 impl Target {
+    /// Every target, in frame order.
+    pub const ALL: [Target; 17] = [
+        Target::Depth,
+        Target::ViewDepth,
+        Target::Normal,
+        Target::Albedo,
+        Target::Material,
+        Target::BackfaceDepth,
+        Target::SampleDirections,
+        Target::LdirRaw,
+        Target::LdirBlurH,
+        Target::LdirBlurred,
+        Target::SsaoRaw,
+        Target::SsaoBlurH,
+        Target::SsaoBlurred,
+        Target::Lspecular,
+        Target::Lpbr,
+        Target::Final,
+        Target::Display,
+    ];
+
     /// The image's debug name.
     pub fn name(self) -> &'static str {
         match self {
@@ -113,20 +134,25 @@ pub struct Targets {
 
 impl Targets {
     /// Creates the screen-sized targets in `wanted` with the usage each needs.
-    pub fn new(device: &Arc<Device>, width: u32, height: u32, wanted: &BTreeMap<Target, vk::ImageUsageFlags>) -> Result<Targets> {
+    pub fn new(
+        device: &Arc<Device>,
+        width: u32,
+        height: u32,
+        wanted: &BTreeMap<Target, vk::ImageUsageFlags>,
+    ) -> Result<Targets> {
         let mut images = BTreeMap::new();
         for (target, usage) in wanted {
             if !target.is_screen_sized() {
                 continue;
             }
-            let desc = ImageDesc::new_2d(target.name(), target.format(), width, height, *usage | vk::ImageUsageFlags::TRANSFER_SRC);
-            images.insert(
-                *target,
-                TargetImage {
-                    image: Image::new(device, desc)?,
-                    state: ImageState::default(),
-                },
+            let desc = ImageDesc::new_2d(
+                target.name(),
+                target.format(),
+                width,
+                height,
+                *usage | vk::ImageUsageFlags::TRANSFER_SRC,
             );
+            images.insert(*target, TargetImage { image: Image::new(device, desc)?, state: ImageState::default() });
         }
         Ok(Targets { width, height, images })
     }
@@ -138,11 +164,7 @@ impl Targets {
 
     /// The image of `target`. The plan guarantees every target a pass names exists.
     pub fn get(&self, target: Target) -> &Image {
-        &self
-            .images
-            .get(&target)
-            .unwrap_or_else(|| panic!("target {} is not part of this frame", target.name()))
-            .image
+        &self.images.get(&target).unwrap_or_else(|| panic!("target {} is not part of this frame", target.name())).image
     }
 
     /// The image and its state, if this frame has it.
@@ -162,9 +184,6 @@ impl Targets {
 
     /// The extent of the screen-sized targets.
     pub fn extent(&self) -> vk::Extent2D {
-        vk::Extent2D {
-            width: self.width,
-            height: self.height,
-        }
+        vk::Extent2D { width: self.width, height: self.height }
     }
 }

@@ -50,7 +50,14 @@ pub struct FrameUniforms {
 impl FrameUniforms {
     /// Fills the uniforms for `camera` at `width`×`height`, with the scene lights that
     /// `settings` switches on (at most [`MAX_LIGHTS`]).
-    pub fn new(scene: &Scene, camera: &Camera, settings: &Settings, width: u32, height: u32, sky_lod: f32) -> FrameUniforms {
+    pub fn new(
+        scene: &Scene,
+        camera: &Camera,
+        settings: &Settings,
+        width: u32,
+        height: u32,
+        sky_lod: f32,
+    ) -> FrameUniforms {
         let aspect = width as f32 / height.max(1) as f32;
         let view = camera.view();
         let proj = camera.projection(aspect);

@@ -107,13 +107,13 @@ struct LightEntry {
 
 /// Material values a shape or mesh entry may set (serde's `flatten` cannot be combined
 /// with `deny_unknown_fields`, so each entry lists them itself).
-fn material_override(albedo: Option<Rgb>, specular: Option<Rgb>, roughness: Option<f32>, bounce: Option<bool>) -> MaterialOverride {
-    MaterialOverride {
-        albedo: albedo.map(Rgb::vec),
-        specular: specular.map(Rgb::vec),
-        roughness,
-        bounce,
-    }
+fn material_override(
+    albedo: Option<Rgb>,
+    specular: Option<Rgb>,
+    roughness: Option<f32>,
+    bounce: Option<bool>,
+) -> MaterialOverride {
+    MaterialOverride { albedo: albedo.map(Rgb::vec), specular: specular.map(Rgb::vec), roughness, bounce }
 }
 
 #[derive(Debug, Deserialize)]
@@ -193,7 +193,8 @@ fn line_of(text: &str, offset: usize) -> usize {
 /// Loads and parses a scene file.
 pub fn load_scene(files: &Files, path: &Path) -> Result<Scene> {
     let bytes = files.read(path)?;
-    let text = String::from_utf8(bytes).map_err(|_| Error::input(path, None, "not UTF-8 text: not a TOML scene file?"))?;
+    let text =
+        String::from_utf8(bytes).map_err(|_| Error::input(path, None, "not UTF-8 text: not a TOML scene file?"))?;
     parse_scene(files, &text, path)
 }
 
@@ -227,7 +228,11 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
                 (Some(r), None) => {
                     let r = r.vec();
                     if !r.is_finite() || r.min_element() < 0.0 {
-                        return Err(Error::input(path, at(span), format!("sky radiance {r:?} must be finite and non-negative")));
+                        return Err(Error::input(
+                            path,
+                            at(span),
+                            format!("sky radiance {r:?} must be finite and non-negative"),
+                        ));
                     }
                     Sky::Constant(r)
                 }
@@ -257,7 +262,11 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
             return Err(Error::input(path, at(span), "light position must be finite"));
         }
         if !intensity.is_finite() || intensity.min_element() < 0.0 {
-            return Err(Error::input(path, at(span), format!("light intensity {intensity:?} must be finite and non-negative")));
+            return Err(Error::input(
+                path,
+                at(span),
+                format!("light intensity {intensity:?} must be finite and non-negative"),
+            ));
         }
         lights.push(PointLight {
             name: l.name.unwrap_or_else(|| format!("light {i}")),
@@ -281,7 +290,8 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
     for entry in file.mesh {
         let span = entry.span();
         let m = entry.into_inner();
-        let transform = placement(m.scale, m.rotate, m.translate).map_err(|msg| Error::input(path, at(span.clone()), msg))?;
+        let transform =
+            placement(m.scale, m.rotate, m.translate).map_err(|msg| Error::input(path, at(span.clone()), msg))?;
         let obj_path = files.resolve(path, &m.obj);
         let options = ObjOptions {
             exclude: m.exclude.clone(),
@@ -293,11 +303,12 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
                 .collect(),
             recompute_normals: m.recompute_normals,
         };
-        let parts = load_obj(files, &obj_path, &options, &mut scene.materials, &mut scene.textures).map_err(|e| match e {
-            // A missing OBJ is reported at the line of the scene file that names it.
-            Error::Io { .. } => Error::input(path, at(span.clone()), format!("obj: {e}")),
-            other => other,
-        })?;
+        let parts =
+            load_obj(files, &obj_path, &options, &mut scene.materials, &mut scene.textures).map_err(|e| match e {
+                // A missing OBJ is reported at the line of the scene file that names it.
+                Error::Io { .. } => Error::input(path, at(span.clone()), format!("obj: {e}")),
+                other => other,
+            })?;
         for part in parts {
             scene.meshes.push(Mesh {
                 name: part.name,
@@ -314,7 +325,7 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
         let span = entry.span();
         let s = entry.into_inner();
         let centre = Vec3::from(s.center);
-        if !centre.is_finite() || !(s.radius.is_finite() && s.radius > 0.0) {
+        if !(centre.is_finite() && s.radius.is_finite() && s.radius > 0.0) {
             return Err(Error::input(path, at(span), "sphere needs a finite center and a positive radius"));
         }
         let (vertices, indices) = shapes::sphere(s.radius, s.rings);
@@ -373,20 +384,14 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
                 .join(","),
             other => other.to_string(),
         };
-        scene
-            .settings
-            .set(key, &text_value)
-            .map_err(|m| Error::input(path, line, format!("[settings] {m}")))?;
+        scene.settings.set(key, &text_value).map_err(|m| Error::input(path, line, format!("[settings] {m}")))?;
     }
     scene.validate()?;
     Ok(scene)
 }
 
 fn push_material(scene: &mut Scene, over: &MaterialOverride, name: String) -> usize {
-    let mut m = Material {
-        name,
-        ..Material::default()
-    };
+    let mut m = Material { name, ..Material::default() };
     over.apply(&mut m);
     scene.materials.push(sanitise(m));
     scene.materials.len() - 1
@@ -428,14 +433,7 @@ pub fn load_bare_obj(files: &Files, path: &Path) -> Result<Scene> {
         meshes,
         materials,
         textures,
-        camera: Camera {
-            eye: Vec3::Z,
-            target: Vec3::ZERO,
-            up: Vec3::Y,
-            fov_y_deg: 40.0,
-            near: 0.01,
-            far: 10.0,
-        },
+        camera: Camera { eye: Vec3::Z, target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 40.0, near: 0.01, far: 10.0 },
         lights: Vec::new(),
         sky: Sky::Constant(Vec3::splat(0.6)),
         settings: Settings::default(),
@@ -500,13 +498,15 @@ mod tests {
         assert!(msg.contains("colour"), "{msg}");
         let e = parse(&format!("{CAMERA}[[sphere]]\ncenter = [0, 0, 0]\nradius = \"big\"\n")).unwrap_err();
         assert!(e.to_string().starts_with("t.toml:6:"), "{e}");
-        let e = parse(&format!("{CAMERA}[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\n[settings]\nfoo = 1\n")).unwrap_err();
+        let e =
+            parse(&format!("{CAMERA}[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\n[settings]\nfoo = 1\n")).unwrap_err();
         assert!(e.to_string().starts_with("t.toml:8:") && e.to_string().contains("known settings"), "{e}");
     }
 
     #[test]
     fn degenerate_cameras_name_the_camera_table() {
-        let e = parse("[camera]\neye = [1, 1, 1]\ntarget = [1, 1, 1]\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\n").unwrap_err();
+        let e = parse("[camera]\neye = [1, 1, 1]\ntarget = [1, 1, 1]\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\n")
+            .unwrap_err();
         assert!(e.to_string().contains("equals target"), "{e}");
         assert!(e.to_string().starts_with("t.toml:"), "{e}");
     }

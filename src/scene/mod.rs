@@ -119,11 +119,7 @@ impl Scene {
     /// Loads a `.toml` scene file, or a bare `.obj` (framed automatically, lit by a sky
     /// and one light).
     pub fn load(path: &Path) -> Result<Scene> {
-        let is_obj = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(|e| e.eq_ignore_ascii_case("obj"))
-            .unwrap_or(false);
+        let is_obj = path.extension().and_then(|e| e.to_str()).map(|e| e.eq_ignore_ascii_case("obj")).unwrap_or(false);
         if is_obj {
             file::load_bare_obj(&Files::Disk, path)
         } else {
@@ -164,7 +160,11 @@ impl Scene {
         for m in &self.meshes {
             let n = m.vertices.len() as u32;
             if let Some(bad) = m.indices.iter().find(|i| **i >= n) {
-                return Err(Error::input(&self.source, None, format!("mesh {}: index {bad} out of range (vertices: {n})", m.name)));
+                return Err(Error::input(
+                    &self.source,
+                    None,
+                    format!("mesh {}: index {bad} out of range (vertices: {n})", m.name),
+                ));
             }
             if m.vertices.iter().any(|v| v.position.iter().chain(&v.normal).chain(&v.uv).any(|x| !x.is_finite())) {
                 return Err(Error::input(&self.source, None, format!("mesh {}: a vertex is NaN or infinite", m.name)));
@@ -230,10 +230,7 @@ mod tests {
 
     #[test]
     fn normals_of_a_quad_point_up_and_degenerate_triangles_do_not_make_nan() {
-        let p = |x: f32, z: f32| Vertex {
-            position: [x, 0.0, z],
-            ..Default::default()
-        };
+        let p = |x: f32, z: f32| Vertex { position: [x, 0.0, z], ..Default::default() };
         let mut v = vec![p(0.0, 0.0), p(0.0, 1.0), p(1.0, 1.0), p(1.0, 0.0), p(5.0, 5.0)];
         // Two CCW triangles seen from +Y, plus a zero-area one using vertex 4 three times.
         let idx = [0, 1, 2, 0, 2, 3, 4, 4, 4];

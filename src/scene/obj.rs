@@ -111,14 +111,15 @@ fn scan_obj(path: &Path, bytes: &[u8]) -> Result<Scan> {
                 }
                 for corner in &rest {
                     let mut parts = corner.split('/');
-                    for (slot, (count, what)) in [(nv, "vertex"), (nt, "texture coordinate"), (nn, "normal")].iter().enumerate() {
+                    for (slot, (count, what)) in
+                        [(nv, "vertex"), (nt, "texture coordinate"), (nn, "normal")].iter().enumerate()
+                    {
                         let Some(p) = parts.next() else { break };
                         if p.is_empty() && slot > 0 {
                             continue;
                         }
-                        let k: i64 = p
-                            .parse()
-                            .map_err(|_| err(format!("face corner \"{corner}\": \"{p}\" is not an index")))?;
+                        let k: i64 =
+                            p.parse().map_err(|_| err(format!("face corner \"{corner}\": \"{p}\" is not an index")))?;
                         let resolved = if k > 0 { k - 1 } else { count + k };
                         if k == 0 || resolved < 0 || resolved >= *count {
                             return Err(err(format!(
@@ -190,21 +191,16 @@ fn scan_mtl(path: &Path, bytes: &[u8]) -> Result<BTreeMap<String, usize>> {
 
 /// Loads a texture, rejecting non-images and empty ones.
 fn load_texture(files: &Files, path: &Path, cited_at: &Path, line: Option<usize>) -> Result<Texture> {
-    let bytes = files
-        .read(path)
-        .map_err(|e| Error::input(cited_at, line, format!("texture {}: {e}", path.display())))?;
-    let img = image::load_from_memory(&bytes)
-        .map_err(|e| Error::input(cited_at, line, format!("texture {} is not a readable image: {e}", path.display())))?;
+    let bytes =
+        files.read(path).map_err(|e| Error::input(cited_at, line, format!("texture {}: {e}", path.display())))?;
+    let img = image::load_from_memory(&bytes).map_err(|e| {
+        Error::input(cited_at, line, format!("texture {} is not a readable image: {e}", path.display()))
+    })?;
     if img.width() == 0 || img.height() == 0 {
         return Err(Error::input(cited_at, line, format!("texture {} is empty (0x0)", path.display())));
     }
     let rgba = img.to_rgba8();
-    Ok(Texture {
-        name: path.display().to_string(),
-        width: rgba.width(),
-        height: rgba.height(),
-        rgba: rgba.into_raw(),
-    })
+    Ok(Texture { name: path.display().to_string(), width: rgba.width(), height: rgba.height(), rgba: rgba.into_raw() })
 }
 
 /// Loads `path`, appending its materials and textures to the scene's.
@@ -221,12 +217,8 @@ pub fn load_obj(
     // The MTL loader tobj calls back; failures are kept with the mtllib line.
     let mtl_failure: RefCell<Option<Error>> = RefCell::new(None);
     let mtl_paths: RefCell<Vec<PathBuf>> = RefCell::new(Vec::new());
-    let load_options = tobj::LoadOptions {
-        single_index: true,
-        triangulate: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
+    let load_options =
+        tobj::LoadOptions { single_index: true, triangulate: true, ignore_points: true, ignore_lines: true };
     let result = tobj::load_obj_buf(&mut Cursor::new(&bytes), &load_options, |mtl_name| {
         let name = mtl_name.to_string_lossy().to_string();
         let line = scan.mtllib_lines.iter().find(|(n, _)| *n == name).map(|(_, l)| *l);
@@ -297,7 +289,7 @@ pub fn load_obj(
 
     let mut parts = Vec::new();
     for model in models {
-        if options.exclude.iter().any(|e| *e == model.name) {
+        if options.exclude.contains(&model.name) {
             continue;
         }
         let mesh = model.mesh;
@@ -316,22 +308,15 @@ pub fn load_obj(
                     [0.0; 3]
                 },
                 // OBJ's v grows upwards; image rows grow downwards.
-                uv: if has_uv {
-                    [mesh.texcoords[2 * i], 1.0 - mesh.texcoords[2 * i + 1]]
-                } else {
-                    [0.0; 2]
-                },
+                uv: if has_uv { [mesh.texcoords[2 * i], 1.0 - mesh.texcoords[2 * i + 1]] } else { [0.0; 2] },
             })
             .collect();
         if let Some(bad) = mesh.indices.iter().find(|i| **i as usize >= count) {
             return Err(Error::input(path, None, format!("object {}: index {bad} out of range", model.name)));
         }
         fill_missing_normals(&mut vertices, &mesh.indices, !options.recompute_normals);
-        let material = mesh
-            .material_id
-            .filter(|id| *id < obj_materials.len())
-            .map(|id| base + id)
-            .unwrap_or(default_index);
+        let material =
+            mesh.material_id.filter(|id| *id < obj_materials.len()).map(|id| base + id).unwrap_or(default_index);
         parts.push(ObjPart {
             name: if model.name.is_empty() { path.display().to_string() } else { model.name },
             vertices,

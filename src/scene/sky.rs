@@ -164,21 +164,13 @@ impl SkyMap {
         if bright > 0 {
             log::warn!("{}: {bright} texel channel(s) exceeded {MAX_SKY_RADIANCE} and were clamped", path.display());
         }
-        Ok(SkyMap {
-            name: path.display().to_string(),
-            width,
-            height,
-            texels,
-        })
+        Ok(SkyMap { name: path.display().to_string(), width, height, texels })
     }
 
     /// The map and its box-filtered mip chain down to 1×1, as RGBA half-float levels.
     pub fn mip_chain(&self) -> Vec<(u32, u32, Vec<[f32; 4]>)> {
-        let mut levels = vec![(
-            self.width,
-            self.height,
-            self.texels.iter().map(|t| [t[0], t[1], t[2], 1.0]).collect::<Vec<_>>(),
-        )];
+        let mut levels =
+            vec![(self.width, self.height, self.texels.iter().map(|t| [t[0], t[1], t[2], 1.0]).collect::<Vec<_>>())];
         while let Some((w, h, data)) = levels.last() {
             if *w == 1 && *h == 1 {
                 break;
@@ -231,12 +223,7 @@ mod tests {
 
     #[test]
     fn irradiance_of_a_uniform_map_is_pi_times_radiance() {
-        let map = SkyMap {
-            name: "u".into(),
-            width: 64,
-            height: 32,
-            texels: vec![[0.5, 0.5, 0.5]; 64 * 32],
-        };
+        let map = SkyMap { name: "u".into(), width: 64, height: 32, texels: vec![[0.5, 0.5, 0.5]; 64 * 32] };
         let sh = Sky::Map { map, scale: 2.0 }.irradiance_sh9();
         for n in [Vec3::Y, Vec3::X, -Vec3::Z, Vec3::new(1.0, 1.0, 0.0).normalize()] {
             let e: Vec3 = sh.iter().zip(sh9_basis(n)).map(|(c, y)| *c * y).sum();
@@ -249,12 +236,8 @@ mod tests {
 
     #[test]
     fn mips_end_at_one_texel_and_keep_the_mean() {
-        let map = SkyMap {
-            name: "m".into(),
-            width: 8,
-            height: 4,
-            texels: (0..32).map(|i| [i as f32, 1.0, 2.0]).collect(),
-        };
+        let map =
+            SkyMap { name: "m".into(), width: 8, height: 4, texels: (0..32).map(|i| [i as f32, 1.0, 2.0]).collect() };
         let chain = map.mip_chain();
         let last = chain.last().unwrap();
         assert_eq!((last.0, last.1), (1, 1));

@@ -32,10 +32,7 @@ impl CommandPool {
 /// Begins a command buffer for one submission.
 pub fn begin(device: &Device, cmd: vk::CommandBuffer) -> Result<()> {
     unsafe {
-        device
-            .raw
-            .reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
-            .vk("vkResetCommandBuffer")?;
+        device.raw.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
         device
             .raw
             .begin_command_buffer(
@@ -56,17 +53,11 @@ pub fn submit(
 ) -> Result<()> {
     unsafe { device.raw.end_command_buffer(cmd) }.vk("vkEndCommandBuffer")?;
     let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
-    let waits: Vec<_> = wait
-        .iter()
-        .map(|(s, stage)| vk::SemaphoreSubmitInfo::default().semaphore(*s).stage_mask(*stage))
-        .collect();
+    let waits: Vec<_> =
+        wait.iter().map(|(s, stage)| vk::SemaphoreSubmitInfo::default().semaphore(*s).stage_mask(*stage)).collect();
     let signals: Vec<_> = signal
         .iter()
-        .map(|s| {
-            vk::SemaphoreSubmitInfo::default()
-                .semaphore(*s)
-                .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS)
-        })
+        .map(|s| vk::SemaphoreSubmitInfo::default().semaphore(*s).stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS))
         .collect();
     let info = vk::SubmitInfo2::default()
         .command_buffer_infos(&cmds)

@@ -26,10 +26,7 @@ pub struct DeviceOptions {
 impl DeviceOptions {
     /// Options for headless use: validation as `SSDO_VALIDATION` says.
     pub fn headless() -> Self {
-        DeviceOptions {
-            validation: validation_requested(),
-            ..Default::default()
-        }
+        DeviceOptions { validation: validation_requested(), ..Default::default() }
     }
 }
 
@@ -122,9 +119,8 @@ impl Device {
         let entry = unsafe { ash::Entry::load() }.map_err(|e| Error::Loader(e.to_string()))?;
 
         let layers = unsafe { entry.enumerate_instance_layer_properties() }.vk("vkEnumerateInstanceLayerProperties")?;
-        let has_validation = layers
-            .iter()
-            .any(|l| l.layer_name_as_c_str().map(|n| n == VALIDATION_LAYER).unwrap_or(false));
+        let has_validation =
+            layers.iter().any(|l| l.layer_name_as_c_str().map(|n| n == VALIDATION_LAYER).unwrap_or(false));
         if validation_wanted && !has_validation {
             return Err(Error::NoDevice(
                 "validation was requested but VK_LAYER_KHRONOS_validation is not installed \
@@ -134,22 +130,16 @@ impl Device {
         }
         let instance_exts = unsafe { entry.enumerate_instance_extension_properties(None) }
             .vk("vkEnumerateInstanceExtensionProperties")?;
-        let has_ext = |name: &CStr| {
-            instance_exts
-                .iter()
-                .any(|e| e.extension_name_as_c_str().map(|n| n == name).unwrap_or(false))
-        };
+        let has_ext =
+            |name: &CStr| instance_exts.iter().any(|e| e.extension_name_as_c_str().map(|n| n == name).unwrap_or(false));
         let has_debug_utils = has_ext(ash::ext::debug_utils::NAME);
 
         let mut ext_names: Vec<*const c_char> = options.instance_extensions.iter().map(|e| e.as_ptr()).collect();
         if has_debug_utils {
             ext_names.push(ash::ext::debug_utils::NAME.as_ptr());
         }
-        let layer_names: Vec<*const c_char> = if validation_wanted {
-            vec![VALIDATION_LAYER.as_ptr()]
-        } else {
-            Vec::new()
-        };
+        let layer_names: Vec<*const c_char> =
+            if validation_wanted { vec![VALIDATION_LAYER.as_ptr()] } else { Vec::new() };
 
         let validation = Box::new(ValidationLog::default());
         let user_data = &*validation as *const ValidationLog as *mut c_void;
@@ -200,10 +190,7 @@ impl Device {
                 Ok(m) => (Some(di), m),
                 Err(e) => {
                     unsafe { instance.destroy_instance(None) };
-                    return Err(Error::Vk {
-                        call: "vkCreateDebugUtilsMessengerEXT",
-                        result: e,
-                    });
+                    return Err(Error::Vk { call: "vkCreateDebugUtilsMessengerEXT", result: e });
                 }
             }
         } else {
@@ -211,11 +198,7 @@ impl Device {
         };
 
         // From here on a failure must tear down what exists; a guard does it.
-        let guard = InstanceGuard {
-            instance: &instance,
-            debug: debug_instance.as_ref(),
-            messenger,
-        };
+        let guard = InstanceGuard { instance: &instance, debug: debug_instance.as_ref(), messenger };
         let chosen = pick_physical_device(&instance, options.swapchain)?;
         let (physical, queue_family, api) = chosen;
         let properties = unsafe { instance.get_physical_device_properties(physical) };
@@ -230,9 +213,8 @@ impl Device {
             device_exts.push(ash::khr::swapchain::NAME.as_ptr());
         }
         let priorities = [1.0f32];
-        let queue_infos = [vk::DeviceQueueCreateInfo::default()
-            .queue_family_index(queue_family)
-            .queue_priorities(&priorities)];
+        let queue_infos =
+            [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
         let mut sync2_features = vk::PhysicalDeviceSynchronization2Features::default().synchronization2(true);
         let features = vk::PhysicalDeviceFeatures::default();
         let device_info = vk::DeviceCreateInfo::default()
@@ -243,9 +225,7 @@ impl Device {
         let raw = unsafe { instance.create_device(physical, &device_info, None) }.vk("vkCreateDevice")?;
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
         let sync2 = (!core13).then(|| ash::khr::synchronization2::Device::new(&instance, &raw));
-        let debug_device = debug_instance
-            .as_ref()
-            .map(|_| ash::ext::debug_utils::Device::new(&instance, &raw));
+        let debug_device = debug_instance.as_ref().map(|_| ash::ext::debug_utils::Device::new(&instance, &raw));
 
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.clone(),
@@ -259,10 +239,7 @@ impl Device {
             Ok(a) => a,
             Err(source) => {
                 unsafe { raw.destroy_device(None) };
-                return Err(Error::Alloc {
-                    what: "the allocator".into(),
-                    source,
-                });
+                return Err(Error::Alloc { what: "the allocator".into(), source });
             }
         };
         std::mem::forget(guard);
@@ -314,10 +291,7 @@ impl Device {
         let errors = self.validation_errors();
         match errors.first() {
             None => Ok(()),
-            Some(first) => Err(Error::Validation {
-                count: errors.len(),
-                first: first.clone(),
-            }),
+            Some(first) => Err(Error::Validation { count: errors.len(), first: first.clone() }),
         }
     }
 
@@ -325,9 +299,7 @@ impl Device {
     pub fn set_name<H: vk::Handle>(&self, handle: H, name: &str) {
         if let Some(debug) = &self.debug_device {
             let Ok(name) = CString::new(name) else { return };
-            let info = vk::DebugUtilsObjectNameInfoEXT::default()
-                .object_handle(handle)
-                .object_name(&name);
+            let info = vk::DebugUtilsObjectNameInfoEXT::default().object_handle(handle).object_name(&name);
             // Naming is a debugging aid; a failure here changes nothing else.
             let _ = unsafe { debug.set_debug_utils_object_name(&info) };
         }
@@ -360,7 +332,13 @@ impl Device {
     }
 
     /// `vkCmdWriteTimestamp2`, core or through `VK_KHR_synchronization2`.
-    pub fn cmd_write_timestamp2(&self, cmd: vk::CommandBuffer, stage: vk::PipelineStageFlags2, pool: vk::QueryPool, query: u32) {
+    pub fn cmd_write_timestamp2(
+        &self,
+        cmd: vk::CommandBuffer,
+        stage: vk::PipelineStageFlags2,
+        pool: vk::QueryPool,
+        query: u32,
+    ) {
         unsafe {
             match &self.sync2 {
                 Some(ext) => ext.cmd_write_timestamp2(cmd, stage, pool, query),
@@ -451,10 +429,7 @@ fn pick_physical_device(instance: &ash::Instance, swapchain: bool) -> Result<(vk
     let mut rejected = Vec::new();
     for pd in devices {
         let props = unsafe { instance.get_physical_device_properties(pd) };
-        let name = props
-            .device_name_as_c_str()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let name = props.device_name_as_c_str().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         if let Some(w) = &wanted {
             if !name.to_lowercase().contains(w) {
                 rejected.push(format!("{name}: not matching SSDO_DEVICE"));
@@ -462,7 +437,11 @@ fn pick_physical_device(instance: &ash::Instance, swapchain: bool) -> Result<(vk
             }
         }
         if props.api_version < vk::API_VERSION_1_2 {
-            rejected.push(format!("{name}: Vulkan {}.{} < 1.2", vk::api_version_major(props.api_version), vk::api_version_minor(props.api_version)));
+            rejected.push(format!(
+                "{name}: Vulkan {}.{} < 1.2",
+                vk::api_version_major(props.api_version),
+                vk::api_version_minor(props.api_version)
+            ));
             continue;
         }
         let mut sync2 = vk::PhysicalDeviceSynchronization2Features::default();
@@ -483,9 +462,10 @@ fn pick_physical_device(instance: &ash::Instance, swapchain: bool) -> Result<(vk
             }
         }
         let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
-        let Some(family) = families.iter().position(|f| {
-            f.queue_flags.contains(vk::QueueFlags::GRAPHICS) && f.timestamp_valid_bits > 0
-        }) else {
+        let Some(family) = families
+            .iter()
+            .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS) && f.timestamp_valid_bits > 0)
+        else {
             rejected.push(format!("{name}: no graphics queue with timestamps"));
             continue;
         };

@@ -12,8 +12,8 @@ pub mod upload;
 pub use device::{validation_requested, Device, DeviceOptions};
 pub use pipeline::{AttachmentDesc, Binding, GraphicsDesc, Load, VertexLayout, Write};
 pub use resources::{
-    Buffer, CommandPool, DescriptorPool, DescriptorSetLayout, Fence, Framebuffer, Image, ImageDesc, ImageView, Pipeline,
-    PipelineLayout, QueryPool, RenderPass, Sampler, Semaphore, ShaderModule,
+    Buffer, CommandPool, DescriptorPool, DescriptorSetLayout, Fence, Framebuffer, Image, ImageDesc, ImageView,
+    Pipeline, PipelineLayout, QueryPool, RenderPass, Sampler, Semaphore, ShaderModule,
 };
 pub use sync::{Access, ImageState, ImageTransition};
 pub use timing::Timestamps;

@@ -4,7 +4,9 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::{DescriptorPool, DescriptorSetLayout, Device, Framebuffer, Pipeline, PipelineLayout, RenderPass, ShaderModule};
+use super::{
+    DescriptorPool, DescriptorSetLayout, Device, Framebuffer, Pipeline, PipelineLayout, RenderPass, ShaderModule,
+};
 use crate::error::{Error, Result, VkContext};
 
 /// How a render pass begins with one attachment.
@@ -28,21 +30,20 @@ pub struct AttachmentDesc {
 impl RenderPass {
     /// A single-subpass render pass whose attachments stay in the layouts the executor
     /// put them in: layout changes and dependencies are the executor's barriers.
-    pub fn new(device: &Arc<Device>, colors: &[AttachmentDesc], depth: Option<AttachmentDesc>, name: &str) -> Result<RenderPass> {
+    pub fn new(
+        device: &Arc<Device>,
+        colors: &[AttachmentDesc],
+        depth: Option<AttachmentDesc>,
+        name: &str,
+    ) -> Result<RenderPass> {
         let mut attachments = Vec::new();
         let mut color_refs = Vec::new();
         for c in colors {
-            color_refs.push(
-                vk::AttachmentReference::default()
-                    .attachment(attachments.len() as u32)
-                    .layout(c.layout),
-            );
+            color_refs.push(vk::AttachmentReference::default().attachment(attachments.len() as u32).layout(c.layout));
             attachments.push(attachment(c));
         }
         let depth_ref = depth.map(|d| {
-            let r = vk::AttachmentReference::default()
-                .attachment(attachments.len() as u32)
-                .layout(d.layout);
+            let r = vk::AttachmentReference::default().attachment(attachments.len() as u32).layout(d.layout);
             attachments.push(attachment(&d));
             r
         });
@@ -53,9 +54,7 @@ impl RenderPass {
             subpass = subpass.depth_stencil_attachment(d);
         }
         let subpasses = [subpass];
-        let info = vk::RenderPassCreateInfo::default()
-            .attachments(&attachments)
-            .subpasses(&subpasses);
+        let info = vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses);
         let raw = unsafe { device.raw.create_render_pass(&info, None) }.vk("vkCreateRenderPass")?;
         Ok(RenderPass::from_raw(device, raw, name))
     }
@@ -78,7 +77,13 @@ fn attachment(a: &AttachmentDesc) -> vk::AttachmentDescription {
 
 impl Framebuffer {
     /// A framebuffer of `views` for `render_pass`.
-    pub fn new(device: &Arc<Device>, render_pass: &RenderPass, views: &[vk::ImageView], extent: vk::Extent2D, name: &str) -> Result<Framebuffer> {
+    pub fn new(
+        device: &Arc<Device>,
+        render_pass: &RenderPass,
+        views: &[vk::ImageView],
+        extent: vk::Extent2D,
+        name: &str,
+    ) -> Result<Framebuffer> {
         let info = vk::FramebufferCreateInfo::default()
             .render_pass(render_pass.raw)
             .attachments(views)
@@ -148,15 +153,10 @@ impl DescriptorPool {
         for b in bindings {
             match sizes.iter_mut().find(|s| s.ty == b.kind) {
                 Some(s) => s.descriptor_count += b.count * sets,
-                None => sizes.push(vk::DescriptorPoolSize {
-                    ty: b.kind,
-                    descriptor_count: b.count * sets,
-                }),
+                None => sizes.push(vk::DescriptorPoolSize { ty: b.kind, descriptor_count: b.count * sets }),
             }
         }
-        let info = vk::DescriptorPoolCreateInfo::default()
-            .max_sets(sets.max(1))
-            .pool_sizes(&sizes);
+        let info = vk::DescriptorPoolCreateInfo::default().max_sets(sets.max(1)).pool_sizes(&sizes);
         let raw = unsafe { device.raw.create_descriptor_pool(&info, None) }.vk("vkCreateDescriptorPool")?;
         Ok(DescriptorPool::from_raw(device, raw, name))
     }
@@ -164,9 +164,7 @@ impl DescriptorPool {
     /// Allocates one set of `layout`.
     pub fn allocate(&self, layout: &DescriptorSetLayout, name: &str) -> Result<vk::DescriptorSet> {
         let layouts = [layout.raw];
-        let info = vk::DescriptorSetAllocateInfo::default()
-            .descriptor_pool(self.raw)
-            .set_layouts(&layouts);
+        let info = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.raw).set_layouts(&layouts);
         let set = unsafe { self.device.raw.allocate_descriptor_sets(&info) }.vk("vkAllocateDescriptorSets")?[0];
         self.device.set_name(set, name);
         Ok(set)
@@ -234,7 +232,12 @@ pub fn write_set(device: &Device, set: vk::DescriptorSet, writes: &[Write]) {
 
 impl PipelineLayout {
     /// A layout of `sets` with one push-constant range of `push_bytes` for vertex + fragment.
-    pub fn new(device: &Arc<Device>, sets: &[&DescriptorSetLayout], push_bytes: u32, name: &str) -> Result<PipelineLayout> {
+    pub fn new(
+        device: &Arc<Device>,
+        sets: &[&DescriptorSetLayout],
+        push_bytes: u32,
+        name: &str,
+    ) -> Result<PipelineLayout> {
         let raw_sets: Vec<_> = sets.iter().map(|s| s.raw).collect();
         let ranges = [vk::PushConstantRange {
             stage_flags: vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
@@ -289,11 +292,7 @@ impl Pipeline {
             .specialization
             .iter()
             .enumerate()
-            .map(|(i, (id, _))| vk::SpecializationMapEntry {
-                constant_id: *id,
-                offset: (i * 4) as u32,
-                size: 4,
-            })
+            .map(|(i, (id, _))| vk::SpecializationMapEntry { constant_id: *id, offset: (i * 4) as u32, size: 4 })
             .collect();
         let values: Vec<u8> = desc.specialization.iter().flat_map(|(_, v)| v.to_ne_bytes()).collect();
         let spec = vk::SpecializationInfo::default().map_entries(&entries).data(&values);
@@ -334,19 +333,14 @@ impl Pipeline {
             .vertex_attribute_descriptions(&attributes);
         let input_assembly =
             vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
-        let viewport = vk::PipelineViewportStateCreateInfo::default()
-            .viewport_count(1)
-            .scissor_count(1);
+        let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
         let mut raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
             .cull_mode(desc.cull)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
             .line_width(1.0);
         if let Some((constant, slope)) = desc.depth_bias {
-            raster = raster
-                .depth_bias_enable(true)
-                .depth_bias_constant_factor(constant)
-                .depth_bias_slope_factor(slope);
+            raster = raster.depth_bias_enable(true).depth_bias_constant_factor(constant).depth_bias_slope_factor(slope);
         }
         let multisample =
             vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
@@ -378,10 +372,7 @@ impl Pipeline {
             .render_pass(desc.render_pass.raw)
             .subpass(0);
         let raw = unsafe { device.raw.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) }
-            .map_err(|(_, result)| Error::Vk {
-                call: "vkCreateGraphicsPipelines",
-                result,
-            })?[0];
+            .map_err(|(_, result)| Error::Vk { call: "vkCreateGraphicsPipelines", result })?[0];
         Ok(Pipeline::from_raw(device, raw, desc.name))
     }
 }
@@ -396,10 +387,7 @@ pub fn set_viewport(device: &Device, cmd: vk::CommandBuffer, extent: vk::Extent2
         min_depth: 0.0,
         max_depth: 1.0,
     };
-    let scissor = vk::Rect2D {
-        offset: vk::Offset2D::default(),
-        extent,
-    };
+    let scissor = vk::Rect2D { offset: vk::Offset2D::default(), extent };
     unsafe {
         device.raw.cmd_set_viewport(cmd, 0, &[viewport]);
         device.raw.cmd_set_scissor(cmd, 0, &[scissor]);

@@ -78,12 +78,9 @@ owned_handle!(
 impl Fence {
     /// A new fence, signalled or not.
     pub fn new(device: &Arc<Device>, signalled: bool, name: &str) -> Result<Fence> {
-        let flags = if signalled {
-            vk::FenceCreateFlags::SIGNALED
-        } else {
-            vk::FenceCreateFlags::empty()
-        };
-        let raw = unsafe { device.raw.create_fence(&vk::FenceCreateInfo::default().flags(flags), None) }.vk("vkCreateFence")?;
+        let flags = if signalled { vk::FenceCreateFlags::SIGNALED } else { vk::FenceCreateFlags::empty() };
+        let raw = unsafe { device.raw.create_fence(&vk::FenceCreateInfo::default().flags(flags), None) }
+            .vk("vkCreateFence")?;
         Ok(Fence::from_raw(device, raw, name))
     }
 
@@ -101,7 +98,8 @@ impl Fence {
 impl Semaphore {
     /// A new binary semaphore.
     pub fn new(device: &Arc<Device>, name: &str) -> Result<Semaphore> {
-        let raw = unsafe { device.raw.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }.vk("vkCreateSemaphore")?;
+        let raw = unsafe { device.raw.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
+            .vk("vkCreateSemaphore")?;
         Ok(Semaphore::from_raw(device, raw, name))
     }
 }
@@ -111,16 +109,8 @@ impl Sampler {
     /// when `repeat_u` (equirectangular maps wrap around in longitude).
     pub fn new(device: &Arc<Device>, linear: bool, repeat_u: bool, name: &str) -> Result<Sampler> {
         let filter = if linear { vk::Filter::LINEAR } else { vk::Filter::NEAREST };
-        let mip = if linear {
-            vk::SamplerMipmapMode::LINEAR
-        } else {
-            vk::SamplerMipmapMode::NEAREST
-        };
-        let u_mode = if repeat_u {
-            vk::SamplerAddressMode::REPEAT
-        } else {
-            vk::SamplerAddressMode::CLAMP_TO_EDGE
-        };
+        let mip = if linear { vk::SamplerMipmapMode::LINEAR } else { vk::SamplerMipmapMode::NEAREST };
+        let u_mode = if repeat_u { vk::SamplerAddressMode::REPEAT } else { vk::SamplerAddressMode::CLAMP_TO_EDGE };
         let info = vk::SamplerCreateInfo::default()
             .mag_filter(filter)
             .min_filter(filter)
@@ -152,7 +142,13 @@ pub struct ImageDesc {
 
 impl ImageDesc {
     /// A single-layer, single-mip 2D image.
-    pub fn new_2d(name: impl Into<String>, format: vk::Format, width: u32, height: u32, usage: vk::ImageUsageFlags) -> Self {
+    pub fn new_2d(
+        name: impl Into<String>,
+        format: vk::Format,
+        width: u32,
+        height: u32,
+        usage: vk::ImageUsageFlags,
+    ) -> Self {
         ImageDesc {
             name: name.into(),
             format,
@@ -167,7 +163,14 @@ impl ImageDesc {
     }
 
     /// A 2D-array image of `layers` layers, viewed as an array even with one layer.
-    pub fn new_array(name: impl Into<String>, format: vk::Format, width: u32, height: u32, layers: u32, usage: vk::ImageUsageFlags) -> Self {
+    pub fn new_array(
+        name: impl Into<String>,
+        format: vk::Format,
+        width: u32,
+        height: u32,
+        layers: u32,
+        usage: vk::ImageUsageFlags,
+    ) -> Self {
         ImageDesc {
             layers,
             view_type: vk::ImageViewType::TYPE_2D_ARRAY,
@@ -248,11 +251,7 @@ impl Image {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(desc.format)
-            .extent(vk::Extent3D {
-                width: desc.width,
-                height: desc.height,
-                depth: 1,
-            })
+            .extent(vk::Extent3D { width: desc.width, height: desc.height, depth: 1 })
             .mip_levels(desc.mips)
             .array_layers(desc.layers)
             .samples(vk::SampleCountFlags::TYPE_1)
@@ -285,7 +284,8 @@ impl Image {
                 what: format!("image {} ({} bytes)", image.desc.name, requirements.size),
                 source,
             })?;
-        unsafe { device.raw.bind_image_memory(raw, allocation.memory(), allocation.offset()) }.vk("vkBindImageMemory")?;
+        unsafe { device.raw.bind_image_memory(raw, allocation.memory(), allocation.offset()) }
+            .vk("vkBindImageMemory")?;
         image.bytes = allocation.size();
         image.allocation = Some(allocation);
 
@@ -329,10 +329,7 @@ impl Image {
 
     /// Width and height as an extent.
     pub fn extent(&self) -> vk::Extent2D {
-        vk::Extent2D {
-            width: self.desc.width,
-            height: self.desc.height,
-        }
+        vk::Extent2D { width: self.desc.width, height: self.desc.height }
     }
 }
 
@@ -363,21 +360,18 @@ pub struct Buffer {
 
 impl Buffer {
     /// Creates a buffer of `size` bytes in `location`.
-    pub fn new(device: &Arc<Device>, name: &str, size: u64, usage: vk::BufferUsageFlags, location: MemoryLocation) -> Result<Buffer> {
+    pub fn new(
+        device: &Arc<Device>,
+        name: &str,
+        size: u64,
+        usage: vk::BufferUsageFlags,
+        location: MemoryLocation,
+    ) -> Result<Buffer> {
         let size = size.max(4);
-        let info = vk::BufferCreateInfo::default()
-            .size(size)
-            .usage(usage)
-            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        let info = vk::BufferCreateInfo::default().size(size).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
         let raw = unsafe { device.raw.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
         device.set_name(raw, name);
-        let mut buffer = Buffer {
-            device: device.clone(),
-            raw,
-            allocation: None,
-            size,
-            name: name.to_string(),
-        };
+        let mut buffer = Buffer { device: device.clone(), raw, allocation: None, size, name: name.to_string() };
         let requirements = unsafe { device.raw.get_buffer_memory_requirements(raw) };
         let allocation = device
             .allocator()
@@ -388,11 +382,9 @@ impl Buffer {
                 linear: true,
                 allocation_scheme: AllocationScheme::GpuAllocatorManaged,
             })
-            .map_err(|source| Error::Alloc {
-                what: format!("buffer {name} ({size} bytes)"),
-                source,
-            })?;
-        unsafe { device.raw.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) }.vk("vkBindBufferMemory")?;
+            .map_err(|source| Error::Alloc { what: format!("buffer {name} ({size} bytes)"), source })?;
+        unsafe { device.raw.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) }
+            .vk("vkBindBufferMemory")?;
         buffer.allocation = Some(allocation);
         Ok(buffer)
     }

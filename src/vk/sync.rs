@@ -53,7 +53,7 @@ impl Access {
             Access::DepthWrite => (
                 S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
                 A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE,
-                L::DEPTH_ATTACHMENT_OPTIMAL,
+                L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
             ),
             Access::FragmentSampled => (S::FRAGMENT_SHADER, A::SHADER_SAMPLED_READ, L::SHADER_READ_ONLY_OPTIMAL),
             Access::ComputeSampled => (S::COMPUTE_SHADER, A::SHADER_SAMPLED_READ, L::SHADER_READ_ONLY_OPTIMAL),
@@ -145,7 +145,8 @@ impl ImageState {
         }
         let t = ImageTransition {
             src: AccessInfo {
-                stage: self.write_stage | if self.layout != dst.layout { self.read_stages } else { vk::PipelineStageFlags2::NONE },
+                stage: self.write_stage
+                    | if self.layout != dst.layout { self.read_stages } else { vk::PipelineStageFlags2::NONE },
                 access: self.write_access,
                 layout: self.layout,
             },
@@ -171,7 +172,11 @@ const WRITE_ACCESSES: vk::AccessFlags2 = vk::AccessFlags2::from_raw(
 );
 
 /// Builds the `vk::ImageMemoryBarrier2` of a transition.
-pub fn image_barrier(image: vk::Image, range: vk::ImageSubresourceRange, t: &ImageTransition) -> vk::ImageMemoryBarrier2<'static> {
+pub fn image_barrier(
+    image: vk::Image,
+    range: vk::ImageSubresourceRange,
+    t: &ImageTransition,
+) -> vk::ImageMemoryBarrier2<'static> {
     vk::ImageMemoryBarrier2::default()
         .src_stage_mask(t.src.stage)
         .src_access_mask(t.src.access)
@@ -249,7 +254,7 @@ mod tests {
         let mut s = ImageState::default();
         let t = s.transition(Access::DepthWrite, false).expect("a barrier");
         assert!(t.discard);
-        assert_eq!(t.dst.layout, vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL);
+        assert_eq!(t.dst.layout, vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
         assert_eq!(t.src.stage, vk::PipelineStageFlags2::NONE);
     }
 

@@ -19,9 +19,7 @@ pub struct Timestamps {
 impl Timestamps {
     /// A pool of `capacity` timestamps.
     pub fn new(device: &Arc<Device>, capacity: u32, name: &str) -> Result<Timestamps> {
-        let info = vk::QueryPoolCreateInfo::default()
-            .query_type(vk::QueryType::TIMESTAMP)
-            .query_count(capacity.max(2));
+        let info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(capacity.max(2));
         let raw = unsafe { device.raw.create_query_pool(&info, None) }.vk("vkCreateQueryPool")?;
         let bits = unsafe { device.instance.get_physical_device_queue_family_properties(device.physical) }
             [device.queue_family as usize]
@@ -61,10 +59,12 @@ impl Timestamps {
         }
         let mut raw = vec![0u64; self.used as usize];
         unsafe {
-            self.pool
-                .device
-                .raw
-                .get_query_pool_results(self.pool.raw, 0, &mut raw, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT)
+            self.pool.device.raw.get_query_pool_results(
+                self.pool.raw,
+                0,
+                &mut raw,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
         }
         .vk("vkGetQueryPoolResults")?;
         Ok(raw.iter().map(|t| (t & self.valid_mask) as f64 * self.period_ns).collect())

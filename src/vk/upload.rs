@@ -11,15 +11,23 @@ use crate::error::Result;
 
 /// A device-local buffer of `usage` holding `bytes`.
 pub fn buffer(device: &Arc<Device>, name: &str, usage: vk::BufferUsageFlags, bytes: &[u8]) -> Result<Buffer> {
-    let mut staging = Buffer::new(device, &format!("{name} staging"), bytes.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
+    let mut staging = Buffer::new(
+        device,
+        &format!("{name} staging"),
+        bytes.len() as u64,
+        vk::BufferUsageFlags::TRANSFER_SRC,
+        MemoryLocation::CpuToGpu,
+    )?;
     staging.write(0, bytes)?;
-    let dst = Buffer::new(device, name, bytes.len() as u64, usage | vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuOnly)?;
+    let dst = Buffer::new(
+        device,
+        name,
+        bytes.len() as u64,
+        usage | vk::BufferUsageFlags::TRANSFER_DST,
+        MemoryLocation::GpuOnly,
+    )?;
     commands::one_shot(device, name, |cmd| {
-        let region = vk::BufferCopy {
-            src_offset: 0,
-            dst_offset: 0,
-            size: bytes.len().max(4) as u64,
-        };
+        let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size: bytes.len().max(4) as u64 };
         unsafe { device.raw.cmd_copy_buffer(cmd, staging.raw, dst.raw, &[region]) };
         Ok(())
     })?;
@@ -30,7 +38,13 @@ pub fn buffer(device: &Arc<Device>, name: &str, usage: vk::BufferUsageFlags, byt
 /// layers consecutive), leaving it ready for fragment sampling. Returns its state.
 pub fn image(device: &Arc<Device>, image: &Image, levels: &[Vec<u8>]) -> Result<ImageState> {
     let total: usize = levels.iter().map(Vec::len).sum();
-    let mut staging = Buffer::new(device, &format!("{} staging", image.desc.name), total as u64, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
+    let mut staging = Buffer::new(
+        device,
+        &format!("{} staging", image.desc.name),
+        total as u64,
+        vk::BufferUsageFlags::TRANSFER_SRC,
+        MemoryLocation::CpuToGpu,
+    )?;
     let mut offsets = Vec::new();
     let mut offset = 0u64;
     for level in levels {
@@ -65,9 +79,13 @@ pub fn image(device: &Arc<Device>, image: &Image, levels: &[Vec<u8>]) -> Result<
             })
             .collect();
         unsafe {
-            device
-                .raw
-                .cmd_copy_buffer_to_image(cmd, staging.raw, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &regions)
+            device.raw.cmd_copy_buffer_to_image(
+                cmd,
+                staging.raw,
+                image.raw,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &regions,
+            )
         };
         let to_read = state.transition(Access::FragmentSampled, false).expect("a write needs a barrier before reads");
         let barriers = [image_barrier(image.raw, image.full_range(), &to_read)];

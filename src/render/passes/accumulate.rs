@@ -26,10 +26,7 @@ impl AccumulatePass {
     }
 
     pub fn io(mode: Mode, blurred: bool) -> PassIo {
-        PassIo {
-            reads: Self::inputs(mode, blurred),
-            writes: vec![Target::Final],
-        }
+        PassIo { reads: Self::inputs(mode, blurred), writes: vec![Target::Final] }
     }
 
     pub fn new(ctx: &BuildCtx<'_>, mode: Mode, blurred: bool) -> Result<AccumulatePass> {

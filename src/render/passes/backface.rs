@@ -19,10 +19,7 @@ pub struct BackfacePass {
 
 impl BackfacePass {
     pub fn io() -> PassIo {
-        PassIo {
-            reads: vec![],
-            writes: vec![Target::BackfaceDepth, Target::Depth],
-        }
+        PassIo { reads: vec![], writes: vec![Target::BackfaceDepth, Target::Depth] }
     }
 
     pub fn new(ctx: &BuildCtx<'_>) -> Result<BackfacePass> {
@@ -32,7 +29,7 @@ impl BackfacePass {
             ctx,
             &MeshDesc {
                 name: "backface",
-                vertex_spirv: crate::shaders::GBUFFER_VERT,
+                vertex_spirv: crate::shaders::BACKFACE_VERT,
                 fragment_spirv: Some(crate::shaders::BACKFACE_FRAG),
                 colors: &[(Target::BackfaceDepth.format(), [far, 0.0, 0.0, 0.0])],
                 depth_format: Target::Depth.format(),
@@ -42,6 +39,7 @@ impl BackfacePass {
                 textured: false,
                 depth_bias: None,
                 extra_sets: &[],
+                position_only: true,
             },
         )?;
         Ok(BackfacePass { meshes })

@@ -33,10 +33,7 @@ struct BlurPush {
 
 impl BlurPass {
     pub fn io(source: Target, dest: Target) -> PassIo {
-        PassIo {
-            reads: vec![source, Target::ViewDepth, Target::Normal],
-            writes: vec![dest],
-        }
+        PassIo { reads: vec![source, Target::ViewDepth, Target::Normal], writes: vec![dest] }
     }
 
     pub fn new(ctx: &BuildCtx<'_>, name: &str, source: Target, dest: Target, direction: Direction) -> Result<BlurPass> {

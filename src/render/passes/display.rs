@@ -26,10 +26,7 @@ struct DisplayPush {
 
 impl DisplayPass {
     pub fn io(shown: Target) -> PassIo {
-        PassIo {
-            reads: vec![shown],
-            writes: vec![Target::Display],
-        }
+        PassIo { reads: vec![shown], writes: vec![Target::Display] }
     }
 
     /// `depth_range` is the scene's (nearest, farthest) distance from the eye.

@@ -46,6 +46,7 @@ impl GbufferPass {
                 textured: true,
                 depth_bias: None,
                 extra_sets: &[],
+                position_only: false,
             },
         )?;
         Ok(GbufferPass { meshes })

@@ -27,18 +27,12 @@ impl LightingPass {
     }
 
     pub fn io(pbr_only: bool) -> PassIo {
-        PassIo {
-            reads: INPUTS.to_vec(),
-            writes: Self::outputs(pbr_only),
-        }
+        PassIo { reads: INPUTS.to_vec(), writes: Self::outputs(pbr_only) }
     }
 
     pub fn new(ctx: &BuildCtx<'_>, pbr_only: bool) -> Result<LightingPass> {
-        let (name, spirv) = if pbr_only {
-            ("pbr", crate::shaders::PBR_FRAG)
-        } else {
-            ("lighting", crate::shaders::LIGHTING_FRAG)
-        };
+        let (name, spirv) =
+            if pbr_only { ("pbr", crate::shaders::PBR_FRAG) } else { ("lighting", crate::shaders::LIGHTING_FRAG) };
         let fullscreen = FullscreenPipeline::new(ctx, name, spirv, &INPUTS, &Self::outputs(pbr_only), 0, &[])?;
         Ok(LightingPass { fullscreen })
     }

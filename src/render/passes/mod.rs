@@ -22,8 +22,8 @@ use crate::error::Result;
 use crate::scene::Scene;
 use crate::settings::Settings;
 use crate::vk::{
-    pipeline, AttachmentDesc, Binding, DescriptorPool, DescriptorSetLayout, Device, Framebuffer, GraphicsDesc, Load, Pipeline,
-    PipelineLayout, RenderPass, Sampler, Write,
+    pipeline, AttachmentDesc, Binding, DescriptorPool, DescriptorSetLayout, Device, Framebuffer, GraphicsDesc, Load,
+    Pipeline, PipelineLayout, RenderPass, Sampler, Write,
 };
 
 /// What a pass reads (sampled in its fragment shader) and writes (as attachments).
@@ -116,14 +116,11 @@ impl FullscreenPipeline {
         let writes: Vec<Write> = inputs
             .iter()
             .enumerate()
-            .map(|(i, t)| Write::Image {
-                binding: i as u32,
-                view: ctx.targets.get(*t).view,
-                sampler: ctx.nearest.raw,
-            })
+            .map(|(i, t)| Write::Image { binding: i as u32, view: ctx.targets.get(*t).view, sampler: ctx.nearest.raw })
             .collect();
         pipeline::write_set(device, set, &writes);
-        let layout = PipelineLayout::new(device, &[ctx.frame_layout, &set_layout], push_bytes, &format!("{name} layout"))?;
+        let layout =
+            PipelineLayout::new(device, &[ctx.frame_layout, &set_layout], push_bytes, &format!("{name} layout"))?;
         let mut all_constants = ctx.common_constants();
         all_constants.extend_from_slice(constants);
         let pipeline = Pipeline::graphics(
@@ -161,10 +158,7 @@ impl FullscreenPipeline {
         let begin = vk::RenderPassBeginInfo::default()
             .render_pass(self.render_pass.raw)
             .framebuffer(self.framebuffer.raw)
-            .render_area(vk::Rect2D {
-                offset: vk::Offset2D::default(),
-                extent: self.extent,
-            });
+            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: self.extent });
         unsafe {
             d.cmd_begin_render_pass(ctx.cmd, &begin, vk::SubpassContents::INLINE);
             d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
@@ -229,6 +223,8 @@ pub struct MeshDesc<'a> {
     /// Descriptor sets after set 0 (frame) and the texture set.
     pub extra_sets: &'a [&'a DescriptorSetLayout],
     pub vertex_spirv: &'a [u8],
+    /// The vertex shader reads only the position (depth-only passes).
+    pub position_only: bool,
 }
 
 impl MeshPipeline {
@@ -246,14 +242,16 @@ impl MeshPipeline {
         let depth = AttachmentDesc {
             format: desc.depth_format,
             load: Load::Clear,
-            layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+            layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
         };
         let render_pass = RenderPass::new(device, &colors, Some(depth), &format!("{} render pass", desc.name))?;
         let framebuffers = desc
             .framebuffers
             .iter()
             .enumerate()
-            .map(|(i, views)| Framebuffer::new(device, &render_pass, views, desc.extent, &format!("{} framebuffer {i}", desc.name)))
+            .map(|(i, views)| {
+                Framebuffer::new(device, &render_pass, views, desc.extent, &format!("{} framebuffer {i}", desc.name))
+            })
             .collect::<Result<Vec<_>>>()?;
         let mut sets: Vec<&DescriptorSetLayout> = vec![ctx.frame_layout];
         if desc.textured {
@@ -275,7 +273,7 @@ impl MeshPipeline {
                 layout: &layout,
                 render_pass: &render_pass,
                 color_count: colors.len() as u32,
-                vertices: Some(super::geometry::vertex_layout()),
+                vertices: Some(super::geometry::vertex_layout(desc.position_only)),
                 cull: desc.cull,
                 depth_test: true,
                 depth_write: true,
@@ -283,16 +281,9 @@ impl MeshPipeline {
                 specialization: &[],
             },
         )?;
-        let mut clears: Vec<vk::ClearValue> = desc
-            .colors
-            .iter()
-            .map(|(_, c)| vk::ClearValue {
-                color: vk::ClearColorValue { float32: *c },
-            })
-            .collect();
-        clears.push(vk::ClearValue {
-            depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 },
-        });
+        let mut clears: Vec<vk::ClearValue> =
+            desc.colors.iter().map(|(_, c)| vk::ClearValue { color: vk::ClearColorValue { float32: *c } }).collect();
+        clears.push(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } });
         Ok(MeshPipeline {
             render_pass,
             framebuffers,
@@ -312,19 +303,30 @@ impl MeshPipeline {
         let begin = vk::RenderPassBeginInfo::default()
             .render_pass(self.render_pass.raw)
             .framebuffer(self.framebuffers[index].raw)
-            .render_area(vk::Rect2D {
-                offset: vk::Offset2D::default(),
-                extent: self.extent,
-            })
+            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: self.extent })
             .clear_values(&self.clears);
         let first_extra = if self.textured { 2 } else { 1 };
         unsafe {
             d.cmd_begin_render_pass(ctx.cmd, &begin, vk::SubpassContents::INLINE);
             d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
             pipeline::set_viewport(ctx.device, ctx.cmd, self.extent);
-            d.cmd_bind_descriptor_sets(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.layout.raw, 0, &[ctx.frame_set], &[]);
+            d.cmd_bind_descriptor_sets(
+                ctx.cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                self.layout.raw,
+                0,
+                &[ctx.frame_set],
+                &[],
+            );
             if !extra_sets.is_empty() {
-                d.cmd_bind_descriptor_sets(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.layout.raw, first_extra, extra_sets, &[]);
+                d.cmd_bind_descriptor_sets(
+                    ctx.cmd,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    self.layout.raw,
+                    first_extra,
+                    extra_sets,
+                    &[],
+                );
             }
         }
         ctx.geometry.record_draws(

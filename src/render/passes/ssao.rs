@@ -16,20 +16,16 @@ pub struct SsaoPass {
     fullscreen: FullscreenPipeline,
 }
 
-const INPUTS: [Target; 2] = [Target::ViewDepth, Target::Normal];
+const INPUTS: [Target; 3] = [Target::ViewDepth, Target::Normal, Target::SampleDirections];
 
 impl SsaoPass {
     pub fn io() -> PassIo {
-        let mut reads = INPUTS.to_vec();
-        reads.push(Target::SampleDirections);
-        PassIo {
-            reads,
-            writes: vec![Target::SsaoRaw],
-        }
+        PassIo { reads: INPUTS.to_vec(), writes: vec![Target::SsaoRaw] }
     }
 
     pub fn new(ctx: &BuildCtx<'_>) -> Result<SsaoPass> {
-        let fullscreen = FullscreenPipeline::new(ctx, "ssao", crate::shaders::SSAO_FRAG, &INPUTS, &[Target::SsaoRaw], 0, &[])?;
+        let fullscreen =
+            FullscreenPipeline::new(ctx, "ssao", crate::shaders::SSAO_FRAG, &INPUTS, &[Target::SsaoRaw], 0, &[])?;
         Ok(SsaoPass { fullscreen })
     }
 }

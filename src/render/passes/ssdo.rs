@@ -20,23 +20,18 @@ pub struct SsdoPass {
 impl SsdoPass {
     /// With depth peeling off, `view_depth` stands in at the back-face binding; the
     /// shader's USE_BACKFACE constant is then false and never reads it.
-    fn inputs(backface: bool) -> [Target; 4] {
+    fn inputs(backface: bool) -> [Target; 5] {
         [
             Target::ViewDepth,
             Target::Normal,
             Target::Albedo,
             if backface { Target::BackfaceDepth } else { Target::ViewDepth },
+            Target::SampleDirections,
         ]
     }
 
     pub fn io(backface: bool) -> PassIo {
-        let mut reads = Self::inputs(backface).to_vec();
-        reads.dedup();
-        reads.push(Target::SampleDirections);
-        PassIo {
-            reads,
-            writes: vec![Target::LdirRaw],
-        }
+        PassIo { reads: Self::inputs(backface).to_vec(), writes: vec![Target::LdirRaw] }
     }
 
     pub fn new(ctx: &BuildCtx<'_>) -> Result<SsdoPass> {

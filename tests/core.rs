@@ -1,0 +1,214 @@
+//! The core renderer (issue: headless SSDO direct lighting) on lavapipe, with the
+//! Khronos validation layer and synchronization validation on in every test.
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use ssdo::render::outputs::{self, OUTPUTS};
+use ssdo::render::targets::Target;
+use ssdo::{Renderer, RendererOptions, Scene};
+
+fn on_floor(p: Vec3) -> bool {
+    p.y < 0.02
+}
+
+/// The crease between floor and side walls and the floor around the bunny are darker
+/// with directional occlusion than with plain PBR shading; an open floor area is not.
+#[test]
+fn ssdo_darkens_creases_and_contacts_but_not_open_floor() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let (w, h) = (480, 270);
+    let mut ssdo_r = rendered(&device, &scene, &settings(&scene, &["mode=ssdo"]), w, h);
+    let pos = world_positions(&mut ssdo_r);
+    let ssdo_final = ssdo_r.read_target(Target::Final).unwrap();
+    let mut pbr_r = rendered(&device, &scene, &settings(&scene, &["mode=pbr"]), w, h);
+    let pbr_final = pbr_r.read_target(Target::Lpbr).unwrap();
+
+    // Within 0.25 of the red (x = 5.5) or green (x = 0) wall, behind the spheres.
+    let crease = region(&pos, |p| on_floor(p) && (p.x > 5.25 || p.x < 0.3) && p.z > 2.5);
+    // The floor around the bunny's base (x 2..4, z 2.3..4.6 holds its footprint).
+    let contact = region(&pos, |p| on_floor(p) && p.x > 2.0 && p.x < 4.0 && p.z > 2.3 && p.z < 4.6);
+    // In front, more than r_max from every object and wall.
+    let open = region(&pos, |p| on_floor(p) && p.x > 2.4 && p.x < 3.4 && p.z > 0.3 && p.z < 1.0);
+    assert!(count(&crease) > 20 && count(&contact) > 200 && count(&open) > 200);
+
+    let ratio = |m: &[bool]| mean_over(&ssdo_final, m, luminance) / mean_over(&pbr_final, m, luminance);
+    let (crease_r, contact_r, open_r) = (ratio(&crease), ratio(&contact), ratio(&open));
+    println!("SSDO/PBR luminance: crease {crease_r:.3}, around the bunny {contact_r:.3}, open floor {open_r:.3}");
+    assert!(crease_r < 0.9, "the floor-wall crease should be darker with DO: ratio {crease_r}");
+    assert!(contact_r < 0.95, "the floor around the bunny should be darker with DO: ratio {contact_r}");
+    assert!((open_r - 1.0).abs() < 0.03, "open floor should change by less than 3 %: ratio {open_r}");
+    drop((ssdo_r, pbr_r));
+    assert_clean(&device);
+}
+
+/// Report fig. 5: without depth peeling a thin object darkens the distant wall behind
+/// it (samples near the wall project onto the object); with the back-face test it does
+/// not.
+#[test]
+fn backface_test_removes_the_halo_of_a_thin_object() {
+    let device = device();
+    let scene = Scene::load(&asset("tests/scenes/thin_plate.toml")).unwrap();
+    let (w, h) = (320, 180);
+    let measure = |backface: &str| {
+        let mut r = rendered(&device, &scene, &settings(&scene, &[&format!("backface={backface}"), "blur=off"]), w, h);
+        let pos = world_positions(&mut r);
+        let fin = r.read_target(Target::Final).unwrap();
+        let radial = |p: Vec3| (p.x * p.x + p.y * p.y).sqrt();
+        let wall = |p: Vec3| p.z.abs() < 0.01;
+        // The wall right around the sphere's silhouette, and far from it.
+        let near = region(&pos, |p| wall(p) && radial(p) > 0.5 && radial(p) < 1.5);
+        let far = region(&pos, |p| wall(p) && radial(p) > 3.0 && radial(p) < 4.5);
+        (mean_over(&fin, &near, luminance), mean_over(&fin, &far, luminance))
+    };
+    let (on_near, on_far) = measure("on");
+    let (off_near, off_far) = measure("off");
+    println!("wall near/far the sphere: backface on {on_near:.4}/{on_far:.4}, off {off_near:.4}/{off_far:.4}");
+    assert!((on_near / on_far - 1.0).abs() < 0.01, "with depth peeling the wall behind is not darkened");
+    assert!(off_near / off_far < 0.97, "without depth peeling the halo appears (ratio {})", off_near / off_far);
+    assert_clean(&device);
+}
+
+/// Every intermediate buffer of every mode is finite; visibilities and occlusion lie in
+/// [0, 1]; radiance is non-negative.
+#[test]
+fn no_nan_or_inf_in_any_buffer() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let configs: &[&[&str]] = &[
+        &["mode=ssdo"],
+        &["mode=ssdo", "blur=off", "backface=off"],
+        &["mode=ssao"],
+        &["mode=ssao", "blur=off"],
+        &["mode=pbr"],
+    ];
+    for cfg in configs {
+        let mut r = rendered(&device, &scene, &settings(&scene, cfg), 200, 120);
+        for px in all_targets(&mut r) {
+            assert!(px.all_finite(), "{cfg:?}: {} has a NaN or Inf", px.target.name());
+            let min = px.data.iter().cloned().fold(f32::MAX, f32::min);
+            match px.target {
+                Target::LdirRaw
+                | Target::LdirBlurH
+                | Target::LdirBlurred
+                | Target::Lspecular
+                | Target::Lpbr
+                | Target::Final => {
+                    assert!(min >= 0.0, "{cfg:?}: {} has negative radiance {min}", px.target.name());
+                }
+                _ => {}
+            }
+            if matches!(px.target, Target::LdirRaw | Target::LdirBlurred) {
+                assert!(px.data.chunks(4).all(|t| (0.0..=1.0).contains(&t[3])), "{cfg:?}: visibility outside [0,1]");
+            }
+            if matches!(px.target, Target::SsaoRaw | Target::SsaoBlurred) {
+                assert!(px.data.iter().all(|v| (0.0..=1.0).contains(v)), "{cfg:?}: occlusion outside [0,1]");
+            }
+        }
+    }
+    assert_clean(&device);
+}
+
+/// Same settings, same bits: across renderers and across frames of one renderer.
+#[test]
+fn two_renders_with_the_same_settings_are_bit_identical() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let s = settings(&scene, &[]);
+    let mut a = rendered(&device, &scene, &s, 160, 90);
+    let mut b = rendered(&device, &scene, &s, 160, 90);
+    let fa = a.read_target(Target::Final).unwrap();
+    let fb = b.read_target(Target::Final).unwrap();
+    assert!(fa.data.iter().zip(&fb.data).all(|(x, y)| x.to_bits() == y.to_bits()), "two renderers differ");
+    a.render().unwrap();
+    let fa2 = a.read_target(Target::Final).unwrap();
+    assert!(
+        fa.data.iter().zip(&fa2.data).all(|(x, y)| x.to_bits() == y.to_bits()),
+        "the second frame differs from the first"
+    );
+    let mut seeded = s.clone();
+    seeded.seed = 99;
+    a.set_settings(&seeded).unwrap();
+    a.render().unwrap();
+    let fc = a.read_target(Target::Final).unwrap();
+    assert!(fa.data != fc.data, "another seed gives another noise pattern");
+    drop((a, b));
+    assert_clean(&device);
+}
+
+/// Every output of `--list-outputs` renders to a non-empty, non-uniform picture.
+#[test]
+fn every_output_gives_a_non_uniform_image() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let mut r = Renderer::new(device.clone(), &scene, &scene.settings, 160, 90, RendererOptions::default()).unwrap();
+    for o in OUTPUTS {
+        let mut s = scene.settings.clone();
+        // `needs` reads like "mode=ssao, blur=on".
+        for need in o.needs.split(", ").filter(|n| n.contains('=')) {
+            s.apply(need).unwrap();
+        }
+        s.output = o.name.to_string();
+        r.set_settings(&s).unwrap_or_else(|e| panic!("{}: {e}", o.name));
+        r.render().unwrap();
+        let img = r.read_display().unwrap();
+        let lum: Vec<f32> =
+            img.pixels().map(|p| p.0[0] as f32 * 0.3 + p.0[1] as f32 * 0.6 + p.0[2] as f32 * 0.1).collect();
+        let mean = lum.iter().sum::<f32>() / lum.len() as f32;
+        let var = lum.iter().map(|v| (v - mean) * (v - mean)).sum::<f32>() / lum.len() as f32;
+        let max = lum.iter().cloned().fold(0.0, f32::max);
+        println!("{:20} mean {mean:6.1} stddev {:6.2}", o.name, var.sqrt());
+        assert!(max > 0.0, "{}: the picture is black", o.name);
+        assert!(var.sqrt() > 2.0, "{}: the picture is uniform (stddev {})", o.name, var.sqrt());
+        assert_eq!(outputs::target_in(o, s.mode) == Target::Final, o.name == "final" && s.mode != ssdo::Mode::Pbr);
+    }
+    drop(r);
+    assert_clean(&device);
+}
+
+/// GPU timestamps cover every pass that ran, in order, and the frame.
+#[test]
+fn per_pass_gpu_times_are_reported_for_every_pass() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    for mode in ["ssdo", "ssao", "pbr"] {
+        let mut r = Renderer::new(
+            device.clone(),
+            &scene,
+            &settings(&scene, &[&format!("mode={mode}")]),
+            160,
+            90,
+            RendererOptions::default(),
+        )
+        .unwrap();
+        let t = r.render().unwrap();
+        let ran: Vec<&str> = r.plan().passes.iter().map(|p| p.name.as_str()).collect();
+        let timed: Vec<&str> = t.passes.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(ran, timed, "{mode}");
+        assert!(t.passes.iter().all(|(_, ms)| ms.is_finite() && *ms >= 0.0));
+        let sum: f64 = t.passes.iter().map(|(_, ms)| ms).sum();
+        assert!(
+            t.frame_ms > 0.0 && sum <= t.frame_ms * 1.01 + 0.01,
+            "{mode}: passes {sum} ms within frame {} ms",
+            t.frame_ms
+        );
+    }
+    assert_clean(&device);
+}
+
+/// The messenger really turns validation errors into a failure: provoke one.
+#[test]
+fn the_messenger_catches_validation_errors() {
+    let device = device();
+    let info = ash::vk::BufferCreateInfo::default()
+        .size(0) // VUID-VkBufferCreateInfo-size-00912: size must be greater than 0
+        .usage(ash::vk::BufferUsageFlags::UNIFORM_BUFFER);
+    if let Ok(buffer) = unsafe { device.raw.create_buffer(&info, None) } {
+        unsafe { device.raw.destroy_buffer(buffer, None) };
+    }
+    let errors = device.validation_errors();
+    assert!(errors.iter().any(|e| e.contains("size")), "the deliberate error was not reported: {errors:?}");
+    assert!(device.check_validation().is_err());
+}
