@@ -9,9 +9,12 @@
 
 // 0: SSDO (binding 0 = L_dir, 1 = L_specular), 1: SSAO (0 = occlusion, 1 = L_pbr).
 layout(constant_id = 2) const int MODE = 0;
+// SSDO with the bounce: binding 2 holds L_ind.
+layout(constant_id = 4) const bool HAS_INDIRECT = false;
 
 layout(set = 1, binding = 0) uniform sampler2D direct_or_occlusion;
 layout(set = 1, binding = 1) uniform sampler2D specular_or_pbr;
+layout(set = 1, binding = 2) uniform sampler2D indirect;
 
 layout(location = 0) out vec4 out_color;
 
@@ -23,6 +26,7 @@ void main() {
         color = clamp(1.0 - occlusion, 0.0, 1.0) * texelFetch(specular_or_pbr, px, 0).rgb;
     } else {
         color = texelFetch(direct_or_occlusion, px, 0).rgb + texelFetch(specular_or_pbr, px, 0).rgb;
+        if (HAS_INDIRECT) color += texelFetch(indirect, px, 0).rgb;
     }
     out_color = vec4(safe_radiance(color), 1.0);
 }

@@ -10,7 +10,7 @@ layout(location = 0) in vec3 v_view_position;
 layout(location = 1) in vec3 v_view_normal;
 layout(location = 2) in vec2 v_uv;
 
-layout(location = 0) out float out_view_depth;
+layout(location = 0) out vec2 out_view_depth; // linear depth, its change across one pixel
 layout(location = 1) out vec4 out_normal;
 layout(location = 2) out vec4 out_albedo;
 layout(location = 3) out vec4 out_material;
@@ -24,7 +24,10 @@ void main() {
     // face normal from screen derivatives so that no NaN reaches the buffer.
     if (dot(n, n) < 1e-24) n = cross(dFdx(v_view_position), dFdy(v_view_position));
     n = dot(n, n) > 0.0 ? normalize(n) : vec3(0.0, 0.0, 1.0);
-    out_view_depth = -v_view_position.z;
+    // fwidth: how much the depth changes from this pixel to the next, on this triangle.
+    // The occluder test allows for it, so that a slanted plane seen at a grazing angle
+    // does not occlude itself between pixel centres.
+    out_view_depth = vec2(-v_view_position.z, fwidth(v_view_position.z));
     out_normal = vec4(n, draw.flags.x);
     // Alpha 1 marks a covered pixel (2.2.1); the clear value 0 marks the background.
     out_albedo = vec4(draw.albedo.rgb * texel.rgb, 1.0);

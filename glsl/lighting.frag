@@ -4,11 +4,13 @@
 #include "frame.glsl"
 #include "color.glsl"
 #include "shading.glsl"
+#include "shadow.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2D view_depth;
 layout(set = 1, binding = 1) uniform sampler2D normals;
 layout(set = 1, binding = 2) uniform sampler2D albedo;
 layout(set = 1, binding = 3) uniform sampler2D material;
+layout(set = 1, binding = 4) uniform sampler2D shadow_factors;
 
 layout(location = 0) out vec4 out_specular;
 layout(location = 1) out vec4 out_pbr;
@@ -31,7 +33,15 @@ void main() {
     s.f0 = m.rgb;
     // The material stores roughness in [0.02, 1]; 8-bit storage can round below.
     s.alpha = max(m.a, 0.02);
-    vec3 spec = specular_radiance(s);
-    out_specular = vec4(safe_radiance(spec), 1.0);
-    out_pbr = vec4(safe_radiance(unoccluded_diffuse(s) + spec), 1.0);
+    // L_specular carries each light's own shadow (equation 4 per light); L_pbr has none.
+    vec3 spec_sky = sky_specular(s);
+    vec3 spec_shadowed = spec_sky;
+    vec3 spec_open = spec_sky;
+    for (int j = 0; j < frame.counts.z; ++j) {
+        vec3 lj = light_specular(s, j);
+        spec_open += lj;
+        spec_shadowed += lj * light_unshadowed(shadow_factors, px, j);
+    }
+    out_specular = vec4(safe_radiance(spec_shadowed), 1.0);
+    out_pbr = vec4(safe_radiance(unoccluded_diffuse(s) + spec_open), 1.0);
 }

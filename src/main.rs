@@ -131,7 +131,7 @@ fn render(args: &RenderArgs) -> Result<()> {
     let (width, height) = parse_size(&args.size)?;
     let scene = load_scene(args.frame.scene.as_deref())?;
     let settings = settings_for(&scene, &args.frame, args.output.as_deref())?;
-    ssdo::plan_frame(&settings)?;
+    ssdo::plan_for_scene(&scene, &settings)?;
     check_writable(&args.out)?;
     if let Some(exr) = &args.exr {
         check_writable(exr)?;

@@ -101,8 +101,10 @@ pub struct Settings {
     pub bounce_area: f32,
     /// Bounce reads the sender's raw or blurred L_dir.
     pub bounce_source: BounceSource,
-    /// bias_min of §2.2.5, in shadow-map depth units (distance / far).
+    /// bias_min of §2.2.5, in shadow-map depth units (distance / light range).
     pub shadow_bias_min: f32,
+    /// Scale of the slope term patchSize·0.5·tan α of §2.2.5 (0: bias_min alone).
+    pub shadow_slope_bias: f32,
     /// Side in texels of each cube-map face.
     pub shadow_map_size: u32,
     /// K: samples of the DO shadow correction between P and P + b·l.
@@ -133,9 +135,10 @@ impl Default for Settings {
             blur_depth_sigma: 0.05,
             blur_normal_power: 8.0,
             ssao_offset: 0.1,
-            bounce_area: 0.05,
+            bounce_area: 0.25,
             bounce_source: BounceSource::Blurred,
             shadow_bias_min: 0.0005,
+            shadow_slope_bias: 1.0,
             shadow_map_size: 512,
             shadow_samples: 4,
             output: "final".into(),
@@ -164,7 +167,8 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("ssao_offset", "SSAO view-direction offset, fraction of the radius (>= 0)"),
     ("bounce_area", "A_s of equation 3, scene units squared (>= 0)"),
     ("bounce_source", "raw | blurred: which L_dir the bounce reads"),
-    ("shadow_bias_min", "bias_min of the shadow test (>= 0)"),
+    ("shadow_bias_min", "bias_min of the shadow test, in units of the light's range (>= 0)"),
+    ("shadow_slope_bias", "scale of the slope-scaled bias term (0 = off)"),
     ("shadow_map_size", "cube face side in texels (16..=4096)"),
     ("shadow_samples", "K samples of the DO shadow correction (1..=32)"),
     ("output", "buffer to show (see --list-outputs)"),
@@ -276,6 +280,7 @@ impl Settings {
                 }
             }
             "shadow_bias_min" => self.shadow_bias_min = parse_f32(key, value, 0.0, 1.0)?,
+            "shadow_slope_bias" => self.shadow_slope_bias = parse_f32(key, value, 0.0, 100.0)?,
             "shadow_map_size" => self.shadow_map_size = parse_u32(key, value, 16, 4096)?,
             "shadow_samples" => self.shadow_samples = parse_u32(key, value, 1, 32)?,
             "output" => self.output = value.trim().to_string(),
@@ -330,6 +335,7 @@ impl Settings {
                 BounceSource::Blurred => "blurred".into(),
             },
             "shadow_bias_min" => self.shadow_bias_min.to_string(),
+            "shadow_slope_bias" => self.shadow_slope_bias.to_string(),
             "shadow_map_size" => self.shadow_map_size.to_string(),
             "shadow_samples" => self.shadow_samples.to_string(),
             "output" => self.output.clone(),

@@ -4,6 +4,7 @@
 #define FRAME_GLSL
 
 #define MAX_LIGHTS 8
+#define MAX_SHADOWED_LIGHTS 4
 #define PI 3.14159265358979
 #define TAU 6.28318530717959
 
@@ -25,7 +26,11 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     vec4 sky_sh[9];   // irradiance of the sky, SH9, world space
     vec4 sampling;    // r_max, N, tile M, delta omega = 2 pi / N
     ivec4 counts;     // samplingPhi, samplingTheta, light count, unused
-    vec4 occlusion;   // SSAO view-direction offset, min light distance, unused, unused
+    vec4 occlusion;   // SSAO view-direction offset, min light distance, A_s (equation 3), unused
+    vec4 shadow;      // light range (distance stored as d / range), face size, bias_min, slope-bias scale
+    ivec4 shadow_counts; // shadowed lights, K correction samples, unused, unused
+    vec4 shadow_light[MAX_SHADOWED_LIGHTS];               // world position of each shadow slot's light
+    mat4 shadow_view_proj[MAX_SHADOWED_LIGHTS * 6];       // cube faces +X -X +Y -Y +Z -Z per slot
     PointLight lights[MAX_LIGHTS];
 } frame;
 

@@ -10,9 +10,12 @@ layout(constant_id = 1) const bool USE_BACKFACE = true;
 
 // Tolerance of the depth comparison: 1e-4 of the depth (fp32 view depth is exact to
 // ~1e-7 relative, so this is well above rounding, including at near = 1e-4,
-// far = 1e5) plus 2 % of r_max, which covers the depth change across one pixel of a
-// slanted surface, so that a plane does not occlude itself.
-float occlusion_bias(float depth) { return depth * 1e-4 + frame.sampling.x * 0.02; }
+// far = 1e5), 1 % of r_max, and the surface's own depth change across one pixel (the
+// G-buffer's second channel): a sample lies anywhere inside its pixel, so a plane seen
+// at a grazing angle would otherwise occlude itself between pixel centres.
+float occlusion_bias(float depth, float pixel_slope) {
+    return depth * 1e-4 + frame.sampling.x * 0.01 + pixel_slope;
+}
 
 // Whether view-space sample point s is hidden from the eye by the surface at its pixel.
 // `px` receives the pixel it projects to (valid when this returns true).
@@ -22,10 +25,11 @@ bool sample_occluded(sampler2D front_depth, sampler2D back_depth, vec3 s, out iv
     // Report 2.2.3: a sample outside the frustum has no surface point: visible.
     if (!project_to_screen(s, uv)) return false;
     px = uv_to_pixel(uv);
-    float front = texelFetch(front_depth, px, 0).r;
+    vec2 front_slope = texelFetch(front_depth, px, 0).rg;
+    float front = front_slope.x;
     if (is_empty_depth(front)) return false;
     float ds = -s.z;
-    float bias = occlusion_bias(ds);
+    float bias = occlusion_bias(ds, front_slope.y);
     if (ds <= front + bias) return false;
     if (USE_BACKFACE) {
         float back = texelFetch(back_depth, px, 0).r;

@@ -15,20 +15,28 @@ struct Surface {
     float alpha; // GGX roughness
 };
 
-// GGX specular from every light plus the sky's prefiltered reflection.
-vec3 specular_radiance(Surface s) {
-    vec3 sum = vec3(0.0);
-    if (max(s.f0.r, max(s.f0.g, s.f0.b)) <= 0.0) return sum;
-    for (int j = 0; j < frame.counts.z; ++j) {
-        vec3 e;
-        vec3 l = light_direction(j, s.p, e);
-        sum += ggx_specular(s.n, s.v, l, s.f0, s.alpha) * e;
-    }
+// GGX specular of light j.
+vec3 light_specular(Surface s, int j) {
+    vec3 e;
+    vec3 l = light_direction(j, s.p, e);
+    return ggx_specular(s.n, s.v, l, s.f0, s.alpha) * e;
+}
+
+// The sky's prefiltered GGX reflection.
+vec3 sky_specular(Surface s) {
+    if (max(s.f0.r, max(s.f0.g, s.f0.b)) <= 0.0) return vec3(0.0);
     float n_dot_v = max(dot(s.n, s.v), 1e-4);
     vec3 r = to_world_dir(reflect(-s.v, s.n));
     // Rougher lobes read coarser mips of the map: alpha 1 reads the 1x1 mean.
     float lod = SKY_IS_MAP ? sqrt(s.alpha) * float(textureQueryLevels(sky_map) - 1) : 0.0;
-    sum += sky_radiance_lod(r, lod) * ggx_environment_scale(s.f0, n_dot_v, s.alpha);
+    return sky_radiance_lod(r, lod) * ggx_environment_scale(s.f0, n_dot_v, s.alpha);
+}
+
+// GGX specular from every light plus the sky, unshadowed.
+vec3 specular_radiance(Surface s) {
+    vec3 sum = sky_specular(s);
+    if (max(s.f0.r, max(s.f0.g, s.f0.b)) <= 0.0) return sum;
+    for (int j = 0; j < frame.counts.z; ++j) sum += light_specular(s, j);
     return sum;
 }
 

@@ -19,21 +19,24 @@ use gpu_allocator::MemoryLocation;
 use self::executor::{FrameStamps, FrameTimings};
 use self::geometry::GpuScene;
 use self::outputs::View;
-use self::passes::accumulate::AccumulatePass;
+use self::passes::accumulate::{AccumulateInputs, AccumulatePass};
 use self::passes::backface::BackfacePass;
 use self::passes::blur::{BlurPass, Direction};
+use self::passes::bounce::BouncePass;
 use self::passes::display::DisplayPass;
 use self::passes::gbuffer::GbufferPass;
-use self::passes::lighting::LightingPass;
+use self::passes::lighting::{LightingPass, LightingVariant};
+use self::passes::shadow::ShadowPass;
+use self::passes::shadow_map::ShadowMapPass;
 use self::passes::ssao::SsaoPass;
-use self::passes::ssdo::SsdoPass;
+use self::passes::ssdo::{SsdoConfig, SsdoPass};
 use self::passes::{BuildCtx, Pass, PassIo, RecordCtx};
 use self::samples::SamplePattern;
-use self::targets::{Target, Targets};
+use self::targets::{FixedSizes, Target, Targets};
 use self::uniforms::FrameUniforms;
 use crate::error::{Error, Result};
 use crate::scene::{Camera, Scene, Sky};
-use crate::settings::{Mode, Settings};
+use crate::settings::{BounceSource, Mode, Settings};
 use crate::vk::{
     commands, upload, Binding, Buffer, CommandPool, DescriptorPool, DescriptorSetLayout, Device, Fence, Image,
     ImageDesc, ImageState, Sampler, Timestamps, Write,
@@ -44,12 +47,15 @@ use crate::vk::{
 pub enum PassKind {
     Gbuffer,
     Backface,
-    Ssdo,
+    ShadowMap,
+    Shadow,
+    Ssdo(SsdoConfig),
     Ssao,
+    Bounce { sender: Target },
     Blur { source: Target, dest: Target, direction: Direction },
-    Lighting { pbr_only: bool },
-    Accumulate { mode: Mode, blurred: bool },
-    Display { shown: Target, view: View },
+    Lighting(LightingVariant),
+    Accumulate(AccumulateInputs),
+    Display { shown: Target, view: View, gain: f32 },
 }
 
 /// One pass of the plan.
@@ -135,10 +141,11 @@ impl FramePlan {
 
 /// Decides the frame from the settings: the passes in order, what each reads and
 /// writes, and the passes left out with the reason. Adding a pass is one line here.
-pub fn plan_frame(settings: &Settings) -> Result<FramePlan> {
+pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePlan> {
     let mut plan = FramePlan::default();
     plan.add("gbuffer", PassKind::Gbuffer, GbufferPass::io());
     let mode = settings.mode;
+    let blur = settings.blur;
     match mode {
         Mode::Ssdo => {
             if settings.backface {
@@ -146,41 +153,81 @@ pub fn plan_frame(settings: &Settings) -> Result<FramePlan> {
             } else {
                 plan.leave_out("backface", "backface=off: no depth peeling");
             }
-            plan.add("ssdo", PassKind::Ssdo, SsdoPass::io(settings.backface));
-            if settings.blur {
+            // Shadows come before DO: each light's shadow factor scales that light's own
+            // term inside L_dir and L_specular (equation 4 per light), and the bounce
+            // then sends shadowed light only.
+            let shadow = if shadowed_lights > 0 {
+                plan.add("shadow_map", PassKind::ShadowMap, ShadowMapPass::io());
+                plan.add("shadow", PassKind::Shadow, ShadowPass::io(settings.backface));
+                if blur {
+                    plan.add_blur("blur_shadow", Target::ShadowRaw, Target::ShadowBlurH, Target::ShadowBlurred);
+                    Some(Target::ShadowBlurred)
+                } else {
+                    plan.leave_out("blur_shadow", "blur=off");
+                    Some(Target::ShadowRaw)
+                }
+            } else {
+                let reason = if settings.shadows { "no shadow-casting light is on" } else { "shadows=off" };
+                for name in ["shadow_map", "shadow", "blur_shadow"] {
+                    plan.leave_out(name, reason);
+                }
+                None
+            };
+            let ssdo = SsdoConfig { backface: settings.backface, shadow, occluder_mask: settings.bounce };
+            plan.add("ssdo", PassKind::Ssdo(ssdo), SsdoPass::io(ssdo));
+            let direct = if blur {
                 plan.add_blur("blur_do", Target::LdirRaw, Target::LdirBlurH, Target::LdirBlurred);
+                Target::LdirBlurred
             } else {
                 plan.leave_out("blur_do", "blur=off");
-            }
-            plan.add("lighting", PassKind::Lighting { pbr_only: false }, LightingPass::io(false));
-            plan.add(
-                "accumulate",
-                PassKind::Accumulate { mode, blurred: settings.blur },
-                AccumulatePass::io(mode, settings.blur),
-            );
+                Target::LdirRaw
+            };
+            let indirect = if settings.bounce {
+                let sender = match settings.bounce_source {
+                    BounceSource::Blurred => direct,
+                    BounceSource::Raw => Target::LdirRaw,
+                };
+                plan.add("bounce", PassKind::Bounce { sender }, BouncePass::io(sender, settings.backface));
+                if blur {
+                    plan.add_blur("blur_bounce", Target::LindRaw, Target::LindBlurH, Target::LindBlurred);
+                    Some(Target::LindBlurred)
+                } else {
+                    plan.leave_out("blur_bounce", "blur=off");
+                    Some(Target::LindRaw)
+                }
+            } else {
+                plan.leave_out("bounce", "bounce=off");
+                plan.leave_out("blur_bounce", "bounce=off");
+                None
+            };
+            let lighting = LightingVariant::Full { shadow };
+            plan.add("lighting", PassKind::Lighting(lighting), LightingPass::io(lighting));
+            let acc = AccumulateInputs::Ssdo { direct, indirect };
+            plan.add("accumulate", PassKind::Accumulate(acc), AccumulatePass::io(acc));
             plan.leave_out("ssao", "mode=ssdo");
         }
         Mode::Ssao => {
             plan.leave_out("backface", "mode=ssao: the SSAO occluder test uses no back-face depth");
-            plan.leave_out("ssdo", "mode=ssao");
+            for name in ["shadow_map", "shadow", "ssdo", "bounce"] {
+                plan.leave_out(name, "mode=ssao: equation 1 has no shadow, DO or bounce term");
+            }
             plan.add("ssao", PassKind::Ssao, SsaoPass::io());
-            if settings.blur {
+            let occlusion = if blur {
                 plan.add_blur("blur_ssao", Target::SsaoRaw, Target::SsaoBlurH, Target::SsaoBlurred);
+                Target::SsaoBlurred
             } else {
                 plan.leave_out("blur_ssao", "blur=off");
-            }
-            plan.add("pbr", PassKind::Lighting { pbr_only: true }, LightingPass::io(true));
-            plan.add(
-                "accumulate",
-                PassKind::Accumulate { mode, blurred: settings.blur },
-                AccumulatePass::io(mode, settings.blur),
-            );
+                Target::SsaoRaw
+            };
+            plan.add("pbr", PassKind::Lighting(LightingVariant::PbrOnly), LightingPass::io(LightingVariant::PbrOnly));
+            let acc = AccumulateInputs::Ssao { occlusion };
+            plan.add("accumulate", PassKind::Accumulate(acc), AccumulatePass::io(acc));
         }
         Mode::Pbr => {
-            for name in ["backface", "ssdo", "ssao", "blur", "accumulate"] {
+            for name in ["backface", "shadow_map", "shadow", "ssdo", "ssao", "bounce", "blur", "accumulate"] {
                 plan.leave_out(name, "mode=pbr: no occlusion; L_pbr is the frame");
             }
-            plan.add("pbr", PassKind::Lighting { pbr_only: true }, LightingPass::io(true));
+            plan.add("pbr", PassKind::Lighting(LightingVariant::PbrOnly), LightingPass::io(LightingVariant::PbrOnly));
         }
     }
 
@@ -191,16 +238,19 @@ pub fn plan_frame(settings: &Settings) -> Result<FramePlan> {
     let shown = outputs::target_in(output, mode);
     if !plan.produces(shown) {
         return Err(Error::Settings(format!(
-            "output \"{}\" is not produced with mode={} blur={} backface={}: it needs {}",
+            "output \"{}\" is not produced by this frame ({}): it needs {}",
             output.name,
-            mode.name(),
-            if settings.blur { "on" } else { "off" },
-            if settings.backface { "on" } else { "off" },
+            plan.left_out.iter().map(|l| format!("{} left out: {}", l.name, l.reason)).collect::<Vec<_>>().join("; "),
             output.needs
         )));
     }
-    plan.add("display", PassKind::Display { shown, view: output.view }, DisplayPass::io(shown));
+    plan.add("display", PassKind::Display { shown, view: output.view, gain: output.gain }, DisplayPass::io(shown));
     Ok(plan)
+}
+
+/// The plan of `settings` for `scene` (which lights get shadow maps).
+pub fn plan_for_scene(scene: &Scene, settings: &Settings) -> Result<FramePlan> {
+    plan_frame(settings, uniforms::shadowed_lights(scene, settings).len())
 }
 
 /// A target read back to the host: `channels` floats per texel, row-major, top row first.
@@ -391,8 +441,10 @@ impl Renderer {
         width: u32,
         height: u32,
     ) -> Result<Frame> {
-        let plan = plan_frame(settings)?;
-        let mut targets = Targets::new(device, width, height, &plan.target_usage())?;
+        let shadowed = uniforms::shadowed_lights(scene, settings);
+        let plan = plan_frame(settings, shadowed.len())?;
+        let fixed = FixedSizes { shadow_map_size: settings.shadow_map_size, shadow_layers: 6 * shadowed.len() as u32 };
+        let mut targets = Targets::new(device, width, height, fixed, &plan.target_usage())?;
         if plan.target_usage().contains_key(&Target::SampleDirections) {
             // M×M×N texels: independent of the window (issue: memory does not grow).
             let pattern =
@@ -425,14 +477,19 @@ impl Renderer {
                 let pass: Box<dyn Pass> = match &p.kind {
                     PassKind::Gbuffer => Box::new(GbufferPass::new(&ctx)?),
                     PassKind::Backface => Box::new(BackfacePass::new(&ctx)?),
-                    PassKind::Ssdo => Box::new(SsdoPass::new(&ctx)?),
+                    PassKind::ShadowMap => Box::new(ShadowMapPass::new(&ctx)?),
+                    PassKind::Shadow => Box::new(ShadowPass::new(&ctx)?),
+                    PassKind::Ssdo(c) => Box::new(SsdoPass::new(&ctx, *c)?),
                     PassKind::Ssao => Box::new(SsaoPass::new(&ctx)?),
+                    PassKind::Bounce { sender } => Box::new(BouncePass::new(&ctx, *sender)?),
                     PassKind::Blur { source, dest, direction } => {
                         Box::new(BlurPass::new(&ctx, &p.name, *source, *dest, *direction)?)
                     }
-                    PassKind::Lighting { pbr_only } => Box::new(LightingPass::new(&ctx, *pbr_only)?),
-                    PassKind::Accumulate { mode, blurred } => Box::new(AccumulatePass::new(&ctx, *mode, *blurred)?),
-                    PassKind::Display { shown, view } => Box::new(DisplayPass::new(&ctx, *shown, *view, (lo, hi))?),
+                    PassKind::Lighting(v) => Box::new(LightingPass::new(&ctx, *v)?),
+                    PassKind::Accumulate(a) => Box::new(AccumulatePass::new(&ctx, *a)?),
+                    PassKind::Display { shown, view, gain } => {
+                        Box::new(DisplayPass::new(&ctx, *shown, *view, *gain, (lo, hi))?)
+                    }
                 };
                 passes.push((p.name.clone(), p.io.clone(), pass));
             }
@@ -478,7 +535,7 @@ impl Renderer {
             )));
         }
         // Plan first, so that a bad output name leaves the renderer as it was.
-        plan_frame(settings)?;
+        plan_for_scene(&self.scene, settings)?;
         self.wait_all()?;
         let frame = Self::build_frame(
             &self.device,
@@ -781,6 +838,10 @@ fn decode(format: vk::Format, bytes: &[u8]) -> (u32, Vec<f32>) {
     match format {
         vk::Format::R32_SFLOAT | vk::Format::D32_SFLOAT => (1, bytes.chunks_exact(4).map(f32v).collect()),
         vk::Format::R16_SFLOAT => (1, bytes.chunks_exact(2).map(f16).collect()),
+        vk::Format::R32G32_SFLOAT => (2, bytes.chunks_exact(4).map(f32v).collect()),
+        vk::Format::R32G32_UINT => {
+            (2, bytes.chunks_exact(4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32).collect())
+        }
         vk::Format::R16G16B16A16_SFLOAT => (4, bytes.chunks_exact(2).map(f16).collect()),
         vk::Format::R8G8B8A8_SRGB => (
             4,
@@ -823,10 +884,26 @@ mod tests {
 
     #[test]
     fn ssdo_frame_runs_the_report_passes_in_order() {
-        let plan = plan_frame(&Settings::default()).unwrap();
+        let plan = plan_frame(&Settings::default(), 3).unwrap();
         assert_eq!(
             names(&plan),
-            ["gbuffer", "backface", "ssdo", "blur_do_h", "blur_do_v", "lighting", "accumulate", "display"]
+            [
+                "gbuffer",
+                "backface",
+                "shadow_map",
+                "shadow",
+                "blur_shadow_h",
+                "blur_shadow_v",
+                "ssdo",
+                "blur_do_h",
+                "blur_do_v",
+                "bounce",
+                "blur_bounce_h",
+                "blur_bounce_v",
+                "lighting",
+                "accumulate",
+                "display"
+            ]
         );
         assert!(plan.left_out.iter().any(|l| l.name == "ssao"));
     }
@@ -836,19 +913,32 @@ mod tests {
         let mut s = Settings::default();
         s.blur = false;
         s.backface = false;
-        let plan = plan_frame(&s).unwrap();
-        assert_eq!(names(&plan), ["gbuffer", "ssdo", "lighting", "accumulate", "display"]);
+        let plan = plan_frame(&s, 3).unwrap();
+        assert_eq!(
+            names(&plan),
+            ["gbuffer", "shadow_map", "shadow", "ssdo", "bounce", "lighting", "accumulate", "display"]
+        );
         let usage = plan.target_usage();
         assert!(!usage.contains_key(&Target::BackfaceDepth));
         assert!(!usage.contains_key(&Target::LdirBlurred));
         assert!(plan.left_out.iter().any(|l| l.name == "backface" && l.reason.contains("backface=off")));
+
+        s.bounce = false;
+        let plan = plan_frame(&s, 0).unwrap();
+        assert_eq!(names(&plan), ["gbuffer", "ssdo", "lighting", "accumulate", "display"]);
+        let usage = plan.target_usage();
+        for t in [Target::ShadowMap, Target::ShadowRaw, Target::OccluderMask, Target::LindRaw] {
+            assert!(!usage.contains_key(&t), "{}", t.name());
+        }
+        assert!(plan.left_out.iter().any(|l| l.name == "shadow_map" && l.reason.contains("no shadow-casting light")));
+        assert!(plan.left_out.iter().any(|l| l.name == "bounce" && l.reason == "bounce=off"));
     }
 
     #[test]
     fn pbr_mode_needs_only_the_gbuffer_and_pbr() {
         let mut s = Settings::default();
         s.mode = Mode::Pbr;
-        let plan = plan_frame(&s).unwrap();
+        let plan = plan_frame(&s, 3).unwrap();
         assert_eq!(names(&plan), ["gbuffer", "pbr", "display"]);
         assert!(!plan.target_usage().contains_key(&Target::SampleDirections));
     }
@@ -857,7 +947,7 @@ mod tests {
     fn ssao_mode_has_no_backface_pass() {
         let mut s = Settings::default();
         s.mode = Mode::Ssao;
-        let plan = plan_frame(&s).unwrap();
+        let plan = plan_frame(&s, 3).unwrap();
         assert_eq!(names(&plan), ["gbuffer", "ssao", "blur_ssao_h", "blur_ssao_v", "pbr", "accumulate", "display"]);
     }
 
@@ -865,10 +955,10 @@ mod tests {
     fn outputs_that_the_frame_does_not_produce_are_refused() {
         let mut s = Settings::default();
         s.output = "ssao_raw".into();
-        let e = plan_frame(&s).unwrap_err().to_string();
+        let e = plan_frame(&s, 3).unwrap_err().to_string();
         assert!(e.contains("mode=ssao"), "{e}");
         s.output = "nope".into();
-        assert!(plan_frame(&s).unwrap_err().to_string().contains("unknown output"));
+        assert!(plan_frame(&s, 3).unwrap_err().to_string().contains("unknown output"));
     }
 
     #[test]
@@ -878,7 +968,7 @@ mod tests {
                 let mut s = Settings::default();
                 s.mode = mode;
                 s.blur = blur;
-                let plan = plan_frame(&s).unwrap();
+                let plan = plan_frame(&s, 3).unwrap();
                 let mut written = vec![Target::SampleDirections];
                 for p in &plan.passes {
                     for r in &p.io.reads {

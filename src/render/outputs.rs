@@ -27,6 +27,8 @@ pub struct Output {
     pub description: &'static str,
     /// What the frame must run for this output to exist, for the listing.
     pub needs: &'static str,
+    /// Scale applied before display (with the exposure): indirect light is dim.
+    pub gain: f32,
 }
 
 /// Every output, in the order the viewer's left/right keys step through them.
@@ -37,6 +39,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Radiance,
         description: "fColor: the frame (equation 4; equation 1 in SSAO mode; L_pbr in PBR mode)",
         needs: "any mode",
+        gain: 1.0,
     },
     Output {
         name: "view_depth",
@@ -44,6 +47,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Depth,
         description: "G-buffer: linear view depth (log scale)",
         needs: "any mode",
+        gain: 1.0,
     },
     Output {
         name: "normal",
@@ -51,6 +55,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::SignedVector,
         description: "G-buffer: view-space normal",
         needs: "any mode",
+        gain: 1.0,
     },
     Output {
         name: "albedo",
@@ -58,6 +63,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Color,
         description: "G-buffer: albedo rho",
         needs: "any mode",
+        gain: 1.0,
     },
     Output {
         name: "coverage",
@@ -65,6 +71,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Channel(3),
         description: "G-buffer: coverage mask in albedo alpha (report 2.2.1)",
         needs: "any mode",
+        gain: 1.0,
     },
     Output {
         name: "specular_f0",
@@ -72,6 +79,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Color,
         description: "G-buffer: specular reflectance F0",
         needs: "any mode",
+        gain: 1.0,
     },
     Output {
         name: "roughness",
@@ -79,6 +87,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Channel(3),
         description: "G-buffer: GGX roughness",
         needs: "any mode",
+        gain: 1.0,
     },
     Output {
         name: "bounce_senders",
@@ -86,6 +95,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Channel(3),
         description: "G-buffer: surfaces that send indirect light (per-object bounce flag)",
         needs: "any mode",
+        gain: 1.0,
     },
     Output {
         name: "backface_depth",
@@ -93,6 +103,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Depth,
         description: "back-face depth for depth peeling (report fig. 5)",
         needs: "mode=ssdo, backface=on",
+        gain: 1.0,
     },
     Output {
         name: "ldir_raw",
@@ -100,6 +111,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Radiance,
         description: "L_dir of equation 2 before the blur",
         needs: "mode=ssdo",
+        gain: 1.0,
     },
     Output {
         name: "visibility_raw",
@@ -107,6 +119,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Channel(3),
         description: "plain directional occlusion: mean visibility V",
         needs: "mode=ssdo",
+        gain: 1.0,
     },
     Output {
         name: "ldir_blurred",
@@ -114,6 +127,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Radiance,
         description: "L_dir after the geometry-aware blur",
         needs: "mode=ssdo, blur=on",
+        gain: 1.0,
     },
     Output {
         name: "visibility_blurred",
@@ -121,6 +135,40 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Channel(3),
         description: "DO visibility after the geometry-aware blur",
         needs: "mode=ssdo, blur=on",
+        gain: 1.0,
+    },
+    Output {
+        name: "lind_raw",
+        target: Target::LindRaw,
+        view: View::Radiance,
+        description: "L_ind of equation 3 before the blur (shown 8x brighter)",
+        needs: "mode=ssdo, bounce=on",
+        gain: 8.0,
+    },
+    Output {
+        name: "lind_blurred",
+        target: Target::LindBlurred,
+        view: View::Radiance,
+        description: "L_ind after the geometry-aware blur (shown 8x brighter)",
+        needs: "mode=ssdo, bounce=on, blur=on",
+        gain: 8.0,
+    },
+    Output {
+        name: "shadow_raw",
+        target: Target::ShadowRaw,
+        view: View::Color,
+        description:
+            "shadow factor per shadow-casting light (slots 0, 1, 2 in red, green, blue), bias and DO correction",
+        needs: "mode=ssdo, shadows=on",
+        gain: 1.0,
+    },
+    Output {
+        name: "shadow_blurred",
+        target: Target::ShadowBlurred,
+        view: View::Color,
+        description: "per-light shadow factors after the geometry-aware blur",
+        needs: "mode=ssdo, shadows=on, blur=on",
+        gain: 1.0,
     },
     Output {
         name: "lspecular",
@@ -128,6 +176,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Radiance,
         description: "GGX specular of the lights and the sky",
         needs: "mode=ssdo",
+        gain: 1.0,
     },
     Output {
         name: "lpbr",
@@ -135,6 +184,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Radiance,
         description: "PBR reference: diffuse + specular, no occlusion",
         needs: "any mode",
+        gain: 1.0,
     },
     Output {
         name: "ssao_raw",
@@ -142,6 +192,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Channel(0),
         description: "SSAO occlusion of equation 1 before the blur (white = occluded)",
         needs: "mode=ssao",
+        gain: 1.0,
     },
     Output {
         name: "ssao_blurred",
@@ -149,6 +200,7 @@ pub const OUTPUTS: &[Output] = &[
         view: View::Channel(0),
         description: "SSAO occlusion after the geometry-aware blur",
         needs: "mode=ssao, blur=on",
+        gain: 1.0,
     },
 ];
 

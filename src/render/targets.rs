@@ -15,7 +15,8 @@ use crate::vk::{Device, Image, ImageDesc, ImageState};
 pub enum Target {
     /// Hardware depth of the G-buffer pass, reused by the back-face pass.
     Depth,
-    /// Linear view depth of the nearest front face (−z in view space); far where empty.
+    /// Linear view depth of the nearest front face (−z in view space; `far` where empty)
+    /// and its change across one pixel.
     ViewDepth,
     /// View-space normal (xyz); w = 1 where the surface sends indirect light.
     Normal,
@@ -33,6 +34,18 @@ pub enum Target {
     LdirBlurH,
     /// L_dir after the geometry-aware blur.
     LdirBlurred,
+    /// Bit i set where DO found sample i occluded (samples 0..64), for the bounce.
+    OccluderMask,
+    /// L_ind of equation 3.
+    LindRaw,
+    LindBlurH,
+    LindBlurred,
+    /// Cube shadow maps: six layers per shadow-casting light, light distance / range.
+    ShadowMap,
+    /// Per-light shadow factor (channel = shadow slot; 1 = in shadow).
+    ShadowRaw,
+    ShadowBlurH,
+    ShadowBlurred,
     /// SSAO occlusion of equation 1.
     SsaoRaw,
     SsaoBlurH,
@@ -49,7 +62,7 @@ pub enum Target {
 
 impl Target {
     /// Every target, in frame order.
-    pub const ALL: [Target; 17] = [
+    pub const ALL: [Target; 25] = [
         Target::Depth,
         Target::ViewDepth,
         Target::Normal,
@@ -60,6 +73,14 @@ impl Target {
         Target::LdirRaw,
         Target::LdirBlurH,
         Target::LdirBlurred,
+        Target::OccluderMask,
+        Target::LindRaw,
+        Target::LindBlurH,
+        Target::LindBlurred,
+        Target::ShadowMap,
+        Target::ShadowRaw,
+        Target::ShadowBlurH,
+        Target::ShadowBlurred,
         Target::SsaoRaw,
         Target::SsaoBlurH,
         Target::SsaoBlurred,
@@ -82,6 +103,14 @@ impl Target {
             Target::LdirRaw => "ldir_raw",
             Target::LdirBlurH => "ldir_blur_h",
             Target::LdirBlurred => "ldir_blurred",
+            Target::OccluderMask => "occluder_mask",
+            Target::LindRaw => "lind_raw",
+            Target::LindBlurH => "lind_blur_h",
+            Target::LindBlurred => "lind_blurred",
+            Target::ShadowMap => "shadow_map",
+            Target::ShadowRaw => "shadow_raw",
+            Target::ShadowBlurH => "shadow_blur_h",
+            Target::ShadowBlurred => "shadow_blurred",
             Target::SsaoRaw => "ssao_raw",
             Target::SsaoBlurH => "ssao_blur_h",
             Target::SsaoBlurred => "ssao_blurred",
@@ -95,9 +124,15 @@ impl Target {
     /// The image format.
     pub fn format(self) -> vk::Format {
         match self {
-            Target::Depth => vk::Format::D32_SFLOAT,
+            Target::Depth | Target::ShadowMap => vk::Format::D32_SFLOAT,
+            // 64 bits: one per sample for N <= 64; the bounce re-tests samples beyond.
+            Target::OccluderMask => vk::Format::R32G32_UINT,
+            // Shadow factors in [0, 1]: 8 bits resolve the blur's soft edges well enough.
+            Target::ShadowRaw | Target::ShadowBlurH | Target::ShadowBlurred => vk::Format::R8G8B8A8_UNORM,
             // fp32: with near 1e-4 and far 1e5, half floats would lose the depth order.
-            Target::ViewDepth | Target::BackfaceDepth => vk::Format::R32_SFLOAT,
+            // Depth and its change across one pixel (for the occluder test's tolerance).
+            Target::ViewDepth => vk::Format::R32G32_SFLOAT,
+            Target::BackfaceDepth => vk::Format::R32_SFLOAT,
             Target::Normal => vk::Format::R16G16B16A16_SFLOAT,
             Target::Albedo => vk::Format::R8G8B8A8_SRGB,
             Target::Material => vk::Format::R8G8B8A8_UNORM,
@@ -106,6 +141,9 @@ impl Target {
             Target::LdirRaw
             | Target::LdirBlurH
             | Target::LdirBlurred
+            | Target::LindRaw
+            | Target::LindBlurH
+            | Target::LindBlurred
             | Target::Lspecular
             | Target::Lpbr
             | Target::Final => vk::Format::R16G16B16A16_SFLOAT,
@@ -115,8 +153,17 @@ impl Target {
 
     /// Whether the image follows the window size.
     pub fn is_screen_sized(self) -> bool {
-        !matches!(self, Target::SampleDirections)
+        !matches!(self, Target::SampleDirections | Target::ShadowMap)
     }
+}
+
+/// The sizes of the targets that do not follow the window.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FixedSizes {
+    /// Side of each cube face of the shadow maps.
+    pub shadow_map_size: u32,
+    /// Six per shadow-casting light.
+    pub shadow_layers: u32,
 }
 
 /// One live image and what it has been through.
@@ -133,25 +180,28 @@ pub struct Targets {
 }
 
 impl Targets {
-    /// Creates the screen-sized targets in `wanted` with the usage each needs.
+    /// Creates the targets in `wanted` (but the uploaded sample array) with the usage each
+    /// needs.
     pub fn new(
         device: &Arc<Device>,
         width: u32,
         height: u32,
+        fixed: FixedSizes,
         wanted: &BTreeMap<Target, vk::ImageUsageFlags>,
     ) -> Result<Targets> {
         let mut images = BTreeMap::new();
         for (target, usage) in wanted {
-            if !target.is_screen_sized() {
-                continue;
-            }
-            let desc = ImageDesc::new_2d(
-                target.name(),
-                target.format(),
-                width,
-                height,
-                *usage | vk::ImageUsageFlags::TRANSFER_SRC,
-            );
+            let usage = *usage | vk::ImageUsageFlags::TRANSFER_SRC;
+            let desc = match target {
+                Target::SampleDirections => continue,
+                Target::ShadowMap => {
+                    let s = fixed.shadow_map_size;
+                    let mut d = ImageDesc::new_array(target.name(), target.format(), s, s, fixed.shadow_layers, usage);
+                    d.layer_views = true;
+                    d
+                }
+                _ => ImageDesc::new_2d(target.name(), target.format(), width, height, usage),
+            };
             images.insert(*target, TargetImage { image: Image::new(device, desc)?, state: ImageState::default() });
         }
         Ok(Targets { width, height, images })

@@ -1,12 +1,15 @@
 //! The per-frame uniform block, laid out as std140 exactly as `glsl/common/frame.glsl`.
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec3};
 
 use crate::scene::{Camera, Scene};
-use crate::settings::Settings;
+use crate::settings::{Mode, Settings};
 
 /// Most point lights a frame shades (the uniform array's size).
 pub const MAX_LIGHTS: usize = 8;
+
+/// Most lights with shadow maps: one channel each of the RGBA shadow buffer.
+pub const MAX_SHADOWED_LIGHTS: usize = 4;
 
 /// One light, std140.
 #[derive(Clone, Copy, Debug, Default)]
@@ -42,9 +45,64 @@ pub struct FrameUniforms {
     pub sampling: [f32; 4],
     /// samplingPhi, samplingTheta, light count, unused.
     pub counts: [i32; 4],
-    /// SSAO view-direction offset (scene units), min light distance, unused, unused.
+    /// SSAO view-direction offset (scene units), min light distance, A_s, unused.
     pub occlusion: [f32; 4],
+    /// Light range (stored depth = distance / range), face size, bias_min, slope-bias scale.
+    pub shadow: [f32; 4],
+    /// Shadowed lights, K correction samples, unused, unused.
+    pub shadow_counts: [i32; 4],
+    /// World position of each shadow slot's light.
+    pub shadow_light: [[f32; 4]; MAX_SHADOWED_LIGHTS],
+    /// View-projection of each cube face (+X −X +Y −Y +Z −Z) of each shadow slot.
+    pub shadow_view_proj: [[f32; 16]; MAX_SHADOWED_LIGHTS * 6],
     pub lights: [GpuLight; MAX_LIGHTS],
+}
+
+/// The scene lights that get a shadow map with `settings`: on, casting shadows, with
+/// shadows on in SSDO mode; at most [`MAX_SHADOWED_LIGHTS`], in scene order.
+pub fn shadowed_lights(scene: &Scene, settings: &Settings) -> Vec<usize> {
+    if !settings.shadows || settings.mode != Mode::Ssdo {
+        return Vec::new();
+    }
+    let on: Vec<usize> = enabled_lights(scene, settings);
+    on.into_iter().filter(|i| scene.lights[*i].casts_shadows).take(MAX_SHADOWED_LIGHTS).collect()
+}
+
+/// The scene lights that are on (at most [`MAX_LIGHTS`]), in scene order.
+pub fn enabled_lights(scene: &Scene, settings: &Settings) -> Vec<usize> {
+    (0..scene.lights.len()).filter(|i| settings.lights.is_on(*i)).take(MAX_LIGHTS).collect()
+}
+
+/// The distance a light's shadow map covers: to the farthest corner of the scene.
+pub fn shadow_range(scene: &Scene, light: Vec3) -> f32 {
+    let (lo, hi) = scene.bounds();
+    let mut far = 0.0f32;
+    for i in 0..8 {
+        let c = Vec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        );
+        far = far.max((c - light).length());
+    }
+    // 1 % margin so that the farthest corner is inside the range; never zero.
+    (far * 1.01).max(1e-3)
+}
+
+/// The six face view-projections of a cube shadow map at `light`, in the face order of
+/// `cube_face` in `glsl/common/shadow.glsl`. Like the camera, Y is flipped for Vulkan.
+pub fn cube_face_matrices(light: Vec3, range: f32) -> [Mat4; 6] {
+    let faces = [
+        (Vec3::X, -Vec3::Y),
+        (-Vec3::X, -Vec3::Y),
+        (Vec3::Y, Vec3::Z),
+        (-Vec3::Y, -Vec3::Z),
+        (Vec3::Z, -Vec3::Y),
+        (-Vec3::Z, -Vec3::Y),
+    ];
+    let mut proj = Mat4::perspective_rh(std::f32::consts::FRAC_PI_2, 1.0, range * 1e-4, range);
+    proj.y_axis.y = -proj.y_axis.y;
+    faces.map(|(dir, up)| proj * Mat4::look_at_rh(light, light + dir, up))
 }
 
 impl FrameUniforms {
@@ -70,19 +128,29 @@ impl FrameUniforms {
             *dst = c.extend(0.0).to_array();
         }
         let n = settings.sample_count();
-        let mut lights = [GpuLight::default(); MAX_LIGHTS];
-        let mut count = 0;
-        for (i, l) in scene.lights.iter().enumerate() {
-            if !settings.lights.is_on(i) || count >= MAX_LIGHTS {
-                continue;
+        let shadowed = shadowed_lights(scene, settings);
+        // One range for every shadow map: the largest any of them needs.
+        let range = shadowed.iter().map(|i| shadow_range(scene, scene.lights[*i].position)).fold(1e-3, f32::max);
+        let mut shadow_light = [[0.0; 4]; MAX_SHADOWED_LIGHTS];
+        let mut shadow_view_proj = [[0.0; 16]; MAX_SHADOWED_LIGHTS * 6];
+        for (slot, i) in shadowed.iter().enumerate() {
+            let p = scene.lights[*i].position;
+            shadow_light[slot] = p.extend(1.0).to_array();
+            for (face, m) in cube_face_matrices(p, range).iter().enumerate() {
+                shadow_view_proj[slot * 6 + face] = m.to_cols_array();
             }
-            lights[count] = GpuLight {
+        }
+        let mut lights = [GpuLight::default(); MAX_LIGHTS];
+        let on = enabled_lights(scene, settings);
+        for (k, i) in on.iter().enumerate() {
+            let l = &scene.lights[*i];
+            let slot = shadowed.iter().position(|s| s == i).map(|s| s as i32).unwrap_or(-1);
+            lights[k] = GpuLight {
                 position_view: view.transform_point3(l.position).extend(1.0).to_array(),
                 position_world: l.position.extend(1.0).to_array(),
                 intensity: l.intensity.extend(0.0).to_array(),
-                info: [i as i32, -1, 0, 0],
+                info: [*i as i32, slot, 0, 0],
             };
-            count += 1;
         }
         let (lo, hi) = scene.bounds();
         let extent = (hi - lo).length().max(1e-6);
@@ -96,10 +164,14 @@ impl FrameUniforms {
             sky: sky.to_array(),
             sky_sh,
             sampling: [settings.radius, n as f32, settings.tile as f32, std::f32::consts::TAU / n as f32],
-            counts: [settings.samples_phi as i32, settings.samples_theta as i32, count as i32, 0],
+            counts: [settings.samples_phi as i32, settings.samples_theta as i32, on.len() as i32, 0],
             // A light closer than 1e-4 of the scene's size is treated as that far: the
             // 1/d² falloff stays finite when a light sits on a surface.
-            occlusion: [settings.ssao_offset * settings.radius, extent * 1e-4, 0.0, 0.0],
+            occlusion: [settings.ssao_offset * settings.radius, extent * 1e-4, settings.bounce_area, 0.0],
+            shadow: [range, settings.shadow_map_size as f32, settings.shadow_bias_min, settings.shadow_slope_bias],
+            shadow_counts: [shadowed.len() as i32, settings.shadow_samples as i32, 0, 0],
+            shadow_light,
+            shadow_view_proj,
             lights,
         }
     }
@@ -111,19 +183,31 @@ impl FrameUniforms {
     }
 }
 
-/// View-space normal of a world-space normal (for tests and tools).
-pub fn view_normal(view: &Mat4, n: Vec3) -> Vec3 {
-    (*view * Vec4::new(n.x, n.y, n.z, 0.0)).truncate().normalize_or_zero()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn layout_matches_std140() {
-        // 4 mat4 + 3 vec4 + 9 vec4 + 3 vec4 + 8 lights of 4 vec4.
-        assert_eq!(std::mem::size_of::<FrameUniforms>(), 4 * 64 + 3 * 16 + 9 * 16 + 3 * 16 + MAX_LIGHTS * 64);
+        // 4 mat4, 3 vec4, 9 vec4 (SH), 3 vec4, 2 vec4 (shadow), 4 vec4 (shadow lights),
+        // 24 mat4 (faces), 8 lights of 4 vec4.
+        let expected = 4 * 64 + 3 * 16 + 9 * 16 + 3 * 16 + 2 * 16 + 4 * 16 + 24 * 64 + MAX_LIGHTS * 64;
+        assert_eq!(std::mem::size_of::<FrameUniforms>(), expected);
         assert_eq!(std::mem::size_of::<GpuLight>(), 64);
+    }
+
+    #[test]
+    fn each_cube_face_sees_its_own_axis_at_its_centre() {
+        let light = Vec3::new(1.0, 2.0, 3.0);
+        let faces = cube_face_matrices(light, 10.0);
+        let axes = [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z];
+        for (m, axis) in faces.iter().zip(axes) {
+            let c = m.project_point3(light + axis * 2.0);
+            assert!(c.x.abs() < 1e-5 && c.y.abs() < 1e-5 && c.z > 0.0 && c.z < 1.0, "{axis:?}: {c:?}");
+            // A direction 40 degrees off the axis still lands inside the face.
+            let side = if axis.x != 0.0 { Vec3::Y } else { Vec3::X };
+            let off = m.project_point3(light + (axis + side * 0.84).normalize());
+            assert!(off.x.abs() <= 1.0 && off.y.abs() <= 1.0, "{axis:?}: {off:?}");
+        }
     }
 }

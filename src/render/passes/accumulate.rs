@@ -3,11 +3,12 @@
 use super::{BuildCtx, FullscreenPipeline, Pass, PassIo, RecordCtx};
 use crate::error::Result;
 use crate::render::targets::Target;
-use crate::settings::Mode;
 
 /// The frame's radiance fColor.
 /// - SSDO, equation 4: fColor = L_ind + clamp(1 − shadow, 0, 1)·(L_dir + L_specular);
-///   reads L_dir (blurred or raw) and `lspecular`.
+///   the per-light shadow factors are already inside L_dir and L_specular (each light's
+///   own term), so this sums L_ind + L_dir + L_specular; reads L_dir (blurred or raw),
+///   `lspecular` and L_ind (blurred or raw) when the bounce runs.
 /// - SSAO, equation 1: fColor = (1 − occlusion)·L_pbr; reads the occlusion (blurred or
 ///   raw) and `lpbr`.
 ///
@@ -16,32 +17,43 @@ pub struct AccumulatePass {
     fullscreen: FullscreenPipeline,
 }
 
+/// What the accumulate pass sums.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AccumulateInputs {
+    /// Equation 4: L_dir (raw or blurred), and L_ind if the bounce runs.
+    Ssdo { direct: Target, indirect: Option<Target> },
+    /// Equation 1: the occlusion (raw or blurred).
+    Ssao { occlusion: Target },
+}
+
 impl AccumulatePass {
-    /// The inputs in binding order, given the mode and whether the blur ran.
-    pub fn inputs(mode: Mode, blurred: bool) -> Vec<Target> {
-        match mode {
-            Mode::Ssao => vec![if blurred { Target::SsaoBlurred } else { Target::SsaoRaw }, Target::Lpbr],
-            _ => vec![if blurred { Target::LdirBlurred } else { Target::LdirRaw }, Target::Lspecular],
+    /// The inputs in binding order (`view_depth` stands in for an absent L_ind).
+    fn inputs(a: AccumulateInputs) -> Vec<Target> {
+        match a {
+            AccumulateInputs::Ssdo { direct, indirect } => {
+                vec![direct, Target::Lspecular, indirect.unwrap_or(Target::ViewDepth)]
+            }
+            AccumulateInputs::Ssao { occlusion } => vec![occlusion, Target::Lpbr, Target::ViewDepth],
         }
     }
 
-    pub fn io(mode: Mode, blurred: bool) -> PassIo {
-        PassIo { reads: Self::inputs(mode, blurred), writes: vec![Target::Final] }
+    pub fn io(a: AccumulateInputs) -> PassIo {
+        PassIo { reads: Self::inputs(a), writes: vec![Target::Final] }
     }
 
-    pub fn new(ctx: &BuildCtx<'_>, mode: Mode, blurred: bool) -> Result<AccumulatePass> {
-        let mode_constant = match mode {
-            Mode::Ssao => 1,
-            _ => 0,
+    pub fn new(ctx: &BuildCtx<'_>, a: AccumulateInputs) -> Result<AccumulatePass> {
+        let (mode, indirect) = match a {
+            AccumulateInputs::Ssdo { indirect, .. } => (0, indirect.is_some()),
+            AccumulateInputs::Ssao { .. } => (1, false),
         };
         let fullscreen = FullscreenPipeline::new(
             ctx,
             "accumulate",
             crate::shaders::ACCUMULATE_FRAG,
-            &Self::inputs(mode, blurred),
+            &Self::inputs(a),
             &[Target::Final],
             0,
-            &[(2, mode_constant)],
+            &[(2, mode), (4, indirect as u32)],
         )?;
         Ok(AccumulatePass { fullscreen })
     }

@@ -30,7 +30,14 @@ impl DisplayPass {
     }
 
     /// `depth_range` is the scene's (nearest, farthest) distance from the eye.
-    pub fn new(ctx: &BuildCtx<'_>, shown: Target, view: View, depth_range: (f32, f32)) -> Result<DisplayPass> {
+    /// `gain` multiplies radiance on top of the exposure (dim debug buffers).
+    pub fn new(
+        ctx: &BuildCtx<'_>,
+        shown: Target,
+        view: View,
+        gain: f32,
+        depth_range: (f32, f32),
+    ) -> Result<DisplayPass> {
         let (mode, channel) = match view {
             View::Radiance => (0, 0),
             View::Color => (1, 0),
@@ -40,7 +47,7 @@ impl DisplayPass {
         };
         let push = DisplayPush {
             mode: [mode, channel, 0, 0],
-            params: [ctx.settings.exposure, depth_range.0, depth_range.1, 0.0],
+            params: [ctx.settings.exposure * gain, depth_range.0, depth_range.1, 0.0],
         };
         let fullscreen = FullscreenPipeline::new(
             ctx,

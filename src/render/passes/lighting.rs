@@ -4,36 +4,63 @@ use super::{BuildCtx, FullscreenPipeline, Pass, PassIo, RecordCtx};
 use crate::error::Result;
 use crate::render::targets::Target;
 
-/// GGX microfacet specular of the point lights and the sky (`lspecular`), and the PBR
-/// reference colour, diffuse plus specular with no occlusion (`lpbr`). In the PBR and
-/// SSAO modes only `lpbr` is needed, and a reduced shader writes only that.
+/// GGX microfacet specular of the point lights and the sky (`lspecular`, each light
+/// scaled by its own shadow factor), and the PBR reference colour, diffuse plus specular
+/// with no occlusion (`lpbr`). In the PBR and SSAO modes only `lpbr` is needed, and a
+/// reduced shader writes only that.
 /// See `glsl/lighting.frag`, `glsl/pbr.frag` and `glsl/common/shading.glsl`.
 ///
-/// - Reads: `view_depth`, `normal`, `albedo`, `material`.
+/// - Reads: `view_depth`, `normal`, `albedo`, `material`, the shadow factors.
 /// - Writes: `lspecular` and `lpbr`, or `lpbr` alone.
 pub struct LightingPass {
     fullscreen: FullscreenPipeline,
 }
 
-const INPUTS: [Target; 4] = [Target::ViewDepth, Target::Normal, Target::Albedo, Target::Material];
+/// Which lighting shader runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightingVariant {
+    /// `lpbr` only (PBR and SSAO modes).
+    PbrOnly,
+    /// `lspecular` (with each light's shadow factor from `shadow`, if any) and `lpbr`.
+    Full { shadow: Option<Target> },
+}
 
 impl LightingPass {
-    fn outputs(pbr_only: bool) -> Vec<Target> {
-        if pbr_only {
-            vec![Target::Lpbr]
-        } else {
-            vec![Target::Lspecular, Target::Lpbr]
+    /// The inputs in binding order; without shadow maps `view_depth` stands in at the
+    /// shadow binding and HAS_SHADOWS keeps the shader from reading it.
+    fn inputs(v: LightingVariant) -> Vec<Target> {
+        let mut inputs = vec![Target::ViewDepth, Target::Normal, Target::Albedo, Target::Material];
+        if let LightingVariant::Full { shadow } = v {
+            inputs.push(shadow.unwrap_or(Target::ViewDepth));
+        }
+        inputs
+    }
+
+    fn outputs(v: LightingVariant) -> Vec<Target> {
+        match v {
+            LightingVariant::PbrOnly => vec![Target::Lpbr],
+            LightingVariant::Full { .. } => vec![Target::Lspecular, Target::Lpbr],
         }
     }
 
-    pub fn io(pbr_only: bool) -> PassIo {
-        PassIo { reads: INPUTS.to_vec(), writes: Self::outputs(pbr_only) }
+    pub fn io(v: LightingVariant) -> PassIo {
+        PassIo { reads: Self::inputs(v), writes: Self::outputs(v) }
     }
 
-    pub fn new(ctx: &BuildCtx<'_>, pbr_only: bool) -> Result<LightingPass> {
-        let (name, spirv) =
-            if pbr_only { ("pbr", crate::shaders::PBR_FRAG) } else { ("lighting", crate::shaders::LIGHTING_FRAG) };
-        let fullscreen = FullscreenPipeline::new(ctx, name, spirv, &INPUTS, &Self::outputs(pbr_only), 0, &[])?;
+    pub fn new(ctx: &BuildCtx<'_>, v: LightingVariant) -> Result<LightingPass> {
+        let (name, spirv, has_shadows) = match v {
+            LightingVariant::PbrOnly => ("pbr", crate::shaders::PBR_FRAG, false),
+            LightingVariant::Full { shadow } => ("lighting", crate::shaders::LIGHTING_FRAG, shadow.is_some()),
+        };
+        let fullscreen = FullscreenPipeline::new(
+            ctx,
+            name,
+            spirv,
+            &Self::inputs(v),
+            &Self::outputs(v),
+            0,
+            &[(3, has_shadows as u32)],
+        )?;
         Ok(LightingPass { fullscreen })
     }
 }

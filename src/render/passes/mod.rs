@@ -6,9 +6,12 @@
 pub mod accumulate;
 pub mod backface;
 pub mod blur;
+pub mod bounce;
 pub mod display;
 pub mod gbuffer;
 pub mod lighting;
+pub mod shadow;
+pub mod shadow_map;
 pub mod ssao;
 pub mod ssdo;
 

@@ -8,41 +8,63 @@ use crate::render::targets::Target;
 /// L_dir(P) = Σ_i ρ/π · L_in(ω_i) · V(ω_i) · cos θ_i · Δω, with N = samplingPhi ×
 /// samplingTheta directions from the sample array, steps λ_i·r_max, the occluder test
 /// of depth peeling (fig. 5), samples outside the frustum visible (§2.2.3), and point
-/// lights weighted by the absorb coefficient max(0, ω·l) (§2.2.4). See `glsl/ssdo.frag`.
+/// lights weighted by the absorb coefficient max(0, ω·l) (§2.2.4), each scaled by its
+/// own shadow factor when there are shadow maps. See `glsl/ssdo.glsl`.
 ///
 /// - Reads: `view_depth`, `normal`, `albedo`, `backface_depth` (when depth peeling is
-///   on), `sample_directions`.
-/// - Writes: `ldir_raw` (rgb: L_dir; a: plain DO visibility).
+///   on), `sample_directions`, the shadow factors (when there are shadow maps).
+/// - Writes: `ldir_raw` (rgb: L_dir; a: plain DO visibility), and `occluder_mask` when
+///   the bounce runs.
 pub struct SsdoPass {
     fullscreen: FullscreenPipeline,
 }
 
+/// What the DO pass is built with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SsdoConfig {
+    pub backface: bool,
+    /// The shadow factors to apply per light, if any.
+    pub shadow: Option<Target>,
+    /// Record the occluder mask for the bounce.
+    pub occluder_mask: bool,
+}
+
 impl SsdoPass {
-    /// With depth peeling off, `view_depth` stands in at the back-face binding; the
-    /// shader's USE_BACKFACE constant is then false and never reads it.
-    fn inputs(backface: bool) -> [Target; 5] {
+    /// Optional inputs absent from the frame are replaced by `view_depth`; the shader's
+    /// specialisation constants (USE_BACKFACE, HAS_SHADOWS) then never read them.
+    fn inputs(c: SsdoConfig) -> [Target; 6] {
         [
             Target::ViewDepth,
             Target::Normal,
             Target::Albedo,
-            if backface { Target::BackfaceDepth } else { Target::ViewDepth },
+            if c.backface { Target::BackfaceDepth } else { Target::ViewDepth },
             Target::SampleDirections,
+            c.shadow.unwrap_or(Target::ViewDepth),
         ]
     }
 
-    pub fn io(backface: bool) -> PassIo {
-        PassIo { reads: Self::inputs(backface).to_vec(), writes: vec![Target::LdirRaw] }
+    fn outputs(c: SsdoConfig) -> Vec<Target> {
+        if c.occluder_mask {
+            vec![Target::LdirRaw, Target::OccluderMask]
+        } else {
+            vec![Target::LdirRaw]
+        }
     }
 
-    pub fn new(ctx: &BuildCtx<'_>) -> Result<SsdoPass> {
+    pub fn io(c: SsdoConfig) -> PassIo {
+        PassIo { reads: Self::inputs(c).to_vec(), writes: Self::outputs(c) }
+    }
+
+    pub fn new(ctx: &BuildCtx<'_>, c: SsdoConfig) -> Result<SsdoPass> {
+        let spirv = if c.occluder_mask { crate::shaders::SSDO_BOUNCE_FRAG } else { crate::shaders::SSDO_FRAG };
         let fullscreen = FullscreenPipeline::new(
             ctx,
             "ssdo",
-            crate::shaders::SSDO_FRAG,
-            &Self::inputs(ctx.settings.backface),
-            &[Target::LdirRaw],
+            spirv,
+            &Self::inputs(c),
+            &Self::outputs(c),
             0,
-            &[],
+            &[(3, c.shadow.is_some() as u32)],
         )?;
         Ok(SsdoPass { fullscreen })
     }

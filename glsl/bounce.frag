@@ -1,0 +1,81 @@
+#version 450
+// Bounce pass (report 2.1 step 7): indirect radiance by equation 3,
+//   L_ind(P) = sum_i rho/pi * L_pixel * (1 - V(w_i)) * A_s cos(theta_s) cos(theta_r) / d_i^2,
+// where the sender S_i is the surface at the pixel that sample i's point projects to, and
+// L_pixel is the sender's L_dir (raw or blurred). Only samples the DO pass marked as
+// occluded are visited (its occluder mask), so the occluder test is not repeated: a
+// sample's pixel is recomputed from the sample array (arithmetic only), and only senders
+// are fetched. Samples beyond the mask's 64 bits are tested here.
+//
+// Clamps: d is clamped to at most r_max (the report's d in [0, 1], in units of r_max),
+// and the patch's solid angle A_s cos(theta_s) / d^2 to at most the solid angle one
+// sample stands for, 2 pi / N: a sender touching P would otherwise make the sum infinite.
+#include "frame.glsl"
+#include "color.glsl"
+#include "tangent.glsl"
+#include "occlusion.glsl"
+
+layout(set = 1, binding = 0) uniform sampler2D view_depth;
+layout(set = 1, binding = 1) uniform sampler2D normals;
+layout(set = 1, binding = 2) uniform sampler2D albedo;
+layout(set = 1, binding = 3) uniform sampler2D sender_radiance; // L_dir, raw or blurred
+layout(set = 1, binding = 4) uniform usampler2D occluder_mask;
+layout(set = 1, binding = 5) uniform sampler2DArray sample_directions;
+layout(set = 1, binding = 6) uniform sampler2D backface_depth;
+
+layout(location = 0) out vec4 out_lind;
+
+void main() {
+    ivec2 px = ivec2(gl_FragCoord.xy);
+    vec2 uv = pixel_uv(px);
+    float depth = texelFetch(view_depth, px, 0).r;
+    if (is_empty_depth(depth)) {
+        out_lind = vec4(0.0);
+        return;
+    }
+    vec3 rho = texelFetch(albedo, px, 0).rgb;
+    vec3 n = texelFetch(normals, px, 0).xyz;
+    vec3 p = view_position(uv, depth);
+    mat3 frame_n = tangent_frame(n);
+    ivec2 tile_px = px % int(frame.sampling.z);
+    int count = int(frame.sampling.y);
+    float radius = frame.sampling.x;
+    float area = frame.occlusion.z;
+    float max_solid_angle = frame.sampling.w;
+    uvec2 mask = texelFetch(occluder_mask, px, 0).xy;
+    vec3 sum = vec3(0.0);
+    for (int i = 0; i < count; ++i) {
+        bool occluded;
+        ivec2 sender_px;
+        vec4 s = texelFetch(sample_directions, ivec3(tile_px, i), 0);
+        vec3 sample_point = p + frame_n * s.xyz * radius;
+        if (i < 64) {
+            uint bits = i < 32 ? mask.x : mask.y;
+            if ((bits & (1u << uint(i & 31))) == 0u) continue;
+            vec2 suv;
+            project_to_screen(sample_point, suv);
+            sender_px = uv_to_pixel(suv);
+            occluded = true;
+        } else {
+            occluded = sample_occluded(view_depth, backface_depth, sample_point, sender_px);
+        }
+        if (!occluded) continue;
+        vec4 sender_n = texelFetch(normals, sender_px, 0);
+        // The per-object bounce flag: only chosen surfaces send light.
+        if (sender_n.w < 0.5) continue;
+        float sender_depth = texelFetch(view_depth, sender_px, 0).r;
+        vec3 sender = view_position(pixel_uv(sender_px), sender_depth);
+        vec3 to_sender = sender - p;
+        float d2 = dot(to_sender, to_sender);
+        // A sender on P itself carries no direction; skip it.
+        if (d2 <= 1e-12 * depth * depth) continue;
+        vec3 w = to_sender * inversesqrt(d2);
+        float cos_r = max(dot(n, w), 0.0);
+        // Senders facing away from P send nothing towards it.
+        float cos_s = max(dot(sender_n.xyz, -w), 0.0);
+        float d2_clamped = min(d2, radius * radius);
+        float solid_angle = min(area * cos_s / d2_clamped, max_solid_angle);
+        sum += texelFetch(sender_radiance, sender_px, 0).rgb * (solid_angle * cos_r);
+    }
+    out_lind = vec4(safe_radiance(rho / PI * sum), 1.0);
+}

@@ -1,0 +1,261 @@
+//! Indirect bounce, shadow maps, the DO shadow correction and several lights (issue:
+//! passes 7-11), on lavapipe with validation and synchronization validation on.
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use ssdo::render::targets::Target;
+use ssdo::{Renderer, Scene, TargetPixels};
+
+fn on_floor(p: Vec3) -> bool {
+    p.y < 0.01
+}
+
+fn redness(t: &[f32]) -> f32 {
+    t[0] / (t[1] + t[2]).max(1e-6)
+}
+
+/// Colour bleeding: with the bounce, the floor and the white back wall next to the red
+/// wall turn redder; a patch of floor far from any coloured surface changes little.
+#[test]
+fn the_bounce_bleeds_colour_from_the_red_wall() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let (w, h) = (480, 270);
+    let mut on = rendered(&device, &scene, &settings(&scene, &["bounce=on"]), w, h);
+    let pos = world_positions(&mut on);
+    let with = on.read_target(Target::Final).unwrap();
+    let mut off = rendered(&device, &scene, &settings(&scene, &["bounce=off"]), w, h);
+    let without = off.read_target(Target::Final).unwrap();
+
+    // The red wall is the plane x = 5.52 (scaled from the Cornell box's millimetres).
+    let floor_by_red = region(&pos, |p| on_floor(p) && p.x > 5.1);
+    let back_wall_by_red = region(&pos, |p| p.z > 5.5 && p.x > 5.1 && p.y > 0.3 && p.y < 4.0);
+    let open_floor = region(&pos, |p| on_floor(p) && p.x > 2.4 && p.x < 3.4 && p.z > 0.3 && p.z < 1.0);
+    for (name, m) in [("floor by the red wall", &floor_by_red), ("back wall by the red wall", &back_wall_by_red)] {
+        assert!(count(m) > 30, "{name}: {} pixels", count(m));
+        let r_on = mean_over(&with, m, redness);
+        let r_off = mean_over(&without, m, redness);
+        println!("{name}: R/(G+B) {r_off:.4} -> {r_on:.4}");
+        assert!(r_on > r_off * 1.01, "{name}: R/(G+B) should rise with the bounce: {r_off} -> {r_on}");
+    }
+    let l_on = mean_over(&with, &open_floor, luminance);
+    let l_off = mean_over(&without, &open_floor, luminance);
+    println!("open floor luminance {l_off:.4} -> {l_on:.4}");
+    assert!((l_on / l_off - 1.0).abs() < 0.02, "open floor changes by {:.1} %", (l_on / l_off - 1.0) * 100.0);
+    drop((on, off));
+    assert_clean(&device);
+}
+
+/// Whether the segment from `p` to `light` passes within `r` of `c`.
+fn segment_hits_sphere(p: Vec3, light: Vec3, c: Vec3, r: f32) -> bool {
+    let d = light - p;
+    let t = ((c - p).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+    (p + d * t - c).length() < r
+}
+
+/// Whether the segment from `p` to `light` meets the box `lo..hi`.
+fn segment_hits_box(p: Vec3, light: Vec3, lo: Vec3, hi: Vec3) -> bool {
+    let d = light - p;
+    let (mut t0, mut t1) = (0.0f32, 1.0f32);
+    for a in 0..3 {
+        if d[a].abs() < 1e-9 {
+            if p[a] < lo[a] || p[a] > hi[a] {
+                return false;
+            }
+            continue;
+        }
+        let (mut ta, mut tb) = ((lo[a] - p[a]) / d[a], (hi[a] - p[a]) / d[a]);
+        if ta > tb {
+            std::mem::swap(&mut ta, &mut tb);
+        }
+        t0 = t0.max(ta);
+        t1 = t1.min(tb);
+    }
+    t0 <= t1
+}
+
+struct Occluders {
+    spheres: Vec<(Vec3, f32)>,
+    main_lo: Vec3,
+    main_hi: Vec3,
+}
+
+/// The default scene's spheres (exact) and the bunny's bounding box (conservative).
+fn occluders(scene: &Scene) -> Occluders {
+    let mut spheres = Vec::new();
+    let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+    for m in &scene.meshes {
+        if m.name.starts_with("sphere") {
+            let c = m.transform.transform_point3(Vec3::ZERO);
+            let r = Vec3::from(m.vertices[0].position).length();
+            spheres.push((c, r));
+        } else if m.main {
+            for v in &m.vertices {
+                let p = m.transform.transform_point3(Vec3::from(v.position));
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+    }
+    Occluders { spheres, main_lo: lo, main_hi: hi }
+}
+
+/// Floor pixels that light `l` certainly shadows (behind a sphere with a margin), and
+/// that it certainly lights (no sphere or bunny box near the segment).
+fn expected_regions(pos: &[Option<Vec3>], o: &Occluders, l: Vec3) -> (Vec<bool>, Vec<bool>) {
+    let margin = 0.08;
+    let shadowed =
+        region(pos, |p| on_floor(p) && o.spheres.iter().any(|(c, r)| segment_hits_sphere(p, l, *c, r - margin)));
+    let lit = region(pos, |p| {
+        on_floor(p)
+            && !o.spheres.iter().any(|(c, r)| segment_hits_sphere(p, l, *c, r + margin))
+            && !segment_hits_box(p, l, o.main_lo - Vec3::splat(margin), o.main_hi + Vec3::splat(margin))
+    });
+    (shadowed, lit)
+}
+
+/// Each shadow-casting light alone shadows the floor behind the spheres, where the
+/// geometry says, and removes (almost) all of its own light there: the shadowed patch
+/// falls to what the other light sources (sky, bounce) give.
+#[test]
+fn each_light_casts_a_hard_shadow_where_expected() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let o = occluders(&scene);
+    let (w, h) = (480, 270);
+    let mut none = rendered(&device, &scene, &settings(&scene, &["lights=none", "blur=off"]), w, h);
+    let dark = none.read_target(Target::Final).unwrap();
+    for j in 0..scene.lights.len() {
+        let lights = format!("lights={j}");
+        let mut on = rendered(&device, &scene, &settings(&scene, &[&lights, "blur=off"]), w, h);
+        let pos = world_positions(&mut on);
+        let factors = on.read_target(Target::ShadowRaw).unwrap();
+        let shadowed_img = on.read_target(Target::Final).unwrap();
+        let mut off = rendered(&device, &scene, &settings(&scene, &[&lights, "blur=off", "shadows=off"]), w, h);
+        let open_img = off.read_target(Target::Final).unwrap();
+        let (shadow, lit) = expected_regions(&pos, &o, scene.lights[j].position);
+        assert!(count(&shadow) >= 30 && count(&lit) >= 200, "light {j}: {} / {} pixels", count(&shadow), count(&lit));
+        let in_shadow = mean_over(&factors, &shadow, |t| t[0]);
+        let in_light = mean_over(&factors, &lit, |t| t[0]);
+        // The light's own contribution, without and with its shadow.
+        let own = |img: &TargetPixels, m: &[bool]| mean_over(img, m, luminance) - mean_over(&dark, m, luminance);
+        let kept_in_shadow = own(&shadowed_img, &shadow) / own(&open_img, &shadow);
+        let kept_in_light = own(&shadowed_img, &lit) / own(&open_img, &lit);
+        println!(
+            "light {j}: shadow factor {in_shadow:.3} in its shadow ({} px), {in_light:.3} in its light ({} px); \
+             light kept {kept_in_shadow:.3} / {kept_in_light:.3}",
+            count(&shadow),
+            count(&lit)
+        );
+        assert!(in_shadow > 0.95, "light {j}: the expected shadow is only {in_shadow} shadowed");
+        assert!(in_light < 0.02, "light {j}: {in_light} of the lit floor is shadowed");
+        assert!(kept_in_shadow < 0.1, "light {j}: {kept_in_shadow} of the light remains in its shadow");
+        assert!((kept_in_light - 1.0).abs() < 0.02, "light {j}: lit floor keeps {kept_in_light} of its light");
+    }
+    drop(none);
+    assert_clean(&device);
+}
+
+/// Three lights at once: three shadows, each in its own channel and place, and no pixel
+/// darker than the limit where every light is shadowed (the lights off).
+#[test]
+fn three_lights_give_three_shadows_and_nothing_darker_than_all_shadowed() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let o = occluders(&scene);
+    let (w, h) = (480, 270);
+    for blur in ["off", "on"] {
+        let blur_setting = format!("blur={blur}");
+        let mut all = rendered(&device, &scene, &settings(&scene, &[&blur_setting]), w, h);
+        let pos = world_positions(&mut all);
+        let factors = all.read_target(Target::ShadowRaw).unwrap();
+        let image = all.read_target(Target::Final).unwrap();
+        for j in 0..3 {
+            let (shadow, lit) = expected_regions(&pos, &o, scene.lights[j].position);
+            let in_shadow = mean_over(&factors, &shadow, |t| t[j]);
+            let in_light = mean_over(&factors, &lit, |t| t[j]);
+            println!("blur={blur} light {j}: channel {j} is {in_shadow:.3} in its shadow, {in_light:.3} in its light");
+            assert!(in_shadow > 0.95 && in_light < 0.02, "light {j}'s shadow is not where expected");
+        }
+        let mut none = rendered(&device, &scene, &settings(&scene, &["lights=none", &blur_setting]), w, h);
+        let limit = none.read_target(Target::Final).unwrap();
+        let mut darker = 0;
+        for (a, b) in image.data.chunks(4).zip(limit.data.chunks(4)) {
+            // Half-float storage rounds to 1/1024 relative; anything beyond is real.
+            if luminance(a) < luminance(b) * (1.0 - 2e-3) - 1e-4 {
+                darker += 1;
+            }
+        }
+        assert_eq!(darker, 0, "blur={blur}: {darker} pixels darker than with every light shadowed");
+    }
+    assert_clean(&device);
+}
+
+/// Peter Panning (report §1.2.4): a ball on a plane under a grazing light, with a large
+/// bias. Fractions of shadowed pixels in fixed regions of the plane:
+/// - bias only: the contact region at the ball's base is lit (the gap);
+/// - with the DO correction: that region is in shadow again, and the lit plane stays lit;
+/// - no bias at all: acne over the lit plane.
+#[test]
+fn the_do_correction_closes_the_peter_panning_gap() {
+    let device = device();
+    let scene = Scene::load(&asset("tests/scenes/peter_panning.toml")).unwrap();
+    let (w, h) = (320, 180);
+    let measure = |cfg: &[&str]| {
+        let mut r = rendered(&device, &scene, &settings(&scene, cfg), w, h);
+        let pos = world_positions(&mut r);
+        let s = r.read_target(Target::ShadowRaw).unwrap();
+        let plane = |p: Vec3| p.y.abs() < 0.005;
+        // Right behind the contact point, on the side away from the light (+x).
+        let contact = region(&pos, |p| plane(p) && p.x < 0.0 && p.x > -0.12 && p.z.abs() < 0.15);
+        // Further along the shadow, where bias alone still shadows.
+        let shadow_body = region(&pos, |p| plane(p) && p.x < -0.4 && p.x > -1.5 && p.z.abs() < 0.15);
+        // Plainly lit plane: beside the ball or towards the light.
+        let lit = region(&pos, |p| plane(p) && (p.z.abs() > 0.8 || p.x > 0.7) && p.x > -2.0);
+        let f = |m: &[bool]| mean_over(&s, m, |t| t[0]);
+        (f(&contact), f(&shadow_body), f(&lit), count(&contact))
+    };
+    let (gap, body, lit, n) = measure(&["shadow_correction=off"]);
+    println!("bias only: contact {gap:.3} ({n} px), shadow body {body:.3}, lit plane {lit:.3}");
+    assert!(n >= 10);
+    assert!(gap < 0.2, "bias alone should leave the contact region lit, shadowed fraction {gap}");
+    assert!(body > 0.95 && lit < 0.01);
+    let (fixed, body, lit, _) = measure(&["shadow_correction=on"]);
+    println!("DO correction: contact {fixed:.3}, shadow body {body:.3}, lit plane {lit:.3}");
+    assert!(fixed > 0.95, "the DO correction should shadow the contact region, fraction {fixed}");
+    assert!(body > 0.95 && lit < 0.01, "the correction must not shadow the lit plane ({lit})");
+    let (_, _, acne, _) = measure(&["shadow_correction=off", "shadow_bias_min=0", "shadow_slope_bias=0"]);
+    println!("no bias: lit plane {acne:.3} shadowed (acne)");
+    assert!(acne > 0.2, "without any bias the lit plane should show acne, fraction {acne}");
+    assert_clean(&device);
+}
+
+/// The full pipeline: every buffer finite, and the first frame equals the tenth (no
+/// warm-up state: the report's floor stayed black until the camera moved).
+#[test]
+fn full_pipeline_is_finite_and_right_from_the_first_frame() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let s = settings(&scene, &[]);
+    let mut r = Renderer::new(device.clone(), &scene, &s, 200, 120, ssdo::RendererOptions::default()).unwrap();
+    r.render().unwrap();
+    let names: Vec<&str> = r.plan().passes.iter().map(|p| p.name.as_str()).collect();
+    for pass in ["shadow_map", "shadow", "ssdo", "bounce", "blur_bounce_v", "accumulate"] {
+        assert!(names.contains(&pass), "{pass} should run: {names:?}");
+    }
+    let first = r.read_target(Target::Final).unwrap();
+    for px in all_targets(&mut r) {
+        assert!(px.all_finite(), "{} has NaN or Inf", px.target.name());
+    }
+    let floor = region(&world_positions(&mut r), on_floor);
+    assert!(mean_over(&first, &floor, luminance) > 0.02, "the floor is lit in the first frame");
+    for _ in 0..9 {
+        r.render().unwrap();
+    }
+    let tenth = r.read_target(Target::Final).unwrap();
+    assert!(first.data.iter().zip(&tenth.data).all(|(a, b)| a.to_bits() == b.to_bits()), "frame 1 != frame 10");
+    drop(r);
+    assert_clean(&device);
+}
