@@ -25,6 +25,26 @@ layout(set = 1, binding = 6) uniform sampler2D backface_depth;
 
 layout(location = 0) out vec4 out_lind;
 
+// Radiance times solid angle times cos(theta_r) that the surface at sender_px sends to P.
+vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float radius, float area, float max_solid_angle) {
+    vec4 sender_n = texelFetch(normals, sender_px, 0);
+    // The per-object bounce flag: only chosen surfaces send light.
+    if (sender_n.w < 0.5) return vec3(0.0);
+    float sender_depth = texelFetch(view_depth, sender_px, 0).r;
+    vec3 sender = view_position(pixel_uv(sender_px), sender_depth);
+    vec3 to_sender = sender - p;
+    float d2 = dot(to_sender, to_sender);
+    // A sender on P itself carries no direction.
+    if (d2 <= 1e-12 * depth * depth) return vec3(0.0);
+    vec3 w = to_sender * inversesqrt(d2);
+    float cos_r = max(dot(n, w), 0.0);
+    // Senders facing away from P send nothing towards it.
+    float cos_s = max(dot(sender_n.xyz, -w), 0.0);
+    float d2_clamped = min(d2, radius * radius);
+    float solid_angle = min(area * cos_s / d2_clamped, max_solid_angle);
+    return texelFetch(sender_radiance, sender_px, 0).rgb * (solid_angle * cos_r);
+}
+
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     vec2 uv = pixel_uv(px);
@@ -44,38 +64,26 @@ void main() {
     float max_solid_angle = frame.sampling.w;
     uvec2 mask = texelFetch(occluder_mask, px, 0).xy;
     vec3 sum = vec3(0.0);
-    for (int i = 0; i < count; ++i) {
-        bool occluded;
-        ivec2 sender_px;
-        vec4 s = texelFetch(sample_directions, ivec3(tile_px, i), 0);
-        vec3 sample_point = p + frame_n * s.xyz * radius;
-        if (i < 64) {
-            uint bits = i < 32 ? mask.x : mask.y;
-            if ((bits & (1u << uint(i & 31))) == 0u) continue;
+    // Visit only the samples DO marked as occluded: their pixels are known to hold the
+    // occluder, so no depth test is needed (findLSB walks the set bits).
+    for (int word = 0; word < 2; ++word) {
+        uint bits = mask[word];
+        while (bits != 0u) {
+            int i = findLSB(bits) + 32 * word;
+            bits &= bits - 1u;
+            vec4 s = texelFetch(sample_directions, ivec3(tile_px, i), 0);
             vec2 suv;
-            project_to_screen(sample_point, suv);
-            sender_px = uv_to_pixel(suv);
-            occluded = true;
-        } else {
-            occluded = sample_occluded(view_depth, backface_depth, sample_point, sender_px);
+            project_to_screen(p + frame_n * s.xyz * radius, suv);
+            sum += sender_contribution(p, n, uv_to_pixel(suv), depth, radius, area, max_solid_angle);
         }
-        if (!occluded) continue;
-        vec4 sender_n = texelFetch(normals, sender_px, 0);
-        // The per-object bounce flag: only chosen surfaces send light.
-        if (sender_n.w < 0.5) continue;
-        float sender_depth = texelFetch(view_depth, sender_px, 0).r;
-        vec3 sender = view_position(pixel_uv(sender_px), sender_depth);
-        vec3 to_sender = sender - p;
-        float d2 = dot(to_sender, to_sender);
-        // A sender on P itself carries no direction; skip it.
-        if (d2 <= 1e-12 * depth * depth) continue;
-        vec3 w = to_sender * inversesqrt(d2);
-        float cos_r = max(dot(n, w), 0.0);
-        // Senders facing away from P send nothing towards it.
-        float cos_s = max(dot(sender_n.xyz, -w), 0.0);
-        float d2_clamped = min(d2, radius * radius);
-        float solid_angle = min(area * cos_s / d2_clamped, max_solid_angle);
-        sum += texelFetch(sender_radiance, sender_px, 0).rgb * (solid_angle * cos_r);
+    }
+    // Samples beyond the mask's 64 bits are tested here.
+    for (int i = 64; i < count; ++i) {
+        vec4 s = texelFetch(sample_directions, ivec3(tile_px, i), 0);
+        ivec2 sender_px;
+        if (sample_occluded(view_depth, backface_depth, p + frame_n * s.xyz * radius, sender_px)) {
+            sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle);
+        }
     }
     out_lind = vec4(safe_radiance(rho / PI * sum), 1.0);
 }
