@@ -7,7 +7,8 @@
 #include "frame.glsl"
 #include "color.glsl"
 
-// 0: SSDO (binding 0 = L_dir, 1 = L_specular), 1: SSAO (0 = occlusion, 1 = L_pbr).
+// 0: SSDO (binding 0 = L_dir, 1 = L_specular), 1: SSAO (0 = occlusion, 1 = L_pbr),
+// 2: SSDO with DO off (key 4; binding 0 = L_pbr, which holds the specular already).
 layout(constant_id = 2) const int MODE = 0;
 // SSDO with the bounce: binding 2 holds L_ind.
 layout(constant_id = 4) const bool HAS_INDIRECT = false;
@@ -24,6 +25,9 @@ void main() {
     if (MODE == 1) {
         float occlusion = texelFetch(direct_or_occlusion, px, 0).r;
         color = clamp(1.0 - occlusion, 0.0, 1.0) * texelFetch(specular_or_pbr, px, 0).rgb;
+    } else if (MODE == 2) {
+        color = texelFetch(direct_or_occlusion, px, 0).rgb;
+        if (HAS_INDIRECT) color += texelFetch(indirect, px, 0).rgb;
     } else {
         color = texelFetch(direct_or_occlusion, px, 0).rgb + texelFetch(specular_or_pbr, px, 0).rgb;
         if (HAS_INDIRECT) color += texelFetch(indirect, px, 0).rgb;

@@ -33,15 +33,17 @@ void main() {
     s.f0 = m.rgb;
     // The material stores roughness in [0.02, 1]; 8-bit storage can round below.
     s.alpha = max(m.a, 0.02);
-    // L_specular carries each light's own shadow (equation 4 per light); L_pbr has none.
-    vec3 spec_sky = sky_specular(s);
-    vec3 spec_shadowed = spec_sky;
-    vec3 spec_open = spec_sky;
+    // Each light's own shadow factor scales its specular and diffuse terms (equation 4
+    // per light); L_pbr has no directional occlusion (the report's key 4 compares them).
+    vec3 spec = sky_specular(s);
+    vec3 diffuse = s.rho / PI * sky_irradiance(to_world_dir(s.n));
     for (int j = 0; j < frame.counts.z; ++j) {
-        vec3 lj = light_specular(s, j);
-        spec_open += lj;
-        spec_shadowed += lj * light_unshadowed(shadow_factors, px, j);
+        float lit = light_unshadowed(shadow_factors, px, j);
+        vec3 e;
+        vec3 l = light_direction(j, s.p, e);
+        spec += ggx_specular(s.n, s.v, l, s.f0, s.alpha) * e * lit;
+        diffuse += s.rho / PI * e * (max(dot(s.n, l), 0.0) * lit);
     }
-    out_specular = vec4(safe_radiance(spec_shadowed), 1.0);
-    out_pbr = vec4(safe_radiance(unoccluded_diffuse(s) + spec_open), 1.0);
+    out_specular = vec4(safe_radiance(spec), 1.0);
+    out_pbr = vec4(safe_radiance(diffuse + spec), 1.0);
 }

@@ -73,6 +73,9 @@ pub struct Settings {
     pub radius: f32,
     /// Geometry-aware blur of L_dir / AO (and of L_ind and shadows).
     pub blur: bool,
+    /// The direct term is L_dir + L_specular (equation 2); off: the unoccluded L_pbr
+    /// (the report's key 4).
+    pub directional_occlusion: bool,
     /// Indirect bounce (equation 3).
     pub bounce: bool,
     /// Shadow maps for the shadow-casting lights.
@@ -123,6 +126,7 @@ impl Default for Settings {
             samples_theta: 4,
             radius: 0.5,
             blur: true,
+            directional_occlusion: true,
             bounce: true,
             shadows: true,
             shadow_correction: true,
@@ -153,6 +157,7 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("samples", "PHIxTHETA, e.g. 4x4 (N = PHI*THETA directions)"),
     ("radius", "sampling radius r_max in scene units (> 0)"),
     ("blur", "on | off: geometry-aware blur"),
+    ("directional_occlusion", "on | off: direct light with DO (equation 2), or unoccluded L_pbr"),
     ("bounce", "on | off: indirect bounce (equation 3)"),
     ("shadows", "on | off: shadow maps"),
     ("shadow_correction", "on | off: DO correction of Peter Panning"),
@@ -238,6 +243,7 @@ impl Settings {
             // leaves the frustum. Both ends still render (issue: extreme cases).
             "radius" => self.radius = parse_f32(key, value, 1e-6, 1e6)?,
             "blur" => self.blur = parse_bool(key, value)?,
+            "directional_occlusion" => self.directional_occlusion = parse_bool(key, value)?,
             "bounce" => self.bounce = parse_bool(key, value)?,
             "shadows" => self.shadows = parse_bool(key, value)?,
             "shadow_correction" => self.shadow_correction = parse_bool(key, value)?,
@@ -313,6 +319,7 @@ impl Settings {
             "samples" => format!("{}x{}", self.samples_phi, self.samples_theta),
             "radius" => self.radius.to_string(),
             "blur" => onoff(self.blur),
+            "directional_occlusion" => onoff(self.directional_occlusion),
             "bounce" => onoff(self.bounce),
             "shadows" => onoff(self.shadows),
             "shadow_correction" => onoff(self.shadow_correction),

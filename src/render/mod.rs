@@ -19,7 +19,7 @@ use gpu_allocator::MemoryLocation;
 use self::executor::{FrameStamps, FrameTimings};
 use self::geometry::GpuScene;
 use self::outputs::View;
-use self::passes::accumulate::{AccumulateInputs, AccumulatePass};
+use self::passes::accumulate::{AccumulateInputs, AccumulatePass, DirectTerm};
 use self::passes::backface::BackfacePass;
 use self::passes::blur::{BlurPass, Direction};
 use self::passes::bounce::BouncePass;
@@ -148,17 +148,27 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
     let blur = settings.blur;
     match mode {
         Mode::Ssdo => {
-            if settings.backface {
+            // The DO pass runs for L_dir (key 4) and for the bounce, which reuses its
+            // occluders and its L_dir as the senders' radiance.
+            let run_do = settings.directional_occlusion || settings.bounce;
+            let correction = shadowed_lights > 0 && settings.shadow_correction;
+            let backface = settings.backface && (run_do || correction);
+            if backface {
                 plan.add("backface", PassKind::Backface, BackfacePass::io());
-            } else {
+            } else if !settings.backface {
                 plan.leave_out("backface", "backface=off: no depth peeling");
+            } else {
+                plan.leave_out(
+                    "backface",
+                    "no occluder test runs (directional_occlusion, bounce, shadow_correction off)",
+                );
             }
             // Shadows come before DO: each light's shadow factor scales that light's own
             // term inside L_dir and L_specular (equation 4 per light), and the bounce
             // then sends shadowed light only.
             let shadow = if shadowed_lights > 0 {
                 plan.add("shadow_map", PassKind::ShadowMap, ShadowMapPass::io());
-                plan.add("shadow", PassKind::Shadow, ShadowPass::io(settings.backface));
+                plan.add("shadow", PassKind::Shadow, ShadowPass::io(backface));
                 if blur {
                     plan.add_blur("blur_shadow", Target::ShadowRaw, Target::ShadowBlurH, Target::ShadowBlurred);
                     Some(Target::ShadowBlurred)
@@ -173,35 +183,49 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
                 }
                 None
             };
-            let ssdo = SsdoConfig { backface: settings.backface, shadow, occluder_mask: settings.bounce };
-            plan.add("ssdo", PassKind::Ssdo(ssdo), SsdoPass::io(ssdo));
-            let direct = if blur {
-                plan.add_blur("blur_do", Target::LdirRaw, Target::LdirBlurH, Target::LdirBlurred);
-                Target::LdirBlurred
-            } else {
-                plan.leave_out("blur_do", "blur=off");
-                Target::LdirRaw
-            };
-            let indirect = if settings.bounce {
-                let sender = match settings.bounce_source {
-                    BounceSource::Blurred => direct,
-                    BounceSource::Raw => Target::LdirRaw,
-                };
-                plan.add("bounce", PassKind::Bounce { sender }, BouncePass::io(sender, settings.backface));
+            let ldir = if run_do {
+                let ssdo = SsdoConfig { backface, shadow, occluder_mask: settings.bounce };
+                plan.add("ssdo", PassKind::Ssdo(ssdo), SsdoPass::io(ssdo));
                 if blur {
-                    plan.add_blur("blur_bounce", Target::LindRaw, Target::LindBlurH, Target::LindBlurred);
-                    Some(Target::LindBlurred)
+                    plan.add_blur("blur_do", Target::LdirRaw, Target::LdirBlurH, Target::LdirBlurred);
+                    Some(Target::LdirBlurred)
                 } else {
-                    plan.leave_out("blur_bounce", "blur=off");
-                    Some(Target::LindRaw)
+                    plan.leave_out("blur_do", "blur=off");
+                    Some(Target::LdirRaw)
                 }
             } else {
-                plan.leave_out("bounce", "bounce=off");
-                plan.leave_out("blur_bounce", "bounce=off");
+                plan.leave_out("ssdo", "directional_occlusion=off and bounce=off");
+                plan.leave_out("blur_do", "directional_occlusion=off and bounce=off");
                 None
+            };
+            let indirect = match ldir {
+                Some(ldir) if settings.bounce => {
+                    let sender = match settings.bounce_source {
+                        BounceSource::Blurred => ldir,
+                        BounceSource::Raw => Target::LdirRaw,
+                    };
+                    plan.add("bounce", PassKind::Bounce { sender }, BouncePass::io(sender, backface));
+                    if blur {
+                        plan.add_blur("blur_bounce", Target::LindRaw, Target::LindBlurH, Target::LindBlurred);
+                        Some(Target::LindBlurred)
+                    } else {
+                        plan.leave_out("blur_bounce", "blur=off");
+                        Some(Target::LindRaw)
+                    }
+                }
+                _ => {
+                    plan.leave_out("bounce", "bounce=off");
+                    plan.leave_out("blur_bounce", "bounce=off");
+                    None
+                }
             };
             let lighting = LightingVariant::Full { shadow };
             plan.add("lighting", PassKind::Lighting(lighting), LightingPass::io(lighting));
+            // Key 4: L_dir + L_specular, or the unoccluded (but shadowed) L_pbr.
+            let direct = match ldir {
+                Some(ldir) if settings.directional_occlusion => DirectTerm::Occluded(ldir),
+                _ => DirectTerm::Pbr,
+            };
             let acc = AccumulateInputs::Ssdo { direct, indirect };
             plan.add("accumulate", PassKind::Accumulate(acc), AccumulatePass::io(acc));
             plan.leave_out("ssao", "mode=ssdo");
@@ -524,7 +548,11 @@ impl Renderer {
     /// Rebuilds the frame (passes and images) for new settings. Nothing is kept for a
     /// pass the new settings leave out.
     pub fn set_settings(&mut self, settings: &Settings) -> Result<()> {
-        if *settings == self.settings {
+        // The main model's rotation is a push constant: no rebuild for it alone.
+        let mut unturned = settings.clone();
+        unturned.main_rotation = self.settings.main_rotation;
+        if unturned == self.settings {
+            self.settings.main_rotation = settings.main_rotation;
             return Ok(());
         }
         let samples = settings.sample_count();
@@ -611,6 +639,23 @@ impl Renderer {
     /// GPU timings of the last frame that completed.
     pub fn last_timings(&self) -> Option<&FrameTimings> {
         self.last_timings.as_ref()
+    }
+
+    /// Waits until the frame-in-flight slot the next [`Renderer::submit_frame`] uses is
+    /// free, and returns its index (for per-slot objects such as acquire semaphores).
+    pub fn wait_next_slot(&mut self) -> Result<usize> {
+        self.contexts[self.next_context].fence.wait()?;
+        Ok(self.next_context)
+    }
+
+    /// Number of frames in flight.
+    pub fn frames_in_flight(&self) -> usize {
+        self.contexts.len()
+    }
+
+    /// Turns the main model without rebuilding the frame (the viewer's R key).
+    pub fn set_main_rotation(&mut self, degrees: f32) {
+        self.settings.main_rotation = degrees;
     }
 
     /// Records and submits one frame. `before_end` may add commands after the frame

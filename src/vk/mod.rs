@@ -5,6 +5,7 @@ pub mod commands;
 pub mod device;
 pub mod pipeline;
 pub mod resources;
+pub mod swapchain;
 pub mod sync;
 pub mod timing;
 pub mod upload;

@@ -17,11 +17,20 @@ pub struct AccumulatePass {
     fullscreen: FullscreenPipeline,
 }
 
+/// The direct term of equation 4.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DirectTerm {
+    /// L_dir (raw or blurred) + L_specular.
+    Occluded(Target),
+    /// L_pbr (with shadows, without DO): the report's key 4 switched off.
+    Pbr,
+}
+
 /// What the accumulate pass sums.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AccumulateInputs {
-    /// Equation 4: L_dir (raw or blurred), and L_ind if the bounce runs.
-    Ssdo { direct: Target, indirect: Option<Target> },
+    /// Equation 4: the direct term, and L_ind if the bounce runs.
+    Ssdo { direct: DirectTerm, indirect: Option<Target> },
     /// Equation 1: the occlusion (raw or blurred).
     Ssao { occlusion: Target },
 }
@@ -30,8 +39,12 @@ impl AccumulatePass {
     /// The inputs in binding order (`view_depth` stands in for an absent L_ind).
     fn inputs(a: AccumulateInputs) -> Vec<Target> {
         match a {
-            AccumulateInputs::Ssdo { direct, indirect } => {
-                vec![direct, Target::Lspecular, indirect.unwrap_or(Target::ViewDepth)]
+            AccumulateInputs::Ssdo { direct: DirectTerm::Occluded(ldir), indirect } => {
+                vec![ldir, Target::Lspecular, indirect.unwrap_or(Target::ViewDepth)]
+            }
+            // L_pbr already holds the specular term; view_depth stands in at binding 1.
+            AccumulateInputs::Ssdo { direct: DirectTerm::Pbr, indirect } => {
+                vec![Target::Lpbr, Target::ViewDepth, indirect.unwrap_or(Target::ViewDepth)]
             }
             AccumulateInputs::Ssao { occlusion } => vec![occlusion, Target::Lpbr, Target::ViewDepth],
         }
@@ -43,7 +56,8 @@ impl AccumulatePass {
 
     pub fn new(ctx: &BuildCtx<'_>, a: AccumulateInputs) -> Result<AccumulatePass> {
         let (mode, indirect) = match a {
-            AccumulateInputs::Ssdo { indirect, .. } => (0, indirect.is_some()),
+            AccumulateInputs::Ssdo { direct: DirectTerm::Occluded(_), indirect } => (0, indirect.is_some()),
+            AccumulateInputs::Ssdo { direct: DirectTerm::Pbr, indirect } => (2, indirect.is_some()),
             AccumulateInputs::Ssao { .. } => (1, false),
         };
         let fullscreen = FullscreenPipeline::new(

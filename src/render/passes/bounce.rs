@@ -40,7 +40,7 @@ impl BouncePass {
             ctx,
             "bounce",
             crate::shaders::BOUNCE_FRAG,
-            &Self::inputs(sender, ctx.settings.backface),
+            &Self::inputs(sender, ctx.targets.contains(Target::BackfaceDepth)),
             &[Target::LindRaw],
             0,
             &[],

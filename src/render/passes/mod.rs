@@ -54,7 +54,10 @@ impl BuildCtx<'_> {
     /// `glsl/common`): the sky kind and depth peeling.
     pub fn common_constants(&self) -> Vec<(u32, u32)> {
         let sky_is_map = matches!(self.scene.sky, crate::scene::Sky::Map { .. });
-        vec![(0, sky_is_map as u32), (1, self.settings.backface as u32)]
+        // Depth peeling where the frame has the back-face pass (the plan may leave it out
+        // although `backface` is on, when nothing runs the occluder test).
+        let backface = self.targets.contains(Target::BackfaceDepth);
+        vec![(0, sky_is_map as u32), (1, backface as u32)]
     }
 }
 

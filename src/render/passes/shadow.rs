@@ -35,7 +35,7 @@ impl ShadowPass {
             ctx,
             "shadow",
             crate::shaders::SHADOW_FRAG,
-            &Self::inputs(ctx.settings.backface),
+            &Self::inputs(ctx.targets.contains(Target::BackfaceDepth)),
             &[Target::ShadowRaw],
             0,
             &[(5, ctx.settings.shadow_correction as u32)],
