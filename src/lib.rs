@@ -9,6 +9,7 @@ pub mod error;
 pub mod render;
 pub mod scene;
 pub mod settings;
+pub mod viewer;
 pub mod vk;
 
 /// The SPIR-V of every shader, compiled by build.rs from `glsl/`.

@@ -12,16 +12,46 @@ use ssdo::vk::{Device, DeviceOptions};
 use ssdo::{Renderer, RendererOptions, Scene, Settings};
 
 #[derive(Parser)]
-#[command(name = "ssdo", version, about = "Screen-Space Directional Occlusion on Vulkan")]
+#[command(
+    name = "ssdo",
+    version,
+    about = "Screen-Space Directional Occlusion on Vulkan",
+    args_conflicts_with_subcommands = true
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// With no command: the scene to view (or, without a display, to render).
+    scene: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// Open the viewer (the default when there is a display).
+    View(ViewArgs),
     /// Render a scene headless to a PNG (and optionally an EXR).
     Render(RenderArgs),
+}
+
+#[derive(Args, Default)]
+struct ViewArgs {
+    #[command(flatten)]
+    frame: FrameArgs,
+    /// Initial window size WxH.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// Print a line after every presented frame.
+    #[arg(long)]
+    log_frames: bool,
+}
+
+fn view(args: &ViewArgs) -> Result<()> {
+    let (width, height) = parse_size(&args.size)?;
+    let scene = load_scene(args.frame.scene.as_deref())?;
+    let settings = settings_for(&scene, &args.frame, None)?;
+    ssdo::plan_for_scene(&scene, &settings)?;
+    ssdo::viewer::run(scene, settings, ssdo::viewer::ViewerOptions { width, height, log_frames: args.log_frames })?;
+    Ok(())
 }
 
 /// Settings shared by every command that builds a frame.
@@ -195,9 +225,20 @@ fn run() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Some(Command::Render(args)) => render(&args),
+        Some(Command::View(args)) => {
+            if !ssdo::viewer::display_available() {
+                bail!("no display to open a window on (DISPLAY and WAYLAND_DISPLAY are unset); use `ssdo render`");
+            }
+            view(&args)
+        }
+        None if ssdo::viewer::display_available() => view(&ViewArgs {
+            frame: FrameArgs { scene: cli.scene, ..Default::default() },
+            size: "1280x720".into(),
+            log_frames: false,
+        }),
         None => {
             let args = RenderArgs {
-                frame: FrameArgs::default(),
+                frame: FrameArgs { scene: cli.scene, ..Default::default() },
                 out: PathBuf::from("ssdo.png"),
                 size: "1280x720".into(),
                 output: None,
@@ -205,7 +246,7 @@ fn run() -> Result<()> {
                 list_outputs: false,
                 warmup: 1,
             };
-            println!("no window system to open a viewer on: rendering the default scene to ssdo.png");
+            println!("no display to open the viewer on: rendering the scene headless to ssdo.png instead");
             render(&args)
         }
     }

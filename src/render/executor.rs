@@ -52,6 +52,22 @@ pub fn transition(device: &crate::vk::Device, cmd: vk::CommandBuffer, targets: &
     }
 }
 
+/// Brings one target to `access` outside the pass list (read-backs, the viewer's copy
+/// to the swapchain).
+pub fn transition_one(
+    device: &crate::vk::Device,
+    cmd: vk::CommandBuffer,
+    targets: &mut Targets,
+    target: Target,
+    access: Access,
+) {
+    let Some(entry) = targets.entry_mut(target) else { return };
+    if let Some(t) = entry.state.transition(access, access.writes()) {
+        let barriers = [image_barrier(entry.image.raw, entry.image.full_range(), &t)];
+        device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&barriers));
+    }
+}
+
 /// Records `passes` (with their declared `ios`) into `ctx.cmd`.
 pub fn record_frame(
     ctx: &RecordCtx<'_>,

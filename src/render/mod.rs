@@ -753,12 +753,8 @@ impl Renderer {
         )?;
         let targets = &mut self.frame.targets;
         commands::one_shot(&device, &format!("read {}", target.name()), |cmd| {
-            executor::transition(&device, cmd, targets, &PassIo { reads: vec![], writes: vec![] });
+            executor::transition_one(&device, cmd, targets, target, crate::vk::Access::TransferSrc);
             let entry = targets.entry_mut(target).expect("checked above");
-            if let Some(t) = entry.state.transition(crate::vk::Access::TransferSrc, false) {
-                let barriers = [crate::vk::sync::image_barrier(entry.image.raw, entry.image.full_range(), &t)];
-                device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&barriers));
-            }
             let region = vk::BufferImageCopy {
                 buffer_offset: 0,
                 buffer_row_length: 0,

@@ -1,0 +1,240 @@
+//! What the viewer's keys change (report §2.3.4) and the console lines that say so
+//! (report figures 10 and 11). Pure: no window, no GPU.
+
+use crate::render::outputs::OUTPUTS;
+use crate::settings::{Mode, Settings};
+
+/// A key the viewer reacts to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Key {
+    /// X: SSDO or PBR rendering; leaves test rendering.
+    X,
+    /// O: SSAO rendering (equation 1) or back to SSDO.
+    O,
+    /// Left / right: enter test rendering, step through the outputs (wrapping).
+    Left,
+    Right,
+    /// 1..=9: lights 0..=2 (1–3), DO (4), bounce (5), shadows (6), DO shadow
+    /// correction (7), blur (8).
+    Digit(u8),
+    /// R: rotate the main model.
+    R,
+    /// Space: print the state again.
+    Space,
+    /// [ and ]: fewer or more sample directions.
+    FewerSamples,
+    MoreSamples,
+    /// - and =: smaller or larger radius.
+    SmallerRadius,
+    LargerRadius,
+}
+
+/// Sample counts the [ and ] keys step through (samplingPhi × samplingTheta).
+const SAMPLE_STEPS: [(u32, u32); 8] = [(1, 2), (2, 2), (2, 4), (4, 4), (4, 8), (8, 8), (8, 16), (16, 16)];
+
+/// The viewer's state: the settings it renders with and what the keys toggle.
+#[derive(Clone, Debug)]
+pub struct ViewerState {
+    pub settings: Settings,
+    /// The index into [`OUTPUTS`] shown in test rendering, if in test rendering.
+    pub test_output: Option<usize>,
+    pub rotate: bool,
+    pub light_count: usize,
+    /// Rendering mode to return to from PBR (X) or SSAO (O).
+    occluding_mode: Mode,
+}
+
+/// Whether `settings` can show output `index` (the frame produces its buffer).
+type Producible<'a> = &'a dyn Fn(&Settings) -> bool;
+
+impl ViewerState {
+    pub fn new(settings: Settings, light_count: usize) -> Self {
+        let occluding_mode = if settings.mode == Mode::Ssao { Mode::Ssao } else { Mode::Ssdo };
+        let test_output = OUTPUTS.iter().position(|o| o.name == settings.output).filter(|i| *i != 0);
+        ViewerState { settings, test_output, rotate: false, light_count, occluding_mode }
+    }
+
+    /// Applies `key`. `producible` says whether a candidate configuration can be
+    /// rendered (test rendering skips the outputs the current frame does not produce).
+    /// Returns whether anything changed.
+    pub fn press(&mut self, key: Key, producible: Producible<'_>) -> bool {
+        let before = (self.settings.clone(), self.test_output, self.rotate);
+        let s = &mut self.settings;
+        match key {
+            Key::X => {
+                if self.test_output.take().is_none() {
+                    s.mode = if s.mode == Mode::Pbr { self.occluding_mode } else { Mode::Pbr };
+                }
+            }
+            Key::O => {
+                s.mode = if s.mode == Mode::Ssao { Mode::Ssdo } else { Mode::Ssao };
+                self.occluding_mode = s.mode;
+            }
+            Key::Left | Key::Right => {
+                let n = OUTPUTS.len();
+                let step = if key == Key::Right { 1 } else { n - 1 };
+                let mut i = self.test_output.unwrap_or(0);
+                // The report's outputType ping-pongs round its range: so does this, over
+                // the outputs the current frame produces (at most one full turn).
+                for _ in 0..n {
+                    i = (i + step) % n;
+                    let mut candidate = s.clone();
+                    candidate.output = OUTPUTS[i].name.to_string();
+                    if producible(&candidate) {
+                        break;
+                    }
+                }
+                self.test_output = if i == 0 { None } else { Some(i) };
+            }
+            Key::Digit(d @ 1..=3) => s.lights.toggle(d as usize - 1, self.light_count),
+            Key::Digit(4) => s.directional_occlusion = !s.directional_occlusion,
+            Key::Digit(5) => s.bounce = !s.bounce,
+            Key::Digit(6) => s.shadows = !s.shadows,
+            Key::Digit(7) => s.shadow_correction = !s.shadow_correction,
+            Key::Digit(8) => s.blur = !s.blur,
+            Key::Digit(_) => {}
+            Key::R => self.rotate = !self.rotate,
+            Key::Space => {}
+            Key::FewerSamples | Key::MoreSamples => {
+                let now = (s.samples_phi, s.samples_theta);
+                let n = now.0 * now.1;
+                let next = if key == Key::MoreSamples {
+                    SAMPLE_STEPS.iter().find(|(a, b)| a * b > n)
+                } else {
+                    SAMPLE_STEPS.iter().rev().find(|(a, b)| a * b < n)
+                };
+                if let Some((a, b)) = next {
+                    (s.samples_phi, s.samples_theta) = (*a, *b);
+                }
+            }
+            // Factor 1.25 per press; kept within what the settings accept.
+            Key::SmallerRadius => s.radius = (s.radius / 1.25).max(1e-5),
+            Key::LargerRadius => s.radius = (s.radius * 1.25).min(1e5),
+        }
+        self.settings.output = self.test_output.map(|i| OUTPUTS[i].name).unwrap_or("final").to_string();
+        // A test output that the new settings no longer produce falls back to the frame.
+        if self.test_output.is_some() && !producible(&self.settings) {
+            self.test_output = None;
+            self.settings.output = "final".into();
+        }
+        before != (self.settings.clone(), self.test_output, self.rotate)
+    }
+
+    /// The console lines of the current state (report figures 10 and 11).
+    pub fn console(&self) -> Vec<String> {
+        let s = &self.settings;
+        let st = |b: bool| if b { "true" } else { "false" };
+        let testing = self.test_output.is_some();
+        let mut lines = vec![
+            format!("SSDO rendering - enable status: {} [Press key X to switch]", st(!testing && s.mode == Mode::Ssdo)),
+            format!("PBR rendering - enable status: {} [Press key X to switch]", st(!testing && s.mode == Mode::Pbr)),
+            format!("SSAO rendering - enable status: {} [Press key O to switch]", st(!testing && s.mode == Mode::Ssao)),
+            format!("Test rendering - enable status: {} [Press key left/right to switch]", st(testing)),
+        ];
+        if let Some(i) = self.test_output {
+            lines.push(format!("Test rendering current output is: {} ({})", OUTPUTS[i].name, OUTPUTS[i].description));
+            lines.push("[Press key X to exit test rendering]".into());
+        }
+        for l in 0..self.light_count.min(3) {
+            lines.push(format!("Light {l} - enable status: {} [Press key {} to switch]", st(s.lights.is_on(l)), l + 1));
+        }
+        lines.extend([
+            format!("DO - enable status: {} [Press key 4 to switch]", st(s.directional_occlusion)),
+            format!("Bounce light - enable status: {} [Press key 5 to switch]", st(s.bounce)),
+            format!("Shadow Mapping - enable status: {} [Press key 6 to switch]", st(s.shadows)),
+            format!("DO for Shadow Correction - enable status: {} [Press key 7 to switch]", st(s.shadow_correction)),
+            format!("Blur - enable status: {} [Press key 8 to switch]", st(s.blur)),
+            format!("Main model rotate - enable status: {} [Press key R to switch]", st(self.rotate)),
+            format!(
+                "Samples: {}x{} = {} [Press keys [ and ] to change]",
+                s.samples_phi,
+                s.samples_theta,
+                s.sample_count()
+            ),
+            format!("Radius: {} [Press keys - and = to change]", s.radius),
+            "Camera: drag to orbit, wheel to zoom, WASD/QE to fly; Escape quits".into(),
+            "[Press key Space to show info again]".into(),
+            "-----".into(),
+        ]);
+        lines.into_iter().map(|l| format!("[ssdo] {l}")).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn all(_: &Settings) -> bool {
+        true
+    }
+
+    #[test]
+    fn x_switches_between_ssdo_and_pbr_and_leaves_test_rendering() {
+        let mut v = ViewerState::new(Settings::default(), 3);
+        assert!(v.console()[0].contains("SSDO rendering - enable status: true"));
+        assert!(v.press(Key::X, &all));
+        assert_eq!(v.settings.mode, Mode::Pbr);
+        assert!(v.console()[1].contains("PBR rendering - enable status: true"));
+        v.press(Key::X, &all);
+        assert_eq!(v.settings.mode, Mode::Ssdo);
+        v.press(Key::Right, &all);
+        assert_eq!(v.settings.output, OUTPUTS[1].name);
+        assert!(v.console().iter().any(|l| l.contains("Test rendering current output is: view_depth")));
+        v.press(Key::X, &all);
+        assert_eq!(v.settings.output, "final");
+        assert_eq!(v.settings.mode, Mode::Ssdo, "X leaves test rendering without switching mode");
+    }
+
+    #[test]
+    fn left_right_wrap_round_and_skip_what_the_frame_lacks() {
+        let mut v = ViewerState::new(Settings::default(), 3);
+        v.press(Key::Left, &all);
+        assert_eq!(v.settings.output, OUTPUTS[OUTPUTS.len() - 1].name, "left from the frame wraps to the last output");
+        v.press(Key::Right, &all);
+        assert_eq!(v.settings.output, "final", "and right wraps back to the frame");
+        let no_ssao = |s: &Settings| !s.output.starts_with("ssao");
+        for _ in 0..OUTPUTS.len() * 2 {
+            v.press(Key::Right, &no_ssao);
+            assert!(!v.settings.output.starts_with("ssao"));
+        }
+    }
+
+    #[test]
+    fn digits_toggle_lights_and_features() {
+        let mut v = ViewerState::new(Settings::default(), 3);
+        v.press(Key::Digit(2), &all);
+        assert!(!v.settings.lights.is_on(1) && v.settings.lights.is_on(0));
+        assert!(v.console().iter().any(|l| l == "[ssdo] Light 1 - enable status: false [Press key 2 to switch]"));
+        for (d, get) in [
+            (4u8, (|s: &Settings| s.directional_occlusion) as fn(&Settings) -> bool),
+            (5, |s| s.bounce),
+            (6, |s| s.shadows),
+            (7, |s| s.shadow_correction),
+            (8, |s| s.blur),
+        ] {
+            let before = get(&v.settings);
+            v.press(Key::Digit(d), &all);
+            assert_ne!(before, get(&v.settings), "key {d}");
+        }
+        assert!(!v.press(Key::Space, &all), "space changes nothing");
+    }
+
+    #[test]
+    fn samples_and_radius_step() {
+        let mut v = ViewerState::new(Settings::default(), 3);
+        v.press(Key::MoreSamples, &all);
+        assert_eq!(v.settings.sample_count(), 32);
+        v.press(Key::FewerSamples, &all);
+        v.press(Key::FewerSamples, &all);
+        assert_eq!(v.settings.sample_count(), 8);
+        let r = v.settings.radius;
+        v.press(Key::LargerRadius, &all);
+        assert!((v.settings.radius - r * 1.25).abs() < 1e-6);
+        v.press(Key::O, &all);
+        assert_eq!(v.settings.mode, Mode::Ssao);
+        v.press(Key::X, &all);
+        assert_eq!(v.settings.mode, Mode::Pbr);
+        v.press(Key::X, &all);
+        assert_eq!(v.settings.mode, Mode::Ssao, "X returns to the occluding mode it left");
+    }
+}

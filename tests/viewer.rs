@@ -1,0 +1,312 @@
+//! The windowed viewer under Xvfb on lavapipe, validation on: keys sent with xdotool,
+//! screenshots taken with xwd and compared with headless renders of the same state.
+
+mod common;
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::{Duration, Instant};
+
+use common::*;
+use ssdo::{Renderer, RendererOptions, Scene};
+
+/// Fails with what to install when a tool is missing (scripts/test installs them).
+fn require(tool: &str) {
+    let found = Command::new("sh").arg("-c").arg(format!("command -v {tool}")).output().map(|o| o.status.success());
+    assert!(found.unwrap_or(false), "{tool} is missing: run ./scripts/test (it installs xvfb, xdotool and x11-apps)");
+}
+
+struct Xvfb {
+    child: Child,
+    display: String,
+}
+
+impl Xvfb {
+    fn start() -> Xvfb {
+        require("Xvfb");
+        for attempt in 0..20 {
+            let n = 60 + (std::process::id() % 200) + attempt * 7;
+            if Path::new(&format!("/tmp/.X11-unix/X{n}")).exists() || Path::new(&format!("/tmp/.X{n}-lock")).exists() {
+                continue;
+            }
+            let mut child = Command::new("Xvfb")
+                .args([&format!(":{n}"), "-screen", "0", "800x600x24", "-nolisten", "tcp"])
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+                .expect("start Xvfb");
+            let socket = format!("/tmp/.X11-unix/X{n}");
+            let start = Instant::now();
+            while !Path::new(&socket).exists() && start.elapsed() < Duration::from_secs(10) {
+                std::thread::sleep(Duration::from_millis(50));
+            }
+            if Path::new(&socket).exists() {
+                return Xvfb { child, display: format!(":{n}") };
+            }
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+        panic!("could not start Xvfb");
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// The viewer process and everything it printed.
+struct Viewer {
+    child: Child,
+    lines: Arc<(Mutex<Vec<String>>, Condvar)>,
+    display: String,
+    window: String,
+}
+
+impl Viewer {
+    fn start(x: &Xvfb, size: &str) -> Viewer {
+        require("xdotool");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_ssdo"))
+            .args(["view", "--size", size, "--log-frames"])
+            .env("DISPLAY", &x.display)
+            .env("SSDO_VALIDATION", "1")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start ssdo view");
+        let lines: Arc<(Mutex<Vec<String>>, Condvar)> = Arc::new((Mutex::new(Vec::new()), Condvar::new()));
+        for stream in [
+            Box::new(child.stdout.take().unwrap()) as Box<dyn std::io::Read + Send>,
+            Box::new(child.stderr.take().unwrap()),
+        ] {
+            let lines = lines.clone();
+            std::thread::spawn(move || {
+                for line in BufReader::new(stream).lines().map_while(|l| l.ok()) {
+                    let (m, c) = &*lines;
+                    m.lock().unwrap().push(line);
+                    c.notify_all();
+                }
+            });
+        }
+        let mut v = Viewer { child, lines, display: x.display.clone(), window: String::new() };
+        v.wait_for(|l| l.contains("frame 2 presented"), "the first frames");
+        let out = v.xdotool(&["search", "--sync", "--name", "^ssdo"]);
+        v.window = out.lines().next().expect("the viewer's window").trim().to_string();
+        v
+    }
+
+    fn xdotool(&self, args: &[&str]) -> String {
+        let o = Command::new("xdotool").args(args).env("DISPLAY", &self.display).output().expect("xdotool");
+        assert!(o.status.success(), "xdotool {args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).to_string()
+    }
+
+    /// Number of lines printed so far.
+    fn mark(&self) -> usize {
+        self.lines.0.lock().unwrap().len()
+    }
+
+    /// Waits for a line (printed after `since`) matching `pred`.
+    fn wait_for_after(&self, since: usize, pred: impl Fn(&str) -> bool, what: &str) -> String {
+        let (m, c) = &*self.lines;
+        let deadline = Instant::now() + Duration::from_secs(120);
+        let mut lines = m.lock().unwrap();
+        loop {
+            if let Some(l) = lines.iter().skip(since).find(|l| pred(l)) {
+                return l.clone();
+            }
+            let now = Instant::now();
+            assert!(now < deadline, "timed out waiting for {what}; output:\n{}", lines.join("\n"));
+            lines = c.wait_timeout(lines, deadline - now).unwrap().0;
+        }
+    }
+
+    fn wait_for(&self, pred: impl Fn(&str) -> bool, what: &str) -> String {
+        self.wait_for_after(0, pred, what)
+    }
+
+    /// Waits until two more frames have been presented after line `since`.
+    fn settle(&self, since: usize) {
+        let count = || self.lines.0.lock().unwrap().iter().skip(since).filter(|l| l.ends_with("presented")).count();
+        let deadline = Instant::now() + Duration::from_secs(120);
+        while count() < 2 {
+            assert!(Instant::now() < deadline, "no frames presented");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    /// Presses `key` and waits for the console line `expect` and two new frames.
+    fn press(&self, key: &str, expect: &str) {
+        let since = self.mark();
+        self.xdotool(&["windowfocus", "--sync", &self.window]);
+        self.xdotool(&["key", key]);
+        self.wait_for_after(since, |l| l.contains(expect), expect);
+        let after = self.mark();
+        self.settle(after);
+    }
+
+    fn screenshot(&self) -> image::RgbaImage {
+        require("xwd");
+        let o = Command::new("xwd")
+            .args(["-silent", "-id", &self.window])
+            .env("DISPLAY", &self.display)
+            .output()
+            .expect("xwd");
+        assert!(o.status.success());
+        parse_xwd(&o.stdout)
+    }
+
+    fn output(&self) -> String {
+        self.lines.0.lock().unwrap().join("\n")
+    }
+}
+
+impl Drop for Viewer {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Decodes an X Window Dump of a 24/32-bit TrueColor window.
+fn parse_xwd(d: &[u8]) -> image::RgbaImage {
+    let field = |i: usize| u32::from_be_bytes([d[4 * i], d[4 * i + 1], d[4 * i + 2], d[4 * i + 3]]) as usize;
+    let (header, width, height) = (field(0), field(4) as u32, field(5) as u32);
+    let (byte_order, bits_per_pixel, bytes_per_line, ncolors) = (field(7), field(11), field(12), field(19));
+    let (red_mask, green_mask, blue_mask) = (field(14) as u32, field(15) as u32, field(16) as u32);
+    assert_eq!(bits_per_pixel, 32, "a 24-bit TrueColor screen");
+    let data = &d[header + ncolors * 12..];
+    let mut img = image::RgbaImage::new(width, height);
+    let channel = |v: u32, mask: u32| ((v & mask) >> mask.trailing_zeros()) as u8;
+    for y in 0..height {
+        for x in 0..width {
+            let o = y as usize * bytes_per_line + x as usize * 4;
+            let b = [data[o], data[o + 1], data[o + 2], data[o + 3]];
+            let v = if byte_order == 0 { u32::from_le_bytes(b) } else { u32::from_be_bytes(b) };
+            img.put_pixel(
+                x,
+                y,
+                image::Rgba([channel(v, red_mask), channel(v, green_mask), channel(v, blue_mask), 255]),
+            );
+        }
+    }
+    img
+}
+
+/// Max and mean absolute channel difference.
+fn difference(a: &image::RgbaImage, b: &image::RgbaImage) -> (u8, f32) {
+    assert_eq!(a.dimensions(), b.dimensions());
+    let mut max = 0u8;
+    let mut sum = 0u64;
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        for c in 0..3 {
+            let d = p.0[c].abs_diff(q.0[c]);
+            max = max.max(d);
+            sum += d as u64;
+        }
+    }
+    (max, sum as f32 / (a.width() * a.height() * 3) as f32)
+}
+
+fn headless(assignments: &[&str], w: u32, h: u32) -> image::RgbaImage {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let mut r = Renderer::new(device.clone(), &scene, &settings(&scene, assignments), w, h, RendererOptions::default())
+        .unwrap();
+    r.render().unwrap();
+    let img = r.read_display().unwrap();
+    drop(r);
+    assert_clean(&device);
+    img
+}
+
+fn assert_matches(window: &image::RgbaImage, expected: &image::RgbaImage, what: &str) {
+    let (max, mean) = difference(window, expected);
+    println!("{what}: window vs headless max {max}, mean {mean:.3}");
+    if max > 2 || mean > 0.25 {
+        let dir = std::env::temp_dir();
+        let _ = window.save(dir.join(format!("viewer-{what}-actual.png")));
+        let _ = expected.save(dir.join(format!("viewer-{what}-expected.png")));
+        panic!("{what}: the window differs from the headless render (max {max}, mean {mean}); see {}", dir.display());
+    }
+}
+
+#[test]
+fn the_viewer_shows_what_the_headless_renderer_renders_and_follows_the_keys() {
+    setup();
+    let x = Xvfb::start();
+    let v = Viewer::start(&x, "320x180");
+    // The console's opening lines (report figure 10).
+    v.wait_for(|l| l == "[ssdo] SSDO rendering - enable status: true [Press key X to switch]", "the state lines");
+    v.wait_for(|l| l.contains("Light 2 - enable status: true [Press key 3 to switch]"), "the light lines");
+
+    // The first presented frames match the headless render: no black floor.
+    let first = v.screenshot();
+    assert_eq!(first.dimensions(), (320, 180));
+    assert_matches(&first, &headless(&[], 320, 180), "first-frame");
+
+    // X: PBR rendering.
+    v.press("x", "PBR rendering - enable status: true");
+    let pbr = v.screenshot();
+    assert_matches(&pbr, &headless(&["mode=pbr"], 320, 180), "pbr");
+    assert!(difference(&pbr, &first).1 > 0.5, "X changes the image");
+
+    // Right: test rendering, first output after the frame.
+    v.press("Right", "Test rendering current output is: view_depth");
+    assert_matches(&v.screenshot(), &headless(&["mode=pbr", "output=view_depth"], 320, 180), "test-view-depth");
+
+    // X leaves test rendering; X again returns to SSDO; 1 switches light 0 off.
+    v.press("x", "Test rendering - enable status: false");
+    v.press("x", "SSDO rendering - enable status: true");
+    v.press("1", "Light 0 - enable status: false [Press key 1 to switch]");
+    let dimmer = v.screenshot();
+    assert_matches(&dimmer, &headless(&["lights=1,2"], 320, 180), "light-0-off");
+    let lum = |img: &image::RgbaImage| img.pixels().map(|p| p.0[0] as f64 + p.0[1] as f64 + p.0[2] as f64).sum::<f64>();
+    assert!(lum(&dimmer) < lum(&first) * 0.97, "switching the key light off darkens the frame");
+
+    // Space prints the state again.
+    let since = v.mark();
+    v.xdotool(&["key", "space"]);
+    v.wait_for_after(since, |l| l.contains("[Press key Space to show info again]"), "the state after Space");
+
+    // Resize: the swapchain and every target follow; the image still matches.
+    let since = v.mark();
+    v.xdotool(&["windowsize", "--sync", &v.window, "400", "240"]);
+    v.settle(since);
+    let start = Instant::now();
+    let mut big = v.screenshot();
+    while big.dimensions() != (400, 240) && start.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(200));
+        big = v.screenshot();
+    }
+    let since = v.mark();
+    v.settle(since);
+    assert_matches(&v.screenshot(), &headless(&["lights=1,2"], 400, 240), "resized");
+
+    // Minimise and restore: no crash, frames go on afterwards.
+    v.xdotool(&["windowminimize", "--sync", &v.window]);
+    std::thread::sleep(Duration::from_millis(500));
+    v.xdotool(&["windowmap", "--sync", &v.window]);
+    let since = v.mark();
+    v.settle(since);
+
+    // Escape quits cleanly: exit status 0, no validation error anywhere.
+    v.xdotool(&["windowfocus", "--sync", &v.window]);
+    v.xdotool(&["key", "Escape"]);
+    let mut v = v;
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = v.child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(start.elapsed() < Duration::from_secs(60), "the viewer did not quit");
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    let out = v.output();
+    assert!(status.success(), "the viewer failed:\n{out}");
+    assert!(!out.contains("validation:") && !out.contains("Validation Error"), "validation errors:\n{out}");
+}
