@@ -5,6 +5,7 @@
 //! the Vulkan layer (it knows nothing of SSDO), `render/` the passes and the frame,
 //! `scene/` the loaders.
 
+pub mod bench;
 pub mod error;
 pub mod render;
 pub mod scene;

@@ -124,14 +124,24 @@ impl FramePlan {
     /// Bytes each target of the plan takes at `width`×`height` with `samples` layers in
     /// the sample array of side `tile` (an estimate from the formats; the allocator's
     /// figures are in [`Renderer::memory`]).
-    pub fn estimated_bytes(&self, width: u32, height: u32, tile: u32, samples: u32) -> Vec<(Target, u64)> {
+    pub fn estimated_bytes(
+        &self,
+        width: u32,
+        height: u32,
+        settings: &Settings,
+        fixed: FixedSizes,
+    ) -> Vec<(Target, u64)> {
         self.target_usage()
             .keys()
             .map(|t| {
-                let texels = if t.is_screen_sized() {
-                    width as u64 * height as u64
-                } else {
-                    tile as u64 * tile as u64 * samples as u64
+                let texels = match t {
+                    Target::SampleDirections => {
+                        settings.tile as u64 * settings.tile as u64 * settings.sample_count() as u64
+                    }
+                    Target::ShadowMap => {
+                        fixed.shadow_map_size as u64 * fixed.shadow_map_size as u64 * fixed.shadow_layers as u64
+                    }
+                    _ => width as u64 * height as u64,
                 };
                 (*t, texels * crate::vk::resources::texel_bytes(t.format()))
             })
@@ -270,6 +280,12 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
     }
     plan.add("display", PassKind::Display { shown, view: output.view, gain: output.gain }, DisplayPass::io(shown));
     Ok(plan)
+}
+
+/// The sizes of the targets that do not follow the window, for `settings` and `scene`.
+pub fn fixed_sizes(scene: &Scene, settings: &Settings) -> FixedSizes {
+    let shadowed = uniforms::shadowed_lights(scene, settings).len() as u32;
+    FixedSizes { shadow_map_size: settings.shadow_map_size, shadow_layers: 6 * shadowed }
 }
 
 /// The plan of `settings` for `scene` (which lights get shadow maps).
@@ -467,7 +483,7 @@ impl Renderer {
     ) -> Result<Frame> {
         let shadowed = uniforms::shadowed_lights(scene, settings);
         let plan = plan_frame(settings, shadowed.len())?;
-        let fixed = FixedSizes { shadow_map_size: settings.shadow_map_size, shadow_layers: 6 * shadowed.len() as u32 };
+        let fixed = fixed_sizes(scene, settings);
         let mut targets = Targets::new(device, width, height, fixed, &plan.target_usage())?;
         if plan.target_usage().contains_key(&Target::SampleDirections) {
             // M×M×N texels: independent of the window (issue: memory does not grow).
@@ -651,6 +667,11 @@ impl Renderer {
     /// Number of frames in flight.
     pub fn frames_in_flight(&self) -> usize {
         self.contexts.len()
+    }
+
+    /// Brackets every pass with timestamps (or only the frame) from the next frame on.
+    pub fn set_pass_timestamps(&mut self, on: bool) {
+        self.options.pass_timestamps = on;
     }
 
     /// Turns the main model without rebuilding the frame (the viewer's R key).
