@@ -54,15 +54,26 @@ void main() {
     int light_count = frame.counts.z;
     float radius = frame.sampling.x;
 
-    vec3 to_light[MAX_LIGHTS];
-    vec3 light_e[MAX_LIGHTS];
-    float lobe_all[MAX_LIGHTS];
-    float lobe_visible[MAX_LIGHTS];
+    // The absorb weights of up to eight lights, four at a time: column k of tangent_lights
+    // holds component k of each light's direction in the normal's frame, so that one
+    // matrix-vector product gives the four dot products (no arrays indexed per sample).
+    mat3x4 lights_lo = mat3x4(0.0);
+    mat3x4 lights_hi = mat3x4(0.0);
     for (int j = 0; j < light_count; ++j) {
-        to_light[j] = light_direction(j, p, light_e[j]);
-        lobe_all[j] = 0.0;
-        lobe_visible[j] = 0.0;
+        vec3 e;
+        vec3 l = light_direction(j, p, e) * frame_n;  // transpose(frame_n) * l
+        if (j < 4) {
+            lights_lo[0][j] = l.x;
+            lights_lo[1][j] = l.y;
+            lights_lo[2][j] = l.z;
+        } else {
+            lights_hi[0][j - 4] = l.x;
+            lights_hi[1][j - 4] = l.y;
+            lights_hi[2][j - 4] = l.z;
+        }
     }
+    vec4 all_lo = vec4(0.0), all_hi = vec4(0.0), visible_lo = vec4(0.0), visible_hi = vec4(0.0);
+    bool more_than_four = light_count > 4;
 
     vec3 sky_sum = vec3(0.0);
     float visible = 0.0;
@@ -71,8 +82,9 @@ void main() {
         vec4 s = texelFetch(sample_directions, ivec3(tile_px, i), 0);
         vec3 offset = frame_n * s.xyz;           // lambda_i * w_i in view space
         // s.w = lambda_i >= 0.05 (MIN_STEP in samples.rs): the division is safe.
-        vec3 w = offset / s.w;
-        float cos_theta = max(s.z / s.w, 0.0);
+        float inv_lambda = 1.0 / s.w;
+        vec3 w = offset * inv_lambda;
+        float cos_theta = max(s.z * inv_lambda, 0.0);
         ivec2 hit;
         float v = sample_occluded(view_depth, backface_depth, p + offset * radius, hit) ? 0.0 : 1.0;
         visible += v;
@@ -81,20 +93,29 @@ void main() {
             else occluders.y |= 1u << uint(i - 32);
         }
         sky_sum += sky_radiance_sample(to_world_dir(w)) * (v * cos_theta);
-        for (int j = 0; j < light_count; ++j) {
-            float a = max(dot(w, to_light[j]), 0.0) * cos_theta;
-            lobe_all[j] += a;
-            lobe_visible[j] += a * v;
+        // max(0, w . l) cos(theta) for four lights at once (s = lambda w).
+        float scale = inv_lambda * cos_theta;
+        vec4 a = max(lights_lo * s.xyz, vec4(0.0)) * scale;
+        all_lo += a;
+        visible_lo += a * v;
+        if (more_than_four) {
+            a = max(lights_hi * s.xyz, vec4(0.0)) * scale;
+            all_hi += a;
+            visible_hi += a * v;
         }
     }
     float visibility = visible / float(count);
     vec3 irradiance = sky_sum * frame.sampling.w;
     for (int j = 0; j < light_count; ++j) {
-        float cos_l = max(dot(n, to_light[j]), 0.0);
+        vec3 e;
+        vec3 l = light_direction(j, p, e);
+        float cos_l = max(dot(n, l), 0.0);
+        float all_j = j < 4 ? all_lo[j] : all_hi[j - 4];
+        float visible_j = j < 4 ? visible_lo[j] : visible_hi[j - 4];
         // With few samples no direction may fall inside the light's lobe; the plain
         // visibility then stands in for the lobe's.
-        float lobe_v = lobe_all[j] > 1e-6 ? lobe_visible[j] / lobe_all[j] : visibility;
-        irradiance += light_e[j] * (cos_l * lobe_v * light_unshadowed(shadow_factors, px, j));
+        float lobe_v = all_j > 1e-6 ? visible_j / all_j : visibility;
+        irradiance += e * (cos_l * lobe_v * light_unshadowed(shadow_factors, px, j));
     }
     out_ldir = vec4(safe_radiance(rho / PI * irradiance), safe_unit(visibility));
 #if WRITE_OCCLUDER_MASK
