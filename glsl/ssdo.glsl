@@ -93,13 +93,13 @@ void main() {
             else occluders.y |= 1u << uint(i - 32);
         }
         sky_sum += sky_radiance_sample(to_world_dir(w)) * (v * cos_theta);
-        // max(0, w . l) cos(theta) for four lights at once (s = lambda w).
-        float scale = inv_lambda * cos_theta;
-        vec4 a = max(lights_lo * s.xyz, vec4(0.0)) * scale;
+        // max(0, w . l) cos(theta) = max(0, (w cos(theta)) . l) for four lights at once.
+        vec3 t = (s.xyz * inv_lambda) * cos_theta;
+        vec4 a = max(lights_lo * t, vec4(0.0));
         all_lo += a;
         visible_lo += a * v;
         if (more_than_four) {
-            a = max(lights_hi * s.xyz, vec4(0.0)) * scale;
+            a = max(lights_hi * t, vec4(0.0));
             all_hi += a;
             visible_hi += a * v;
         }

@@ -140,7 +140,7 @@ impl Default for Settings {
             blur_normal_power: 8.0,
             ssao_offset: 0.1,
             bounce_area: 0.25,
-            bounce_source: BounceSource::Blurred,
+            bounce_source: BounceSource::Raw,
             shadow_bias_min: 0.0005,
             shadow_slope_bias: 1.0,
             shadow_map_size: 512,

@@ -242,7 +242,7 @@ fn full_pipeline_is_finite_and_right_from_the_first_frame() {
     let mut r = Renderer::new(device.clone(), &scene, &s, 200, 120, ssdo::RendererOptions::default()).unwrap();
     r.render().unwrap();
     let names: Vec<&str> = r.plan().passes.iter().map(|p| p.name.as_str()).collect();
-    for pass in ["shadow_map", "shadow", "ssdo", "bounce", "blur_bounce_v", "accumulate"] {
+    for pass in ["shadow_map", "shadow", "ssdo", "bounce", "blur_do_bounce_v", "accumulate"] {
         assert!(names.contains(&pass), "{pass} should run: {names:?}");
     }
     let first = r.read_target(Target::Final).unwrap();

@@ -66,8 +66,18 @@ fn render_writes_a_png_and_an_exr_and_times_every_pass() {
         .unwrap();
     assert!(max_diff <= 1, "PNG is the sRGB encoding of the EXR (max difference {max_diff})");
     let out = String::from_utf8_lossy(&o.stdout);
-    for pass in ["gbuffer", "backface", "ssdo", "blur_do_h", "blur_do_v", "lighting", "accumulate", "display", "frame"]
-    {
+    for pass in [
+        "gbuffer",
+        "backface",
+        "shadow_map",
+        "shadow",
+        "ssdo",
+        "bounce",
+        "blur_do_bounce_h",
+        "lighting",
+        "display",
+        "frame",
+    ] {
         assert!(out.lines().any(|l| l.starts_with(pass)), "no GPU time for {pass}:\n{out}");
     }
     assert_eq!(leftovers(&dir).len(), 2, "only the two outputs remain: {:?}", leftovers(&dir));

@@ -52,7 +52,7 @@ pub enum PassKind {
     Ssdo(SsdoConfig),
     Ssao,
     Bounce { sender: Target },
-    Blur { source: Target, dest: Target, direction: Direction },
+    Blur { sources: Vec<Target>, dests: Vec<Target>, direction: Direction },
     Lighting(LightingVariant),
     Accumulate(AccumulateInputs),
     Display { shown: Target, view: View, gain: f32 },
@@ -91,10 +91,19 @@ impl FramePlan {
 
     /// Adds the two directions of a geometry-aware blur from `source` to `dest`.
     fn add_blur(&mut self, name: &str, source: Target, scratch: Target, dest: Target) {
+        self.add_blur_many(name, &[source], &[scratch], &[dest]);
+    }
+
+    /// Adds the two directions of a blur of several buffers sharing its weights.
+    fn add_blur_many(&mut self, name: &str, sources: &[Target], scratch: &[Target], dests: &[Target]) {
         for (suffix, s, d, direction) in
-            [("h", source, scratch, Direction::Horizontal), ("v", scratch, dest, Direction::Vertical)]
+            [("h", sources, scratch, Direction::Horizontal), ("v", scratch, dests, Direction::Vertical)]
         {
-            self.add(&format!("{name}_{suffix}"), PassKind::Blur { source: s, dest: d, direction }, BlurPass::io(s, d));
+            self.add(
+                &format!("{name}_{suffix}"),
+                PassKind::Blur { sources: s.to_vec(), dests: d.to_vec(), direction },
+                BlurPass::io(s, d),
+            );
         }
     }
 
@@ -193,10 +202,15 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
                 }
                 None
             };
+            // With the bounce reading raw L_dir, the bounce runs first and one blur (of
+            // L_dir and L_ind together, sharing its weights) serves both.
+            let joint_blur = blur && settings.bounce && settings.bounce_source == BounceSource::Raw;
             let ldir = if run_do {
                 let ssdo = SsdoConfig { backface, shadow, occluder_mask: settings.bounce };
                 plan.add("ssdo", PassKind::Ssdo(ssdo), SsdoPass::io(ssdo));
-                if blur {
+                if joint_blur {
+                    Some(Target::LdirBlurred)
+                } else if blur {
                     plan.add_blur("blur_do", Target::LdirRaw, Target::LdirBlurH, Target::LdirBlurred);
                     Some(Target::LdirBlurred)
                 } else {
@@ -215,7 +229,15 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
                         BounceSource::Raw => Target::LdirRaw,
                     };
                     plan.add("bounce", PassKind::Bounce { sender }, BouncePass::io(sender, backface));
-                    if blur {
+                    if joint_blur {
+                        plan.add_blur_many(
+                            "blur_do_bounce",
+                            &[Target::LdirRaw, Target::LindRaw],
+                            &[Target::LdirBlurH, Target::LindBlurH],
+                            &[Target::LdirBlurred, Target::LindBlurred],
+                        );
+                        Some(Target::LindBlurred)
+                    } else if blur {
                         plan.add_blur("blur_bounce", Target::LindRaw, Target::LindBlurH, Target::LindBlurred);
                         Some(Target::LindBlurred)
                     } else {
@@ -229,7 +251,9 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
                     None
                 }
             };
-            let lighting = LightingVariant::Full { shadow };
+            // L_pbr only when something uses it: key 4 (DO off) or the test rendering.
+            let pbr = !settings.directional_occlusion || settings.output == "lpbr";
+            let lighting = LightingVariant::Full { shadow, pbr };
             plan.add("lighting", PassKind::Lighting(lighting), LightingPass::io(lighting));
             // Key 4: L_dir + L_specular, or the unoccluded (but shadowed) L_pbr.
             let direct = match ldir {
@@ -522,8 +546,8 @@ impl Renderer {
                     PassKind::Ssdo(c) => Box::new(SsdoPass::new(&ctx, *c)?),
                     PassKind::Ssao => Box::new(SsaoPass::new(&ctx)?),
                     PassKind::Bounce { sender } => Box::new(BouncePass::new(&ctx, *sender)?),
-                    PassKind::Blur { source, dest, direction } => {
-                        Box::new(BlurPass::new(&ctx, &p.name, *source, *dest, *direction)?)
+                    PassKind::Blur { sources, dests, direction } => {
+                        Box::new(BlurPass::new(&ctx, &p.name, sources, dests, *direction)?)
                     }
                     PassKind::Lighting(v) => Box::new(LightingPass::new(&ctx, *v)?),
                     PassKind::Accumulate(a) => Box::new(AccumulatePass::new(&ctx, *a)?),
@@ -957,11 +981,9 @@ mod tests {
                 "blur_shadow_h",
                 "blur_shadow_v",
                 "ssdo",
-                "blur_do_h",
-                "blur_do_v",
                 "bounce",
-                "blur_bounce_h",
-                "blur_bounce_v",
+                "blur_do_bounce_h",
+                "blur_do_bounce_v",
                 "lighting",
                 "accumulate",
                 "display"

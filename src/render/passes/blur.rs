@@ -17,8 +17,8 @@ pub enum Direction {
 /// interleaved M×M sample pattern. The DO, SSAO, bounce and shadow blurs are all this
 /// pass, built with another input and output. See `glsl/blur.frag`.
 ///
-/// - Reads: `source`, `view_depth`, `normal`.
-/// - Writes: `dest`.
+/// - Reads: one or two sources, `view_depth`, `normal`.
+/// - Writes: one destination per source.
 pub struct BlurPass {
     fullscreen: FullscreenPipeline,
     push: BlurPush,
@@ -32,11 +32,26 @@ struct BlurPush {
 }
 
 impl BlurPass {
-    pub fn io(source: Target, dest: Target) -> PassIo {
-        PassIo { reads: vec![source, Target::ViewDepth, Target::Normal], writes: vec![dest] }
+    /// Inputs in binding order: the first source, depth, normals, the second source.
+    fn inputs(sources: &[Target]) -> Vec<Target> {
+        let mut v = vec![sources[0], Target::ViewDepth, Target::Normal];
+        v.extend_from_slice(&sources[1..]);
+        v
     }
 
-    pub fn new(ctx: &BuildCtx<'_>, name: &str, source: Target, dest: Target, direction: Direction) -> Result<BlurPass> {
+    /// One or two buffers (`sources[k]` into `dests[k]`), sharing the weights.
+    pub fn io(sources: &[Target], dests: &[Target]) -> PassIo {
+        PassIo { reads: Self::inputs(sources), writes: dests.to_vec() }
+    }
+
+    pub fn new(
+        ctx: &BuildCtx<'_>,
+        name: &str,
+        sources: &[Target],
+        dests: &[Target],
+        direction: Direction,
+    ) -> Result<BlurPass> {
+        assert!(matches!(sources.len(), 1 | 2) && sources.len() == dests.len(), "a blur takes one or two buffers");
         let push = BlurPush {
             step_radius: match direction {
                 Direction::Horizontal => [1, 0, ctx.settings.blur_radius as i32, 0],
@@ -44,12 +59,13 @@ impl BlurPass {
             },
             weights: [ctx.settings.blur_depth_sigma, ctx.settings.blur_normal_power, 0.0, 0.0],
         };
+        let spirv = if sources.len() == 2 { crate::shaders::BLUR2_FRAG } else { crate::shaders::BLUR_FRAG };
         let fullscreen = FullscreenPipeline::new(
             ctx,
             name,
-            crate::shaders::BLUR_FRAG,
-            &[source, Target::ViewDepth, Target::Normal],
-            &[dest],
+            spirv,
+            &Self::inputs(sources),
+            dests,
             std::mem::size_of::<BlurPush>() as u32,
             &[],
         )?;

@@ -21,8 +21,9 @@ pub struct LightingPass {
 pub enum LightingVariant {
     /// `lpbr` only (PBR and SSAO modes).
     PbrOnly,
-    /// `lspecular` (with each light's shadow factor from `shadow`, if any) and `lpbr`.
-    Full { shadow: Option<Target> },
+    /// `lspecular` (with each light's shadow factor from `shadow`, if any), and `lpbr`
+    /// when `pbr` (it is shown, or it replaces L_dir with DO off).
+    Full { shadow: Option<Target>, pbr: bool },
 }
 
 impl LightingPass {
@@ -30,7 +31,7 @@ impl LightingPass {
     /// shadow binding and HAS_SHADOWS keeps the shader from reading it.
     fn inputs(v: LightingVariant) -> Vec<Target> {
         let mut inputs = vec![Target::ViewDepth, Target::Normal, Target::Albedo, Target::Material];
-        if let LightingVariant::Full { shadow } = v {
+        if let LightingVariant::Full { shadow, .. } = v {
             inputs.push(shadow.unwrap_or(Target::ViewDepth));
         }
         inputs
@@ -39,7 +40,8 @@ impl LightingPass {
     fn outputs(v: LightingVariant) -> Vec<Target> {
         match v {
             LightingVariant::PbrOnly => vec![Target::Lpbr],
-            LightingVariant::Full { .. } => vec![Target::Lspecular, Target::Lpbr],
+            LightingVariant::Full { pbr: true, .. } => vec![Target::Lspecular, Target::Lpbr],
+            LightingVariant::Full { pbr: false, .. } => vec![Target::Lspecular],
         }
     }
 
@@ -50,7 +52,12 @@ impl LightingPass {
     pub fn new(ctx: &BuildCtx<'_>, v: LightingVariant) -> Result<LightingPass> {
         let (name, spirv, has_shadows) = match v {
             LightingVariant::PbrOnly => ("pbr", crate::shaders::PBR_FRAG, false),
-            LightingVariant::Full { shadow } => ("lighting", crate::shaders::LIGHTING_FRAG, shadow.is_some()),
+            LightingVariant::Full { shadow, pbr: true } => {
+                ("lighting", crate::shaders::LIGHTING_FRAG, shadow.is_some())
+            }
+            LightingVariant::Full { shadow, pbr: false } => {
+                ("lighting", crate::shaders::SPECULAR_FRAG, shadow.is_some())
+            }
         };
         let fullscreen = FullscreenPipeline::new(
             ctx,

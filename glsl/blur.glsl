@@ -1,0 +1,77 @@
+// Geometry-aware separable blur (the fix of the report's conclusion: its Gaussian
+// blurred across edges). Weights: a box of width 2R, whose half-weighted end taps
+// cancel the M-periodic interleaved sample pattern exactly when 2R is a multiple of M;
+// exp(-|dz| / (sigma z)) on the relative depth difference; max(0, n.n')^p on normals.
+// Used for L_dir, SSAO, L_ind and shadows, once per direction. The wrappers blur.frag
+// and blur2.frag set SOURCES: with 2, two buffers share one set of weights (L_dir and
+// L_ind together), so the depth and normal taps are fetched once for both.
+#include "frame.glsl"
+
+layout(set = 1, binding = 0) uniform sampler2D source;
+layout(set = 1, binding = 1) uniform sampler2D view_depth;
+layout(set = 1, binding = 2) uniform sampler2D normals;
+#if SOURCES == 2
+layout(set = 1, binding = 3) uniform sampler2D source2;
+layout(location = 1) out vec4 out_value2;
+#endif
+
+layout(push_constant) uniform BlurPush {
+    ivec4 step_radius;  // xy: pixel step (1,0) or (0,1); z: radius R
+    vec4 weights;       // x: relative depth sigma; y: normal exponent p
+} blur;
+
+layout(location = 0) out vec4 out_value;
+
+// max(0, c)^p; pow(0, 0) is undefined in GLSL, so p = 0 (normals ignored) is spelled out.
+float normal_weight(float c, float p) {
+    return p > 0.0 ? pow(max(c, 0.0), p) : 1.0;
+}
+
+void main() {
+    ivec2 px = ivec2(gl_FragCoord.xy);
+    vec4 centre = texelFetch(source, px, 0);
+#if SOURCES == 2
+    vec4 centre2 = texelFetch(source2, px, 0);
+#endif
+    float d0 = texelFetch(view_depth, px, 0).r;
+    if (is_empty_depth(d0)) {
+        out_value = centre;
+#if SOURCES == 2
+        out_value2 = centre2;
+#endif
+        return;
+    }
+    vec3 n0 = texelFetch(normals, px, 0).xyz;
+    ivec2 step = blur.step_radius.xy;
+    int radius = blur.step_radius.z;
+    ivec2 size = ivec2(frame.viewport.xy);
+    // sigma is relative to depth, so the tolerance scales with distance; the floor keeps
+    // the division finite for any depth the G-buffer can hold.
+    float inv_sigma = 1.0 / max(blur.weights.x * d0, 1e-20);
+    vec4 sum = centre;
+#if SOURCES == 2
+    vec4 sum2 = centre2;
+#endif
+    float total = 1.0;
+    for (int k = -radius; k <= radius; ++k) {
+        if (k == 0) continue;
+        ivec2 q = px + step * k;
+        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;
+        float d = texelFetch(view_depth, q, 0).r;
+        if (is_empty_depth(d)) continue;
+        vec3 n = texelFetch(normals, q, 0).xyz;
+        float w = (abs(k) == radius ? 0.5 : 1.0)
+            * exp(-abs(d - d0) * inv_sigma)
+            * normal_weight(dot(n0, n), blur.weights.y);
+        sum += texelFetch(source, q, 0) * w;
+#if SOURCES == 2
+        sum2 += texelFetch(source2, q, 0) * w;
+#endif
+        total += w;
+    }
+    // total >= 1 (the centre), so the division is safe.
+    out_value = sum / total;
+#if SOURCES == 2
+    out_value2 = sum2 / total;
+#endif
+}

@@ -1,0 +1,66 @@
+// Lighting pass (report 2.1 step 6): L_specular from the GGX microfacet model, and (when
+// WRITE_PBR is 1: lighting.frag) the PBR colour L_pbr (diffuse + specular, no occlusion)
+// for comparison; specular.frag writes L_specular alone.
+#include "frame.glsl"
+#include "color.glsl"
+#include "shading.glsl"
+#include "shadow.glsl"
+
+layout(set = 1, binding = 0) uniform sampler2D view_depth;
+layout(set = 1, binding = 1) uniform sampler2D normals;
+layout(set = 1, binding = 2) uniform sampler2D albedo;
+layout(set = 1, binding = 3) uniform sampler2D material;
+layout(set = 1, binding = 4) uniform sampler2D shadow_factors;
+
+layout(location = 0) out vec4 out_specular;
+#if WRITE_PBR
+layout(location = 1) out vec4 out_pbr;
+#endif
+
+void main() {
+    ivec2 px = ivec2(gl_FragCoord.xy);
+    vec2 uv = pixel_uv(px);
+    float depth = texelFetch(view_depth, px, 0).r;
+    if (is_empty_depth(depth)) {
+        out_specular = vec4(0.0);
+#if WRITE_PBR
+        out_pbr = vec4(safe_radiance(sky_radiance_direct(to_world_dir(view_ray(uv)))), 1.0);
+#endif
+        return;
+    }
+    vec4 m = texelFetch(material, px, 0);
+    Surface s;
+    s.p = view_position(uv, depth);
+    s.n = texelFetch(normals, px, 0).xyz;
+    s.v = -normalize(s.p);
+    s.rho = texelFetch(albedo, px, 0).rgb;
+    s.f0 = m.rgb;
+    // The material stores roughness in [0.02, 1]; 8-bit storage can round below.
+    s.alpha = max(m.a, 0.02);
+    // Each light's own shadow factor scales its specular and diffuse terms (equation 4
+    // per light); L_pbr has no directional occlusion (the report's key 4 compares them).
+#if !WRITE_PBR
+    // No specular lobe (F0 = 0, most of the room): nothing to add.
+    if (max(s.f0.r, max(s.f0.g, s.f0.b)) <= 0.0) {
+        out_specular = vec4(0.0);
+        return;
+    }
+#endif
+    vec3 spec = sky_specular(s);
+#if WRITE_PBR
+    vec3 diffuse = s.rho / PI * sky_irradiance(to_world_dir(s.n));
+#endif
+    for (int j = 0; j < frame.counts.z; ++j) {
+        float lit = light_unshadowed(shadow_factors, px, j);
+        vec3 e;
+        vec3 l = light_direction(j, s.p, e);
+        spec += ggx_specular(s.n, s.v, l, s.f0, s.alpha) * e * lit;
+#if WRITE_PBR
+        diffuse += s.rho / PI * e * (max(dot(s.n, l), 0.0) * lit);
+#endif
+    }
+    out_specular = vec4(safe_radiance(spec), 1.0);
+#if WRITE_PBR
+    out_pbr = vec4(safe_radiance(diffuse + spec), 1.0);
+#endif
+}

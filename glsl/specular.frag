@@ -1,0 +1,4 @@
+#version 450
+// Lighting pass writing L_specular alone: see lighting.glsl.
+#define WRITE_PBR 0
+#include "lighting.glsl"
