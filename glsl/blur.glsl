@@ -8,10 +8,9 @@
 #include "frame.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2D source;
-layout(set = 1, binding = 1) uniform sampler2D view_depth;
-layout(set = 1, binding = 2) uniform sampler2D normals;
+layout(set = 1, binding = 1) uniform sampler2D normals; // xyz: normal, |w|: linear depth (0: empty)
 #if SOURCES == 2
-layout(set = 1, binding = 3) uniform sampler2D source2;
+layout(set = 1, binding = 2) uniform sampler2D source2;
 layout(location = 1) out vec4 out_value2;
 #endif
 
@@ -33,15 +32,16 @@ void main() {
 #if SOURCES == 2
     vec4 centre2 = texelFetch(source2, px, 0);
 #endif
-    float d0 = texelFetch(view_depth, px, 0).r;
-    if (is_empty_depth(d0)) {
+    vec4 g0 = texelFetch(normals, px, 0);
+    float d0 = abs(g0.w);
+    if (d0 <= 0.0) {
         out_value = centre;
 #if SOURCES == 2
         out_value2 = centre2;
 #endif
         return;
     }
-    vec3 n0 = texelFetch(normals, px, 0).xyz;
+    vec3 n0 = g0.xyz;
     ivec2 step = blur.step_radius.xy;
     int radius = blur.step_radius.z;
     ivec2 size = ivec2(frame.viewport.xy);
@@ -57,9 +57,10 @@ void main() {
         if (k == 0) continue;
         ivec2 q = px + step * k;
         if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;
-        float d = texelFetch(view_depth, q, 0).r;
-        if (is_empty_depth(d)) continue;
-        vec3 n = texelFetch(normals, q, 0).xyz;
+        vec4 g = texelFetch(normals, q, 0);
+        float d = abs(g.w);
+        if (d <= 0.0) continue;
+        vec3 n = g.xyz;
         float w = (abs(k) == radius ? 0.5 : 1.0)
             * exp(-abs(d - d0) * inv_sigma)
             * normal_weight(dot(n0, n), blur.weights.y);

@@ -27,10 +27,11 @@ layout(location = 0) out vec4 out_lind;
 
 // Radiance times solid angle times cos(theta_r) that the surface at sender_px sends to P.
 vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float radius, float area, float max_solid_angle) {
+    // Normal and depth in one fetch; a negative depth marks a surface whose object does
+    // not send indirect light (the per-object bounce flag), zero the background.
     vec4 sender_n = texelFetch(normals, sender_px, 0);
-    // The per-object bounce flag: only chosen surfaces send light.
-    if (sender_n.w < 0.5) return vec3(0.0);
-    float sender_depth = texelFetch(view_depth, sender_px, 0).r;
+    if (sender_n.w <= 0.0) return vec3(0.0);
+    float sender_depth = sender_n.w;
     vec3 sender = view_position(pixel_uv(sender_px), sender_depth);
     vec3 to_sender = sender - p;
     float d2 = dot(to_sender, to_sender);

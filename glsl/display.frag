@@ -7,7 +7,7 @@
 layout(set = 1, binding = 0) uniform sampler2D shown;
 
 layout(push_constant) uniform DisplayPush {
-    ivec4 mode;     // x: 0 radiance, 1 colour, 2 scalar channel, 3 signed vector, 4 depth; y: channel
+    ivec4 mode;     // x: 0 radiance, 1 colour, 2 scalar channel, 3 signed vector, 4 depth, 5 mask; y: channel
     vec4 params;    // x: exposure; y, z: depth range shown (near, far)
 } display;
 
@@ -28,6 +28,8 @@ void main() {
         return;
     } else if (mode == 2) {
         c = vec3(clamp(t[display.mode.y], 0.0, 1.0));
+    } else if (mode == 5) {
+        c = vec3(t[display.mode.y] > 0.0 ? 1.0 : 0.0);
     } else if (mode == 3) {
         c = clamp(t.xyz * 0.5 + 0.5, 0.0, 1.0);
     } else {

@@ -7,7 +7,7 @@ layout(push_constant) uniform DrawPush {
     mat4 model;        // object to world
     vec4 albedo;       // rgb: rho (linear), a: unused
     vec4 specular;     // rgb: F0, a: GGX roughness
-    vec4 flags;        // x: 1 if the surface sends indirect light (equation 3); y: view slot (cube face)
+    vec4 flags;        // x: 1 if the surface sends indirect light (equation 3), kept in albedo alpha; y: view slot (cube face)
 } draw;
 
 #endif

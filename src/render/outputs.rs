@@ -16,6 +16,8 @@ pub enum View {
     SignedVector,
     /// Linear depth on a log scale.
     Depth,
+    /// White where one channel is above zero.
+    Mask(u32),
 }
 
 /// One output of the test rendering.
@@ -68,8 +70,8 @@ pub const OUTPUTS: &[Output] = &[
     Output {
         name: "coverage",
         target: Target::Albedo,
-        view: View::Channel(3),
-        description: "G-buffer: coverage mask in albedo alpha (report 2.2.1)",
+        view: View::Mask(3),
+        description: "G-buffer: coverage mask in albedo alpha (report 2.2.1): white where a surface was drawn",
         needs: "any mode",
         gain: 1.0,
     },
@@ -92,8 +94,8 @@ pub const OUTPUTS: &[Output] = &[
     Output {
         name: "bounce_senders",
         target: Target::Normal,
-        view: View::Channel(3),
-        description: "G-buffer: surfaces that send indirect light (per-object bounce flag)",
+        view: View::Mask(3),
+        description: "G-buffer: surfaces that send indirect light (the per-object bounce flag, sign of normal w)",
         needs: "any mode",
         gain: 1.0,
     },

@@ -18,7 +18,8 @@ pub enum Target {
     /// Linear view depth of the nearest front face (−z in view space; `far` where empty)
     /// and its change across one pixel.
     ViewDepth,
-    /// View-space normal (xyz); w = 1 where the surface sends indirect light.
+    /// View-space normal (xyz) and linear depth at half precision (w; 0 where empty,
+    /// negative where the surface sends no indirect light).
     Normal,
     /// Albedo ρ (sRGB-encoded) and the coverage mask of §2.2.1 in alpha.
     Albedo,

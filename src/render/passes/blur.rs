@@ -17,7 +17,7 @@ pub enum Direction {
 /// interleaved M×M sample pattern. The DO, SSAO, bounce and shadow blurs are all this
 /// pass, built with another input and output. See `glsl/blur.frag`.
 ///
-/// - Reads: one or two sources, `view_depth`, `normal`.
+/// - Reads: one or two sources, `normal` (its w holds the depth).
 /// - Writes: one destination per source.
 pub struct BlurPass {
     fullscreen: FullscreenPipeline,
@@ -32,9 +32,10 @@ struct BlurPush {
 }
 
 impl BlurPass {
-    /// Inputs in binding order: the first source, depth, normals, the second source.
+    /// Inputs in binding order: the first source, normals (with depth in w), the second
+    /// source.
     fn inputs(sources: &[Target]) -> Vec<Target> {
-        let mut v = vec![sources[0], Target::ViewDepth, Target::Normal];
+        let mut v = vec![sources[0], Target::Normal];
         v.extend_from_slice(&sources[1..]);
         v
     }

@@ -44,6 +44,7 @@ impl DisplayPass {
             View::Channel(c) => (2, c as i32),
             View::SignedVector => (3, 0),
             View::Depth => (4, 0),
+            View::Mask(c) => (5, c as i32),
         };
         let push = DisplayPush {
             mode: [mode, channel, 0, 0],
