@@ -41,7 +41,7 @@ void main() {
     // per light); L_pbr has no directional occlusion (the report's key 4 compares them).
 #if !WRITE_PBR
     // No specular lobe (F0 = 0, most of the room): nothing to add.
-    if (max(s.f0.r, max(s.f0.g, s.f0.b)) <= 0.0) {
+    if (!has_specular(s.f0)) {
         out_specular = vec4(0.0);
         return;
     }

@@ -37,11 +37,10 @@ void main() {
         if (dist <= 0.0) continue;
         vec3 l = to_light / dist;
         float cos_a = dot(n, l);
-        // Facing away from the light: its own surface shadows it (no map lookup needed).
-        if (cos_a <= 0.0) {
-            result[k] = 1.0;
-            continue;
-        }
+        // Facing away from the light: its direct term is zero already (cos <= 0), so no
+        // shadow is needed; marking it unshadowed keeps the blur from spreading a
+        // shadow onto lit neighbours across the terminator.
+        if (cos_a <= 0.0) continue;
         // tan(alpha) grows without bound at grazing light; beyond 10 (84 degrees) the
         // bias would push shadows off entirely, so it is capped there.
         float tan_a = min(sqrt(max(1.0 - cos_a * cos_a, 0.0)) / cos_a, 10.0);

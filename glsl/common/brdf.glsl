@@ -26,8 +26,13 @@ vec3 fresnel_schlick(vec3 f0, float v_dot_h) {
     return f0 + (1.0 - f0) * f;
 }
 
+// A material with F0 = 0 (no MTL Ks) has no specular layer at all; Schlick's formula
+// would otherwise still reflect at grazing angles.
+bool has_specular(vec3 f0) { return max(f0.r, max(f0.g, f0.b)) > 0.0; }
+
 // The specular BRDF times cos(theta_l): radiance out per unit irradiance-normal in.
 vec3 ggx_specular(vec3 n, vec3 v, vec3 l, vec3 f0, float alpha) {
+    if (!has_specular(f0)) return vec3(0.0);
     float n_dot_l = dot(n, l);
     float n_dot_v = dot(n, v);
     if (n_dot_l <= 0.0 || n_dot_v <= 0.0) return vec3(0.0);

@@ -24,7 +24,7 @@ vec3 light_specular(Surface s, int j) {
 
 // The sky's prefiltered GGX reflection.
 vec3 sky_specular(Surface s) {
-    if (max(s.f0.r, max(s.f0.g, s.f0.b)) <= 0.0) return vec3(0.0);
+    if (!has_specular(s.f0)) return vec3(0.0);
     float n_dot_v = max(dot(s.n, s.v), 1e-4);
     vec3 r = to_world_dir(reflect(-s.v, s.n));
     // Rougher lobes read coarser mips of the map: alpha 1 reads the 1x1 mean.
@@ -35,7 +35,7 @@ vec3 sky_specular(Surface s) {
 // GGX specular from every light plus the sky, unshadowed.
 vec3 specular_radiance(Surface s) {
     vec3 sum = sky_specular(s);
-    if (max(s.f0.r, max(s.f0.g, s.f0.b)) <= 0.0) return sum;
+    if (!has_specular(s.f0)) return sum;
     for (int j = 0; j < frame.counts.z; ++j) sum += light_specular(s, j);
     return sum;
 }
