@@ -90,12 +90,7 @@ fn no_nan_or_inf_in_any_buffer() {
             assert!(px.all_finite(), "{cfg:?}: {} has a NaN or Inf", px.target.name());
             let min = px.data.iter().cloned().fold(f32::MAX, f32::min);
             match px.target {
-                Target::LdirRaw
-                | Target::LdirBlurH
-                | Target::LdirBlurred
-                | Target::Lspecular
-                | Target::Lpbr
-                | Target::Final => {
+                Target::LdirRaw | Target::LdirBlurred | Target::Lspecular | Target::Lpbr | Target::Final => {
                     assert!(min >= 0.0, "{cfg:?}: {} has negative radiance {min}", px.target.name());
                 }
                 _ => {}

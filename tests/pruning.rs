@@ -34,7 +34,14 @@ fn max_difference(a: &image::RgbaImage, b: &image::RgbaImage) -> u8 {
 
 /// Renders `pruned` and `full`; the images agree within 1/255 and `pruned` lacks
 /// `missing` passes and allocates less.
-fn check(device: &std::sync::Arc<ssdo::vk::Device>, scene: &Scene, full_scene: &Scene, pruned: &[&str], full: &[&str], missing: &[&str]) {
+fn check(
+    device: &std::sync::Arc<ssdo::vk::Device>,
+    scene: &Scene,
+    full_scene: &Scene,
+    pruned: &[&str],
+    full: &[&str],
+    missing: &[&str],
+) {
     let p = frame(device, scene, &settings(scene, pruned));
     let f = frame(device, full_scene, &settings(full_scene, full));
     let d = max_difference(&p.image, &f.image);
@@ -91,9 +98,11 @@ fn shadows_without_casters_leave_no_images_behind() {
     for l in &mut scene.lights {
         l.casts_shadows = false;
     }
-    let mut r = Renderer::new(device.clone(), &scene, &settings(&scene, &["shadows=on"]), W, H, RendererOptions::default()).unwrap();
+    let mut r =
+        Renderer::new(device.clone(), &scene, &settings(&scene, &["shadows=on"]), W, H, RendererOptions::default())
+            .unwrap();
     r.render().unwrap();
-    for t in [Target::ShadowMap, Target::ShadowRaw, Target::ShadowBlurH, Target::ShadowBlurred] {
+    for t in [Target::ShadowMap, Target::ShadowRaw, Target::ShadowBlurred] {
         assert!(!r.has_target(t), "{} exists without a shadow-casting light", t.name());
     }
     assert!(r.plan().left_out.iter().any(|l| l.name == "shadow_map" && l.reason.contains("no shadow-casting light")));
@@ -114,8 +123,17 @@ fn bench_json_and_passes_list_only_what_runs() {
     for bounce in ["on", "off"] {
         let json = dir.join(format!("bounce-{bounce}.json"));
         let o = ssdo_cmd(&[
-            "bench", "--size", "96x54", "--frames", "2", "--warmup", "1", "--set", &format!("bounce={bounce}"),
-            "--json", json.to_str().unwrap(),
+            "bench",
+            "--size",
+            "96x54",
+            "--frames",
+            "2",
+            "--warmup",
+            "1",
+            "--set",
+            &format!("bounce={bounce}"),
+            "--json",
+            json.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let table = String::from_utf8_lossy(&o.stdout).to_string();
@@ -127,16 +145,22 @@ fn bench_json_and_passes_list_only_what_runs() {
         for key in ["median", "min", "max"] {
             assert!(v["frame_ms"][key].as_f64().unwrap() > 0.0);
         }
-        let names: Vec<String> = v["passes"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap().to_string()).collect();
+        let names: Vec<String> =
+            v["passes"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap().to_string()).collect();
         for p in v["passes"].as_array().unwrap() {
-            let (lo, mid, hi) = (p["min_ms"].as_f64().unwrap(), p["median_ms"].as_f64().unwrap(), p["max_ms"].as_f64().unwrap());
+            let (lo, mid, hi) =
+                (p["min_ms"].as_f64().unwrap(), p["median_ms"].as_f64().unwrap(), p["max_ms"].as_f64().unwrap());
             assert!(lo <= mid && mid <= hi && lo >= 0.0);
         }
         assert_eq!(names.first().map(String::as_str), Some("gbuffer"));
         assert_eq!(names.last().map(String::as_str), Some("display"));
-        let left: Vec<String> = v["left_out"].as_array().unwrap().iter().map(|l| l["name"].as_str().unwrap().to_string()).collect();
+        let left: Vec<String> =
+            v["left_out"].as_array().unwrap().iter().map(|l| l["name"].as_str().unwrap().to_string()).collect();
         if bounce == "off" {
-            assert!(!names.contains(&"bounce".to_string()) && left.contains(&"bounce".to_string()), "{names:?} / {left:?}");
+            assert!(
+                !names.contains(&"bounce".to_string()) && left.contains(&"bounce".to_string()),
+                "{names:?} / {left:?}"
+            );
         } else {
             assert!(names.contains(&"bounce".to_string()) && !left.contains(&"bounce".to_string()));
         }
@@ -144,7 +168,9 @@ fn bench_json_and_passes_list_only_what_runs() {
         let o = ssdo_cmd(&["passes", "--size", "96x54", "--set", &format!("bounce={bounce}")]);
         assert!(o.status.success());
         let listing = String::from_utf8_lossy(&o.stdout).to_string();
-        let runs_bounce = listing.lines().any(|l| l.trim_start().split_once(". ").map(|(_, r)| r.starts_with("bounce ")).unwrap_or(false));
+        let runs_bounce = listing
+            .lines()
+            .any(|l| l.trim_start().split_once(". ").map(|(_, r)| r.starts_with("bounce ")).unwrap_or(false));
         assert_eq!(runs_bounce, bounce == "on", "{listing}");
         assert!(listing.contains("images:") && listing.contains("total"));
     }

@@ -189,7 +189,7 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
                 plan.add("shadow_map", PassKind::ShadowMap, ShadowMapPass::io());
                 plan.add("shadow", PassKind::Shadow, ShadowPass::io(backface));
                 if blur {
-                    plan.add_blur("blur_shadow", Target::ShadowRaw, Target::ShadowBlurH, Target::ShadowBlurred);
+                    plan.add_blur("blur_shadow", Target::ShadowRaw, Target::BlurScratch, Target::ShadowBlurred);
                     Some(Target::ShadowBlurred)
                 } else {
                     plan.leave_out("blur_shadow", "blur=off");
@@ -211,7 +211,7 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
                 if joint_blur {
                     Some(Target::LdirBlurred)
                 } else if blur {
-                    plan.add_blur("blur_do", Target::LdirRaw, Target::LdirBlurH, Target::LdirBlurred);
+                    plan.add_blur("blur_do", Target::LdirRaw, Target::BlurScratch, Target::LdirBlurred);
                     Some(Target::LdirBlurred)
                 } else {
                     plan.leave_out("blur_do", "blur=off");
@@ -233,12 +233,12 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
                         plan.add_blur_many(
                             "blur_do_bounce",
                             &[Target::LdirRaw, Target::LindRaw],
-                            &[Target::LdirBlurH, Target::LindBlurH],
+                            &[Target::BlurScratch, Target::BlurScratch2],
                             &[Target::LdirBlurred, Target::LindBlurred],
                         );
                         Some(Target::LindBlurred)
                     } else if blur {
-                        plan.add_blur("blur_bounce", Target::LindRaw, Target::LindBlurH, Target::LindBlurred);
+                        plan.add_blur("blur_bounce", Target::LindRaw, Target::BlurScratch, Target::LindBlurred);
                         Some(Target::LindBlurred)
                     } else {
                         plan.leave_out("blur_bounce", "blur=off");
@@ -271,7 +271,7 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
             }
             plan.add("ssao", PassKind::Ssao, SsaoPass::io());
             let occlusion = if blur {
-                plan.add_blur("blur_ssao", Target::SsaoRaw, Target::SsaoBlurH, Target::SsaoBlurred);
+                plan.add_blur("blur_ssao", Target::SsaoRaw, Target::BlurScratch, Target::SsaoBlurred);
                 Target::SsaoBlurred
             } else {
                 plan.leave_out("blur_ssao", "blur=off");

@@ -31,26 +31,26 @@ pub enum Target {
     SampleDirections,
     /// L_dir of equation 2 (rgb) and plain DO visibility (a).
     LdirRaw,
-    /// L_dir after the horizontal blur.
-    LdirBlurH,
     /// L_dir after the geometry-aware blur.
     LdirBlurred,
     /// Bit i set where DO found sample i occluded (samples 0..64), for the bounce.
     OccluderMask,
     /// L_ind of equation 3.
     LindRaw,
-    LindBlurH,
     LindBlurred,
     /// Cube shadow maps: six layers per shadow-casting light, light distance / range.
     ShadowMap,
     /// Per-light shadow factor (channel = shadow slot; 1 = in shadow).
     ShadowRaw,
-    ShadowBlurH,
     ShadowBlurred,
     /// SSAO occlusion of equation 1.
     SsaoRaw,
-    SsaoBlurH,
     SsaoBlurred,
+    /// The half-way result of every separable blur (after the horizontal pass), shared:
+    /// the blurs run one after another.
+    BlurScratch,
+    /// The second buffer's half-way result in a blur of two buffers.
+    BlurScratch2,
     /// GGX specular radiance of the point lights and the sky.
     Lspecular,
     /// PBR reference radiance, no occlusion.
@@ -63,7 +63,7 @@ pub enum Target {
 
 impl Target {
     /// Every target, in frame order.
-    pub const ALL: [Target; 25] = [
+    pub const ALL: [Target; 23] = [
         Target::Depth,
         Target::ViewDepth,
         Target::Normal,
@@ -72,19 +72,17 @@ impl Target {
         Target::BackfaceDepth,
         Target::SampleDirections,
         Target::LdirRaw,
-        Target::LdirBlurH,
         Target::LdirBlurred,
         Target::OccluderMask,
         Target::LindRaw,
-        Target::LindBlurH,
         Target::LindBlurred,
         Target::ShadowMap,
         Target::ShadowRaw,
-        Target::ShadowBlurH,
         Target::ShadowBlurred,
         Target::SsaoRaw,
-        Target::SsaoBlurH,
         Target::SsaoBlurred,
+        Target::BlurScratch,
+        Target::BlurScratch2,
         Target::Lspecular,
         Target::Lpbr,
         Target::Final,
@@ -102,19 +100,17 @@ impl Target {
             Target::BackfaceDepth => "backface_depth",
             Target::SampleDirections => "sample_directions",
             Target::LdirRaw => "ldir_raw",
-            Target::LdirBlurH => "ldir_blur_h",
             Target::LdirBlurred => "ldir_blurred",
             Target::OccluderMask => "occluder_mask",
             Target::LindRaw => "lind_raw",
-            Target::LindBlurH => "lind_blur_h",
             Target::LindBlurred => "lind_blurred",
             Target::ShadowMap => "shadow_map",
             Target::ShadowRaw => "shadow_raw",
-            Target::ShadowBlurH => "shadow_blur_h",
             Target::ShadowBlurred => "shadow_blurred",
             Target::SsaoRaw => "ssao_raw",
-            Target::SsaoBlurH => "ssao_blur_h",
             Target::SsaoBlurred => "ssao_blurred",
+            Target::BlurScratch => "blur_scratch",
+            Target::BlurScratch2 => "blur_scratch_2",
             Target::Lspecular => "lspecular",
             Target::Lpbr => "lpbr",
             Target::Final => "final",
@@ -129,7 +125,7 @@ impl Target {
             // 64 bits: one per sample for N <= 64; the bounce re-tests samples beyond.
             Target::OccluderMask => vk::Format::R32G32_UINT,
             // Shadow factors in [0, 1]: 8 bits resolve the blur's soft edges well enough.
-            Target::ShadowRaw | Target::ShadowBlurH | Target::ShadowBlurred => vk::Format::R8G8B8A8_UNORM,
+            Target::ShadowRaw | Target::ShadowBlurred => vk::Format::R8G8B8A8_UNORM,
             // fp32: with near 1e-4 and far 1e5, half floats would lose the depth order.
             // Depth and its change across one pixel (for the occluder test's tolerance).
             Target::ViewDepth => vk::Format::R32G32_SFLOAT,
@@ -138,12 +134,12 @@ impl Target {
             Target::Albedo => vk::Format::R8G8B8A8_SRGB,
             Target::Material => vk::Format::R8G8B8A8_UNORM,
             Target::SampleDirections => vk::Format::R16G16B16A16_SFLOAT,
-            Target::SsaoRaw | Target::SsaoBlurH | Target::SsaoBlurred => vk::Format::R16_SFLOAT,
+            Target::SsaoRaw | Target::SsaoBlurred => vk::Format::R16_SFLOAT,
             Target::LdirRaw
-            | Target::LdirBlurH
             | Target::LdirBlurred
             | Target::LindRaw
-            | Target::LindBlurH
+            | Target::BlurScratch
+            | Target::BlurScratch2
             | Target::LindBlurred
             | Target::Lspecular
             | Target::Lpbr
