@@ -40,6 +40,8 @@ pub struct Draw {
     /// Model matrix and material, except for the main model's rotation.
     pub push: DrawPush,
     pub main: bool,
+    /// World-space bounding sphere (centre, radius), valid at any main-model rotation.
+    pub bounds: (Vec3, f32),
 }
 
 /// The scene's GPU resources.
@@ -135,6 +137,7 @@ impl GpuScene {
                     flags: [if mat.bounce { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
                 },
                 main: m.main,
+                bounds: (Vec3::ZERO, 0.0),
             });
         }
 
@@ -148,6 +151,22 @@ impl GpuScene {
             }
         }
         let main_pivot = if lo.x <= hi.x { (lo + hi) * 0.5 } else { Vec3::ZERO };
+        for (d, m) in draws.iter_mut().zip(&scene.meshes) {
+            let world: Vec<Vec3> =
+                m.vertices.iter().map(|v| m.transform.transform_point3(Vec3::from(v.position))).collect();
+            // The main model turns about the vertical through the pivot: a sphere around
+            // the pivot holds it at every angle.
+            let centre = if m.main {
+                main_pivot
+            } else {
+                let (l, h) = world
+                    .iter()
+                    .fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(l, h), p| (l.min(*p), h.max(*p)));
+                (l + h) * 0.5
+            };
+            let radius = world.iter().map(|p| (*p - centre).length()).fold(0.0, f32::max);
+            d.bounds = (centre, radius);
+        }
         Ok(GpuScene {
             vertices: vertex_buffer,
             indices: index_buffer,
@@ -180,7 +199,9 @@ impl GpuScene {
 
     /// Binds the vertex and index buffers and records every draw, binding each texture
     /// set at `texture_set_index` when given (the G-buffer) or none (depth-only passes).
-    /// `view_slot` goes to the vertex shader in `flags.y` (e.g. a cube-map face).
+    /// `view_slot` goes to the vertex shader in `flags.y` (e.g. a cube-map face); draws
+    /// for which `visible` is false are skipped.
+    #[allow(clippy::too_many_arguments)]
     pub fn record_draws(
         &self,
         device: &Device,
@@ -189,11 +210,12 @@ impl GpuScene {
         texture_set_index: Option<u32>,
         main_rotation_deg: f32,
         view_slot: u32,
+        visible: &dyn Fn(&Draw) -> bool,
     ) {
         unsafe {
             device.raw.cmd_bind_vertex_buffers(cmd, 0, &[self.vertices.raw], &[0]);
             device.raw.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
-            for d in &self.draws {
+            for d in self.draws.iter().filter(|d| visible(d)) {
                 if let Some(index) = texture_set_index {
                     device.raw.cmd_bind_descriptor_sets(
                         cmd,

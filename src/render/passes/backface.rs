@@ -48,6 +48,6 @@ impl BackfacePass {
 
 impl Pass for BackfacePass {
     fn record(&self, ctx: &RecordCtx<'_>) {
-        self.meshes.record(ctx, 0, &[], 0);
+        self.meshes.record(ctx, 0, &[], 0, &|_| true);
     }
 }

@@ -55,6 +55,6 @@ impl GbufferPass {
 
 impl Pass for GbufferPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
-        self.meshes.record(ctx, 0, &[], 0);
+        self.meshes.record(ctx, 0, &[], 0, &|_| true);
     }
 }

@@ -301,10 +301,17 @@ impl MeshPipeline {
         })
     }
 
-    /// Draws every mesh into framebuffer `index`, with `extra_sets` bound after the
-    /// frame (and texture) sets and `view_slot` passed to the vertex shader in
-    /// `draw.flags.y` (the cube face of a shadow map).
-    pub fn record(&self, ctx: &RecordCtx<'_>, index: usize, extra_sets: &[vk::DescriptorSet], view_slot: u32) {
+    /// Draws the meshes `visible` accepts into framebuffer `index`, with `extra_sets`
+    /// bound after the frame (and texture) sets and `view_slot` passed to the vertex
+    /// shader in `draw.flags.y` (the cube face of a shadow map).
+    pub fn record(
+        &self,
+        ctx: &RecordCtx<'_>,
+        index: usize,
+        extra_sets: &[vk::DescriptorSet],
+        view_slot: u32,
+        visible: &dyn Fn(&super::geometry::Draw) -> bool,
+    ) {
         let d = &ctx.device.raw;
         let begin = vk::RenderPassBeginInfo::default()
             .render_pass(self.render_pass.raw)
@@ -342,6 +349,7 @@ impl MeshPipeline {
             self.textured.then_some(1),
             ctx.settings.main_rotation,
             view_slot,
+            visible,
         );
         unsafe { d.cmd_end_render_pass(ctx.cmd) };
     }

@@ -1,6 +1,7 @@
 //! Shadow-map pass (report §2.1 step 9): omnidirectional, six views per light.
 
 use ash::vk;
+use glam::Vec3;
 
 use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, PassIo, RecordCtx};
 use crate::error::Result;
@@ -14,6 +15,23 @@ use crate::render::targets::Target;
 /// - Writes: `shadow_map` (6 layers per shadowed light).
 pub struct ShadowMapPass {
     meshes: MeshPipeline,
+    /// World position of each shadow slot's light.
+    lights: Vec<Vec3>,
+}
+
+/// Whether a sphere reaches into cube face `face` (+X −X +Y −Y +Z −Z) of a light at
+/// `light`: inside the face's 90° pyramid d·F ≥ |d·A|, |d·B| up to the sphere's radius.
+pub fn sphere_meets_face(light: Vec3, face: usize, centre: Vec3, radius: f32) -> bool {
+    let axis = face / 2;
+    let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
+    let d = centre - light;
+    let forward = d[axis] * sign;
+    (1..3).all(|k| {
+        let other = d[(axis + k) % 3];
+        // Distances to the planes forward = ±other, whose unit normals are (F ∓ A)/√2.
+        (forward - other) * std::f32::consts::FRAC_1_SQRT_2 >= -radius
+            && (forward + other) * std::f32::consts::FRAC_1_SQRT_2 >= -radius
+    })
 }
 
 impl ShadowMapPass {
@@ -42,16 +60,44 @@ impl ShadowMapPass {
                 position_only: true,
             },
         )?;
-        Ok(ShadowMapPass { meshes })
+        let lights = crate::render::uniforms::shadowed_lights(ctx.scene, ctx.settings)
+            .iter()
+            .map(|i| ctx.scene.lights[*i].position)
+            .collect();
+        Ok(ShadowMapPass { meshes, lights })
     }
 }
 
 impl Pass for ShadowMapPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
         // One render pass per layer; each writes its own layer, so they need no
-        // barriers between them.
+        // barriers between them. Meshes outside a face's frustum are not drawn into it.
         for view in 0..self.meshes.views() {
-            self.meshes.record(ctx, view, &[], view as u32);
+            let light = self.lights[view / 6];
+            let face = view % 6;
+            self.meshes
+                .record(ctx, view, &[], view as u32, &|d| sphere_meets_face(light, face, d.bounds.0, d.bounds.1));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spheres_meet_the_faces_they_reach() {
+        let l = Vec3::ZERO;
+        // Straight ahead of +X only.
+        let hits: Vec<usize> = (0..6).filter(|f| sphere_meets_face(l, *f, Vec3::new(5.0, 0.0, 0.0), 0.5)).collect();
+        assert_eq!(hits, [0]);
+        // Near the +X/+Y edge: both faces.
+        let hits: Vec<usize> = (0..6).filter(|f| sphere_meets_face(l, *f, Vec3::new(5.0, 5.0, 0.0), 0.5)).collect();
+        assert_eq!(hits, [0, 2]);
+        // Around the light: every face.
+        assert!((0..6).all(|f| sphere_meets_face(l, f, Vec3::new(0.1, 0.0, 0.0), 1.0)));
+        // Behind -Z, not +Z.
+        assert!(!sphere_meets_face(l, 4, Vec3::new(0.0, 0.0, -5.0), 1.0));
+        assert!(sphere_meets_face(l, 5, Vec3::new(0.0, 0.0, -5.0), 1.0));
     }
 }
