@@ -378,7 +378,10 @@ struct Frame {
 /// in flight. The headless path and the viewer both drive this.
 pub struct Renderer {
     device: Arc<Device>,
+    /// The scene without its geometry (on the GPU in `geometry`).
     scene: Scene,
+    /// The scene's bounds, from the geometry.
+    bounds: (glam::Vec3, glam::Vec3),
     camera: Camera,
     settings: Settings,
     geometry: GpuScene,
@@ -468,12 +471,26 @@ impl Renderer {
                 pending: None,
             });
         }
-        let scene = scene.clone();
-        let frame = Self::build_frame(&device, &scene, settings, &geometry, &frame_layout, &nearest, width, height)?;
+        // What the renderer keeps of the scene: all but the geometry, which is on the GPU
+        // now (a ten-million-triangle mesh need not stay in host memory twice).
+        let bounds = scene.bounds();
+        let scene = Scene {
+            source: scene.source.clone(),
+            meshes: Vec::new(),
+            materials: scene.materials.clone(),
+            textures: Vec::new(),
+            camera: scene.camera,
+            lights: scene.lights.clone(),
+            sky: scene.sky.clone(),
+            settings: scene.settings.clone(),
+        };
+        let frame =
+            Self::build_frame(&device, &scene, bounds, settings, &geometry, &frame_layout, &nearest, width, height)?;
         let renderer = Renderer {
             camera: scene.camera,
             device,
             scene,
+            bounds,
             settings: settings.clone(),
             geometry,
             frame_layout,
@@ -498,6 +515,7 @@ impl Renderer {
     fn build_frame(
         device: &Arc<Device>,
         scene: &Scene,
+        bounds: (glam::Vec3, glam::Vec3),
         settings: &Settings,
         geometry: &GpuScene,
         frame_layout: &DescriptorSetLayout,
@@ -533,7 +551,7 @@ impl Renderer {
             targets.insert(Target::SampleDirections, sample_image, state);
         }
 
-        let (lo, hi) = scene_depth_range(scene);
+        let (lo, hi) = scene_depth_range(&scene.camera, bounds);
         let mut passes: Vec<(String, PassIo, Box<dyn Pass>)> = Vec::new();
         {
             let ctx = BuildCtx { device, targets: &targets, frame_layout, nearest, settings, scene, geometry };
@@ -608,6 +626,7 @@ impl Renderer {
         let frame = Self::build_frame(
             &self.device,
             &self.scene,
+            self.bounds,
             settings,
             &self.geometry,
             &self.frame_layout,
@@ -630,6 +649,7 @@ impl Renderer {
         self.frame = Self::build_frame(
             &self.device,
             &self.scene,
+            self.bounds,
             &self.settings,
             &self.geometry,
             &self.frame_layout,
@@ -722,7 +742,15 @@ impl Renderer {
             }
         }
         let sky_lod = sky_sample_lod(self.sky_base_texels, self.settings.sample_count());
-        let uniforms = FrameUniforms::new(&self.scene, &self.camera, &self.settings, self.width, self.height, sky_lod);
+        let uniforms = FrameUniforms::new(
+            &self.scene,
+            self.bounds,
+            &self.camera,
+            &self.settings,
+            self.width,
+            self.height,
+            sky_lod,
+        );
         let c = &mut self.contexts[index];
         c.uniforms.write(0, uniforms.as_bytes())?;
         commands::begin(&self.device, c.cmd)?;
@@ -899,9 +927,9 @@ fn sky_sample_lod(base_texels: f32, samples: u32) -> f32 {
 
 /// Nearest and farthest distance from the eye to the scene's bounding box corners,
 /// for the depth views. Never zero, never inverted.
-fn scene_depth_range(scene: &Scene) -> (f32, f32) {
-    let (lo, hi) = scene.bounds();
-    let eye = scene.camera.eye;
+fn scene_depth_range(camera: &Camera, bounds: (glam::Vec3, glam::Vec3)) -> (f32, f32) {
+    let (lo, hi) = bounds;
+    let eye = camera.eye;
     let mut far = 0.0f32;
     for i in 0..8 {
         let c = glam::Vec3::new(
@@ -912,8 +940,8 @@ fn scene_depth_range(scene: &Scene) -> (f32, f32) {
         far = far.max((c - eye).length());
     }
     let closest = eye.clamp(lo, hi);
-    let near = (closest - eye).length().max(scene.camera.near);
-    let far = far.min(scene.camera.far).max(near * 1.01);
+    let near = (closest - eye).length().max(camera.near);
+    let far = far.min(camera.far).max(near * 1.01);
     (near, far)
 }
 

@@ -73,9 +73,10 @@ pub fn enabled_lights(scene: &Scene, settings: &Settings) -> Vec<usize> {
     (0..scene.lights.len()).filter(|i| settings.lights.is_on(*i)).take(MAX_LIGHTS).collect()
 }
 
-/// The distance a light's shadow map covers: to the farthest corner of the scene.
-pub fn shadow_range(scene: &Scene, light: Vec3) -> f32 {
-    let (lo, hi) = scene.bounds();
+/// The distance a light's shadow map covers: to the farthest corner of the scene's
+/// bounds `(lo, hi)`.
+pub fn shadow_range(bounds: (Vec3, Vec3), light: Vec3) -> f32 {
+    let (lo, hi) = bounds;
     let mut far = 0.0f32;
     for i in 0..8 {
         let c = Vec3::new(
@@ -107,9 +108,11 @@ pub fn cube_face_matrices(light: Vec3, range: f32) -> [Mat4; 6] {
 
 impl FrameUniforms {
     /// Fills the uniforms for `camera` at `width`×`height`, with the scene lights that
-    /// `settings` switches on (at most [`MAX_LIGHTS`]).
+    /// `settings` switches on (at most [`MAX_LIGHTS`]); `bounds` are the scene's.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         scene: &Scene,
+        bounds: (Vec3, Vec3),
         camera: &Camera,
         settings: &Settings,
         width: u32,
@@ -130,7 +133,7 @@ impl FrameUniforms {
         let n = settings.sample_count();
         let shadowed = shadowed_lights(scene, settings);
         // One range for every shadow map: the largest any of them needs.
-        let range = shadowed.iter().map(|i| shadow_range(scene, scene.lights[*i].position)).fold(1e-3, f32::max);
+        let range = shadowed.iter().map(|i| shadow_range(bounds, scene.lights[*i].position)).fold(1e-3, f32::max);
         let mut shadow_light = [[0.0; 4]; MAX_SHADOWED_LIGHTS];
         let mut shadow_view_proj = [[0.0; 16]; MAX_SHADOWED_LIGHTS * 6];
         for (slot, i) in shadowed.iter().enumerate() {
@@ -152,7 +155,7 @@ impl FrameUniforms {
                 info: [*i as i32, slot, 0, 0],
             };
         }
-        let (lo, hi) = scene.bounds();
+        let (lo, hi) = bounds;
         let extent = (hi - lo).length().max(1e-6);
         FrameUniforms {
             view: view.to_cols_array(),

@@ -13,7 +13,7 @@ use glam::{Mat4, Vec3};
 
 pub use assets::{Files, BUILTIN_SCENE_NAME};
 pub use camera::Camera;
-pub use sky::{Sky, SkyMap};
+pub use sky::{Sky, SkyMap, MAX_SKY_RADIANCE};
 
 use crate::error::{Error, Result};
 use crate::settings::Settings;

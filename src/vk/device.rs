@@ -106,7 +106,9 @@ pub struct Device {
     messenger: vk::DebugUtilsMessengerEXT,
     sync2: Option<ash::khr::synchronization2::Device>,
     allocator: ManuallyDrop<Mutex<Allocator>>,
-    validation: Box<ValidationLog>,
+    /// Shared with whoever wants to read it after the device is gone (leak reports
+    /// arrive during vkDestroyDevice / vkDestroyInstance).
+    validation: Arc<ValidationLog>,
     queue_lock: Mutex<()>,
 }
 
@@ -141,8 +143,10 @@ impl Device {
         let layer_names: Vec<*const c_char> =
             if validation_wanted { vec![VALIDATION_LAYER.as_ptr()] } else { Vec::new() };
 
-        let validation = Box::new(ValidationLog::default());
-        let user_data = &*validation as *const ValidationLog as *mut c_void;
+        let validation = Arc::new(ValidationLog::default());
+        // The messenger keeps this pointer until vkDestroyInstance; the Device holds the
+        // Arc until after that call (its fields drop after Drop::drop).
+        let user_data = Arc::as_ptr(&validation) as *mut c_void;
         let mut messenger_info = vk::DebugUtilsMessengerCreateInfoEXT::default()
             .message_severity(
                 vk::DebugUtilsMessageSeverityFlagsEXT::ERROR
@@ -279,6 +283,11 @@ impl Device {
     /// The GPU memory allocator.
     pub fn allocator(&self) -> MutexGuard<'_, Allocator> {
         lock(&self.allocator)
+    }
+
+    /// The validation log, readable after the device is dropped (for leak reports).
+    pub fn validation_log(&self) -> Arc<ValidationLog> {
+        self.validation.clone()
     }
 
     /// Validation errors reported so far (empty when validation is off).

@@ -1,0 +1,285 @@
+//! Numerical stability on stiff and extreme cases (issue: robustness), headless on
+//! lavapipe with validation on. For every case, every buffer of the frame is finite,
+//! visibility, occlusion and shadow factors lie in [0, 1], and radiance is non-negative
+//! and below what the scene can physically send.
+
+mod common;
+
+use std::path::Path;
+use std::sync::Arc;
+
+use common::*;
+use glam::Vec3;
+use ssdo::render::targets::Target;
+use ssdo::scene::{Mesh, Vertex};
+use ssdo::vk::Device;
+use ssdo::{Renderer, RendererOptions, Scene, Settings};
+
+/// An upper bound on the radiance a Lambertian scene can send towards the eye: the sky's
+/// brightest radiance, or albedo/π times the largest irradiance a surface can receive
+/// (the whole sky plus every light at the nearest distance the shaders allow, 1e-4 of
+/// the scene's size), tripled for the bounce (which adds at most twice the direct light
+/// of the senders in view). Capped at the largest half float the buffers hold.
+fn radiance_bound(scene: &Scene) -> f32 {
+    let (lo, hi) = scene.bounds();
+    let d_min = ((hi - lo).length() * 1e-4).max(1e-30);
+    let sky = scene.sky.max_radiance();
+    let lights: f32 = scene.lights.iter().map(|l| l.intensity.max_element() / (d_min * d_min)).sum();
+    let albedo = scene.materials.iter().map(|m| m.albedo.max_element()).fold(0.0, f32::max);
+    let specular = scene.materials.iter().map(|m| m.specular.max_element()).fold(0.0, f32::max);
+    assert_eq!(specular, 0.0, "the bound holds for Lambertian scenes");
+    (sky + 3.0 * albedo / std::f32::consts::PI * (std::f32::consts::PI * sky + lights)).min(65504.0)
+}
+
+/// Renders one frame and checks every buffer.
+fn check(device: &Arc<Device>, label: &str, scene: &Scene, s: &Settings, w: u32, h: u32) {
+    let mut r = Renderer::new(device.clone(), scene, s, w, h, RendererOptions::default())
+        .unwrap_or_else(|e| panic!("{label}: {e}"));
+    r.render().unwrap_or_else(|e| panic!("{label}: {e}"));
+    let bound = radiance_bound(scene);
+    let mut checked = 0;
+    for px in all_targets(&mut r) {
+        let name = px.target.name();
+        assert!(px.all_finite(), "{label}: {name} has NaN or Inf");
+        let (min, max) = px.data.iter().fold((f32::MAX, f32::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
+        match px.target {
+            Target::LdirRaw | Target::LdirBlurred => {
+                assert!(px.data.chunks(4).all(|t| (0.0..=1.0).contains(&t[3])), "{label}: visibility outside [0, 1]");
+                let top = px.data.chunks(4).map(|t| t[0].max(t[1]).max(t[2])).fold(0.0, f32::max);
+                assert!(min >= 0.0 && top <= bound, "{label}: {name} in [{min}, {top}], bound {bound}");
+            }
+            Target::LindRaw | Target::LindBlurred | Target::Lspecular | Target::Lpbr | Target::Final => {
+                assert!(min >= 0.0 && max <= bound.max(1.0), "{label}: {name} in [{min}, {max}], bound {bound}");
+            }
+            Target::SsaoRaw | Target::SsaoBlurred | Target::ShadowRaw | Target::ShadowBlurred => {
+                assert!(min >= 0.0 && max <= 1.0, "{label}: {name} in [{min}, {max}], not in [0, 1]");
+            }
+            _ => {}
+        }
+        checked += 1;
+    }
+    assert!(checked >= 5, "{label}: only {checked} buffers");
+}
+
+fn scene(text: &str) -> Scene {
+    Scene::from_toml_str(text, Path::new("extreme.toml")).unwrap()
+}
+
+/// A floor, a sphere resting on it and a cube of quads, one shadow-casting light, a sky.
+fn basic(camera: &str, light: &str) -> String {
+    format!(
+        "{camera}\n[sky]\nradiance = 0.4\n{light}\n\
+         [[quad]]\norigin = [-5, 0, 5]\nedge_u = [10, 0, 0]\nedge_v = [0, 0, -10]\nalbedo = 0.7\n\
+         [[sphere]]\ncenter = [0, 1, 0]\nradius = 1\nalbedo = 0.6\n\
+         [[sphere]]\ncenter = [2, 0.5, -1]\nradius = 0.5\nalbedo = [0.8, 0.2, 0.2]\n"
+    )
+}
+
+const CAMERA: &str = "[camera]\neye = [0, 2, 6]\ntarget = [0, 0.5, 0]\n";
+const LIGHT: &str = "[[light]]\nposition = [2, 4, 2]\nintensity = 20\n";
+
+#[test]
+fn depth_precision_and_degenerate_viewpoints() {
+    let device = device();
+    let s = Settings::default();
+    let cases = [
+        ("near 1e-4 far 1e5", "[camera]\neye = [0, 2, 6]\ntarget = [0, 0.5, 0]\nnear = 1e-4\nfar = 1e5\n"),
+        ("camera inside the sphere", "[camera]\neye = [0, 1, 0]\ntarget = [1, 1, 0]\n"),
+        ("camera on the floor", "[camera]\neye = [0, 0, 4]\ntarget = [0, 0, 0]\n"),
+        ("grazing view of the floor", "[camera]\neye = [0, 0.001, 4.9]\ntarget = [0, 0.0, -5]\nnear = 1e-4\n"),
+    ];
+    for (label, camera) in cases {
+        let sc = scene(&basic(camera, LIGHT));
+        check(&device, label, &sc, &s, 96, 54);
+    }
+    assert_clean(&device);
+}
+
+#[test]
+fn radius_and_sample_count_extremes() {
+    let device = device();
+    let sc = scene(&basic(CAMERA, LIGHT));
+    let max_layers = device.max_array_layers().min(ssdo::settings::MAX_SAMPLES);
+    // The largest PHIxTHETA within the layer limit.
+    let theta = 64.min(max_layers);
+    let phi = max_layers / theta;
+    let big = format!("samples={phi}x{theta}");
+    for (label, sets) in [
+        ("radius 1e-5", vec!["radius=1e-5"]),
+        ("radius 1e3", vec!["radius=1e3"]),
+        ("samples 1x1", vec!["samples=1x1"]),
+        ("samples at the layer limit", vec![big.as_str(), "shadows=off"]),
+        ("ssao radius 1e-5", vec!["mode=ssao", "radius=1e-5"]),
+        ("ssao radius 1e3", vec!["mode=ssao", "radius=1e3"]),
+    ] {
+        let s = settings(&sc, &sets);
+        check(&device, label, &sc, &s, 64, 36);
+    }
+    assert_clean(&device);
+}
+
+#[test]
+fn window_sizes_from_one_pixel_to_4096() {
+    let device = device();
+    let sc = scene(&basic(CAMERA, LIGHT));
+    let s = settings(&sc, &["samples=2x2", "shadow_map_size=64"]);
+    check(&device, "1x1", &sc, &s, 1, 1);
+    check(&device, "3x1", &sc, &s, 3, 1);
+    let side = 4096.min(device.max_image_dimension_2d());
+    let mut r = Renderer::new(device.clone(), &sc, &s, side, side, RendererOptions::default()).unwrap();
+    r.render().unwrap();
+    for t in [Target::LdirRaw, Target::Final] {
+        let px = r.read_target(t).unwrap();
+        assert!(px.all_finite(), "{side}x{side}: {} has NaN or Inf", t.name());
+    }
+    drop(r);
+    assert_clean(&device);
+}
+
+#[test]
+fn lights_on_surfaces_and_extreme_intensities() {
+    let device = device();
+    let s = Settings::default();
+    for (label, light) in [
+        ("light on the floor", "[[light]]\nposition = [1.5, 0, 1.5]\nintensity = 20\n"),
+        ("light on the sphere", "[[light]]\nposition = [0, 2, 0]\nintensity = 20\n"),
+        ("light intensity 0", "[[light]]\nposition = [2, 4, 2]\nintensity = 0\n"),
+        ("light intensity 1e6", "[[light]]\nposition = [2, 4, 2]\nintensity = 1e6\n"),
+    ] {
+        let sc = scene(&basic(CAMERA, light));
+        check(&device, label, &sc, &s, 96, 54);
+    }
+    assert_clean(&device);
+}
+
+#[test]
+fn degenerate_geometry_renders_finite() {
+    let device = device();
+    let dir = std::env::temp_dir().join(format!("ssdo-degenerate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Zero-area triangles, duplicate vertices, a zero-length and a missing normal.
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 1 0\nv 2 2 2\nv 2 2 2\nv 2 2 2\n\
+               vn 0 0 0\nvn 0 0 1\n\
+               f 1//1 2//1 3//1\nf 3//2 4//2 1//2\nf 5 6 7\nf 1 1 1\nf 2 3 4\n";
+    std::fs::write(dir.join("degenerate.obj"), obj).unwrap();
+    let text = format!(
+        "{CAMERA}[sky]\nradiance = 0.5\n{LIGHT}[[mesh]]\nobj = \"degenerate.obj\"\n\
+         [[quad]]\norigin = [-5, 0, 5]\nedge_u = [10, 0, 0]\nedge_v = [0, 0, -10]\nalbedo = 0.7\n"
+    );
+    let sc = Scene::from_toml_str(&text, &dir.join("scene.toml")).unwrap();
+    for m in &sc.meshes {
+        for v in &m.vertices {
+            let n = Vec3::from(v.normal);
+            assert!(n.is_finite() && (n.length() - 1.0).abs() < 1e-3, "{}: normal {n:?}", m.name);
+        }
+    }
+    check(&device, "degenerate triangles", &sc, &Settings::default(), 96, 54);
+    assert_clean(&device);
+}
+
+/// Ten million triangles, made here: either it renders, or it fails with a clear
+/// out-of-memory message (never a crash).
+#[test]
+fn ten_million_triangles_render_or_fail_cleanly() {
+    let device = device();
+    let mut sc = scene(&basic(CAMERA, LIGHT));
+    let side = 2237u32; // 2 * 2236^2 = 10.0 million triangles
+    let mut vertices = Vec::with_capacity((side * side) as usize);
+    for j in 0..side {
+        for i in 0..side {
+            let (x, z) = (i as f32 / (side - 1) as f32 * 4.0 - 2.0, j as f32 / (side - 1) as f32 * 4.0 - 2.0);
+            let y = 0.05 * (x * 7.0).sin() * (z * 5.0).cos() + 0.06;
+            vertices.push(Vertex { position: [x, y, z], normal: [0.0, 1.0, 0.0], uv: [0.0, 0.0] });
+        }
+    }
+    let mut indices = Vec::with_capacity(((side - 1) * (side - 1) * 6) as usize);
+    for j in 0..side - 1 {
+        for i in 0..side - 1 {
+            let a = j * side + i;
+            indices.extend_from_slice(&[a, a + side, a + 1, a + 1, a + side, a + side + 1]);
+        }
+    }
+    ssdo::scene::fill_missing_normals(&mut vertices, &indices, false);
+    let material = sc.meshes[0].material;
+    sc.meshes.push(Mesh {
+        name: "ten million".into(),
+        vertices,
+        indices,
+        material,
+        transform: glam::Mat4::IDENTITY,
+        main: false,
+    });
+    assert!(sc.triangle_count() >= 10_000_000, "{}", sc.triangle_count());
+    let s = settings(&sc, &["shadows=off", "samples=2x2"]);
+    match Renderer::new(device.clone(), &sc, &s, 64, 36, RendererOptions::default()) {
+        Ok(mut r) => {
+            r.render().unwrap();
+            assert!(r.read_target(Target::Final).unwrap().all_finite());
+        }
+        Err(e) => {
+            let msg = e.to_string();
+            assert!(msg.contains("GPU memory") || msg.contains("memory"), "a clear message: {msg}");
+        }
+    }
+    assert_clean(&device);
+}
+
+#[test]
+fn huge_sky_texels_are_clamped_with_a_message() {
+    setup();
+    let dir = std::env::temp_dir().join(format!("ssdo-hdr-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // A 4x2 Radiance file in flat RGBE; one texel with exponent 255 (about 1.7e38, far
+    // beyond a half float) and the rest a plain grey.
+    let mut hdr = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 2 +X 4\n".to_vec();
+    for i in 0..8 {
+        hdr.extend_from_slice(if i == 5 { &[255, 255, 255, 255] } else { &[128, 128, 128, 129] });
+    }
+    std::fs::write(dir.join("sky.hdr"), &hdr).unwrap();
+    let text = format!("{CAMERA}[sky]\nmap = \"sky.hdr\"\n[[sphere]]\ncenter = [0, 1, 0]\nradius = 1\n");
+    std::fs::write(dir.join("scene.toml"), text).unwrap();
+    let out = dir.join("out.png");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ssdo"))
+        .args(["render", dir.join("scene.toml").to_str().unwrap(), "-o", out.to_str().unwrap(), "--size", "64x36"])
+        .env("SSDO_VALIDATION", "1")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{text}");
+    assert!(text.contains("sky.hdr") && text.contains("clamped"), "a message names the file: {text}");
+    // The map itself is clamped: every texel finite and at most the half-float maximum.
+    let sc = Scene::load(&dir.join("scene.toml")).unwrap();
+    assert!(sc.sky.max_radiance() <= ssdo::scene::MAX_SKY_RADIANCE);
+    let device = device();
+    check(&device, "clamped sky map", &sc, &Settings::default(), 64, 36);
+    assert_clean(&device);
+}
+
+/// At exit, the validation layer reports no object left undestroyed.
+#[test]
+fn nothing_leaks_at_exit() {
+    let device = device();
+    let log = device.validation_log();
+    let sc = scene(&basic(CAMERA, LIGHT));
+    for mode in ["ssdo", "ssao", "pbr"] {
+        let mut r = Renderer::new(
+            device.clone(),
+            &sc,
+            &settings(&sc, &[&format!("mode={mode}")]),
+            64,
+            36,
+            RendererOptions::default(),
+        )
+        .unwrap();
+        r.render().unwrap();
+        r.set_settings(&settings(&sc, &["blur=off", "bounce=off"])).unwrap();
+        r.render().unwrap();
+        r.resize(50, 20).unwrap();
+        r.render().unwrap();
+        let _ = r.read_target(Target::Final).unwrap();
+    }
+    assert_eq!(Arc::strong_count(&device), 1, "every object has given its device back");
+    drop(device);
+    let errors = log.errors();
+    assert!(errors.is_empty(), "validation at device and instance destruction:\n{}", errors.join("\n"));
+}
