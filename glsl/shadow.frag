@@ -9,13 +9,18 @@
 #include "shadow.glsl"
 
 layout(constant_id = 5) const bool SHADOW_CORRECTION = true;
+// The shadow slot this variant computes: ShadowPass builds one pipeline per slot, each
+// writing its own channel. (One shader looping over the slots ran into a lavapipe 22.3
+// defect: it recompiled it every frame and leaked ~1.4 MB each time, found by the soak
+// test.)
+layout(constant_id = 6) const int SLOT = 0;
 
 layout(set = 1, binding = 0) uniform sampler2D view_depth;
 layout(set = 1, binding = 1) uniform sampler2D normals;
 layout(set = 1, binding = 2) uniform sampler2D backface_depth;
 layout(set = 1, binding = 3) uniform sampler2DArray shadow_maps;
 
-layout(location = 0) out vec4 out_shadow; // channel k: shadow slot k, 1 = in shadow
+layout(location = 0) out vec4 out_shadow; // channel SLOT (the write mask keeps the others): 1 = in shadow
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
@@ -30,46 +35,48 @@ void main() {
     vec3 n = to_world_dir(texelFetch(normals, px, 0).xyz);
     float range = frame.shadow.x;
     float face_size = frame.shadow.y;
-    for (int k = 0; k < frame.shadow_counts.x; ++k) {
-        vec3 to_light = frame.shadow_light[k].xyz - p;
-        float dist = length(to_light);
-        // A light exactly at P lights it fully; no direction to test.
-        if (dist <= 0.0) continue;
-        vec3 l = to_light / dist;
-        float cos_a = dot(n, l);
-        // Facing away from the light: its direct term is zero already (cos <= 0), so no
-        // shadow is needed; marking it unshadowed keeps the blur from spreading a
-        // shadow onto lit neighbours across the terminator.
-        if (cos_a <= 0.0) continue;
-        // tan(alpha) grows without bound at grazing light; beyond 10 (84 degrees) the
-        // bias would push shadows off entirely, so it is capped there.
-        float tan_a = min(sqrt(max(1.0 - cos_a * cos_a, 0.0)) / cos_a, 10.0);
-        float d = dist / range;
-        // patchSize is the size of one shadow-map texel in the map's depth units: a
-        // 90-degree face spans 2 d over face_size texels.
-        float patch_size = 2.0 * d / face_size;
-        float bias = max(frame.shadow.z, patch_size * 0.5 * tan_a * frame.shadow.w);
-        int face = cube_face(-l);
-        vec4 clip = frame.shadow_view_proj[k * 6 + face] * vec4(p, 1.0);
-        vec2 uv = clip.xy / clip.w * 0.5 + 0.5;
-        float stored = texture(shadow_maps, vec3(uv, float(k * 6 + face))).r;
-        float shadowed = d - bias > stored ? 1.0 : 0.0;
-        if (SHADOW_CORRECTION && shadowed == 0.0) {
-            // The bias hides occluders closer than b = bias * range along l: look for
-            // them on screen with the DO occluder test (depth peeling included).
-            vec3 l_view = mat3(frame.view) * l;
-            float b = bias * range;
-            int samples = frame.shadow_counts.y;
-            for (int i = 1; i <= samples; ++i) {
-                ivec2 hit;
-                vec3 s = p_view + l_view * (b * float(i) / float(samples));
-                if (sample_occluded(view_depth, backface_depth, s, hit)) {
-                    shadowed = 1.0;
-                    break;
-                }
+    const int k = SLOT;
+    vec3 to_light = frame.shadow_light[k].xyz - p;
+    float dist = length(to_light);
+    // A light exactly at P lights it fully; no direction to test.
+    if (dist <= 0.0) { out_shadow = result; return; }
+    vec3 l = to_light / dist;
+    float cos_a = dot(n, l);
+    // Facing away from the light: its direct term is zero already (cos <= 0), so no
+    // shadow is needed; marking it unshadowed keeps the blur from spreading a
+    // shadow onto lit neighbours across the terminator.
+    if (cos_a <= 0.0) { out_shadow = result; return; }
+    // tan(alpha) grows without bound at grazing light; beyond 10 (84 degrees) the
+    // bias would push shadows off entirely, so it is capped there.
+    float tan_a = min(sqrt(max(1.0 - cos_a * cos_a, 0.0)) / cos_a, 10.0);
+    float d = dist / range;
+    // patchSize is the size of one shadow-map texel in the map's depth units: a
+    // 90-degree face spans 2 d over face_size texels.
+    float patch_size = 2.0 * d / face_size;
+    float bias = max(frame.shadow.z, patch_size * 0.5 * tan_a * frame.shadow.w);
+    int face = cube_face(-l);
+    vec4 clip = frame.shadow_view_proj[k * 6 + face] * vec4(p, 1.0);
+    vec2 uv = clip.xy / clip.w * 0.5 + 0.5;
+    // texelFetch: nearest texel, no sampler state (the map holds distances, not
+    // colours to filter).
+    ivec2 texel = clamp(ivec2(uv * face_size), ivec2(0), ivec2(int(face_size) - 1));
+    float stored = texelFetch(shadow_maps, ivec3(texel, k * 6 + face), 0).r;
+    float shadowed = d - bias > stored ? 1.0 : 0.0;
+    if (SHADOW_CORRECTION && shadowed == 0.0) {
+        // The bias hides occluders closer than b = bias * range along l: look for
+        // them on screen with the DO occluder test (depth peeling included).
+        vec3 l_view = mat3(frame.view) * l;
+        float b = bias * range;
+        int samples = frame.shadow_counts.y;
+        for (int i = 1; i <= samples; ++i) {
+            ivec2 hit;
+            vec3 s = p_view + l_view * (b * float(i) / float(samples));
+            if (sample_occluded(view_depth, backface_depth, s, hit)) {
+                shadowed = 1.0;
+                break;
             }
         }
-        result[k] = shadowed;
     }
+    result = vec4(shadowed);
     out_shadow = result;
 }

@@ -6,6 +6,7 @@ pub mod executor;
 pub mod geometry;
 pub mod outputs;
 pub mod passes;
+pub mod pipelines;
 pub mod samples;
 pub mod targets;
 pub mod uniforms;
@@ -392,6 +393,8 @@ pub struct Renderer {
     sky_image: Image,
     sky_base_texels: f32,
     frame: Frame,
+    /// Pipelines of every configuration built so far (dropped after `frame`).
+    store: pipelines::PipelineStore,
     contexts: Vec<FrameContext>,
     next_context: usize,
     options: RendererOptions,
@@ -484,8 +487,19 @@ impl Renderer {
             sky: scene.sky.clone(),
             settings: scene.settings.clone(),
         };
-        let frame =
-            Self::build_frame(&device, &scene, bounds, settings, &geometry, &frame_layout, &nearest, width, height)?;
+        let store = pipelines::PipelineStore::default();
+        let frame = Self::build_frame(
+            &device,
+            &scene,
+            bounds,
+            settings,
+            &geometry,
+            &frame_layout,
+            &nearest,
+            &store,
+            width,
+            height,
+        )?;
         let renderer = Renderer {
             camera: scene.camera,
             device,
@@ -500,6 +514,7 @@ impl Renderer {
             sky_image,
             sky_base_texels,
             frame,
+            store,
             contexts,
             next_context: 0,
             options,
@@ -520,6 +535,7 @@ impl Renderer {
         geometry: &GpuScene,
         frame_layout: &DescriptorSetLayout,
         nearest: &Sampler,
+        store: &pipelines::PipelineStore,
         width: u32,
         height: u32,
     ) -> Result<Frame> {
@@ -554,7 +570,7 @@ impl Renderer {
         let (lo, hi) = scene_depth_range(&scene.camera, bounds);
         let mut passes: Vec<(String, PassIo, Box<dyn Pass>)> = Vec::new();
         {
-            let ctx = BuildCtx { device, targets: &targets, frame_layout, nearest, settings, scene, geometry };
+            let ctx = BuildCtx { device, targets: &targets, frame_layout, nearest, settings, scene, geometry, store };
             for p in &plan.passes {
                 let pass: Box<dyn Pass> = match &p.kind {
                     PassKind::Gbuffer => Box::new(GbufferPass::new(&ctx)?),
@@ -631,6 +647,7 @@ impl Renderer {
             &self.geometry,
             &self.frame_layout,
             &self.nearest,
+            &self.store,
             self.width,
             self.height,
         )?;
@@ -654,6 +671,7 @@ impl Renderer {
             &self.geometry,
             &self.frame_layout,
             &self.nearest,
+            &self.store,
             width,
             height,
         )?;

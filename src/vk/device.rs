@@ -390,6 +390,14 @@ impl Device {
         self.properties.limits.max_image_array_layers
     }
 
+    /// Every live allocation: (name, bytes), sorted by name.
+    pub fn allocations(&self) -> Vec<(String, u64)> {
+        let mut v: Vec<(String, u64)> =
+            self.allocator().generate_report().allocations.into_iter().map(|a| (a.name, a.size)).collect();
+        v.sort();
+        v
+    }
+
     /// Bytes of GPU memory the allocator holds in live allocations.
     pub fn allocated_bytes(&self) -> u64 {
         self.allocator().generate_report().total_allocated_bytes

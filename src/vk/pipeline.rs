@@ -16,6 +16,8 @@ pub enum Load {
     Clear,
     /// Every texel is overwritten by the pass (full-screen triangle): old contents dropped.
     Overwrite,
+    /// Kept: the pass writes some channels over an earlier pass's result.
+    Keep,
 }
 
 /// One attachment of a render pass: a format and how it starts.
@@ -54,7 +56,24 @@ impl RenderPass {
             subpass = subpass.depth_stencil_attachment(d);
         }
         let subpasses = [subpass];
-        let info = vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses);
+        // A pass that keeps its attachment writes over what an earlier render pass wrote
+        // in the same pass of the frame, with no executor barrier in between: the render
+        // pass itself orders those colour writes before its load and writes. Clearing
+        // passes carry the same dependency (redundant after the executor's barrier), so
+        // that a clearing and a keeping variant stay compatible (one framebuffer, one
+        // set of pipelines).
+        let keeps = colors.iter().any(|c| matches!(c.load, Load::Keep | Load::Clear));
+        let dependencies = [vk::SubpassDependency::default()
+            .src_subpass(vk::SUBPASS_EXTERNAL)
+            .dst_subpass(0)
+            .src_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
+            .dst_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
+            .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
+            .dst_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_READ | vk::AccessFlags::COLOR_ATTACHMENT_WRITE)];
+        let mut info = vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses);
+        if keeps {
+            info = info.dependencies(&dependencies);
+        }
         let raw = unsafe { device.raw.create_render_pass(&info, None) }.vk("vkCreateRenderPass")?;
         Ok(RenderPass::from_raw(device, raw, name))
     }
@@ -67,6 +86,7 @@ fn attachment(a: &AttachmentDesc) -> vk::AttachmentDescription {
         .load_op(match a.load {
             Load::Clear => vk::AttachmentLoadOp::CLEAR,
             Load::Overwrite => vk::AttachmentLoadOp::DONT_CARE,
+            Load::Keep => vk::AttachmentLoadOp::LOAD,
         })
         .store_op(vk::AttachmentStoreOp::STORE)
         .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
@@ -278,6 +298,8 @@ pub struct GraphicsDesc<'a> {
     pub depth_bias: Option<(f32, f32)>,
     /// Fragment specialisation constants: (constant id, value).
     pub specialization: &'a [(u32, u32)],
+    /// Channels the colour attachments receive (RGBA unless a pass writes fewer).
+    pub color_write_mask: vk::ColorComponentFlags,
 }
 
 impl Pipeline {
@@ -352,7 +374,7 @@ impl Pipeline {
             .map(|_| {
                 vk::PipelineColorBlendAttachmentState::default()
                     .blend_enable(false)
-                    .color_write_mask(vk::ColorComponentFlags::RGBA)
+                    .color_write_mask(desc.color_write_mask)
             })
             .collect();
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);

@@ -38,7 +38,6 @@ impl BackfacePass {
                 cull: vk::CullModeFlags::FRONT,
                 textured: false,
                 depth_bias: None,
-                extra_sets: &[],
                 position_only: true,
             },
         )?;
@@ -48,6 +47,6 @@ impl BackfacePass {
 
 impl Pass for BackfacePass {
     fn record(&self, ctx: &RecordCtx<'_>) {
-        self.meshes.record(ctx, 0, &[], 0, &|_| true);
+        self.meshes.record(ctx, 0, 0, &|_| true);
     }
 }

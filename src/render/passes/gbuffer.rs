@@ -45,7 +45,6 @@ impl GbufferPass {
                 cull: vk::CullModeFlags::BACK,
                 textured: true,
                 depth_bias: None,
-                extra_sets: &[],
                 position_only: false,
             },
         )?;
@@ -55,6 +54,6 @@ impl GbufferPass {
 
 impl Pass for GbufferPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
-        self.meshes.record(ctx, 0, &[], 0, &|_| true);
+        self.meshes.record(ctx, 0, 0, &|_| true);
     }
 }

@@ -20,6 +20,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::geometry::GpuScene;
+use super::pipelines::{FullscreenKey, FullscreenShared, MeshKey, MeshShared, PipelineStore};
 use super::targets::{Target, Targets};
 use crate::error::Result;
 use crate::scene::Scene;
@@ -47,6 +48,8 @@ pub struct BuildCtx<'a> {
     pub settings: &'a Settings,
     pub scene: &'a Scene,
     pub geometry: &'a GpuScene,
+    /// Pipelines kept across rebuilds.
+    pub store: &'a PipelineStore,
 }
 
 impl BuildCtx<'_> {
@@ -81,11 +84,10 @@ pub trait Pass {
 /// outputs, a pipeline drawing one triangle, and set 1 holding its inputs in order
 /// (binding k = k-th input). Shared by every screen-space pass; it is not a pass itself.
 pub struct FullscreenPipeline {
-    render_pass: RenderPass,
+    /// Render passes (one, or a clearing and a keeping one), layouts and pipelines (one,
+    /// or one per output channel), kept across rebuilds.
+    shared: Arc<FullscreenShared>,
     framebuffer: Framebuffer,
-    pipeline: Pipeline,
-    layout: PipelineLayout,
-    _set_layout: DescriptorSetLayout,
     _pool: DescriptorPool,
     set: vk::DescriptorSet,
     extent: vk::Extent2D,
@@ -102,77 +104,159 @@ impl FullscreenPipeline {
         push_bytes: u32,
         constants: &[(u32, u32)],
     ) -> Result<FullscreenPipeline> {
+        Self::build(ctx, name, fragment_spirv, inputs, outputs, push_bytes, constants, None)
+    }
+
+    /// One pipeline per channel of `output`: variant k gets specialisation constant
+    /// (`constant_id`, k) and writes channel k only. The first clears the image, the
+    /// others keep what the earlier ones wrote. Each variant is a small shader for one
+    /// channel, where a loop over the channels would be one large shader.
+    #[allow(clippy::too_many_arguments)]
+    pub fn per_channel(
+        ctx: &BuildCtx<'_>,
+        name: &str,
+        fragment_spirv: &[u8],
+        inputs: &[Target],
+        output: Target,
+        channels: u32,
+        constant_id: u32,
+        constants: &[(u32, u32)],
+    ) -> Result<FullscreenPipeline> {
+        Self::build(
+            ctx,
+            name,
+            fragment_spirv,
+            inputs,
+            &[output],
+            0,
+            constants,
+            Some((channels.clamp(1, 4), constant_id)),
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn build(
+        ctx: &BuildCtx<'_>,
+        name: &str,
+        fragment_spirv: &[u8],
+        inputs: &[Target],
+        outputs: &[Target],
+        push_bytes: u32,
+        constants: &[(u32, u32)],
+        per_channel: Option<(u32, u32)>,
+    ) -> Result<FullscreenPipeline> {
         let device = ctx.device;
-        let colors: Vec<AttachmentDesc> = outputs
-            .iter()
-            .map(|t| AttachmentDesc {
-                format: t.format(),
-                load: Load::Overwrite,
-                layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            })
-            .collect();
-        let render_pass = RenderPass::new(device, &colors, None, &format!("{name} render pass"))?;
+        let mut all_constants = ctx.common_constants();
+        all_constants.extend_from_slice(constants);
+        let key = FullscreenKey {
+            name: name.to_string(),
+            fragment: fragment_spirv.as_ptr() as usize,
+            inputs: inputs.len(),
+            outputs: outputs.iter().map(|t| t.format()).collect(),
+            push_bytes,
+            constants: all_constants.clone(),
+            per_channel,
+        };
+        let bindings: Vec<Binding> = (0..inputs.len() as u32).map(Binding::fragment_image).collect();
+        let shared = ctx.store.fullscreen(key, || {
+            let pass_with = |load: Load, label: &str| {
+                let colors: Vec<AttachmentDesc> = outputs
+                    .iter()
+                    .map(|t| AttachmentDesc {
+                        format: t.format(),
+                        load,
+                        layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                    })
+                    .collect();
+                RenderPass::new(device, &colors, None, &format!("{name} render pass{label}"))
+            };
+            let render_passes = match per_channel {
+                None => vec![pass_with(Load::Overwrite, "")?],
+                Some(_) => vec![pass_with(Load::Clear, " (clear)")?, pass_with(Load::Keep, " (keep)")?],
+            };
+            let set_layout = DescriptorSetLayout::new(device, &bindings, &format!("{name} inputs"))?;
+            let layout =
+                PipelineLayout::new(device, &[ctx.frame_layout, &set_layout], push_bytes, &format!("{name} layout"))?;
+            // (specialisation constants, channels written, debug name) of each pipeline.
+            type Variant = (Vec<(u32, u32)>, vk::ColorComponentFlags, String);
+            let variants: Vec<Variant> = match per_channel {
+                None => vec![(all_constants.clone(), vk::ColorComponentFlags::RGBA, name.to_string())],
+                Some((channels, id)) => (0..channels)
+                    .map(|k| {
+                        let mut c = all_constants.clone();
+                        c.push((id, k));
+                        (c, vk::ColorComponentFlags::from_raw(1 << k), format!("{name} channel {k}"))
+                    })
+                    .collect(),
+            };
+            let mut pipelines = Vec::new();
+            for (variant_constants, mask, label) in variants {
+                pipelines.push(Pipeline::graphics(
+                    device,
+                    &GraphicsDesc {
+                        name: &label,
+                        vertex_spirv: crate::shaders::FULLSCREEN_VERT,
+                        fragment_spirv: Some(fragment_spirv),
+                        layout: &layout,
+                        render_pass: &render_passes[0],
+                        color_count: outputs.len() as u32,
+                        vertices: None,
+                        cull: vk::CullModeFlags::NONE,
+                        depth_test: false,
+                        depth_write: false,
+                        depth_bias: None,
+                        specialization: &variant_constants,
+                        color_write_mask: mask,
+                    },
+                )?);
+            }
+            Ok(FullscreenShared { render_passes, set_layout, layout, pipelines })
+        })?;
         let views: Vec<vk::ImageView> = outputs.iter().map(|t| ctx.targets.get(*t).view).collect();
         let extent = ctx.targets.extent();
-        let framebuffer = Framebuffer::new(device, &render_pass, &views, extent, &format!("{name} framebuffer"))?;
-        let bindings: Vec<Binding> = (0..inputs.len() as u32).map(Binding::fragment_image).collect();
-        let set_layout = DescriptorSetLayout::new(device, &bindings, &format!("{name} inputs"))?;
+        // Render passes that differ only in load operations (with the same dependency)
+        // are compatible: one framebuffer and one set of pipelines serve both.
+        let framebuffer =
+            Framebuffer::new(device, &shared.render_passes[0], &views, extent, &format!("{name} framebuffer"))?;
         let pool = DescriptorPool::new(device, 1, &bindings, &format!("{name} pool"))?;
-        let set = pool.allocate(&set_layout, &format!("{name} inputs"))?;
+        let set = pool.allocate(&shared.set_layout, &format!("{name} inputs"))?;
         let writes: Vec<Write> = inputs
             .iter()
             .enumerate()
             .map(|(i, t)| Write::Image { binding: i as u32, view: ctx.targets.get(*t).view, sampler: ctx.nearest.raw })
             .collect();
         pipeline::write_set(device, set, &writes);
-        let layout =
-            PipelineLayout::new(device, &[ctx.frame_layout, &set_layout], push_bytes, &format!("{name} layout"))?;
-        let mut all_constants = ctx.common_constants();
-        all_constants.extend_from_slice(constants);
-        let pipeline = Pipeline::graphics(
-            device,
-            &GraphicsDesc {
-                name,
-                vertex_spirv: crate::shaders::FULLSCREEN_VERT,
-                fragment_spirv: Some(fragment_spirv),
-                layout: &layout,
-                render_pass: &render_pass,
-                color_count: outputs.len() as u32,
-                vertices: None,
-                cull: vk::CullModeFlags::NONE,
-                depth_test: false,
-                depth_write: false,
-                depth_bias: None,
-                specialization: &all_constants,
-            },
-        )?;
-        Ok(FullscreenPipeline {
-            render_pass,
-            framebuffer,
-            pipeline,
-            layout,
-            _set_layout: set_layout,
-            _pool: pool,
-            set,
-            extent,
-        })
+        Ok(FullscreenPipeline { shared, framebuffer, _pool: pool, set, extent })
     }
 
     /// Records the full-screen triangle with optional push constants.
     pub fn record(&self, ctx: &RecordCtx<'_>, push: Option<&[u8]>) {
+        self.record_variant(ctx, 0, 0, push);
+    }
+
+    /// Records every per-channel variant, the first clearing the output.
+    pub fn record_channels(&self, ctx: &RecordCtx<'_>) {
+        for k in 0..self.shared.pipelines.len() {
+            self.record_variant(ctx, k, k.min(1), None);
+        }
+    }
+
+    fn record_variant(&self, ctx: &RecordCtx<'_>, pipeline: usize, render_pass: usize, push: Option<&[u8]>) {
         let d = &ctx.device.raw;
+        let clears = [vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } }];
         let begin = vk::RenderPassBeginInfo::default()
-            .render_pass(self.render_pass.raw)
+            .render_pass(self.shared.render_passes[render_pass].raw)
             .framebuffer(self.framebuffer.raw)
-            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: self.extent });
+            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: self.extent })
+            .clear_values(&clears);
         unsafe {
             d.cmd_begin_render_pass(ctx.cmd, &begin, vk::SubpassContents::INLINE);
-            d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
+            d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.shared.pipelines[pipeline].raw);
             pipeline::set_viewport(ctx.device, ctx.cmd, self.extent);
             d.cmd_bind_descriptor_sets(
                 ctx.cmd,
                 vk::PipelineBindPoint::GRAPHICS,
-                self.layout.raw,
+                self.shared.layout.raw,
                 0,
                 &[ctx.frame_set, self.set],
                 &[],
@@ -180,7 +264,7 @@ impl FullscreenPipeline {
             if let Some(bytes) = push {
                 d.cmd_push_constants(
                     ctx.cmd,
-                    self.layout.raw,
+                    self.shared.layout.raw,
                     vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
                     0,
                     bytes,
@@ -203,10 +287,9 @@ pub fn push_bytes<T: Copy>(value: &T) -> &[u8] {
 /// targets such as cube maps), and a pipeline with the scene's vertex layout. Shared by
 /// the G-buffer, back-face and shadow-map passes.
 pub struct MeshPipeline {
-    render_pass: RenderPass,
+    /// Render pass, layout and pipeline, kept across rebuilds.
+    shared: Arc<MeshShared>,
     framebuffers: Vec<Framebuffer>,
-    pipeline: Pipeline,
-    layout: PipelineLayout,
     extent: vk::Extent2D,
     clears: Vec<vk::ClearValue>,
     textured: bool,
@@ -226,8 +309,6 @@ pub struct MeshDesc<'a> {
     /// Bind each draw's albedo texture as set 1.
     pub textured: bool,
     pub depth_bias: Option<(f32, f32)>,
-    /// Descriptor sets after set 0 (frame) and the texture set.
-    pub extra_sets: &'a [&'a DescriptorSetLayout],
     pub vertex_spirv: &'a [u8],
     /// The vertex shader reads only the position (depth-only passes).
     pub position_only: bool,
@@ -250,102 +331,95 @@ impl MeshPipeline {
             load: Load::Clear,
             layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
         };
-        let render_pass = RenderPass::new(device, &colors, Some(depth), &format!("{} render pass", desc.name))?;
+        let key = MeshKey {
+            name: desc.name.to_string(),
+            vertex: desc.vertex_spirv.as_ptr() as usize,
+            fragment: desc.fragment_spirv.map(|f| f.as_ptr() as usize).unwrap_or(0),
+            colors: colors.iter().map(|c| c.format).collect(),
+            depth: desc.depth_format,
+            cull: desc.cull.as_raw(),
+            textured: desc.textured,
+            depth_bias: desc.depth_bias.map(|(a, b)| (a.to_bits(), b.to_bits())),
+            position_only: desc.position_only,
+        };
+        let shared = ctx.store.mesh(key, || {
+            let render_pass = RenderPass::new(device, &colors, Some(depth), &format!("{} render pass", desc.name))?;
+            let mut sets: Vec<&DescriptorSetLayout> = vec![ctx.frame_layout];
+            if desc.textured {
+                sets.push(&ctx.geometry.texture_layout);
+            }
+            let layout = PipelineLayout::new(
+                device,
+                &sets,
+                std::mem::size_of::<super::geometry::DrawPush>() as u32,
+                &format!("{} layout", desc.name),
+            )?;
+            let pipeline = Pipeline::graphics(
+                device,
+                &GraphicsDesc {
+                    name: desc.name,
+                    vertex_spirv: desc.vertex_spirv,
+                    fragment_spirv: desc.fragment_spirv,
+                    layout: &layout,
+                    render_pass: &render_pass,
+                    color_count: colors.len() as u32,
+                    vertices: Some(super::geometry::vertex_layout(desc.position_only)),
+                    cull: desc.cull,
+                    depth_test: true,
+                    depth_write: true,
+                    depth_bias: desc.depth_bias,
+                    specialization: &[],
+                    color_write_mask: vk::ColorComponentFlags::RGBA,
+                },
+            )?;
+            Ok(MeshShared { render_pass, layout, pipeline })
+        })?;
         let framebuffers = desc
             .framebuffers
             .iter()
             .enumerate()
             .map(|(i, views)| {
-                Framebuffer::new(device, &render_pass, views, desc.extent, &format!("{} framebuffer {i}", desc.name))
+                Framebuffer::new(
+                    device,
+                    &shared.render_pass,
+                    views,
+                    desc.extent,
+                    &format!("{} framebuffer {i}", desc.name),
+                )
             })
             .collect::<Result<Vec<_>>>()?;
-        let mut sets: Vec<&DescriptorSetLayout> = vec![ctx.frame_layout];
-        if desc.textured {
-            sets.push(&ctx.geometry.texture_layout);
-        }
-        sets.extend_from_slice(desc.extra_sets);
-        let layout = PipelineLayout::new(
-            device,
-            &sets,
-            std::mem::size_of::<super::geometry::DrawPush>() as u32,
-            &format!("{} layout", desc.name),
-        )?;
-        let pipeline = Pipeline::graphics(
-            device,
-            &GraphicsDesc {
-                name: desc.name,
-                vertex_spirv: desc.vertex_spirv,
-                fragment_spirv: desc.fragment_spirv,
-                layout: &layout,
-                render_pass: &render_pass,
-                color_count: colors.len() as u32,
-                vertices: Some(super::geometry::vertex_layout(desc.position_only)),
-                cull: desc.cull,
-                depth_test: true,
-                depth_write: true,
-                depth_bias: desc.depth_bias,
-                specialization: &[],
-            },
-        )?;
         let mut clears: Vec<vk::ClearValue> =
             desc.colors.iter().map(|(_, c)| vk::ClearValue { color: vk::ClearColorValue { float32: *c } }).collect();
         clears.push(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } });
-        Ok(MeshPipeline {
-            render_pass,
-            framebuffers,
-            pipeline,
-            layout,
-            extent: desc.extent,
-            clears,
-            textured: desc.textured,
-        })
+        Ok(MeshPipeline { shared, framebuffers, extent: desc.extent, clears, textured: desc.textured })
     }
 
-    /// Draws the meshes `visible` accepts into framebuffer `index`, with `extra_sets`
-    /// bound after the frame (and texture) sets and `view_slot` passed to the vertex
-    /// shader in `draw.flags.y` (the cube face of a shadow map).
+    /// Draws the meshes `visible` accepts into framebuffer `index`, passing `view_slot`
+    /// to the vertex shader in `draw.flags.y` (the cube face of a shadow map).
     pub fn record(
         &self,
         ctx: &RecordCtx<'_>,
         index: usize,
-        extra_sets: &[vk::DescriptorSet],
         view_slot: u32,
         visible: &dyn Fn(&super::geometry::Draw) -> bool,
     ) {
         let d = &ctx.device.raw;
         let begin = vk::RenderPassBeginInfo::default()
-            .render_pass(self.render_pass.raw)
+            .render_pass(self.shared.render_pass.raw)
             .framebuffer(self.framebuffers[index].raw)
             .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: self.extent })
             .clear_values(&self.clears);
-        let first_extra = if self.textured { 2 } else { 1 };
+        let layout = self.shared.layout.raw;
         unsafe {
             d.cmd_begin_render_pass(ctx.cmd, &begin, vk::SubpassContents::INLINE);
-            d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
+            d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.shared.pipeline.raw);
             pipeline::set_viewport(ctx.device, ctx.cmd, self.extent);
-            d.cmd_bind_descriptor_sets(
-                ctx.cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                self.layout.raw,
-                0,
-                &[ctx.frame_set],
-                &[],
-            );
-            if !extra_sets.is_empty() {
-                d.cmd_bind_descriptor_sets(
-                    ctx.cmd,
-                    vk::PipelineBindPoint::GRAPHICS,
-                    self.layout.raw,
-                    first_extra,
-                    extra_sets,
-                    &[],
-                );
-            }
+            d.cmd_bind_descriptor_sets(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &[ctx.frame_set], &[]);
         }
         ctx.geometry.record_draws(
             ctx.device,
             ctx.cmd,
-            self.layout.raw,
+            layout,
             self.textured.then_some(1),
             ctx.settings.main_rotation,
             view_slot,

@@ -31,13 +31,16 @@ impl ShadowPass {
     }
 
     pub fn new(ctx: &BuildCtx<'_>) -> Result<ShadowPass> {
-        let fullscreen = FullscreenPipeline::new(
+        let slots = crate::render::uniforms::shadowed_lights(ctx.scene, ctx.settings).len() as u32;
+        // One variant per shadow slot, each writing its own channel (glsl/shadow.frag).
+        let fullscreen = FullscreenPipeline::per_channel(
             ctx,
             "shadow",
             crate::shaders::SHADOW_FRAG,
             &Self::inputs(ctx.targets.contains(Target::BackfaceDepth)),
-            &[Target::ShadowRaw],
-            0,
+            Target::ShadowRaw,
+            slots,
+            6,
             &[(5, ctx.settings.shadow_correction as u32)],
         )?;
         Ok(ShadowPass { fullscreen })
@@ -46,6 +49,6 @@ impl ShadowPass {
 
 impl Pass for ShadowPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
-        self.fullscreen.record(ctx, None);
+        self.fullscreen.record_channels(ctx);
     }
 }

@@ -56,7 +56,6 @@ impl ShadowMapPass {
                 cull: vk::CullModeFlags::NONE,
                 textured: false,
                 depth_bias: None,
-                extra_sets: &[],
                 position_only: true,
             },
         )?;
@@ -75,8 +74,7 @@ impl Pass for ShadowMapPass {
         for view in 0..self.meshes.views() {
             let light = self.lights[view / 6];
             let face = view % 6;
-            self.meshes
-                .record(ctx, view, &[], view as u32, &|d| sphere_meets_face(light, face, d.bounds.0, d.bounds.1));
+            self.meshes.record(ctx, view, view as u32, &|d| sphere_meets_face(light, face, d.bounds.0, d.bounds.1));
         }
     }
 }
