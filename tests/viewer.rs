@@ -26,8 +26,11 @@ struct Xvfb {
 impl Xvfb {
     fn start() -> Xvfb {
         require("Xvfb");
+        // Tests of this binary run in parallel: each takes its own display number.
+        static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
         for attempt in 0..20 {
-            let n = 60 + (std::process::id() % 200) + attempt * 7;
+            let mine = NEXT.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+            let n = 60 + (std::process::id() % 200) * 3 + mine + attempt * 500;
             if Path::new(&format!("/tmp/.X11-unix/X{n}")).exists() || Path::new(&format!("/tmp/.X{n}-lock")).exists() {
                 continue;
             }
@@ -42,7 +45,9 @@ impl Xvfb {
             while !Path::new(&socket).exists() && start.elapsed() < Duration::from_secs(10) {
                 std::thread::sleep(Duration::from_millis(50));
             }
-            if Path::new(&socket).exists() {
+            // Ours only if our server is still running (another may hold the number).
+            std::thread::sleep(Duration::from_millis(200));
+            if Path::new(&socket).exists() && child.try_wait().map(|s| s.is_none()).unwrap_or(false) {
                 return Xvfb { child, display: format!(":{n}") };
             }
             let _ = child.kill();
@@ -309,4 +314,38 @@ fn the_viewer_shows_what_the_headless_renderer_renders_and_follows_the_keys() {
     let out = v.output();
     assert!(status.success(), "the viewer failed:\n{out}");
     assert!(!out.contains("validation:") && !out.contains("Validation Error"), "validation errors:\n{out}");
+}
+
+/// The swapchain is recreated a hundred times (resizes), without a crash or a validation
+/// error, and the viewer still quits cleanly.
+#[test]
+fn a_hundred_swapchain_recreations() {
+    setup();
+    let x = Xvfb::start();
+    let mut v = Viewer::start(&x, "160x90");
+    for i in 0..100 {
+        let (w, h) = if i % 2 == 0 { ("200", "120") } else { ("160", "90") };
+        let since = v.mark();
+        v.xdotool(&["windowsize", "--sync", &v.window, w, h]);
+        // One frame after the resize (and its swapchain recreation) has been presented.
+        v.wait_for_after(since, |l| l.ends_with("presented"), "a frame after the resize");
+    }
+    let since = v.mark();
+    v.settle(since);
+    let shot = v.screenshot();
+    assert!(matches!(shot.dimensions(), (160, 90) | (200, 120)), "{:?}", shot.dimensions());
+    v.xdotool(&["windowfocus", "--sync", &v.window]);
+    v.xdotool(&["key", "Escape"]);
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = v.child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(start.elapsed() < Duration::from_secs(60), "the viewer did not quit");
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    let out = v.output();
+    assert!(status.success(), "the viewer failed:\n{out}");
+    assert!(!out.contains("validation:") && !out.contains("Validation Error"), "validation errors:\n{out}");
+    assert!(out.matches("presented").count() >= 100);
 }
