@@ -53,6 +53,7 @@ void main() {
     int count = int(frame.sampling.y);
     int light_count = frame.counts.z;
     float radius = frame.sampling.x;
+    int steps = frame.counts.w;
 
     // The absorb weights of up to eight lights, four at a time: column k of tangent_lights
     // holds component k of each light's direction in the normal's frame, so that one
@@ -86,7 +87,16 @@ void main() {
         vec3 w = offset * inv_lambda;
         float cos_theta = max(s.z * inv_lambda, 0.0);
         ivec2 hit;
-        float v = sample_occluded(view_depth, backface_depth, p + offset * radius, hit) ? 0.0 : 1.0;
+        // Multiple sampling along the direction (report 1.2.2, fig. 5 right): the
+        // points at k/K of the step catch an occluder between P and the sample point
+        // that the sample point alone misses (case B).
+        float v = 1.0;
+        for (int k = 1; k <= steps; ++k) {
+            if (sample_occluded(view_depth, backface_depth, p + offset * (radius * float(k) / float(steps)), hit)) {
+                v = 0.0;
+                break;
+            }
+        }
         visible += v;
         if (v == 0.0 && i < 64) {
             if (i < 32) occluders.x |= 1u << uint(i);

@@ -90,6 +90,9 @@ pub struct Settings {
     pub tile: u32,
     /// Depth peeling with the back-face depth (report fig. 5).
     pub backface: bool,
+    /// Points tested along each DO direction (report §1.2.2, multiple sampling): 1 is
+    /// the sample point alone.
+    pub direction_steps: u32,
     /// Scale of linear radiance before sRGB encoding.
     pub exposure: f32,
     /// Half-width in pixels of the geometry-aware blur.
@@ -134,6 +137,7 @@ impl Default for Settings {
             seed: 1,
             tile: 4,
             backface: true,
+            direction_steps: 1,
             exposure: 1.0,
             blur_radius: 4,
             blur_depth_sigma: 0.05,
@@ -165,6 +169,7 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("seed", "seed of the sample pattern (integer)"),
     ("tile", "side M of the interleaved MxM sample pattern (1..=16)"),
     ("backface", "on | off: depth peeling with back-face depth"),
+    ("direction_steps", "points tested along each DO direction, multiple sampling of report 1.2.2 (1..=8)"),
     ("exposure", "scale of radiance before sRGB encoding (> 0)"),
     ("blur_radius", "blur half-width in pixels (0..=16)"),
     ("blur_depth_sigma", "relative depth tolerance of the blur (> 0)"),
@@ -272,6 +277,7 @@ impl Settings {
             }
             "tile" => self.tile = parse_u32(key, value, 1, 16)?,
             "backface" => self.backface = parse_bool(key, value)?,
+            "direction_steps" => self.direction_steps = parse_u32(key, value, 1, 8)?,
             "exposure" => self.exposure = parse_f32(key, value, 1e-6, 1e6)?,
             "blur_radius" => self.blur_radius = parse_u32(key, value, 0, 16)?,
             "blur_depth_sigma" => self.blur_depth_sigma = parse_f32(key, value, 1e-6, 1e6)?,
@@ -331,6 +337,7 @@ impl Settings {
             "seed" => self.seed.to_string(),
             "tile" => self.tile.to_string(),
             "backface" => onoff(self.backface),
+            "direction_steps" => self.direction_steps.to_string(),
             "exposure" => self.exposure.to_string(),
             "blur_radius" => self.blur_radius.to_string(),
             "blur_depth_sigma" => self.blur_depth_sigma.to_string(),

@@ -25,7 +25,7 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     vec4 sky;         // rgb: constant radiance or map scale; a: mip level of one DO sample's solid angle
     vec4 sky_sh[9];   // irradiance of the sky, SH9, world space
     vec4 sampling;    // r_max, N, tile M, delta omega = 2 pi / N
-    ivec4 counts;     // samplingPhi, samplingTheta, light count, unused
+    ivec4 counts;     // samplingPhi, samplingTheta, light count, points tested along each DO direction
     vec4 occlusion;   // SSAO view-direction offset, min light distance, A_s (equation 3), unused
     vec4 shadow;      // light range (distance stored as d / range), face size, bias_min, slope-bias scale
     ivec4 shadow_counts; // shadowed lights, K correction samples, unused, unused

@@ -1,0 +1,249 @@
+//! Image error against a path-traced reference, and against GPU time: RMSE and PSNR of
+//! linear radiance, and mean ꟻLIP (NVIDIA's perceptual difference, through the `nv-flip`
+//! crate) of the sRGB pictures, for every configuration of a sweep.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use crate::bench::{combinations, SweepAxis};
+use crate::error::{Error, Result};
+use crate::render::targets::Target;
+use crate::render::{linear_to_srgb8, Renderer};
+use crate::scene::Scene;
+use crate::settings::Settings;
+use crate::vk::Device;
+
+/// A linear RGB image.
+#[derive(Clone, Debug)]
+pub struct LinearImage {
+    pub width: u32,
+    pub height: u32,
+    /// Row-major, top row first.
+    pub rgb: Vec<[f32; 3]>,
+}
+
+impl LinearImage {
+    /// Reads an EXR (any channel layout `image` decodes), rejecting non-finite texels.
+    pub fn load_exr(path: &Path) -> Result<LinearImage> {
+        let img = image::open(path).map_err(|e| Error::input(path, None, format!("not a readable EXR image: {e}")))?;
+        let rgb32 = img.to_rgb32f();
+        let (width, height) = rgb32.dimensions();
+        if width == 0 || height == 0 {
+            return Err(Error::input(path, None, "the reference is empty (0 pixels)"));
+        }
+        let rgb: Vec<[f32; 3]> = rgb32.pixels().map(|p| p.0).collect();
+        if let Some(i) = rgb.iter().position(|t| t.iter().any(|v| !v.is_finite())) {
+            return Err(Error::input(
+                path,
+                None,
+                format!("pixel ({}, {}) is not finite", i as u32 % width, i as u32 / width),
+            ));
+        }
+        Ok(LinearImage { width, height, rgb })
+    }
+
+    /// The sRGB picture at `exposure`, as ssdo's display pass makes it.
+    pub fn to_srgb8(&self, exposure: f32) -> Vec<u8> {
+        self.rgb.iter().flat_map(|t| t.map(|v| linear_to_srgb8(v * exposure))).collect()
+    }
+}
+
+/// Root-mean-square difference of linear RGB over all pixels and channels.
+pub fn rmse(a: &LinearImage, b: &LinearImage) -> f64 {
+    let sum: f64 = a
+        .rgb
+        .iter()
+        .zip(&b.rgb)
+        .map(|(x, y)| (0..3).map(|c| ((x[c] - y[c]) as f64).powi(2)).sum::<f64>())
+        .sum();
+    (sum / (a.rgb.len() * 3) as f64).sqrt()
+}
+
+/// PSNR in dB of an RMSE, with peak 1 (radiance that displays as white at exposure 1).
+pub fn psnr(rmse: f64) -> f64 {
+    if rmse <= 0.0 {
+        f64::INFINITY
+    } else {
+        -20.0 * rmse.log10()
+    }
+}
+
+/// Mean ꟻLIP of two sRGB pictures and the per-pixel error map.
+pub fn flip(reference: &[u8], test: &[u8], width: u32, height: u32) -> (f32, Vec<f32>) {
+    let r = nv_flip::FlipImageRgb8::with_data(width, height, reference);
+    let t = nv_flip::FlipImageRgb8::with_data(width, height, test);
+    let map = nv_flip::flip(r, t, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+    let pool = nv_flip::FlipPool::from_image(&map);
+    (pool.mean(), map.to_vec())
+}
+
+/// Writes a ꟻLIP error map with the magma colour map.
+pub fn write_heatmap(path: &Path, map: &[f32], width: u32, height: u32) -> Result<()> {
+    let image = nv_flip::FlipImageFloat::with_data(width, height, map);
+    let colours = image.apply_color_lut(&nv_flip::magma_lut());
+    let img = image::RgbImage::from_raw(width, height, colours.to_vec())
+        .ok_or_else(|| Error::Settings("heat map buffer".into()))?;
+    crate::write_atomically(path, |tmp| {
+        img.save_with_format(tmp, image::ImageFormat::Png)
+            .map_err(|e| Error::input(path, None, format!("cannot write PNG: {e}")))
+    })
+}
+
+/// One configuration and its cost and error.
+#[derive(Clone, Debug, Serialize)]
+pub struct EvalRow {
+    /// The swept (key, value) pairs.
+    pub point: Vec<(String, String)>,
+    pub mode: String,
+    pub samples: u32,
+    /// Median whole-frame GPU time (only the frame's two timestamps).
+    pub frame_ms: f64,
+    pub rmse: f64,
+    pub psnr_db: f64,
+    pub flip: f32,
+    /// On the Pareto front of (frame_ms, ꟻLIP).
+    pub pareto: bool,
+}
+
+/// Renders every configuration of `axes` at the reference's size and measures it.
+/// `heatmaps` receives (label, error map) per configuration when given.
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate(
+    device: &Arc<Device>,
+    scene: &Scene,
+    base: &Settings,
+    reference: &LinearImage,
+    axes: &[SweepAxis],
+    frames: u32,
+    warmup: u32,
+    progress: &mut dyn FnMut(&str),
+    heatmaps: &mut dyn FnMut(&str, &[f32]) -> Result<()>,
+) -> Result<Vec<EvalRow>> {
+    let reference_srgb = reference.to_srgb8(base.exposure);
+    let (w, h) = (reference.width, reference.height);
+    let mut rows = Vec::new();
+    let mut renderer: Option<Renderer> = None;
+    for point in combinations(axes) {
+        let mut s = base.clone();
+        s.output = "final".into();
+        for (k, v) in &point {
+            if k == "size" {
+                return Err(Error::Settings("eval renders at the reference's size: size cannot be swept".into()));
+            }
+            s.set(k, v).map_err(Error::Settings)?;
+        }
+        let label = point.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ");
+        let r = match renderer.as_mut() {
+            Some(r) => {
+                r.set_settings(&s)?;
+                r
+            }
+            None => renderer.insert(Renderer::new(device.clone(), scene, &s, w, h, crate::RendererOptions::default())?),
+        };
+        let report = crate::bench::run(r, frames, warmup, false, &mut || progress(&label))?;
+        let radiance = r.read_target(crate::render::outputs::target_in(
+            crate::render::outputs::find("final").expect("the frame is an output"),
+            s.mode,
+        ))?;
+        let test = LinearImage {
+            width: w,
+            height: h,
+            rgb: radiance.data.chunks(radiance.channels as usize).map(|t| [t[0], t[1], t[2]]).collect(),
+        };
+        let picture = r.read_display()?;
+        let picture: Vec<u8> = picture.pixels().flat_map(|p| [p.0[0], p.0[1], p.0[2]]).collect();
+        let e = rmse(reference, &test);
+        let (mean_flip, map) = flip(&reference_srgb, &picture, w, h);
+        heatmaps(&label, &map)?;
+        rows.push(EvalRow {
+            point,
+            mode: s.mode.name().to_string(),
+            samples: s.sample_count(),
+            frame_ms: report.frame_ms.median,
+            rmse: e,
+            psnr_db: psnr(e),
+            flip: mean_flip,
+            pareto: false,
+        });
+    }
+    mark_pareto(&mut rows);
+    Ok(rows)
+}
+
+/// Marks the rows no other row beats in both time and ꟻLIP.
+pub fn mark_pareto(rows: &mut [EvalRow]) {
+    let points: Vec<(f64, f32)> = rows.iter().map(|r| (r.frame_ms, r.flip)).collect();
+    for (i, r) in rows.iter_mut().enumerate() {
+        let (t, e) = points[i];
+        r.pareto = !points
+            .iter()
+            .enumerate()
+            .any(|(j, (tj, ej))| j != i && *tj <= t && *ej <= e && (*tj < t || *ej < e));
+    }
+}
+
+/// The CSV of an evaluation.
+pub fn csv(rows: &[EvalRow]) -> String {
+    let keys: Vec<String> = rows.first().map(|r| r.point.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default();
+    let mut out = keys.iter().map(|k| format!("{k},")).collect::<String>();
+    out.push_str("mode,samples,frame_ms,rmse,psnr_db,flip,pareto\n");
+    for r in rows {
+        for (_, v) in &r.point {
+            out.push_str(v);
+            out.push(',');
+        }
+        out.push_str(&format!(
+            "{},{},{:.3},{:.6},{:.3},{:.5},{}\n",
+            r.mode, r.samples, r.frame_ms, r.rmse, r.psnr_db, r.flip, r.pareto
+        ));
+    }
+    out
+}
+
+/// ꟻLIP against frame time, one series per mode, the Pareto front ringed.
+pub fn plot(rows: &[EvalRow], path: &Path, title: &str) -> Result<()> {
+    let mut series: Vec<crate::bench::Series> = Vec::new();
+    for r in rows {
+        let p = (r.frame_ms, r.flip as f64);
+        match series.iter_mut().find(|s| s.label == r.mode) {
+            Some(s) => s.points.push(p),
+            None => series.push(crate::bench::Series { label: r.mode.clone(), points: vec![p] }),
+        }
+    }
+    for s in &mut series {
+        s.points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    let front: Vec<(f64, f64)> = rows.iter().filter(|r| r.pareto).map(|r| (r.frame_ms, r.flip as f64)).collect();
+    crate::bench::plot_png(path, title, "GPU frame ms", "mean FLIP against the reference", &series, &front)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(ms: f64, flip: f32) -> EvalRow {
+        EvalRow { point: vec![], mode: "ssdo".into(), samples: 1, frame_ms: ms, rmse: 0.0, psnr_db: 0.0, flip, pareto: false }
+    }
+
+    #[test]
+    fn pareto_front_keeps_only_undominated_rows() {
+        let mut rows = vec![row(10.0, 0.3), row(20.0, 0.2), row(25.0, 0.25), row(30.0, 0.1), row(10.0, 0.4)];
+        mark_pareto(&mut rows);
+        let front: Vec<bool> = rows.iter().map(|r| r.pareto).collect();
+        assert_eq!(front, [true, true, false, true, false]);
+    }
+
+    #[test]
+    fn identical_images_have_no_error() {
+        let a = LinearImage { width: 2, height: 1, rgb: vec![[0.5, 0.2, 0.1], [1.0, 1.0, 1.0]] };
+        assert_eq!(rmse(&a, &a), 0.0);
+        assert!(psnr(0.0).is_infinite());
+        assert!((psnr(0.1) - 20.0).abs() < 1e-9);
+        let s = a.to_srgb8(1.0);
+        let (mean, map) = flip(&s, &s, 2, 1);
+        assert_eq!(mean, 0.0);
+        assert_eq!(map.len(), 2);
+    }
+}

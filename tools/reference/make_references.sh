@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Regenerates the path-traced references in tests/references/ with Mitsuba 3 (pinned),
+# installing it in tools/reference/.venv first if it is missing. Takes a few minutes on
+# two cores (llvm_ad_rgb variant, 2048 samples per pixel, 640x360).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+venv=tools/reference/.venv
+if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import mitsuba" 2>/dev/null; then
+    python3 -m venv "$venv"
+    "$venv/bin/pip" install -q -r tools/reference/requirements.txt
+fi
+render() {
+    # Dr.Jit lists the arrays still alive at exit on stderr; only the summary matters.
+    "$venv/bin/python" tools/reference/render_reference.py "$@" --spp "${SPP:-2048}" 2> >(grep -a -v -e "^ - " -e "jit_" >&2)
+}
+out=tests/references
+render tests/scenes/calibration.toml "$out/calibration_d2.exr" --depth 2
+render tests/scenes/bunny_sky.toml "$out/bunny_sky_d2.exr" --depth 2
+render tests/scenes/cornell.toml "$out/cornell_d2.exr" --depth 2
+render tests/scenes/cornell.toml "$out/cornell_d3.exr" --depth 3
+render assets/default.toml "$out/default_d2.exr" --depth 2
+render assets/default.toml "$out/default_d3.exr" --depth 3
