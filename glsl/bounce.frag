@@ -18,10 +18,14 @@
 layout(set = 1, binding = 0) uniform sampler2D view_depth;
 layout(set = 1, binding = 1) uniform sampler2D normals;
 layout(set = 1, binding = 2) uniform sampler2D albedo;
-layout(set = 1, binding = 3) uniform sampler2D sender_radiance; // L_dir, raw or blurred
+// The senders' L_dir: raw (binding 3), or, when SENDER_BLURRED, the blurred DO ratio
+// (binding 3) times the unoccluded diffuse term (binding 7).
+layout(constant_id = 7) const bool SENDER_BLURRED = false;
+layout(set = 1, binding = 3) uniform sampler2D sender_radiance;
 layout(set = 1, binding = 4) uniform usampler2D occluder_mask;
 layout(set = 1, binding = 5) uniform sampler2DArray sample_directions;
 layout(set = 1, binding = 6) uniform sampler2D backface_depth;
+layout(set = 1, binding = 7) uniform sampler2D sender_diffuse;
 
 layout(location = 0) out vec4 out_lind;
 
@@ -43,7 +47,9 @@ vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float rad
     float cos_s = max(dot(sender_n.xyz, -w), 0.0);
     float d2_clamped = min(d2, radius * radius);
     float solid_angle = min(area * cos_s / d2_clamped, max_solid_angle);
-    return texelFetch(sender_radiance, sender_px, 0).rgb * (solid_angle * cos_r);
+    vec3 l_pixel = texelFetch(sender_radiance, sender_px, 0).rgb;
+    if (SENDER_BLURRED) l_pixel *= texelFetch(sender_diffuse, sender_px, 0).rgb;
+    return l_pixel * (solid_angle * cos_r);
 }
 
 void main() {

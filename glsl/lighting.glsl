@@ -1,4 +1,5 @@
-// Lighting pass (report 2.1 step 6): L_specular from the GGX microfacet model, and (when
+// Lighting pass (report 2.1 step 6): L_specular from the GGX microfacet model, the
+// unoccluded (shadowed) diffuse term the accumulate pass scales by the DO ratio, and (when
 // WRITE_PBR is 1: lighting.frag) the PBR colour L_pbr (diffuse + specular, no occlusion)
 // for comparison; specular.frag writes L_specular alone.
 #include "frame.glsl"
@@ -13,8 +14,11 @@ layout(set = 1, binding = 3) uniform sampler2D material;
 layout(set = 1, binding = 4) uniform sampler2D shadow_factors;
 
 layout(location = 0) out vec4 out_specular;
+// The unoccluded Lambertian term, each light with its shadow factor: the accumulate pass
+// scales it by the blurred DO ratio.
+layout(location = 1) out vec4 out_diffuse;
 #if WRITE_PBR
-layout(location = 1) out vec4 out_pbr;
+layout(location = 2) out vec4 out_pbr;
 #endif
 
 void main() {
@@ -22,9 +26,12 @@ void main() {
     vec2 uv = pixel_uv(px);
     float depth = texelFetch(view_depth, px, 0).r;
     if (is_empty_depth(depth)) {
+        vec3 sky = safe_radiance(sky_radiance_direct(to_world_dir(view_ray(uv))));
         out_specular = vec4(0.0);
+        // The background is the sky itself: the diffuse term carries it to the frame.
+        out_diffuse = vec4(sky, 1.0);
 #if WRITE_PBR
-        out_pbr = vec4(safe_radiance(sky_radiance_direct(to_world_dir(view_ray(uv)))), 1.0);
+        out_pbr = vec4(sky, 1.0);
 #endif
         return;
     }
@@ -39,27 +46,17 @@ void main() {
     s.alpha = max(m.a, 0.02);
     // Each light's own shadow factor scales its specular and diffuse terms (equation 4
     // per light); L_pbr has no directional occlusion (the report's key 4 compares them).
-#if !WRITE_PBR
-    // No specular lobe (F0 = 0, most of the room): nothing to add.
-    if (!has_specular(s.f0)) {
-        out_specular = vec4(0.0);
-        return;
-    }
-#endif
     vec3 spec = sky_specular(s);
-#if WRITE_PBR
     vec3 diffuse = s.rho / PI * sky_irradiance(to_world_dir(s.n));
-#endif
     for (int j = 0; j < frame.counts.z; ++j) {
         float lit = light_unshadowed(shadow_factors, px, j);
         vec3 e;
         vec3 l = light_direction(j, s.p, e);
         spec += ggx_specular(s.n, s.v, l, s.f0, s.alpha) * e * lit;
-#if WRITE_PBR
         diffuse += s.rho / PI * e * (max(dot(s.n, l), 0.0) * lit);
-#endif
     }
     out_specular = vec4(safe_radiance(spec), 1.0);
+    out_diffuse = vec4(safe_radiance(diffuse), 1.0);
 #if WRITE_PBR
     out_pbr = vec4(safe_radiance(diffuse + spec), 1.0);
 #endif

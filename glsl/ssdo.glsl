@@ -27,10 +27,16 @@ layout(set = 1, binding = 4) uniform sampler2DArray sample_directions;
 layout(set = 1, binding = 5) uniform sampler2D shadow_factors;
 
 layout(location = 0) out vec4 out_ldir; // rgb: L_dir, a: visibility
+// L_dir over the same sum with V = 1 everywhere, per channel, and visibility: what the
+// blur smooths. Blurring L_dir itself would also smooth the light's own variation (a
+// hotspot under a lamp lost a third of its peak); the ratio carries only the occlusion
+// and its sampling noise, and the accumulate pass multiplies it back onto the exact
+// unoccluded diffuse term.
+layout(location = 1) out vec4 out_ratio;
 #if WRITE_OCCLUDER_MASK
 // Bit i of the 64-bit mask: sample i found an occluder. The bounce pass reads it instead
 // of repeating the occluder test (the report's second deficiency).
-layout(location = 1) out uvec2 out_occluders;
+layout(location = 2) out uvec2 out_occluders;
 #endif
 
 void main() {
@@ -40,6 +46,7 @@ void main() {
     if (is_empty_depth(depth)) {
         // Background: the sky as seen through the pixel, fully visible.
         out_ldir = vec4(safe_radiance(sky_radiance_direct(to_world_dir(view_ray(uv)))), 1.0);
+        out_ratio = vec4(1.0);
 #if WRITE_OCCLUDER_MASK
         out_occluders = uvec2(0u);
 #endif
@@ -77,6 +84,7 @@ void main() {
     bool more_than_four = light_count > 4;
 
     vec3 sky_sum = vec3(0.0);
+    vec3 sky_open = vec3(0.0);
     float visible = 0.0;
     uvec2 occluders = uvec2(0u);
     for (int i = 0; i < count; ++i) {
@@ -102,7 +110,9 @@ void main() {
             if (i < 32) occluders.x |= 1u << uint(i);
             else occluders.y |= 1u << uint(i - 32);
         }
-        sky_sum += sky_radiance_sample(to_world_dir(w)) * (v * cos_theta);
+        vec3 sky_in = sky_radiance_sample(to_world_dir(w)) * cos_theta;
+        sky_sum += sky_in * v;
+        sky_open += sky_in;
         // max(0, w . l) cos(theta) = max(0, (w cos(theta)) . l) for four lights at once.
         vec3 t = (s.xyz * inv_lambda) * cos_theta;
         vec4 a = max(lights_lo * t, vec4(0.0));
@@ -116,6 +126,7 @@ void main() {
     }
     float visibility = visible / float(count);
     vec3 irradiance = sky_sum * frame.sampling.w;
+    vec3 irradiance_open = sky_open * frame.sampling.w;
     for (int j = 0; j < light_count; ++j) {
         vec3 e;
         vec3 l = light_direction(j, p, e);
@@ -125,9 +136,19 @@ void main() {
         // With few samples no direction may fall inside the light's lobe; the plain
         // visibility then stands in for the lobe's.
         float lobe_v = all_j > 1e-6 ? visible_j / all_j : visibility;
-        irradiance += e * (cos_l * lobe_v * light_unshadowed(shadow_factors, px, j));
+        vec3 e_lit = e * (cos_l * light_unshadowed(shadow_factors, px, j));
+        irradiance += e_lit * lobe_v;
+        irradiance_open += e_lit;
     }
     out_ldir = vec4(safe_radiance(rho / PI * irradiance), safe_unit(visibility));
+    // Where nothing lights the surface at all the ratio is moot; the visibility stands in.
+    // Both sums come from the same samples, so the ratio is 1 exactly where no direction
+    // is occluded, and at most 1 (visible terms are a subset of all terms).
+    vec3 ratio = vec3(visibility);
+    for (int c = 0; c < 3; ++c) {
+        if (irradiance_open[c] > 1e-12) ratio[c] = clamp(irradiance[c] / irradiance_open[c], 0.0, 1.0);
+    }
+    out_ratio = vec4(ratio, safe_unit(visibility));
 #if WRITE_OCCLUDER_MASK
     out_occluders = occluders;
 #endif

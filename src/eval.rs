@@ -52,12 +52,8 @@ impl LinearImage {
 
 /// Root-mean-square difference of linear RGB over all pixels and channels.
 pub fn rmse(a: &LinearImage, b: &LinearImage) -> f64 {
-    let sum: f64 = a
-        .rgb
-        .iter()
-        .zip(&b.rgb)
-        .map(|(x, y)| (0..3).map(|c| ((x[c] - y[c]) as f64).powi(2)).sum::<f64>())
-        .sum();
+    let sum: f64 =
+        a.rgb.iter().zip(&b.rgb).map(|(x, y)| (0..3).map(|c| ((x[c] - y[c]) as f64).powi(2)).sum::<f64>()).sum();
     (sum / (a.rgb.len() * 3) as f64).sqrt()
 }
 
@@ -177,10 +173,8 @@ pub fn mark_pareto(rows: &mut [EvalRow]) {
     let points: Vec<(f64, f32)> = rows.iter().map(|r| (r.frame_ms, r.flip)).collect();
     for (i, r) in rows.iter_mut().enumerate() {
         let (t, e) = points[i];
-        r.pareto = !points
-            .iter()
-            .enumerate()
-            .any(|(j, (tj, ej))| j != i && *tj <= t && *ej <= e && (*tj < t || *ej < e));
+        r.pareto =
+            !points.iter().enumerate().any(|(j, (tj, ej))| j != i && *tj <= t && *ej <= e && (*tj < t || *ej < e));
     }
 }
 
@@ -224,7 +218,16 @@ mod tests {
     use super::*;
 
     fn row(ms: f64, flip: f32) -> EvalRow {
-        EvalRow { point: vec![], mode: "ssdo".into(), samples: 1, frame_ms: ms, rmse: 0.0, psnr_db: 0.0, flip, pareto: false }
+        EvalRow {
+            point: vec![],
+            mode: "ssdo".into(),
+            samples: 1,
+            frame_ms: ms,
+            rmse: 0.0,
+            psnr_db: 0.0,
+            flip,
+            pareto: false,
+        }
     }
 
     #[test]

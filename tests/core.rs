@@ -90,12 +90,12 @@ fn no_nan_or_inf_in_any_buffer() {
             assert!(px.all_finite(), "{cfg:?}: {} has a NaN or Inf", px.target.name());
             let min = px.data.iter().cloned().fold(f32::MAX, f32::min);
             match px.target {
-                Target::LdirRaw | Target::LdirBlurred | Target::Lspecular | Target::Lpbr | Target::Final => {
+                Target::LdirRaw | Target::Ldiffuse | Target::Lspecular | Target::Lpbr | Target::Final => {
                     assert!(min >= 0.0, "{cfg:?}: {} has negative radiance {min}", px.target.name());
                 }
                 _ => {}
             }
-            if matches!(px.target, Target::LdirRaw | Target::LdirBlurred) {
+            if matches!(px.target, Target::LdirRaw | Target::DoRatio | Target::DoRatioBlurred) {
                 assert!(px.data.chunks(4).all(|t| (0.0..=1.0).contains(&t[3])), "{cfg:?}: visibility outside [0,1]");
             }
             if matches!(px.target, Target::SsaoRaw | Target::SsaoBlurred) {

@@ -43,15 +43,25 @@ fn check(device: &Arc<Device>, label: &str, scene: &Scene, s: &Settings, w: u32,
         assert!(px.all_finite(), "{label}: {name} has NaN or Inf");
         let (min, max) = px.data.iter().fold((f32::MAX, f32::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
         match px.target {
-            Target::LdirRaw | Target::LdirBlurred => {
+            Target::LdirRaw => {
                 assert!(px.data.chunks(4).all(|t| (0.0..=1.0).contains(&t[3])), "{label}: visibility outside [0, 1]");
                 let top = px.data.chunks(4).map(|t| t[0].max(t[1]).max(t[2])).fold(0.0, f32::max);
                 assert!(min >= 0.0 && top <= bound, "{label}: {name} in [{min}, {top}], bound {bound}");
             }
-            Target::LindRaw | Target::LindBlurred | Target::Lspecular | Target::Lpbr | Target::Final => {
+            Target::LindRaw
+            | Target::LindBlurred
+            | Target::Ldiffuse
+            | Target::Lspecular
+            | Target::Lpbr
+            | Target::Final => {
                 assert!(min >= 0.0 && max <= bound.max(1.0), "{label}: {name} in [{min}, {max}], bound {bound}");
             }
-            Target::SsaoRaw | Target::SsaoBlurred | Target::ShadowRaw | Target::ShadowBlurred => {
+            Target::SsaoRaw
+            | Target::SsaoBlurred
+            | Target::ShadowRaw
+            | Target::ShadowBlurred
+            | Target::DoRatio
+            | Target::DoRatioBlurred => {
                 assert!(min >= 0.0 && max <= 1.0, "{label}: {name} in [{min}, {max}], not in [0, 1]");
             }
             _ => {}

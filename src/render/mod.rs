@@ -203,39 +203,45 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
                 }
                 None
             };
-            // With the bounce reading raw L_dir, the bounce runs first and one blur (of
-            // L_dir and L_ind together, sharing its weights) serves both.
+            // The lighting pass needs only the G-buffer and the shadows: it runs before DO
+            // so that a bounce reading blurred L_dir can use its diffuse term.
+            let pbr = settings.output == "lpbr";
+            let lighting = LightingVariant::Full { shadow, pbr };
+            plan.add("lighting", PassKind::Lighting(lighting), LightingPass::io(lighting));
+            // With the bounce reading raw L_dir, the bounce runs first and one blur (of the
+            // DO ratio and L_ind together, sharing its weights) serves both.
             let joint_blur = blur && settings.bounce && settings.bounce_source == BounceSource::Raw;
-            let ldir = if run_do {
+            let ratio = if run_do {
                 let ssdo = SsdoConfig { backface, shadow, occluder_mask: settings.bounce };
                 plan.add("ssdo", PassKind::Ssdo(ssdo), SsdoPass::io(ssdo));
                 if joint_blur {
-                    Some(Target::LdirBlurred)
+                    Some(Target::DoRatioBlurred)
                 } else if blur {
-                    plan.add_blur("blur_do", Target::LdirRaw, Target::BlurScratch, Target::LdirBlurred);
-                    Some(Target::LdirBlurred)
+                    plan.add_blur("blur_do", Target::DoRatio, Target::BlurScratch, Target::DoRatioBlurred);
+                    Some(Target::DoRatioBlurred)
                 } else {
                     plan.leave_out("blur_do", "blur=off");
-                    Some(Target::LdirRaw)
+                    Some(Target::DoRatio)
                 }
             } else {
                 plan.leave_out("ssdo", "directional_occlusion=off and bounce=off");
                 plan.leave_out("blur_do", "directional_occlusion=off and bounce=off");
                 None
             };
-            let indirect = match ldir {
-                Some(ldir) if settings.bounce => {
+            let indirect = match ratio {
+                Some(ratio) if settings.bounce => {
+                    // A blurred sender is its blurred ratio times its diffuse term.
                     let sender = match settings.bounce_source {
-                        BounceSource::Blurred => ldir,
+                        BounceSource::Blurred => ratio,
                         BounceSource::Raw => Target::LdirRaw,
                     };
                     plan.add("bounce", PassKind::Bounce { sender }, BouncePass::io(sender, backface));
                     if joint_blur {
                         plan.add_blur_many(
                             "blur_do_bounce",
-                            &[Target::LdirRaw, Target::LindRaw],
+                            &[Target::DoRatio, Target::LindRaw],
                             &[Target::BlurScratch, Target::BlurScratch2],
-                            &[Target::LdirBlurred, Target::LindBlurred],
+                            &[Target::DoRatioBlurred, Target::LindBlurred],
                         );
                         Some(Target::LindBlurred)
                     } else if blur {
@@ -252,14 +258,10 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
                     None
                 }
             };
-            // L_pbr only when something uses it: key 4 (DO off) or the test rendering.
-            let pbr = !settings.directional_occlusion || settings.output == "lpbr";
-            let lighting = LightingVariant::Full { shadow, pbr };
-            plan.add("lighting", PassKind::Lighting(lighting), LightingPass::io(lighting));
-            // Key 4: L_dir + L_specular, or the unoccluded (but shadowed) L_pbr.
-            let direct = match ldir {
-                Some(ldir) if settings.directional_occlusion => DirectTerm::Occluded(ldir),
-                _ => DirectTerm::Pbr,
+            // Key 4: the DO ratio times the diffuse term, or the diffuse term alone.
+            let direct = match ratio {
+                Some(ratio) if settings.directional_occlusion => DirectTerm::Occluded(ratio),
+                _ => DirectTerm::Unoccluded,
             };
             let acc = AccumulateInputs::Ssdo { direct, indirect };
             plan.add("accumulate", PassKind::Accumulate(acc), AccumulatePass::io(acc));
@@ -1026,11 +1028,11 @@ mod tests {
                 "shadow",
                 "blur_shadow_h",
                 "blur_shadow_v",
+                "lighting",
                 "ssdo",
                 "bounce",
                 "blur_do_bounce_h",
                 "blur_do_bounce_v",
-                "lighting",
                 "accumulate",
                 "display"
             ]
@@ -1046,16 +1048,16 @@ mod tests {
         let plan = plan_frame(&s, 3).unwrap();
         assert_eq!(
             names(&plan),
-            ["gbuffer", "shadow_map", "shadow", "ssdo", "bounce", "lighting", "accumulate", "display"]
+            ["gbuffer", "shadow_map", "shadow", "lighting", "ssdo", "bounce", "accumulate", "display"]
         );
         let usage = plan.target_usage();
         assert!(!usage.contains_key(&Target::BackfaceDepth));
-        assert!(!usage.contains_key(&Target::LdirBlurred));
+        assert!(!usage.contains_key(&Target::DoRatioBlurred));
         assert!(plan.left_out.iter().any(|l| l.name == "backface" && l.reason.contains("backface=off")));
 
         s.bounce = false;
         let plan = plan_frame(&s, 0).unwrap();
-        assert_eq!(names(&plan), ["gbuffer", "ssdo", "lighting", "accumulate", "display"]);
+        assert_eq!(names(&plan), ["gbuffer", "lighting", "ssdo", "accumulate", "display"]);
         let usage = plan.target_usage();
         for t in [Target::ShadowMap, Target::ShadowRaw, Target::OccluderMask, Target::LindRaw] {
             assert!(!usage.contains_key(&t), "{}", t.name());

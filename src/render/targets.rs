@@ -31,8 +31,14 @@ pub enum Target {
     SampleDirections,
     /// L_dir of equation 2 (rgb) and plain DO visibility (a).
     LdirRaw,
-    /// L_dir after the geometry-aware blur.
-    LdirBlurred,
+    /// L_dir over the same sum with every direction visible (rgb, per channel; 1 where
+    /// nothing is occluded) and visibility (a): the part of L_dir the blur may smooth.
+    DoRatio,
+    /// The ratio after the geometry-aware blur.
+    DoRatioBlurred,
+    /// Lambertian radiance of the lights (each with its shadow factor) and the whole
+    /// sky, no occlusion: the blurred ratio times this is the frame's L_dir.
+    Ldiffuse,
     /// Bit i set where DO found sample i occluded (samples 0..64), for the bounce.
     OccluderMask,
     /// L_ind of equation 3.
@@ -63,7 +69,7 @@ pub enum Target {
 
 impl Target {
     /// Every target, in frame order.
-    pub const ALL: [Target; 23] = [
+    pub const ALL: [Target; 25] = [
         Target::Depth,
         Target::ViewDepth,
         Target::Normal,
@@ -72,7 +78,9 @@ impl Target {
         Target::BackfaceDepth,
         Target::SampleDirections,
         Target::LdirRaw,
-        Target::LdirBlurred,
+        Target::DoRatio,
+        Target::DoRatioBlurred,
+        Target::Ldiffuse,
         Target::OccluderMask,
         Target::LindRaw,
         Target::LindBlurred,
@@ -100,7 +108,9 @@ impl Target {
             Target::BackfaceDepth => "backface_depth",
             Target::SampleDirections => "sample_directions",
             Target::LdirRaw => "ldir_raw",
-            Target::LdirBlurred => "ldir_blurred",
+            Target::DoRatio => "do_ratio",
+            Target::DoRatioBlurred => "do_ratio_blurred",
+            Target::Ldiffuse => "ldiffuse",
             Target::OccluderMask => "occluder_mask",
             Target::LindRaw => "lind_raw",
             Target::LindBlurred => "lind_blurred",
@@ -136,7 +146,9 @@ impl Target {
             Target::SampleDirections => vk::Format::R16G16B16A16_SFLOAT,
             Target::SsaoRaw | Target::SsaoBlurred => vk::Format::R16_SFLOAT,
             Target::LdirRaw
-            | Target::LdirBlurred
+            | Target::DoRatio
+            | Target::DoRatioBlurred
+            | Target::Ldiffuse
             | Target::LindRaw
             | Target::BlurScratch
             | Target::BlurScratch2

@@ -167,7 +167,12 @@ impl FrameUniforms {
             sky: sky.to_array(),
             sky_sh,
             sampling: [settings.radius, n as f32, settings.tile as f32, std::f32::consts::TAU / n as f32],
-            counts: [settings.samples_phi as i32, settings.samples_theta as i32, on.len() as i32, settings.direction_steps as i32],
+            counts: [
+                settings.samples_phi as i32,
+                settings.samples_theta as i32,
+                on.len() as i32,
+                settings.direction_steps as i32,
+            ],
             // A light closer than 1e-4 of the scene's size is treated as that far: the
             // 1/d² falloff stays finite when a light sits on a surface.
             occlusion: [settings.ssao_offset * settings.radius, extent * 1e-4, settings.bounce_area, 0.0],

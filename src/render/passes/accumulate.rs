@@ -5,10 +5,11 @@ use crate::error::Result;
 use crate::render::targets::Target;
 
 /// The frame's radiance fColor.
-/// - SSDO, equation 4: fColor = L_ind + clamp(1 − shadow, 0, 1)·(L_dir + L_specular);
-///   the per-light shadow factors are already inside L_dir and L_specular (each light's
-///   own term), so this sums L_ind + L_dir + L_specular; reads L_dir (blurred or raw),
-///   `lspecular` and L_ind (blurred or raw) when the bounce runs.
+/// - SSDO, equation 4: fColor = L_ind + clamp(1 − shadow, 0, 1)·(L_dir + L_specular).
+///   The per-light shadow factors are already inside the diffuse and specular terms
+///   (each light's own term), and L_dir is the DO ratio (blurred or raw) times the
+///   unoccluded diffuse term: the blur smooths occlusion, not lighting. Reads the ratio,
+///   `ldiffuse`, `lspecular`, and L_ind (blurred or raw) when the bounce runs.
 /// - SSAO, equation 1: fColor = (1 − occlusion)·L_pbr; reads the occlusion (blurred or
 ///   raw) and `lpbr`.
 ///
@@ -20,10 +21,10 @@ pub struct AccumulatePass {
 /// The direct term of equation 4.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DirectTerm {
-    /// L_dir (raw or blurred) + L_specular.
+    /// The DO ratio (raw or blurred) times `ldiffuse`, plus `lspecular`.
     Occluded(Target),
-    /// L_pbr (with shadows, without DO): the report's key 4 switched off.
-    Pbr,
+    /// `ldiffuse` + `lspecular` with no DO: the report's key 4 switched off.
+    Unoccluded,
 }
 
 /// What the accumulate pass sums.
@@ -36,17 +37,20 @@ pub enum AccumulateInputs {
 }
 
 impl AccumulatePass {
-    /// The inputs in binding order (`view_depth` stands in for an absent L_ind).
+    /// The inputs in binding order; `view_depth` stands in where a binding is unused
+    /// (the shader's constants never read it).
     fn inputs(a: AccumulateInputs) -> Vec<Target> {
         match a {
-            AccumulateInputs::Ssdo { direct: DirectTerm::Occluded(ldir), indirect } => {
-                vec![ldir, Target::Lspecular, indirect.unwrap_or(Target::ViewDepth)]
-            }
-            // L_pbr already holds the specular term; view_depth stands in at binding 1.
-            AccumulateInputs::Ssdo { direct: DirectTerm::Pbr, indirect } => {
-                vec![Target::Lpbr, Target::ViewDepth, indirect.unwrap_or(Target::ViewDepth)]
-            }
-            AccumulateInputs::Ssao { occlusion } => vec![occlusion, Target::Lpbr, Target::ViewDepth],
+            AccumulateInputs::Ssdo { direct, indirect } => vec![
+                match direct {
+                    DirectTerm::Occluded(ratio) => ratio,
+                    DirectTerm::Unoccluded => Target::ViewDepth,
+                },
+                Target::Ldiffuse,
+                Target::Lspecular,
+                indirect.unwrap_or(Target::ViewDepth),
+            ],
+            AccumulateInputs::Ssao { occlusion } => vec![occlusion, Target::Lpbr, Target::ViewDepth, Target::ViewDepth],
         }
     }
 
@@ -57,7 +61,7 @@ impl AccumulatePass {
     pub fn new(ctx: &BuildCtx<'_>, a: AccumulateInputs) -> Result<AccumulatePass> {
         let (mode, indirect) = match a {
             AccumulateInputs::Ssdo { direct: DirectTerm::Occluded(_), indirect } => (0, indirect.is_some()),
-            AccumulateInputs::Ssdo { direct: DirectTerm::Pbr, indirect } => (2, indirect.is_some()),
+            AccumulateInputs::Ssdo { direct: DirectTerm::Unoccluded, indirect } => (2, indirect.is_some()),
             AccumulateInputs::Ssao { .. } => (1, false),
         };
         let fullscreen = FullscreenPipeline::new(

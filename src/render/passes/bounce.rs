@@ -10,16 +10,19 @@ use crate::render::targets::Target;
 /// not repeated), with senders limited to surfaces whose object has the bounce flag and
 /// that face P. See `glsl/bounce.frag` for the clamps.
 ///
-/// - Reads: `view_depth`, `normal`, `albedo`, the sender radiance (`ldir_raw` or
-///   `ldir_blurred`), `occluder_mask`, `sample_directions`, `backface_depth` (for
-///   samples beyond the mask's 64; `view_depth` stands in when depth peeling is off).
+/// - Reads: `view_depth`, `normal`, `albedo`, the sender radiance (`ldir_raw`, or the
+///   blurred DO ratio and `ldiffuse`), `occluder_mask`, `sample_directions`,
+///   `backface_depth` (for samples beyond the mask's 64; `view_depth` stands in when
+///   depth peeling is off).
 /// - Writes: `lind_raw`.
 pub struct BouncePass {
     fullscreen: FullscreenPipeline,
 }
 
 impl BouncePass {
-    fn inputs(sender: Target, backface: bool) -> [Target; 7] {
+    /// `sender` is `ldir_raw`, or the blurred DO ratio, which the shader multiplies by
+    /// `ldiffuse` (binding 7; `view_depth` stands in, unread, for a raw sender).
+    fn inputs(sender: Target, backface: bool) -> [Target; 8] {
         [
             Target::ViewDepth,
             Target::Normal,
@@ -28,6 +31,7 @@ impl BouncePass {
             Target::OccluderMask,
             Target::SampleDirections,
             if backface { Target::BackfaceDepth } else { Target::ViewDepth },
+            if sender == Target::LdirRaw { Target::ViewDepth } else { Target::Ldiffuse },
         ]
     }
 
@@ -43,7 +47,7 @@ impl BouncePass {
             &Self::inputs(sender, ctx.targets.contains(Target::BackfaceDepth)),
             &[Target::LindRaw],
             0,
-            &[],
+            &[(7, (sender != Target::LdirRaw) as u32)],
         )?;
         Ok(BouncePass { fullscreen })
     }

@@ -4,14 +4,14 @@ use super::{BuildCtx, FullscreenPipeline, Pass, PassIo, RecordCtx};
 use crate::error::Result;
 use crate::render::targets::Target;
 
-/// GGX microfacet specular of the point lights and the sky (`lspecular`, each light
-/// scaled by its own shadow factor), and the PBR reference colour, diffuse plus specular
-/// with no occlusion (`lpbr`). In the PBR and SSAO modes only `lpbr` is needed, and a
-/// reduced shader writes only that.
+/// GGX microfacet specular of the point lights and the sky (`lspecular`) and the
+/// unoccluded Lambertian term (`ldiffuse`), each light scaled by its own shadow factor,
+/// and, when shown, the PBR colour (`lpbr`, their sum). In the PBR and SSAO modes only
+/// the unshadowed `lpbr` is needed, and a reduced shader writes only that.
 /// See `glsl/lighting.frag`, `glsl/pbr.frag` and `glsl/common/shading.glsl`.
 ///
 /// - Reads: `view_depth`, `normal`, `albedo`, `material`, the shadow factors.
-/// - Writes: `lspecular` and `lpbr`, or `lpbr` alone.
+/// - Writes: `lspecular` and `ldiffuse` (and `lpbr`), or `lpbr` alone.
 pub struct LightingPass {
     fullscreen: FullscreenPipeline,
 }
@@ -21,8 +21,8 @@ pub struct LightingPass {
 pub enum LightingVariant {
     /// `lpbr` only (PBR and SSAO modes).
     PbrOnly,
-    /// `lspecular` (with each light's shadow factor from `shadow`, if any), and `lpbr`
-    /// when `pbr` (it is shown, or it replaces L_dir with DO off).
+    /// `lspecular` and `ldiffuse` (each light with its shadow factor from `shadow`, if
+    /// any), and `lpbr` when `pbr` (it is shown).
     Full { shadow: Option<Target>, pbr: bool },
 }
 
@@ -40,8 +40,8 @@ impl LightingPass {
     fn outputs(v: LightingVariant) -> Vec<Target> {
         match v {
             LightingVariant::PbrOnly => vec![Target::Lpbr],
-            LightingVariant::Full { pbr: true, .. } => vec![Target::Lspecular, Target::Lpbr],
-            LightingVariant::Full { pbr: false, .. } => vec![Target::Lspecular],
+            LightingVariant::Full { pbr: true, .. } => vec![Target::Lspecular, Target::Ldiffuse, Target::Lpbr],
+            LightingVariant::Full { pbr: false, .. } => vec![Target::Lspecular, Target::Ldiffuse],
         }
     }
 

@@ -13,8 +13,9 @@ use crate::render::targets::Target;
 ///
 /// - Reads: `view_depth`, `normal`, `albedo`, `backface_depth` (when depth peeling is
 ///   on), `sample_directions`, the shadow factors (when there are shadow maps).
-/// - Writes: `ldir_raw` (rgb: L_dir; a: plain DO visibility), and `occluder_mask` when
-///   the bounce runs.
+/// - Writes: `ldir_raw` (rgb: L_dir; a: plain DO visibility), `do_ratio` (L_dir over
+///   its unoccluded value, per channel: what the blur smooths), and `occluder_mask`
+///   when the bounce runs.
 pub struct SsdoPass {
     fullscreen: FullscreenPipeline,
 }
@@ -45,9 +46,9 @@ impl SsdoPass {
 
     fn outputs(c: SsdoConfig) -> Vec<Target> {
         if c.occluder_mask {
-            vec![Target::LdirRaw, Target::OccluderMask]
+            vec![Target::LdirRaw, Target::DoRatio, Target::OccluderMask]
         } else {
-            vec![Target::LdirRaw]
+            vec![Target::LdirRaw, Target::DoRatio]
         }
     }
 
