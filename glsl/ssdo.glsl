@@ -16,7 +16,14 @@
 #include "occlusion.glsl"
 #include "shadow.glsl"
 
-// The wrappers ssdo.frag and ssdo_bounce.frag define WRITE_OCCLUDER_MASK to 0 or 1.
+// The wrappers define WRITE_LDIR (L_dir itself, for the bounce's senders and the
+// ldir_raw view) and WRITE_OCCLUDER_MASK (for the bounce): ssdo.frag neither,
+// ssdo_ldir.frag the first, ssdo_bounce.frag both. Without them the pass writes the
+// ratio alone, one attachment.
+
+// Points tested along each direction (direction_steps): a constant, so that the usual
+// single test compiles without a loop around it.
+layout(constant_id = 8) const int DIRECTION_STEPS = 1;
 
 // Inputs, set 1 (SsdoPass in src/render/passes/ssdo.rs binds them in this order).
 layout(set = 1, binding = 0) uniform sampler2D view_depth;
@@ -26,13 +33,15 @@ layout(set = 1, binding = 3) uniform sampler2D backface_depth;
 layout(set = 1, binding = 4) uniform sampler2DArray sample_directions;
 layout(set = 1, binding = 5) uniform sampler2D shadow_factors;
 
-layout(location = 0) out vec4 out_ldir; // rgb: L_dir, a: visibility
+#if WRITE_LDIR
+layout(location = 1) out vec4 out_ldir; // rgb: L_dir, a: visibility
+#endif
 // L_dir over the same sum with V = 1 everywhere, per channel, and visibility: what the
 // blur smooths. Blurring L_dir itself would also smooth the light's own variation (a
 // hotspot under a lamp lost a third of its peak); the ratio carries only the occlusion
 // and its sampling noise, and the accumulate pass multiplies it back onto the exact
 // unoccluded diffuse term.
-layout(location = 1) out vec4 out_ratio;
+layout(location = 0) out vec4 out_ratio;
 #if WRITE_OCCLUDER_MASK
 // Bit i of the 64-bit mask: sample i found an occluder. The bounce pass reads it instead
 // of repeating the occluder test (the report's second deficiency).
@@ -45,7 +54,9 @@ void main() {
     float depth = texelFetch(view_depth, px, 0).r;
     if (is_empty_depth(depth)) {
         // Background: the sky as seen through the pixel, fully visible.
+#if WRITE_LDIR
         out_ldir = vec4(safe_radiance(sky_radiance_direct(to_world_dir(view_ray(uv)))), 1.0);
+#endif
         out_ratio = vec4(1.0);
 #if WRITE_OCCLUDER_MASK
         out_occluders = uvec2(0u);
@@ -60,7 +71,6 @@ void main() {
     int count = int(frame.sampling.y);
     int light_count = frame.counts.z;
     float radius = frame.sampling.x;
-    int steps = frame.counts.w;
 
     // The absorb weights of up to eight lights, four at a time: column k of tangent_lights
     // holds component k of each light's direction in the normal's frame, so that one
@@ -83,8 +93,12 @@ void main() {
     vec4 all_lo = vec4(0.0), all_hi = vec4(0.0), visible_lo = vec4(0.0), visible_hi = vec4(0.0);
     bool more_than_four = light_count > 4;
 
+    // Sky sums over the visible and over all directions. A constant sky needs only the
+    // cosines (scalars: fewer live registers in the sample loop); a map needs colours.
     vec3 sky_sum = vec3(0.0);
     vec3 sky_open = vec3(0.0);
+    float cos_visible = 0.0;
+    float cos_all = 0.0;
     float visible = 0.0;
     uvec2 occluders = uvec2(0u);
     for (int i = 0; i < count; ++i) {
@@ -99,8 +113,8 @@ void main() {
         // points at k/K of the step catch an occluder between P and the sample point
         // that the sample point alone misses (case B).
         float v = 1.0;
-        for (int k = 1; k <= steps; ++k) {
-            if (sample_occluded(view_depth, backface_depth, p + offset * (radius * float(k) / float(steps)), hit)) {
+        for (int k = 1; k <= DIRECTION_STEPS; ++k) {
+            if (sample_occluded(view_depth, backface_depth, p + offset * (radius * float(k) / float(DIRECTION_STEPS)), hit)) {
                 v = 0.0;
                 break;
             }
@@ -110,9 +124,14 @@ void main() {
             if (i < 32) occluders.x |= 1u << uint(i);
             else occluders.y |= 1u << uint(i - 32);
         }
-        vec3 sky_in = sky_radiance_sample(to_world_dir(w)) * cos_theta;
-        sky_sum += sky_in * v;
-        sky_open += sky_in;
+        if (SKY_IS_MAP) {
+            vec3 sky_in = sky_radiance_sample(to_world_dir(w)) * cos_theta;
+            sky_sum += sky_in * v;
+            sky_open += sky_in;
+        } else {
+            cos_visible += cos_theta * v;
+            cos_all += cos_theta;
+        }
         // max(0, w . l) cos(theta) = max(0, (w cos(theta)) . l) for four lights at once.
         vec3 t = (s.xyz * inv_lambda) * cos_theta;
         vec4 a = max(lights_lo * t, vec4(0.0));
@@ -125,6 +144,10 @@ void main() {
         }
     }
     float visibility = visible / float(count);
+    if (!SKY_IS_MAP) {
+        sky_sum = frame.sky.rgb * cos_visible;
+        sky_open = frame.sky.rgb * cos_all;
+    }
     vec3 irradiance = sky_sum * frame.sampling.w;
     vec3 irradiance_open = sky_open * frame.sampling.w;
     for (int j = 0; j < light_count; ++j) {
@@ -140,7 +163,9 @@ void main() {
         irradiance += e_lit * lobe_v;
         irradiance_open += e_lit;
     }
+#if WRITE_LDIR
     out_ldir = vec4(safe_radiance(rho / PI * irradiance), safe_unit(visibility));
+#endif
     // Where nothing lights the surface at all the ratio is moot; the visibility stands in.
     // Both sums come from the same samples, so the ratio is 1 exactly where no direction
     // is occluded, and at most 1 (visible terms are a subset of all terms).

@@ -1,4 +1,5 @@
 #version 450
-// DO pass that also records which samples found occluders, for the bounce pass: see ssdo.glsl.
+// DO pass writing the DO ratio, L_dir and the occluder mask for the bounce: see ssdo.glsl.
+#define WRITE_LDIR 1
 #define WRITE_OCCLUDER_MASK 1
 #include "ssdo.glsl"

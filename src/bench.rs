@@ -405,7 +405,9 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
 }
 
-/// Draws line series into a PNG at `path` (written atomically).
+/// Draws line series into a PNG at `path` (written atomically). The y axis starts at 0
+/// when `y_from_zero` (times), else at the data (errors, whose differences matter).
+#[allow(clippy::too_many_arguments)]
 pub fn plot_png(
     path: &Path,
     title: &str,
@@ -413,6 +415,7 @@ pub fn plot_png(
     y_label: &str,
     series: &[Series],
     marked: &[(f64, f64)],
+    y_from_zero: bool,
 ) -> Result<()> {
     use plotters::prelude::*;
     register_plot_font();
@@ -435,7 +438,7 @@ pub fn plot_png(
         (a - d * 0.05, b + d * 0.05)
     };
     let (x0, x1) = pad(x0, x1);
-    let (y0, y1) = pad(y0.min(0.0), y1);
+    let (y0, y1) = pad(if y_from_zero { y0.min(0.0) } else { y0 }, y1);
     {
         let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
         let draw = |e: &dyn std::fmt::Display| Error::Settings(format!("plot {}: {e}", path.display()));
@@ -521,7 +524,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("p.png");
         let s = [Series { label: "a".into(), points: vec![(1.0, 2.0), (2.0, 3.0)] }];
-        plot_png(&p, "t", "x", "y", &s, &[(2.0, 3.0)]).unwrap();
+        plot_png(&p, "t", "x", "y", &s, &[(2.0, 3.0)], true).unwrap();
         let img = image::open(&p).unwrap().to_rgb8();
         assert_eq!(img.dimensions(), (960, 600));
         assert!(img.pixels().any(|px| px.0 != [255, 255, 255]), "something is drawn");

@@ -9,7 +9,6 @@ use serde::Serialize;
 
 use crate::bench::{combinations, SweepAxis};
 use crate::error::{Error, Result};
-use crate::render::targets::Target;
 use crate::render::{linear_to_srgb8, Renderer};
 use crate::scene::Scene;
 use crate::settings::Settings;
@@ -196,21 +195,26 @@ pub fn csv(rows: &[EvalRow]) -> String {
     out
 }
 
-/// ꟻLIP against frame time, one series per mode, the Pareto front ringed.
+/// ꟻLIP against frame time, one series per mode (and per value of every swept key but
+/// the sample count), the Pareto front ringed.
 pub fn plot(rows: &[EvalRow], path: &Path, title: &str) -> Result<()> {
     let mut series: Vec<crate::bench::Series> = Vec::new();
     for r in rows {
         let p = (r.frame_ms, r.flip as f64);
-        match series.iter_mut().find(|s| s.label == r.mode) {
+        let mut label = r.mode.clone();
+        for (k, v) in r.point.iter().filter(|(k, _)| k != "mode" && k != "samples") {
+            label.push_str(&format!(" {k}={v}"));
+        }
+        match series.iter_mut().find(|s| s.label == label) {
             Some(s) => s.points.push(p),
-            None => series.push(crate::bench::Series { label: r.mode.clone(), points: vec![p] }),
+            None => series.push(crate::bench::Series { label, points: vec![p] }),
         }
     }
     for s in &mut series {
         s.points.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
     let front: Vec<(f64, f64)> = rows.iter().filter(|r| r.pareto).map(|r| (r.frame_ms, r.flip as f64)).collect();
-    crate::bench::plot_png(path, title, "GPU frame ms", "mean FLIP against the reference", &series, &front)
+    crate::bench::plot_png(path, title, "GPU frame ms", "mean FLIP against the reference", &series, &front, false)
 }
 
 #[cfg(test)]

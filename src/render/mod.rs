@@ -212,7 +212,8 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
             // DO ratio and L_ind together, sharing its weights) serves both.
             let joint_blur = blur && settings.bounce && settings.bounce_source == BounceSource::Raw;
             let ratio = if run_do {
-                let ssdo = SsdoConfig { backface, shadow, occluder_mask: settings.bounce };
+                let ldir = settings.bounce || settings.output == "ldir_raw";
+                let ssdo = SsdoConfig { backface, shadow, occluder_mask: settings.bounce, ldir };
                 plan.add("ssdo", PassKind::Ssdo(ssdo), SsdoPass::io(ssdo));
                 if joint_blur {
                     Some(Target::DoRatioBlurred)

@@ -117,7 +117,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "visibility_raw",
-        target: Target::LdirRaw,
+        target: Target::DoRatio,
         view: View::Channel(3),
         description: "plain directional occlusion: mean visibility V",
         needs: "mode=ssdo",

@@ -20,3 +20,4 @@ render tests/scenes/cornell.toml "$out/cornell_d2.exr" --depth 2
 render tests/scenes/cornell.toml "$out/cornell_d3.exr" --depth 3
 render assets/default.toml "$out/default_d2.exr" --depth 2
 render assets/default.toml "$out/default_d3.exr" --depth 3
+render assets/default.toml "$out/default_sky_d2.exr" --depth 2 --lights none

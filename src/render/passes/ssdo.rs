@@ -13,9 +13,9 @@ use crate::render::targets::Target;
 ///
 /// - Reads: `view_depth`, `normal`, `albedo`, `backface_depth` (when depth peeling is
 ///   on), `sample_directions`, the shadow factors (when there are shadow maps).
-/// - Writes: `ldir_raw` (rgb: L_dir; a: plain DO visibility), `do_ratio` (L_dir over
-///   its unoccluded value, per channel: what the blur smooths), and `occluder_mask`
-///   when the bounce runs.
+/// - Writes: `do_ratio` (L_dir over its unoccluded value, per channel: what the blur
+///   smooths; a: plain DO visibility), `ldir_raw` (rgb: L_dir) when the bounce or the
+///   view needs it, and `occluder_mask` when the bounce runs.
 pub struct SsdoPass {
     fullscreen: FullscreenPipeline,
 }
@@ -26,8 +26,10 @@ pub struct SsdoConfig {
     pub backface: bool,
     /// The shadow factors to apply per light, if any.
     pub shadow: Option<Target>,
-    /// Record the occluder mask for the bounce.
+    /// Record the occluder mask for the bounce (and L_dir, its senders' radiance).
     pub occluder_mask: bool,
+    /// Write L_dir itself (the ratio alone suffices for the frame).
+    pub ldir: bool,
 }
 
 impl SsdoPass {
@@ -46,9 +48,11 @@ impl SsdoPass {
 
     fn outputs(c: SsdoConfig) -> Vec<Target> {
         if c.occluder_mask {
-            vec![Target::LdirRaw, Target::DoRatio, Target::OccluderMask]
+            vec![Target::DoRatio, Target::LdirRaw, Target::OccluderMask]
+        } else if c.ldir {
+            vec![Target::DoRatio, Target::LdirRaw]
         } else {
-            vec![Target::LdirRaw, Target::DoRatio]
+            vec![Target::DoRatio]
         }
     }
 
@@ -57,7 +61,13 @@ impl SsdoPass {
     }
 
     pub fn new(ctx: &BuildCtx<'_>, c: SsdoConfig) -> Result<SsdoPass> {
-        let spirv = if c.occluder_mask { crate::shaders::SSDO_BOUNCE_FRAG } else { crate::shaders::SSDO_FRAG };
+        let spirv = if c.occluder_mask {
+            crate::shaders::SSDO_BOUNCE_FRAG
+        } else if c.ldir {
+            crate::shaders::SSDO_LDIR_FRAG
+        } else {
+            crate::shaders::SSDO_FRAG
+        };
         let fullscreen = FullscreenPipeline::new(
             ctx,
             "ssdo",
@@ -65,7 +75,7 @@ impl SsdoPass {
             &Self::inputs(c),
             &Self::outputs(c),
             0,
-            &[(3, c.shadow.is_some() as u32)],
+            &[(3, c.shadow.is_some() as u32), (8, ctx.settings.direction_steps)],
         )?;
         Ok(SsdoPass { fullscreen })
     }
