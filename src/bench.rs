@@ -360,7 +360,7 @@ pub fn sweep_csv(rows: &[SweepRow]) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{}{}width,height,samples,pixels_x_samples,frame_ms,frame_ms_without_pass_timestamps,ssdo_ms,bounce_ms,ssao_ms,memory_bytes",
+        "{}{}width,height,sample_count,pixels_x_samples,frame_ms,frame_ms_without_pass_timestamps,ssdo_ms,bounce_ms,ssao_ms,memory_bytes",
         keys.join(","),
         if keys.is_empty() { "" } else { "," }
     );
@@ -405,9 +405,18 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
 }
 
-/// Draws line series into a PNG at `path` (written atomically). The y axis starts at 0
-/// when `y_from_zero` (times), else at the data (errors, whose differences matter).
-#[allow(clippy::too_many_arguments)]
+/// What a plot shows, which decides its y range and where its legend goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlotKind {
+    /// Times rising with the x value: the y axis starts at 0, the legend sits top left,
+    /// above the cheap end of the curves.
+    Cost,
+    /// Error against time: the y axis spans the data (the differences matter), the legend
+    /// sits top right, where a configuration that is both slow and bad would be.
+    ErrorAgainstTime,
+}
+
+/// Draws line series into a PNG at `path` (written atomically), `marked` points ringed.
 pub fn plot_png(
     path: &Path,
     title: &str,
@@ -415,7 +424,7 @@ pub fn plot_png(
     y_label: &str,
     series: &[Series],
     marked: &[(f64, f64)],
-    y_from_zero: bool,
+    kind: PlotKind,
 ) -> Result<()> {
     use plotters::prelude::*;
     register_plot_font();
@@ -438,7 +447,7 @@ pub fn plot_png(
         (a - d * 0.05, b + d * 0.05)
     };
     let (x0, x1) = pad(x0, x1);
-    let (y0, y1) = pad(if y_from_zero { y0.min(0.0) } else { y0 }, y1);
+    let (y0, y1) = pad(if kind == PlotKind::Cost { y0.min(0.0) } else { y0 }, y1);
     {
         let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
         let draw = |e: &dyn std::fmt::Display| Error::Settings(format!("plot {}: {e}", path.display()));
@@ -475,7 +484,10 @@ pub fn plot_png(
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
+            .position(match kind {
+                PlotKind::Cost => SeriesLabelPosition::UpperLeft,
+                PlotKind::ErrorAgainstTime => SeriesLabelPosition::UpperRight,
+            })
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 14))
@@ -524,7 +536,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("p.png");
         let s = [Series { label: "a".into(), points: vec![(1.0, 2.0), (2.0, 3.0)] }];
-        plot_png(&p, "t", "x", "y", &s, &[(2.0, 3.0)], true).unwrap();
+        plot_png(&p, "t", "x", "y", &s, &[(2.0, 3.0)], PlotKind::Cost).unwrap();
         let img = image::open(&p).unwrap().to_rgb8();
         assert_eq!(img.dimensions(), (960, 600));
         assert!(img.pixels().any(|px| px.0 != [255, 255, 255]), "something is drawn");

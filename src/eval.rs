@@ -181,7 +181,7 @@ pub fn mark_pareto(rows: &mut [EvalRow]) {
 pub fn csv(rows: &[EvalRow]) -> String {
     let keys: Vec<String> = rows.first().map(|r| r.point.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default();
     let mut out = keys.iter().map(|k| format!("{k},")).collect::<String>();
-    out.push_str("mode,samples,frame_ms,rmse,psnr_db,flip,pareto\n");
+    out.push_str("run_mode,sample_count,frame_ms,rmse,psnr_db,flip,pareto\n");
     for r in rows {
         for (_, v) in &r.point {
             out.push_str(v);
@@ -214,7 +214,15 @@ pub fn plot(rows: &[EvalRow], path: &Path, title: &str) -> Result<()> {
         s.points.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
     let front: Vec<(f64, f64)> = rows.iter().filter(|r| r.pareto).map(|r| (r.frame_ms, r.flip as f64)).collect();
-    crate::bench::plot_png(path, title, "GPU frame ms", "mean FLIP against the reference", &series, &front, false)
+    crate::bench::plot_png(
+        path,
+        title,
+        "GPU frame ms",
+        "mean FLIP against the reference",
+        &series,
+        &front,
+        crate::bench::PlotKind::ErrorAgainstTime,
+    )
 }
 
 #[cfg(test)]

@@ -283,7 +283,15 @@ fn plot_sweep(rows: &[ssdo::bench::SweepRow], path: &Path) -> Result<()> {
     for s in &mut series {
         s.points.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
-    ssdo::bench::plot_png(path, "GPU frame time against sample count", "samples N", "frame ms", &series, &[], true)?;
+    ssdo::bench::plot_png(
+        path,
+        "GPU frame time against sample count",
+        "samples N",
+        "frame ms",
+        &series,
+        &[],
+        ssdo::bench::PlotKind::Cost,
+    )?;
     Ok(())
 }
 

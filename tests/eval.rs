@@ -41,8 +41,9 @@ fn pbr_matches_the_path_tracer_when_nothing_occludes() {
 }
 
 /// The Cornell box, sky and one light: SSDO's error is below the unoccluded PBR mode's
-/// and below SSAO's at every sample count tried, including SSAO at 8x8, which costs more
-/// than SSDO at 2x4 (see the README's error-against-time section).
+/// and below SSAO's at every sample count tried. SSAO's error does not fall with more
+/// samples (0.2179 at 2x4 and 0.2180 at 8x8, which costs 0.9x SSDO at 2x4 on lavapipe),
+/// so no SSAO budget reaches SSDO's error (README, error against run time).
 #[test]
 fn ssdo_beats_pbr_and_ssao_in_the_cornell_box() {
     let rows = run(

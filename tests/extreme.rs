@@ -225,9 +225,11 @@ fn ten_million_triangles_render_or_fail_cleanly() {
         Ok(mut r) => {
             r.render().unwrap();
             assert!(r.read_target(Target::Final).unwrap().all_finite());
+            eprintln!("{} triangles: rendered", sc.triangle_count());
         }
         Err(e) => {
             let msg = e.to_string();
+            eprintln!("{} triangles: refused: {msg}", sc.triangle_count());
             assert!(msg.contains("GPU memory") || msg.contains("memory"), "a clear message: {msg}");
         }
     }

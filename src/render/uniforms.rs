@@ -5,11 +5,7 @@ use glam::{Mat4, Vec3};
 use crate::scene::{Camera, Scene};
 use crate::settings::{Mode, Settings};
 
-/// Most point lights a frame shades (the uniform array's size).
-pub const MAX_LIGHTS: usize = 8;
-
-/// Most lights with shadow maps: one channel each of the RGBA shadow buffer.
-pub const MAX_SHADOWED_LIGHTS: usize = 4;
+pub use crate::scene::{MAX_LIGHTS, MAX_SHADOWED_LIGHTS};
 
 /// One light, std140.
 #[derive(Clone, Copy, Debug, Default)]

@@ -252,10 +252,24 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
         }
     };
 
-    let mut lights = Vec::new();
+    let mut lights: Vec<PointLight> = Vec::new();
     for (i, l) in file.light.into_iter().enumerate() {
         let span = l.span();
         let l = l.into_inner();
+        // Refused rather than dropped: a light that silently does nothing is a bug report.
+        if i == super::MAX_LIGHTS {
+            return Err(Error::input(path, at(span), format!("at most {} lights per scene", super::MAX_LIGHTS)));
+        }
+        if l.shadows && lights.iter().filter(|l| l.casts_shadows).count() == super::MAX_SHADOWED_LIGHTS {
+            return Err(Error::input(
+                path,
+                at(span),
+                format!(
+                    "at most {} lights can cast shadows (one shadow channel each); set shadows = false on this one",
+                    super::MAX_SHADOWED_LIGHTS
+                ),
+            ));
+        }
         let position = Vec3::from(l.position);
         let intensity = l.intensity.vec();
         if !position.is_finite() {
