@@ -195,23 +195,23 @@ pub fn csv(rows: &[EvalRow]) -> String {
     out
 }
 
-/// ꟻLIP against frame time, one series per mode (and per value of every swept key but
-/// the sample count), the Pareto front ringed.
+/// ꟻLIP against frame time, one series (colour) per mode, each point labelled with the
+/// other swept settings, the Pareto front ringed.
 pub fn plot(rows: &[EvalRow], path: &Path, title: &str) -> Result<()> {
     let mut series: Vec<crate::bench::Series> = Vec::new();
     for r in rows {
         let p = (r.frame_ms, r.flip as f64);
-        let mut label = r.mode.clone();
-        for (k, v) in r.point.iter().filter(|(k, _)| k != "mode" && k != "samples") {
-            label.push_str(&format!(" {k}={v}"));
+        let text: Vec<String> = r.point.iter().filter(|(k, _)| k != "mode").map(|(k, v)| format!("{k}={v}")).collect();
+        let text = text.join(" ");
+        match series.iter_mut().find(|s| s.label == r.mode) {
+            Some(s) => {
+                s.points.push(p);
+                s.point_labels.push(text);
+            }
+            None => {
+                series.push(crate::bench::Series { label: r.mode.clone(), points: vec![p], point_labels: vec![text] })
+            }
         }
-        match series.iter_mut().find(|s| s.label == label) {
-            Some(s) => s.points.push(p),
-            None => series.push(crate::bench::Series { label, points: vec![p] }),
-        }
-    }
-    for s in &mut series {
-        s.points.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
     let front: Vec<(f64, f64)> = rows.iter().filter(|r| r.pareto).map(|r| (r.frame_ms, r.flip as f64)).collect();
     crate::bench::plot_png(

@@ -277,7 +277,7 @@ fn plot_sweep(rows: &[ssdo::bench::SweepRow], path: &Path) -> Result<()> {
         let point = (r.samples as f64, r.frame_ms_without_pass_timestamps);
         match series.iter_mut().find(|s| s.label == label) {
             Some(s) => s.points.push(point),
-            None => series.push(ssdo::bench::Series { label, points: vec![point] }),
+            None => series.push(ssdo::bench::Series { label, points: vec![point], point_labels: Vec::new() }),
         }
     }
     for s in &mut series {
