@@ -24,6 +24,10 @@
 // Points tested along each direction (direction_steps): a constant, so that the usual
 // single test compiles without a loop around it.
 layout(constant_id = 8) const int DIRECTION_STEPS = 1;
+// Whether the scene has more than four point lights: the second group of four absorb
+// weights is then accumulated. A constant, not a test on the frame's light count: on
+// lavapipe even a uniform branch in the sample loop costs a tenth of the pass.
+layout(constant_id = 9) const bool MORE_THAN_FOUR_LIGHTS = false;
 
 // Inputs, set 1 (SsdoPass in src/render/passes/ssdo.rs binds them in this order).
 layout(set = 1, binding = 0) uniform sampler2D view_depth;
@@ -91,7 +95,6 @@ void main() {
         }
     }
     vec4 all_lo = vec4(0.0), all_hi = vec4(0.0), visible_lo = vec4(0.0), visible_hi = vec4(0.0);
-    bool more_than_four = light_count > 4;
 
     // Sky sums over the visible and over all directions. A constant sky needs only the
     // cosines (scalars: fewer live registers in the sample loop); a map needs colours.
@@ -112,18 +115,23 @@ void main() {
         // Multiple sampling along the direction (report 1.2.2, fig. 5 right): the
         // points at k/K of the step catch an occluder between P and the sample point
         // that the sample point alone misses (case B).
-        float v = 1.0;
-        for (int k = 1; k <= DIRECTION_STEPS; ++k) {
-            if (sample_occluded(view_depth, backface_depth, p + offset * (radius * float(k) / float(DIRECTION_STEPS)), hit)) {
-                v = 0.0;
-                break;
+        // The sample point itself (k = K) first; the points nearer P only where it is
+        // visible. The loop is absent when K = 1: on lavapipe even a one-pass loop with a
+        // break costs a quarter of the pass.
+        float v = sample_occluded(view_depth, backface_depth, p + offset * radius, hit) ? 0.0 : 1.0;
+        if (DIRECTION_STEPS > 1) {
+            for (int k = 1; k < DIRECTION_STEPS; ++k) {
+                if (v == 0.0) break;
+                if (sample_occluded(view_depth, backface_depth, p + offset * (radius * float(k) / float(DIRECTION_STEPS)), hit)) v = 0.0;
             }
         }
         visible += v;
-        if (v == 0.0 && i < 64) {
-            if (i < 32) occluders.x |= 1u << uint(i);
-            else occluders.y |= 1u << uint(i - 32);
-        }
+#if WRITE_OCCLUDER_MASK
+        // i is the same in every lane: only the bit itself depends on the pixel.
+        uint bit = v == 0.0 ? 1u : 0u;
+        if (i < 32) occluders.x |= bit << uint(i);
+        else if (i < 64) occluders.y |= bit << uint(i - 32);
+#endif
         if (SKY_IS_MAP) {
             vec3 sky_in = sky_radiance_sample(to_world_dir(w)) * cos_theta;
             sky_sum += sky_in * v;
@@ -137,7 +145,7 @@ void main() {
         vec4 a = max(lights_lo * t, vec4(0.0));
         all_lo += a;
         visible_lo += a * v;
-        if (more_than_four) {
+        if (MORE_THAN_FOUR_LIGHTS) {
             a = max(lights_hi * t, vec4(0.0));
             all_hi += a;
             visible_hi += a * v;

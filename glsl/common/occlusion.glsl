@@ -18,25 +18,26 @@ float occlusion_bias(float depth, float pixel_slope) {
 }
 
 // Whether view-space sample point s is hidden from the eye by the surface at its pixel.
-// `px` receives the pixel it projects to (valid when this returns true).
+// `px` receives the pixel it projects to, clamped to the image (meaningful when this
+// returns true). Written without early returns, as one expression: both depths are
+// fetched for every sample (a SIMD lane's fetch happens under a mask anyway), and
+// lavapipe's masked branches cost more in this loop than the fetches they would skip.
 bool sample_occluded(sampler2D front_depth, sampler2D back_depth, vec3 s, out ivec2 px) {
     vec2 uv;
-    px = ivec2(0);
     // Report 2.2.3: a sample outside the frustum has no surface point: visible.
-    if (!project_to_screen(s, uv)) return false;
+    bool on_screen = project_to_screen(s, uv);
     px = uv_to_pixel(uv);
     vec2 front_slope = texelFetch(front_depth, px, 0).rg;
     float front = front_slope.x;
-    if (is_empty_depth(front)) return false;
     float ds = -s.z;
     float bias = occlusion_bias(ds, front_slope.y);
-    if (ds <= front + bias) return false;
+    bool occluded = on_screen && !is_empty_depth(front) && ds > front + bias;
     if (USE_BACKFACE) {
-        float back = texelFetch(back_depth, px, 0).r;
         // Behind the back face: the direction passes behind a thin object.
-        if (ds > back + bias) return false;
+        float back = texelFetch(back_depth, px, 0).r;
+        occluded = occluded && ds <= back + bias;
     }
-    return true;
+    return occluded;
 }
 
 #endif

@@ -75,7 +75,12 @@ impl SsdoPass {
             &Self::inputs(c),
             &Self::outputs(c),
             0,
-            &[(3, c.shadow.is_some() as u32), (8, ctx.settings.direction_steps)],
+            &[
+                (3, c.shadow.is_some() as u32),
+                (8, ctx.settings.direction_steps),
+                // The scene's lights, on or off: toggling one needs no new pipeline.
+                (9, (ctx.scene.lights.len() > 4) as u32),
+            ],
         )?;
         Ok(SsdoPass { fullscreen })
     }
