@@ -168,6 +168,25 @@ impl Viewer {
     fn output(&self) -> String {
         self.lines.0.lock().unwrap().join("\n")
     }
+
+    /// Presses Escape and checks that the viewer quits cleanly: exit status 0 within a
+    /// minute, no validation error anywhere. Returns everything it printed.
+    fn quit_cleanly(&mut self) -> String {
+        self.xdotool(&["windowfocus", "--sync", &self.window]);
+        self.xdotool(&["key", "Escape"]);
+        let start = Instant::now();
+        let status = loop {
+            if let Some(s) = self.child.try_wait().unwrap() {
+                break s;
+            }
+            assert!(start.elapsed() < Duration::from_secs(60), "the viewer did not quit");
+            std::thread::sleep(Duration::from_millis(100));
+        };
+        let out = self.output();
+        assert!(status.success(), "the viewer failed:\n{out}");
+        assert!(!out.contains("validation:") && !out.contains("Validation Error"), "validation errors:\n{out}");
+        out
+    }
 }
 
 impl Drop for Viewer {
@@ -244,7 +263,7 @@ fn assert_matches(window: &image::RgbaImage, expected: &image::RgbaImage, what: 
 fn the_viewer_shows_what_the_headless_renderer_renders_and_follows_the_keys() {
     setup();
     let x = Xvfb::start();
-    let v = Viewer::start(&x, "320x180");
+    let mut v = Viewer::start(&x, "320x180");
     // The console's opening lines (report figure 10).
     v.wait_for(|l| l == "[ssdo] SSDO rendering - enable status: true [Press key X to switch]", "the state lines");
     v.wait_for(|l| l.contains("Light 2 - enable status: true [Press key 3 to switch]"), "the light lines");
@@ -300,20 +319,7 @@ fn the_viewer_shows_what_the_headless_renderer_renders_and_follows_the_keys() {
     v.settle(since);
 
     // Escape quits cleanly: exit status 0, no validation error anywhere.
-    v.xdotool(&["windowfocus", "--sync", &v.window]);
-    v.xdotool(&["key", "Escape"]);
-    let mut v = v;
-    let start = Instant::now();
-    let status = loop {
-        if let Some(s) = v.child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(start.elapsed() < Duration::from_secs(60), "the viewer did not quit");
-        std::thread::sleep(Duration::from_millis(100));
-    };
-    let out = v.output();
-    assert!(status.success(), "the viewer failed:\n{out}");
-    assert!(!out.contains("validation:") && !out.contains("Validation Error"), "validation errors:\n{out}");
+    v.quit_cleanly();
 }
 
 /// The swapchain is recreated a hundred times (resizes), without a crash or a validation
@@ -334,18 +340,6 @@ fn a_hundred_swapchain_recreations() {
     v.settle(since);
     let shot = v.screenshot();
     assert!(matches!(shot.dimensions(), (160, 90) | (200, 120)), "{:?}", shot.dimensions());
-    v.xdotool(&["windowfocus", "--sync", &v.window]);
-    v.xdotool(&["key", "Escape"]);
-    let start = Instant::now();
-    let status = loop {
-        if let Some(s) = v.child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(start.elapsed() < Duration::from_secs(60), "the viewer did not quit");
-        std::thread::sleep(Duration::from_millis(100));
-    };
-    let out = v.output();
-    assert!(status.success(), "the viewer failed:\n{out}");
-    assert!(!out.contains("validation:") && !out.contains("Validation Error"), "validation errors:\n{out}");
+    let out = v.quit_cleanly();
     assert!(out.matches("presented").count() >= 100);
 }
