@@ -147,8 +147,13 @@ pub fn evaluate(
             height: h,
             rgb: radiance.data.chunks(radiance.channels as usize).map(|t| [t[0], t[1], t[2]]).collect(),
         };
-        let picture = r.read_display()?;
-        let picture: Vec<u8> = picture.pixels().flat_map(|p| [p.0[0], p.0[1], p.0[2]]).collect();
+        // The sRGB picture FLIP compares is encoded here from the read-back radiance, by
+        // the same function as the reference's. The display pass's sRGB attachment is
+        // encoded by the driver, and its rounding is not the exact curve: for the dim
+        // sky-lit default scene at exposure 4, PBR's mean FLIP was 0.3802 through the
+        // attachment (0.3695 in an earlier session's run of the same images) and is
+        // 0.3568 this way. The metric should measure the renderer, not the driver.
+        let picture = test.to_srgb8(s.exposure);
         let e = rmse(reference, &test);
         let (mean_flip, map) = flip(&reference_srgb, &picture, w, h);
         heatmaps(&label, &map)?;

@@ -30,14 +30,15 @@ fn row<'a>(rows: &'a [EvalRow], point: &[(&str, &str)]) -> &'a EvalRow {
 }
 
 /// Nothing occludes anything in the calibration scene: PBR mode must agree with the
-/// path tracer's direct light. Measured here: RMSE 0.0032, FLIP 0.027 (edges and the
-/// reference's noise); the tolerance is three times that.
+/// path tracer's direct light. Measured here: RMSE 0.0032, FLIP 0.0027 (edges and the
+/// reference's noise); the tolerances are about three times that. (FLIP was 0.027 while
+/// eval took the display pass's sRGB image: the driver's encoding, not the renderer.)
 #[test]
 fn pbr_matches_the_path_tracer_when_nothing_occludes() {
     let rows = run("tests/scenes/calibration.toml", "tests/references/calibration_d2.exr", &[], &["mode=pbr"]);
     let r = &rows[0];
     assert!(r.rmse < 0.01, "RMSE {} against the depth-2 reference", r.rmse);
-    assert!(r.flip < 0.08, "FLIP {} against the depth-2 reference", r.flip);
+    assert!(r.flip < 0.008, "FLIP {} against the depth-2 reference", r.flip);
 }
 
 /// The Cornell box, sky and one light: SSDO's error is below the unoccluded PBR mode's
