@@ -61,16 +61,14 @@ vec3 view_ray(vec2 uv) { return normalize(view_position(uv, 1.0)); }
 // Projects view-space `p` to screen `uv`. False when `p` is behind the near plane or
 // outside the frustum: report 2.2.3 counts such samples as visible.
 // The inverse of view_position for a symmetric frustum, in a few operations instead of
-// a matrix product (it runs once per sample), and without a branch: lavapipe runs a
-// branch as masked SIMD code, which in the sample loops costs more than the maths.
+// a matrix product (it runs once per sample).
 bool project_to_screen(vec3 p, out vec2 uv) {
-    float depth = -p.z;
-    // Dividing by at least the near distance keeps uv finite for points at or behind the
-    // eye; those are reported outside anyway.
-    float inv_depth = 1.0 / max(depth, frame.camera.x);
+    uv = vec2(-1.0);
+    if (-p.z < frame.camera.x) return false;
+    float inv_depth = -1.0 / p.z;
     vec2 ndc = vec2(p.x / (frame.camera.z * frame.camera.w), -p.y / frame.camera.z) * inv_depth;
     uv = ndc * 0.5 + 0.5;
-    return depth >= frame.camera.x && all(greaterThanEqual(uv, vec2(0.0))) && all(lessThan(uv, vec2(1.0)));
+    return all(greaterThanEqual(uv, vec2(0.0))) && all(lessThan(uv, vec2(1.0)));
 }
 
 ivec2 uv_to_pixel(vec2 uv) {

@@ -18,26 +18,28 @@ float occlusion_bias(float depth, float pixel_slope) {
 }
 
 // Whether view-space sample point s is hidden from the eye by the surface at its pixel.
-// `px` receives the pixel it projects to, clamped to the image (meaningful when this
-// returns true). Written without early returns, as one expression: both depths are
-// fetched for every sample (a SIMD lane's fetch happens under a mask anyway), and
-// lavapipe's masked branches cost more in this loop than the fetches they would skip.
+// `px` receives the pixel it projects to (valid when this returns true).
+// The early returns stay: a branch-free version (with a branch-free project_to_screen)
+// made the DO pass 3 % faster, but under it lavapipe 22.3's resident memory grew by 8 MB
+// over the 10,000-frame soak (tests/soak.rs), against 0.3 MB with this one.
 bool sample_occluded(sampler2D front_depth, sampler2D back_depth, vec3 s, out ivec2 px) {
     vec2 uv;
+    px = ivec2(0);
     // Report 2.2.3: a sample outside the frustum has no surface point: visible.
-    bool on_screen = project_to_screen(s, uv);
+    if (!project_to_screen(s, uv)) return false;
     px = uv_to_pixel(uv);
     vec2 front_slope = texelFetch(front_depth, px, 0).rg;
     float front = front_slope.x;
+    if (is_empty_depth(front)) return false;
     float ds = -s.z;
     float bias = occlusion_bias(ds, front_slope.y);
-    bool occluded = on_screen && !is_empty_depth(front) && ds > front + bias;
+    if (ds <= front + bias) return false;
     if (USE_BACKFACE) {
-        // Behind the back face: the direction passes behind a thin object.
         float back = texelFetch(back_depth, px, 0).r;
-        occluded = occluded && ds <= back + bias;
+        // Behind the back face: the direction passes behind a thin object.
+        if (ds > back + bias) return false;
     }
-    return occluded;
+    return true;
 }
 
 #endif
