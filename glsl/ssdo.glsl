@@ -103,7 +103,9 @@ void main() {
     float cos_visible = 0.0;
     float cos_all = 0.0;
     float visible = 0.0;
+#if WRITE_OCCLUDER_MASK
     uvec2 occluders = uvec2(0u);
+#endif
     for (int i = 0; i < count; ++i) {
         vec4 s = texelFetch(sample_directions, ivec3(tile_px, i), 0);
         vec3 offset = frame_n * s.xyz;           // lambda_i * w_i in view space
