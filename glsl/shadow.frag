@@ -2,6 +2,7 @@
 // Shadow result pass (report 2.1 step 10, 2.2.5, 1.2.4): per shadow-casting light, the
 // depth comparison against its cube shadow map with a slope-scaled bias
 //   bias = max(bias_min, patchSize * 0.5 * tan(alpha)),
+// at a point moved off the surface along its normal by a texel-sized normal offset,
 // and the DO correction of Peter Panning: K samples between P and P + b*l are tested
 // with the DO occluder test; if any is an occluder, P is in shadow.
 #include "frame.glsl"
@@ -46,16 +47,35 @@ void main() {
     // shadow is needed; marking it unshadowed keeps the blur from spreading a
     // shadow onto lit neighbours across the terminator.
     if (cos_a <= 0.0) { out_shadow = result; return; }
-    // tan(alpha) grows without bound at grazing light; beyond 10 (84 degrees) the
-    // bias would push shadows off entirely, so it is capped there.
-    float tan_a = min(sqrt(max(1.0 - cos_a * cos_a, 0.0)) / cos_a, 10.0);
-    float d = dist / range;
+    float sin_a = sqrt(max(1.0 - cos_a * cos_a, 0.0));
+    // The report's slope bias (2.2.5): tan(alpha) grows without bound at grazing light;
+    // beyond 10 (84 degrees) the bias would push shadows off entirely, so it is capped
+    // there, which is why it alone cannot hold at grazing incidence.
+    float tan_a = min(sin_a / cos_a, 10.0);
+    // Normal offset: the lookup point moves off the surface along n by a multiple of
+    // the world size of one shadow-map texel at the receiver (2 dist / face_size bounds
+    // it anywhere on a 90-degree face) times sin(alpha). On a planar receiver the map
+    // stores the distance where a texel's centre ray meets the plane; it differs from
+    // the distance where the ray through P' meets it by at most sin(alpha) times their
+    // separation on the plane (the distance to the light is convex along the plane, with
+    // gradient sin(alpha)), i.e. by at most 0.71 texel * sin(alpha) / cos(alpha), while
+    // P' lies offset / cos(alpha) in front of the plane along its ray. An offset of at
+    // least 0.71 texel * sin(alpha) therefore leaves no acne at any angle; the default
+    // 1.5 keeps a factor of two for curved receivers and the normal's half precision.
+    float texel_world = 2.0 * dist / face_size;
+    vec3 p_lookup = p + n * (frame.shadow_receiver.x * texel_world * sin_a);
+    vec3 to_light_lookup = frame.shadow_light[k].xyz - p_lookup;
+    float dist_lookup = length(to_light_lookup);
+    float d = dist_lookup / range;
     // patchSize is the size of one shadow-map texel in the map's depth units: a
     // 90-degree face spans 2 d over face_size texels.
     float patch_size = 2.0 * d / face_size;
     float bias = max(frame.shadow.z, patch_size * 0.5 * tan_a * frame.shadow.w);
+    // A light within the offset of the surface could put P' on it: the floor keeps the
+    // direction finite (any face then serves; such a light lights P fully anyway).
+    l = to_light_lookup / max(dist_lookup, 1e-30);
     int face = cube_face(-l);
-    vec4 clip = frame.shadow_view_proj[k * 6 + face] * vec4(p, 1.0);
+    vec4 clip = frame.shadow_view_proj[k * 6 + face] * vec4(p_lookup, 1.0);
     vec2 uv = clip.xy / clip.w * 0.5 + 0.5;
     // texelFetch: nearest texel, no sampler state (the map holds distances, not
     // colours to filter).
@@ -66,11 +86,12 @@ void main() {
         // The bias hides occluders closer than b = bias * range along l: look for
         // them on screen with the DO occluder test (depth peeling included).
         vec3 l_view = mat3(frame.view) * l;
+        vec3 p_view_lookup = (frame.view * vec4(p_lookup, 1.0)).xyz;
         float b = bias * range;
         int samples = frame.shadow_counts.y;
         for (int i = 1; i <= samples; ++i) {
             ivec2 hit;
-            vec3 s = p_view + l_view * (b * float(i) / float(samples));
+            vec3 s = p_view_lookup + l_view * (b * float(i) / float(samples));
             if (sample_occluded(view_depth, backface_depth, s, hit)) {
                 shadowed = 1.0;
                 break;

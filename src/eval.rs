@@ -27,6 +27,21 @@ impl LinearImage {
     /// Reads an EXR (any channel layout `image` decodes), rejecting non-finite texels.
     pub fn load_exr(path: &Path) -> Result<LinearImage> {
         let img = image::open(path).map_err(|e| Error::input(path, None, format!("not a readable EXR image: {e}")))?;
+        // A reference holds linear radiance as floats. An 8- or 16-bit integer image
+        // (PNG, JPEG, ...) holds display values, sRGB-encoded and clipped at 1: read as
+        // radiance it would give errors of the size of the image itself.
+        if !matches!(img.color(), image::ColorType::Rgb32F | image::ColorType::Rgba32F) {
+            let format = image::ImageFormat::from_path(path).ok().map(|f| format!("{f:?}")).unwrap_or("unknown".into());
+            return Err(Error::input(
+                path,
+                None,
+                format!(
+                    "the reference must hold linear radiance as floating-point values (an OpenEXR file such as \
+                     tools/reference/ makes), but this is a {:?} image of format {format}: display values, not radiance",
+                    img.color()
+                ),
+            ));
+        }
         let rgb32 = img.to_rgb32f();
         let (width, height) = rgb32.dimensions();
         if width == 0 || height == 0 {
@@ -47,6 +62,14 @@ impl LinearImage {
     pub fn to_srgb8(&self, exposure: f32) -> Vec<u8> {
         self.rgb.iter().flat_map(|t| t.map(|v| linear_to_srgb8(v * exposure))).collect()
     }
+}
+
+/// The RGB of each texel of a read-back radiance target (three or four channels).
+fn rgb_of(px: &crate::TargetPixels) -> Result<Vec<[f32; 3]>> {
+    if px.channels < 3 {
+        return Err(Error::Settings(format!("{} has {} channel(s), not RGB radiance", px.target.name(), px.channels)));
+    }
+    Ok(px.data.chunks_exact(px.channels as usize).map(|t| [t[0], t[1], t[2]]).collect())
 }
 
 /// Root-mean-square difference of linear RGB over all pixels and channels.
@@ -142,11 +165,7 @@ pub fn evaluate(
             crate::render::outputs::find("final").expect("the frame is an output"),
             s.mode,
         ))?;
-        let test = LinearImage {
-            width: w,
-            height: h,
-            rgb: radiance.data.chunks(radiance.channels as usize).map(|t| [t[0], t[1], t[2]]).collect(),
-        };
+        let test = LinearImage { width: w, height: h, rgb: rgb_of(&radiance)? };
         // The sRGB picture FLIP compares is encoded here from the read-back radiance, by
         // the same function as the reference's. The display pass's sRGB attachment is
         // encoded by the driver, and its rounding is not the exact curve: for the dim

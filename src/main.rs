@@ -68,7 +68,7 @@ struct EvalArgs {
 }
 
 fn eval(args: &EvalArgs) -> Result<()> {
-    let scene = load_scene(args.frame.scene.as_deref())?;
+    let scene = load_scene(&args.frame)?;
     let settings = settings_for(&scene, &args.frame, None)?;
     let reference = ssdo::eval::LinearImage::load_exr(&args.reference)?;
     let sweeps = if args.sweep.is_empty() { vec!["mode=ssdo,ssao,pbr".to_string()] } else { args.sweep.clone() };
@@ -176,7 +176,7 @@ fn progress_bar(total: u64) -> indicatif::ProgressBar {
 
 fn bench(args: &BenchArgs) -> Result<()> {
     let (width, height) = parse_size(&args.size)?;
-    let scene = load_scene(args.frame.scene.as_deref())?;
+    let scene = load_scene(&args.frame)?;
     let settings = settings_for(&scene, &args.frame, None)?;
     ssdo::plan_for_scene(&scene, &settings)?;
     let axes = args.sweep.iter().map(|s| ssdo::bench::SweepAxis::parse(s)).collect::<ssdo::Result<Vec<_>>>()?;
@@ -297,7 +297,7 @@ fn plot_sweep(rows: &[ssdo::bench::SweepRow], path: &Path) -> Result<()> {
 
 fn passes(args: &PassesArgs) -> Result<()> {
     let (width, height) = parse_size(&args.size)?;
-    let scene = load_scene(args.frame.scene.as_deref())?;
+    let scene = load_scene(&args.frame)?;
     let settings = settings_for(&scene, &args.frame, None)?;
     let plan = ssdo::plan_for_scene(&scene, &settings)?;
     println!("frame of {} at {width}x{height}: {}", scene.source.display(), settings);
@@ -352,7 +352,7 @@ struct ViewArgs {
 
 fn view(args: &ViewArgs) -> Result<()> {
     let (width, height) = parse_size(&args.size)?;
-    let scene = load_scene(args.frame.scene.as_deref())?;
+    let scene = load_scene(&args.frame)?;
     let settings = settings_for(&scene, &args.frame, None)?;
     ssdo::plan_for_scene(&scene, &settings)?;
     ssdo::viewer::run(scene, settings, ssdo::viewer::ViewerOptions { width, height, log_frames: args.log_frames })?;
@@ -376,6 +376,15 @@ struct FrameArgs {
     /// Any setting as key=value (repeatable); see the README for the list.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Camera position, replacing the scene's (near and far widen to keep the scene).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    eye: Option<String>,
+    /// The point the camera looks at, replacing the scene's.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    target: Option<String>,
+    /// Vertical field of view in degrees, replacing the scene's.
+    #[arg(long, value_name = "DEGREES", allow_hyphen_values = true)]
+    fov: Option<String>,
 }
 
 #[derive(Args)]
@@ -415,11 +424,43 @@ fn parse_size(text: &str) -> Result<(u32, u32)> {
     Ok((w, h))
 }
 
-fn load_scene(path: Option<&Path>) -> Result<Scene> {
-    Ok(match path {
+/// The scene of `args`, with the camera flags applied.
+fn load_scene(args: &FrameArgs) -> Result<Scene> {
+    let mut scene = match args.scene.as_deref() {
         Some(p) => Scene::load(p)?,
         None => Scene::builtin()?,
-    })
+    };
+    let eye = args.eye.as_deref().map(|t| parse_vec3("--eye", t)).transpose()?;
+    let target = args.target.as_deref().map(|t| parse_vec3("--target", t)).transpose()?;
+    let fov = match args.fov.as_deref() {
+        Some(t) => Some(
+            t.trim()
+                .parse::<f32>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .with_context(|| format!("--fov: \"{t}\" is not a number"))?,
+        ),
+        None => None,
+    };
+    scene.set_view(eye, target, fov).map_err(|e| {
+        let flags: Vec<&str> = [(eye.is_some(), "--eye"), (target.is_some(), "--target"), (fov.is_some(), "--fov")]
+            .iter()
+            .filter(|(set, _)| *set)
+            .map(|(_, f)| *f)
+            .collect();
+        anyhow::anyhow!("{}: {e}", flags.join("/"))
+    })?;
+    Ok(scene)
+}
+
+/// Parses `X,Y,Z` (three finite numbers).
+fn parse_vec3(flag: &str, text: &str) -> Result<glam::Vec3> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let numbers: Option<Vec<f32>> = parts.iter().map(|p| p.parse::<f32>().ok().filter(|v| v.is_finite())).collect();
+    match numbers.as_deref() {
+        Some([x, y, z]) => Ok(glam::Vec3::new(*x, *y, *z)),
+        _ => bail!("{flag}: expected three finite numbers X,Y,Z such as 1.5,2,-3, got \"{text}\""),
+    }
 }
 
 /// The scene's settings, then the flags, then each --set in order.
@@ -464,7 +505,7 @@ fn render(args: &RenderArgs) -> Result<()> {
         return Ok(());
     }
     let (width, height) = parse_size(&args.size)?;
-    let scene = load_scene(args.frame.scene.as_deref())?;
+    let scene = load_scene(&args.frame)?;
     let settings = settings_for(&scene, &args.frame, args.output.as_deref())?;
     ssdo::plan_for_scene(&scene, &settings)?;
     check_writable(&args.out)?;
@@ -512,11 +553,18 @@ fn render(args: &RenderArgs) -> Result<()> {
 /// Writes linear floats as an RGBA EXR (one channel is repeated into RGB).
 fn write_exr(path: &Path, px: &ssdo::TargetPixels) -> Result<()> {
     let mut rgba = Vec::with_capacity((px.width * px.height * 4) as usize);
-    for t in px.data.chunks(px.channels as usize) {
-        match t.len() {
-            1 => rgba.extend_from_slice(&[t[0], t[0], t[0], 1.0]),
-            _ => rgba.extend_from_slice(&[t[0], t[1], t[2], if px.target == Target::Final { 1.0 } else { t[3] }]),
-        }
+    // Every channel count a target can have maps to RGBA by its own rule: one channel
+    // is grey, two (view depth and its change) fill R and G, three leave alpha opaque.
+    // The frame's alpha is coverage, not a value, so its EXR is opaque.
+    for t in px.data.chunks_exact(px.channels.max(1) as usize) {
+        let texel = match *t {
+            [v] => [v, v, v, 1.0],
+            [r, g] => [r, g, 0.0, 1.0],
+            [r, g, b] => [r, g, b, 1.0],
+            [r, g, b, a, ..] => [r, g, b, if px.target == Target::Final { 1.0 } else { a }],
+            [] => [0.0, 0.0, 0.0, 1.0],
+        };
+        rgba.extend_from_slice(&texel);
     }
     let img = image::Rgba32FImage::from_raw(px.width, px.height, rgba).context("EXR buffer size")?;
     ssdo::write_atomically(path, |tmp| {

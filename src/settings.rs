@@ -40,6 +40,20 @@ impl LightSelection {
         }
     }
 
+    /// Checks that every listed light exists among `count` scene lights.
+    pub fn check(&self, count: usize) -> Result<(), String> {
+        let LightSelection::Only(list) = self else { return Ok(()) };
+        match list.iter().find(|i| **i >= count) {
+            Some(bad) if count == 0 => Err(format!("lights: light {bad} does not exist (the scene has no lights)")),
+            Some(bad) => Err(format!(
+                "lights: light {bad} does not exist (the scene has {count} light{}, numbered 0 to {})",
+                if count == 1 { "" } else { "s" },
+                count - 1
+            )),
+            None => Ok(()),
+        }
+    }
+
     /// Switches light `index` on or off, given `count` lights in the scene.
     pub fn toggle(&mut self, index: usize, count: usize) {
         let mut on: Vec<usize> = (0..count).filter(|i| self.is_on(*i)).collect();
@@ -111,6 +125,9 @@ pub struct Settings {
     pub shadow_bias_min: f32,
     /// Scale of the slope term patchSize·0.5·tan α of §2.2.5 (0: bias_min alone).
     pub shadow_slope_bias: f32,
+    /// Normal offset of the shadow lookup, in shadow-map texels at the receiver (times
+    /// sin α); 0 leaves the report's slope bias alone.
+    pub shadow_normal_offset: f32,
     /// Side in texels of each cube-map face.
     pub shadow_map_size: u32,
     /// K: samples of the DO shadow correction between P and P + b·l.
@@ -147,6 +164,7 @@ impl Default for Settings {
             bounce_source: BounceSource::Raw,
             shadow_bias_min: 0.0005,
             shadow_slope_bias: 1.0,
+            shadow_normal_offset: 1.5,
             shadow_map_size: 512,
             shadow_samples: 4,
             output: "final".into(),
@@ -179,6 +197,7 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("bounce_source", "raw | blurred: which L_dir the bounce reads"),
     ("shadow_bias_min", "bias_min of the shadow test, in units of the light's range (>= 0)"),
     ("shadow_slope_bias", "scale of the slope-scaled bias term (0 = off)"),
+    ("shadow_normal_offset", "normal offset of the shadow lookup in shadow-map texels (0..=8; 0 = slope bias alone)"),
     ("shadow_map_size", "cube face side in texels (16..=4096)"),
     ("shadow_samples", "K samples of the DO shadow correction (1..=32)"),
     ("output", "buffer to show (see --list-outputs)"),
@@ -293,6 +312,7 @@ impl Settings {
             }
             "shadow_bias_min" => self.shadow_bias_min = parse_f32(key, value, 0.0, 1.0)?,
             "shadow_slope_bias" => self.shadow_slope_bias = parse_f32(key, value, 0.0, 100.0)?,
+            "shadow_normal_offset" => self.shadow_normal_offset = parse_f32(key, value, 0.0, 8.0)?,
             "shadow_map_size" => self.shadow_map_size = parse_u32(key, value, 16, 4096)?,
             "shadow_samples" => self.shadow_samples = parse_u32(key, value, 1, 32)?,
             "output" => self.output = value.trim().to_string(),
@@ -350,6 +370,7 @@ impl Settings {
             },
             "shadow_bias_min" => self.shadow_bias_min.to_string(),
             "shadow_slope_bias" => self.shadow_slope_bias.to_string(),
+            "shadow_normal_offset" => self.shadow_normal_offset.to_string(),
             "shadow_map_size" => self.shadow_map_size.to_string(),
             "shadow_samples" => self.shadow_samples.to_string(),
             "output" => self.output.clone(),
@@ -394,6 +415,16 @@ mod tests {
         assert!(parse_samples("0x0").unwrap_err().contains("at least 1"));
         assert!(parse_samples("4").is_err());
         assert!(parse_samples("64x64").unwrap_err().contains("at most"));
+    }
+
+    #[test]
+    fn lights_beyond_the_scene_are_refused() {
+        let mut s = Settings::default();
+        s.apply("lights=0,9").unwrap();
+        let e = s.lights.check(3).unwrap_err();
+        assert!(e.contains("light 9 does not exist") && e.contains("0 to 2"), "{e}");
+        assert!(s.lights.check(10).is_ok() && LightSelection::All.check(0).is_ok());
+        assert!(s.lights.check(0).unwrap_err().contains("no lights"));
     }
 
     #[test]

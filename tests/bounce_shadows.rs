@@ -182,9 +182,14 @@ fn three_lights_give_three_shadows_and_nothing_darker_than_all_shadowed() {
         let mut none = rendered(&device, &scene, &settings(&scene, &["lights=none", &blur_setting]), w, h);
         let limit = none.read_target(Target::Final).unwrap();
         let mut darker = 0;
+        // Half-float storage rounds to 1/1024 relative. With the blur on, the blurred DO
+        // ratio also mixes in neighbours' ratios, which with the lights on weight the
+        // lights' lobes: under a sphere's contact, where every light is shadowed, that
+        // moves a pixel by up to 0.6 % (seen with the normal-offset shadow test, whose
+        // shadow edges differ from the slope bias's by a texel). 1 % bounds it.
+        let tolerance = if blur == "on" { 1e-2 } else { 2e-3 };
         for (a, b) in image.data.chunks(4).zip(limit.data.chunks(4)) {
-            // Half-float storage rounds to 1/1024 relative; anything beyond is real.
-            if luminance(a) < luminance(b) * (1.0 - 2e-3) - 1e-4 {
+            if luminance(a) < luminance(b) * (1.0 - tolerance) - 1e-4 {
                 darker += 1;
             }
         }
@@ -217,18 +222,84 @@ fn the_do_correction_closes_the_peter_panning_gap() {
         let f = |m: &[bool]| mean_over(&s, m, |t| t[0]);
         (f(&contact), f(&shadow_body), f(&lit), count(&contact))
     };
-    let (gap, body, lit, n) = measure(&["shadow_correction=off"]);
+    // The report's bias alone (no normal offset, which narrows the gap too: the lifted
+    // lookup point's ray meets the ball higher up).
+    let (gap, body, lit, n) = measure(&["shadow_correction=off", "shadow_normal_offset=0"]);
     println!("bias only: contact {gap:.3} ({n} px), shadow body {body:.3}, lit plane {lit:.3}");
     assert!(n >= 10);
     assert!(gap < 0.2, "bias alone should leave the contact region lit, shadowed fraction {gap}");
     assert!(body > 0.95 && lit < 0.01);
+    let (narrowed, _, _, _) = measure(&["shadow_correction=off"]);
+    println!("bias and normal offset: contact {narrowed:.3}");
+    assert!(narrowed >= gap, "the normal offset must not widen the gap ({gap} -> {narrowed})");
     let (fixed, body, lit, _) = measure(&["shadow_correction=on"]);
     println!("DO correction: contact {fixed:.3}, shadow body {body:.3}, lit plane {lit:.3}");
     assert!(fixed > 0.95, "the DO correction should shadow the contact region, fraction {fixed}");
     assert!(body > 0.95 && lit < 0.01, "the correction must not shadow the lit plane ({lit})");
-    let (_, _, acne, _) = measure(&["shadow_correction=off", "shadow_bias_min=0", "shadow_slope_bias=0"]);
+    let (_, _, acne, _) =
+        measure(&["shadow_correction=off", "shadow_bias_min=0", "shadow_slope_bias=0", "shadow_normal_offset=0"]);
     println!("no bias: lit plane {acne:.3} shadowed (acne)");
     assert!(acne > 0.2, "without any bias the lit plane should show acne, fraction {acne}");
+    assert_clean(&device);
+}
+
+/// Shadow acne at grazing light (issue 15): a wall and a floor lit at grazing angles by
+/// a light beside them, and a ball on the floor. With the default normal offset no
+/// pixel that the light sees is shadowed, while the ball's shadow (its contact
+/// included) stays; the report's slope bias alone (normal offset 0) shows the acne, so
+/// the scene does test what it is for.
+#[test]
+fn grazing_light_on_a_wall_shows_no_acne_and_keeps_the_contact_shadow() {
+    let device = device();
+    let scene = Scene::load(&asset("tests/scenes/grazing_wall.toml")).unwrap();
+    let light = scene.lights[0].position;
+    let (centre, radius) = (Vec3::new(4.0, 0.8, 3.0), 0.8);
+    let (w, h) = (640, 360);
+    let measure = |cfg: &[&str]| {
+        let mut r = rendered(&device, &scene, &settings(&scene, cfg), w, h);
+        let pos = world_positions(&mut r);
+        let s = r.read_target(Target::ShadowRaw).unwrap();
+        let wall = |p: Vec3| p.z.abs() < 0.01 && p.y > 0.05;
+        let floor = |p: Vec3| p.y.abs() < 0.01 && p.z > 0.05;
+        // The shadow's edge is uncertain by a shadow-map texel at the ball (2 · 13 / 512
+        // = 0.05 units) plus the normal offset's shift of the lookup ray (1.5 texels at
+        // the receiver): lit pixels are those whose segment to the light clears the ball
+        // by 0.15, shadowed ones those whose segment passes 0.05 inside it.
+        let margin = 0.05;
+        let seen = |p: Vec3| !segment_hits_sphere(p, light, centre, radius + 0.15);
+        let lit_wall = region(&pos, |p| wall(p) && p.x > light.x + 0.5 && seen(p));
+        let lit_floor = region(&pos, |p| floor(p) && seen(p) && (p - centre).length() > radius + 0.3);
+        let shadow = region(&pos, |p| floor(p) && segment_hits_sphere(p, light, centre, radius - margin));
+        // Within 0.4 of the point where the ball touches the floor, on the side away from
+        // the light, where the segment to the light passes well inside the ball.
+        let contact = region(&pos, |p| {
+            let from_contact = (p - centre.with_y(0.0)).length();
+            floor(p)
+                && segment_hits_sphere(p, light, centre, radius - 0.02)
+                && from_contact < 0.4
+                && from_contact > 0.03
+        });
+        let shadowed = |m: &[bool]| {
+            let n = count(m).max(1);
+            m.iter().enumerate().filter(|(i, on)| **on && s.data[i * 4] > 0.5).count() as f32 / n as f32
+        };
+        for (name, m, least) in
+            [("lit wall", &lit_wall, 2000), ("lit floor", &lit_floor, 2000), ("shadow", &shadow, 100)]
+        {
+            assert!(count(m) >= least, "{name}: only {} pixels", count(m));
+        }
+        assert!(count(&contact) >= 10, "contact: {} pixels", count(&contact));
+        (shadowed(&lit_wall), shadowed(&lit_floor), shadowed(&shadow), shadowed(&contact))
+    };
+    let (wall, floor, shadow, contact) = measure(&[]);
+    println!("defaults: shadowed fraction of lit wall {wall:.4}, lit floor {floor:.4}; shadow {shadow:.3}, contact {contact:.3}");
+    assert_eq!(wall, 0.0, "{wall} of the lit wall is marked in shadow (acne)");
+    assert_eq!(floor, 0.0, "{floor} of the lit floor is marked in shadow (acne)");
+    assert!(shadow > 0.97, "the ball's shadow is only {shadow} shadowed");
+    assert!(contact > 0.95, "the contact shadow is only {contact} shadowed");
+    let (wall, floor, _, _) = measure(&["shadow_normal_offset=0"]);
+    println!("slope bias alone: shadowed fraction of lit wall {wall:.4}, lit floor {floor:.4}");
+    assert!(wall > 0.1, "without the normal offset the grazing wall should show acne ({wall})");
     assert_clean(&device);
 }
 

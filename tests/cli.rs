@@ -147,3 +147,120 @@ fn unwritable_output_and_missing_scene_fail_clearly() {
     assert!(!o.status.success());
     assert!(text(&o).contains("no-such-scene.toml"), "{}", text(&o));
 }
+
+/// A box of side 2 around the origin whose faces point inwards: a room, modelled to be
+/// seen from inside.
+fn write_room_obj(path: &Path) {
+    let mut text = String::from("# a closed room, faces wound to face inwards\n");
+    for z in [-1, 1] {
+        for y in [-1, 1] {
+            for x in [-1, 1] {
+                text.push_str(&format!("v {x} {y} {z}\n"));
+            }
+        }
+    }
+    // Vertex k has x = bit 0, y = bit 1, z = bit 2 (1-based in the file). Each quad is
+    // counter-clockwise seen from inside the box.
+    for f in ["1 2 4 3", "5 7 8 6", "1 5 6 2", "3 4 8 7", "1 3 7 5", "2 6 8 4"] {
+        text.push_str(&format!("f {f}\n"));
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+/// The camera flags put the eye inside a bare OBJ of a room (framed from outside by
+/// default): every pixel then sees a wall, at a depth no larger than the room's
+/// diagonal; the two-channel view depth writes as an EXR without a panic (issue 15).
+#[test]
+fn camera_flags_look_inside_a_bare_obj_and_view_depth_writes_as_exr() {
+    let dir = scratch("camera");
+    let obj = dir.join("room.obj");
+    write_room_obj(&obj);
+    let png = dir.join("inside.png");
+    let exr = dir.join("depth.exr");
+    let o = ssdo(&[
+        "render",
+        obj.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "96x54",
+        "--eye",
+        "0,0,0.5",
+        "--target",
+        "0,0,-1",
+        "--fov",
+        "70",
+        "--output",
+        "view_depth",
+        "--exr",
+        exr.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(!text(&o).contains("panicked"));
+    let depth = image::open(&exr).expect("an EXR").to_rgba32f();
+    assert_eq!(depth.dimensions(), (96, 54));
+    let diagonal = 2.0 * 3f32.sqrt();
+    for p in depth.pixels() {
+        let [d, change, b, a] = p.0;
+        assert!(d > 0.0 && d <= diagonal, "every pixel sees a wall of the room: depth {d}");
+        assert!(change.is_finite() && b == 0.0 && a == 1.0, "R = depth, G = its change: {:?}", p.0);
+    }
+    // The wall straight ahead is 1.5 away along the view axis.
+    let centre = depth.get_pixel(48, 27).0[0];
+    assert!((centre - 1.5).abs() < 0.02, "depth at the centre {centre}");
+}
+
+/// An albedo above 1 would create energy: it renders, clamped, with a warning that
+/// names the material, the value and the scene line (issue 15).
+#[test]
+fn an_albedo_above_one_is_clamped_with_a_warning() {
+    let dir = scratch("albedo");
+    let scene = dir.join("bright.toml");
+    std::fs::write(
+        &scene,
+        "[camera]\neye = [0, 1, 5]\ntarget = [0, 0, 0]\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nalbedo = 2.0\n\
+         [[light]]\nposition = [0, 3, 3]\nintensity = 10\n",
+    )
+    .unwrap();
+    let png = dir.join("bright.png");
+    let o = ssdo(&["render", scene.to_str().unwrap(), "-o", png.to_str().unwrap(), "--size", "64x36"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let t = text(&o);
+    let warning = t
+        .lines()
+        .find(|l| l.contains("material") && l.contains("albedo"))
+        .unwrap_or_else(|| panic!("no warning:\n{t}"));
+    assert!(warning.contains("WARN"), "{warning}");
+    assert!(warning.contains("bright.toml:4") && warning.contains("sphere 0"), "names line and material: {warning}");
+    assert!(warning.contains("[2, 2, 2]") && warning.contains("[1, 1, 1]"), "value and clamp: {warning}");
+}
+
+/// `eval` takes a reference of linear radiance: an 8-bit sRGB PNG is refused by name
+/// before anything renders or is written (issue 15).
+#[test]
+fn eval_refuses_an_srgb_png_as_reference() {
+    let dir = scratch("eval-png");
+    let reference = dir.join("reference.png");
+    image::RgbImage::from_pixel(64, 36, image::Rgb([128, 128, 128])).save(&reference).unwrap();
+    let csv = dir.join("eval.csv");
+    let plot = dir.join("eval.png");
+    let o = ssdo(&[
+        "eval",
+        "--reference",
+        reference.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+        "--frames",
+        "1",
+        "--warmup",
+        "0",
+    ]);
+    assert!(!o.status.success(), "{}", text(&o));
+    assert_eq!(o.status.code(), Some(1));
+    let t = text(&o);
+    assert!(t.contains("reference.png") && t.contains("floating-point") && t.contains("Png"), "{t}");
+    assert!(!t.contains("panicked"), "{t}");
+    assert_eq!(leftovers(&dir), vec!["reference.png".to_string()], "nothing else written");
+}

@@ -29,6 +29,7 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     vec4 occlusion;   // SSAO view-direction offset, min light distance, A_s (equation 3), unused
     vec4 shadow;      // light range (distance stored as d / range), face size, bias_min, slope-bias scale
     ivec4 shadow_counts; // shadowed lights, K correction samples, unused, unused
+    vec4 shadow_receiver; // normal offset of the lookup in shadow-map texels at the receiver, unused x3
     vec4 shadow_light[MAX_SHADOWED_LIGHTS];               // world position of each shadow slot's light
     mat4 shadow_view_proj[MAX_SHADOWED_LIGHTS * 6];       // cube faces +X -X +Y -Y +Z -Z per slot
     PointLight lights[MAX_LIGHTS];

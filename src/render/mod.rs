@@ -318,6 +318,7 @@ pub fn fixed_sizes(scene: &Scene, settings: &Settings) -> FixedSizes {
 
 /// The plan of `settings` for `scene` (which lights get shadow maps).
 pub fn plan_for_scene(scene: &Scene, settings: &Settings) -> Result<FramePlan> {
+    settings.lights.check(scene.lights.len()).map_err(Error::Settings)?;
     plan_frame(settings, uniforms::shadowed_lights(scene, settings).len())
 }
 
@@ -441,6 +442,7 @@ impl Renderer {
         options: RendererOptions,
     ) -> Result<Renderer> {
         check_size(&device, width, height)?;
+        settings.lights.check(scene.lights.len()).map_err(Error::Settings)?;
         let samples = settings.sample_count();
         if samples > device.max_array_layers() {
             return Err(Error::Settings(format!(
@@ -881,10 +883,13 @@ impl Renderer {
     /// The shown image as sRGB bytes.
     pub fn read_display(&mut self) -> Result<image::RgbaImage> {
         let px = self.read_target(Target::Display)?;
+        if px.channels != 4 {
+            return Err(Error::Settings(format!("display read-back has {} channels, not RGBA", px.channels)));
+        }
         // read_target decodes sRGB to linear; encode back for the 8-bit picture.
         let bytes: Vec<u8> = px
             .data
-            .chunks(4)
+            .chunks_exact(4)
             .flat_map(|c| {
                 [
                     linear_to_srgb8(c[0]),
@@ -987,6 +992,7 @@ fn decode(format: vk::Format, bytes: &[u8]) -> (u32, Vec<f32>) {
                 })
                 .collect(),
         ),
+        // R8G8B8A8_UNORM (the shadow factors, the material) and any other 4×8-bit format.
         _ => (4, bytes.iter().map(|b| *b as f32 / 255.0).collect()),
     }
 }

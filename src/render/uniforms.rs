@@ -47,6 +47,8 @@ pub struct FrameUniforms {
     pub shadow: [f32; 4],
     /// Shadowed lights, K correction samples, unused, unused.
     pub shadow_counts: [i32; 4],
+    /// Normal offset of the shadow lookup in shadow-map texels at the receiver, unused ×3.
+    pub shadow_receiver: [f32; 4],
     /// World position of each shadow slot's light.
     pub shadow_light: [[f32; 4]; MAX_SHADOWED_LIGHTS],
     /// View-projection of each cube face (+X −X +Y −Y +Z −Z) of each shadow slot.
@@ -174,6 +176,7 @@ impl FrameUniforms {
             occlusion: [settings.ssao_offset * settings.radius, extent * 1e-4, settings.bounce_area, 0.0],
             shadow: [range, settings.shadow_map_size as f32, settings.shadow_bias_min, settings.shadow_slope_bias],
             shadow_counts: [shadowed.len() as i32, settings.shadow_samples as i32, 0, 0],
+            shadow_receiver: [settings.shadow_normal_offset, 0.0, 0.0, 0.0],
             shadow_light,
             shadow_view_proj,
             lights,
@@ -193,9 +196,9 @@ mod tests {
 
     #[test]
     fn layout_matches_std140() {
-        // 4 mat4, 3 vec4, 9 vec4 (SH), 3 vec4, 2 vec4 (shadow), 4 vec4 (shadow lights),
+        // 4 mat4, 3 vec4, 9 vec4 (SH), 3 vec4, 3 vec4 (shadow), 4 vec4 (shadow lights),
         // 24 mat4 (faces), 8 lights of 4 vec4.
-        let expected = 4 * 64 + 3 * 16 + 9 * 16 + 3 * 16 + 2 * 16 + 4 * 16 + 24 * 64 + MAX_LIGHTS * 64;
+        let expected = 4 * 64 + 3 * 16 + 9 * 16 + 3 * 16 + 3 * 16 + 4 * 16 + 24 * 64 + MAX_LIGHTS * 64;
         assert_eq!(std::mem::size_of::<FrameUniforms>(), expected);
         assert_eq!(std::mem::size_of::<GpuLight>(), 64);
     }

@@ -7,6 +7,7 @@ use glam::{EulerRot, Mat4, Quat, Vec3};
 use serde::Deserialize;
 use toml::Spanned;
 
+use super::gltf_file::{load_gltf, GltfOptions};
 use super::obj::{load_obj, sanitise, MaterialOverride, ObjOptions};
 use super::{shapes, Camera, Files, Material, Mesh, PointLight, Scene, Sky, SkyMap};
 use crate::error::{Error, Result};
@@ -128,7 +129,9 @@ struct MaterialEntry {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct MeshEntry {
-    obj: String,
+    /// An OBJ file; or `gltf`, a glTF 2.0 file (exactly one of the two).
+    obj: Option<String>,
+    gltf: Option<String>,
     /// A number or [x, y, z].
     scale: Option<Rgb>,
     /// Degrees about X, then Y, then Z.
@@ -306,33 +309,75 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
         let m = entry.into_inner();
         let transform =
             placement(m.scale, m.rotate, m.translate).map_err(|msg| Error::input(path, at(span.clone()), msg))?;
-        let obj_path = files.resolve(path, &m.obj);
-        let options = ObjOptions {
-            exclude: m.exclude.clone(),
-            all_materials: material_override(m.albedo, m.specular, m.roughness, m.bounce),
-            by_name: m
-                .materials
-                .iter()
-                .map(|(k, v)| (k.clone(), material_override(v.albedo, v.specular, v.roughness, v.bounce)))
-                .collect(),
-            recompute_normals: m.recompute_normals,
+        let all_materials = material_override(m.albedo, m.specular, m.roughness, m.bounce);
+        let by_name: BTreeMap<String, MaterialOverride> = m
+            .materials
+            .iter()
+            .map(|(k, v)| (k.clone(), material_override(v.albedo, v.specular, v.roughness, v.bounce)))
+            .collect();
+        let override_origin = format!("{}:{}", path.display(), line_of(text, span.start));
+        // A missing file is reported at the line of the scene file that names it.
+        let at_entry = |label: &str, e: Error| match e {
+            Error::Io { .. } => Error::input(path, at(span.clone()), format!("{label}: {e}")),
+            other => other,
         };
-        let parts =
-            load_obj(files, &obj_path, &options, &mut scene.materials, &mut scene.textures).map_err(|e| match e {
-                // A missing OBJ is reported at the line of the scene file that names it.
-                Error::Io { .. } => Error::input(path, at(span.clone()), format!("obj: {e}")),
-                other => other,
-            })?;
-        for part in parts {
-            scene.meshes.push(Mesh {
-                name: part.name,
-                vertices: part.vertices,
-                indices: part.indices,
-                material: part.material,
-                transform,
-                main: m.main,
-            });
-        }
+        let meshes: Vec<Mesh> = match (&m.obj, &m.gltf) {
+            (Some(obj), None) => {
+                let options = ObjOptions {
+                    exclude: m.exclude.clone(),
+                    all_materials,
+                    by_name,
+                    recompute_normals: m.recompute_normals,
+                    override_origin,
+                };
+                let obj_path = files.resolve(path, obj);
+                load_obj(files, &obj_path, &options, &mut scene.materials, &mut scene.textures)
+                    .map_err(|e| at_entry("obj", e))?
+                    .into_iter()
+                    .map(|p| Mesh {
+                        name: p.name,
+                        vertices: p.vertices,
+                        indices: p.indices,
+                        material: p.material,
+                        transform,
+                        main: m.main,
+                    })
+                    .collect()
+            }
+            (None, Some(gltf)) => {
+                let options = GltfOptions {
+                    exclude: m.exclude.clone(),
+                    all_materials,
+                    by_name,
+                    recompute_normals: m.recompute_normals,
+                    override_origin,
+                };
+                let gltf_path = files.resolve(path, gltf);
+                // The scene file's camera and lights are the scene's; the glTF's own are
+                // not used here (a bare glTF scene uses them).
+                load_gltf(files, &gltf_path, &options, &mut scene.materials, &mut scene.textures)
+                    .map_err(|e| at_entry("gltf", e))?
+                    .parts
+                    .into_iter()
+                    .map(|p| Mesh {
+                        name: p.name,
+                        vertices: p.vertices,
+                        indices: p.indices,
+                        material: p.material,
+                        transform: transform * p.transform,
+                        main: m.main,
+                    })
+                    .collect()
+            }
+            _ => {
+                return Err(Error::input(
+                    path,
+                    at(span),
+                    "[[mesh]] needs exactly one of obj = \"...\" or gltf = \"...\"",
+                ))
+            }
+        };
+        scene.meshes.extend(meshes);
     }
 
     for entry in file.sphere {
@@ -345,7 +390,8 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
         let (vertices, indices) = shapes::sphere(s.radius, s.rings);
         let over = material_override(s.albedo, s.specular, s.roughness, s.bounce);
         let name = format!("sphere {}", scene.meshes.len());
-        let material = push_material(&mut scene, &over, name);
+        let material =
+            push_material(&mut scene, &over, name, format!("{}:{}", path.display(), line_of(text, span.start)));
         scene.meshes.push(Mesh {
             name: format!("sphere at {centre}"),
             vertices,
@@ -366,7 +412,8 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
         let (vertices, indices) = shapes::quad(o, u, v, q.divisions);
         let over = material_override(q.albedo, q.specular, q.roughness, q.bounce);
         let name = format!("quad {}", scene.meshes.len());
-        let material = push_material(&mut scene, &over, name);
+        let material =
+            push_material(&mut scene, &over, name, format!("{}:{}", path.display(), line_of(text, span.start)));
         scene.meshes.push(Mesh {
             name: format!("quad at {o}"),
             vertices,
@@ -399,15 +446,22 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
             other => other.to_string(),
         };
         scene.settings.set(key, &text_value).map_err(|m| Error::input(path, line, format!("[settings] {m}")))?;
+        if key == "lights" {
+            scene
+                .settings
+                .lights
+                .check(scene.lights.len())
+                .map_err(|m| Error::input(path, line, format!("[settings] {m}")))?;
+        }
     }
     scene.validate()?;
     Ok(scene)
 }
 
-fn push_material(scene: &mut Scene, over: &MaterialOverride, name: String) -> usize {
+fn push_material(scene: &mut Scene, over: &MaterialOverride, name: String, origin: String) -> usize {
     let mut m = Material { name, ..Material::default() };
     over.apply(&mut m);
-    scene.materials.push(sanitise(m));
+    scene.materials.push(sanitise(m, &origin));
     scene.materials.len() - 1
 }
 
@@ -442,6 +496,52 @@ pub fn load_bare_obj(files: &Files, path: &Path) -> Result<Scene> {
             main: true,
         })
         .collect();
+    let mut scene = bare_scene(path, meshes, materials, textures);
+    scene.camera = framing_camera(scene.bounds());
+    scene.lights.push(key_light(scene.bounds()));
+    scene.validate()?;
+    Ok(scene)
+}
+
+/// A bare glTF file: its meshes in their nodes' places, its first perspective camera and
+/// its point lights; without a camera it is framed, without lights lit, as a bare OBJ.
+pub fn load_bare_gltf(files: &Files, path: &Path) -> Result<Scene> {
+    let mut materials = Vec::new();
+    let mut textures = Vec::new();
+    let content = load_gltf(files, path, &GltfOptions::default(), &mut materials, &mut textures)?;
+    let meshes: Vec<Mesh> = content
+        .parts
+        .into_iter()
+        .map(|p| Mesh {
+            name: p.name,
+            vertices: p.vertices,
+            indices: p.indices,
+            material: p.material,
+            transform: p.transform,
+            main: true,
+        })
+        .collect();
+    let mut scene = bare_scene(path, meshes, materials, textures);
+    let bounds = scene.bounds();
+    scene.camera = match &content.camera {
+        Some(c) => {
+            let camera = c.to_camera(bounds);
+            camera.check().map_err(|m| Error::input(path, None, format!("the file's camera: {m}")))?;
+            camera
+        }
+        None => framing_camera(bounds),
+    };
+    scene.lights = content.lights;
+    if scene.lights.is_empty() {
+        scene.lights.push(key_light(bounds));
+    }
+    scene.validate()?;
+    Ok(scene)
+}
+
+/// The scene of a bare model file: a grey sky and the default settings, with r_max
+/// scaled to the model (0.15 of half its bounding box's diagonal).
+fn bare_scene(path: &Path, meshes: Vec<Mesh>, materials: Vec<Material>, textures: Vec<super::Texture>) -> Scene {
     let mut scene = Scene {
         source: path.to_path_buf(),
         meshes,
@@ -452,33 +552,40 @@ pub fn load_bare_obj(files: &Files, path: &Path) -> Result<Scene> {
         sky: Sky::Constant(Vec3::splat(0.6)),
         settings: Settings::default(),
     };
-    let (lo, hi) = scene.bounds();
-    let centre = (lo + hi) * 0.5;
-    // Half the diagonal, never zero, so a single point or a flat mesh still frames.
-    let radius = ((hi - lo).length() * 0.5).max(1e-6);
+    scene.settings.radius = bounding_radius(scene.bounds()) * 0.15;
+    scene
+}
+
+/// Half the diagonal of `bounds`, never zero, so a single point or a flat mesh still frames.
+fn bounding_radius((lo, hi): (Vec3, Vec3)) -> f32 {
+    ((hi - lo).length() * 0.5).max(1e-6)
+}
+
+/// A camera looking at `bounds` from above and in front, the whole box in view.
+fn framing_camera(bounds: (Vec3, Vec3)) -> Camera {
+    let centre = (bounds.0 + bounds.1) * 0.5;
+    let radius = bounding_radius(bounds);
     let fov = 40.0f32;
     let distance = radius / (fov.to_radians() * 0.5).sin() * 1.1;
     let dir = Vec3::new(0.35, 0.3, 1.0).normalize();
-    scene.camera = Camera {
+    Camera {
         eye: centre + dir * distance,
         target: centre,
         up: Vec3::Y,
         fov_y_deg: fov,
         near: (distance - radius * 1.5).max(distance * 1e-3),
         far: (distance + radius) * 4.0,
-    };
+    }
+}
+
+/// One shadow-casting light above and beside `bounds`.
+fn key_light(bounds: (Vec3, Vec3)) -> PointLight {
+    let centre = (bounds.0 + bounds.1) * 0.5;
+    let radius = bounding_radius(bounds);
     let light_pos = centre + Vec3::new(radius * 1.5, radius * 3.0, radius * 2.0);
     let d2 = (light_pos - centre).length_squared();
     // Irradiance at the centre of about 2 W/m² (a bright but not burnt-out surface).
-    scene.lights.push(PointLight {
-        name: "key".into(),
-        position: light_pos,
-        intensity: Vec3::splat(2.0 * d2),
-        casts_shadows: true,
-    });
-    scene.settings.radius = radius * 0.15;
-    scene.validate()?;
-    Ok(scene)
+    PointLight { name: "key".into(), position: light_pos, intensity: Vec3::splat(2.0 * d2), casts_shadows: true }
 }
 
 #[cfg(test)]

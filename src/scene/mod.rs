@@ -3,6 +3,7 @@
 mod assets;
 mod camera;
 mod file;
+mod gltf_file;
 mod obj;
 mod shapes;
 mod sky;
@@ -123,12 +124,15 @@ impl Scene {
         file::load_scene(&Files::Builtin, Path::new(BUILTIN_SCENE_NAME))
     }
 
-    /// Loads a `.toml` scene file, or a bare `.obj` (framed automatically, lit by a sky
-    /// and one light).
+    /// Loads a `.toml` scene file, a bare `.obj` (framed automatically, lit by a sky and
+    /// one light), or a glTF 2.0 file (`.gltf`, `.glb`: its first camera and its point
+    /// lights where it has them, else framed and lit as an OBJ).
     pub fn load(path: &Path) -> Result<Scene> {
         let is_obj = path.extension().and_then(|e| e.to_str()).map(|e| e.eq_ignore_ascii_case("obj")).unwrap_or(false);
         if is_obj {
             file::load_bare_obj(&Files::Disk, path)
+        } else if gltf_file::is_gltf(path) {
+            file::load_bare_gltf(&Files::Disk, path)
         } else {
             file::load_scene(&Files::Disk, path)
         }
@@ -160,6 +164,43 @@ impl Scene {
         } else {
             (lo, hi)
         }
+    }
+
+    /// Moves the camera to `eye` and/or `target` and sets its field of view, as the
+    /// command line's `--eye`, `--target` and `--fov` do. Where the new eye would leave
+    /// part of the scene outside the depth range (an eye moved inside a building framed
+    /// from outside), near and far widen to cover every corner of the scene's bounds;
+    /// they never narrow. Fails, leaving the camera as it was, where the result defines
+    /// no view.
+    pub fn set_view(&mut self, eye: Option<Vec3>, target: Option<Vec3>, fov_y_deg: Option<f32>) -> Result<(), String> {
+        let mut c = self.camera;
+        c.eye = eye.unwrap_or(c.eye);
+        c.target = target.unwrap_or(c.target);
+        c.fov_y_deg = fov_y_deg.unwrap_or(c.fov_y_deg);
+        if eye.is_some() || target.is_some() {
+            let (lo, hi) = self.bounds();
+            let farthest = (0..8)
+                .map(|i| {
+                    let corner = Vec3::new(
+                        if i & 1 == 0 { lo.x } else { hi.x },
+                        if i & 2 == 0 { lo.y } else { hi.y },
+                        if i & 4 == 0 { lo.z } else { hi.z },
+                    );
+                    (corner - c.eye).length()
+                })
+                .fold(0.0f32, f32::max);
+            if farthest.is_finite() && farthest > 0.0 {
+                c.far = c.far.max(farthest * 1.01);
+                // The nearest surface may be as close as the box allows; 1e-4 of far
+                // keeps the depth buffer's precision (and the eye inside the box gets
+                // that floor).
+                let to_box = (c.eye.clamp(lo, hi) - c.eye).length();
+                c.near = c.near.min((to_box * 0.5).max(c.far * 1e-4));
+            }
+        }
+        c.check()?;
+        self.camera = c;
+        Ok(())
     }
 
     /// Checks what the loaders cannot see alone: every index in range, every number finite.

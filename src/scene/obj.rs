@@ -21,6 +21,11 @@ pub struct MaterialOverride {
 }
 
 impl MaterialOverride {
+    /// Whether it changes the albedo or F0 (the values [`sanitise`] may clamp).
+    pub fn sets_values(&self) -> bool {
+        self.albedo.is_some() || self.specular.is_some()
+    }
+
     /// Applies the values that are set.
     pub fn apply(&self, m: &mut Material) {
         if let Some(a) = self.albedo {
@@ -49,6 +54,8 @@ pub struct ObjOptions {
     pub by_name: BTreeMap<String, MaterialOverride>,
     /// Recompute smooth normals even where the file has some.
     pub recompute_normals: bool,
+    /// Where the overrides come from (the scene file and line), for warnings.
+    pub override_origin: String,
 }
 
 /// One object of the file: its name, geometry and index into the scene's materials.
@@ -259,6 +266,8 @@ pub fn load_obj(
         None => BTreeMap::new(),
     };
     let base = materials.len();
+    let override_origin =
+        if options.override_origin.is_empty() { path.display().to_string() } else { options.override_origin.clone() };
     for m in &obj_materials {
         let mut mat = Material {
             name: m.name.clone(),
@@ -277,14 +286,22 @@ pub fn load_obj(
             mat.texture = Some(textures.len() - 1);
         }
         options.all_materials.apply(&mut mat);
-        if let Some(o) = options.by_name.get(&m.name) {
+        let by_name = options.by_name.get(&m.name);
+        if let Some(o) = by_name {
             o.apply(&mut mat);
         }
-        materials.push(sanitise(mat));
+        // A clamped value is reported where it was set: the scene file's override, or
+        // the MTL file.
+        let overridden = by_name.is_some_and(|o| o.sets_values()) || options.all_materials.sets_values();
+        let origin = match &mtl_path {
+            Some(mtl) if !overridden => mtl.display().to_string(),
+            _ => override_origin.clone(),
+        };
+        materials.push(sanitise(mat, &origin));
     }
     let mut default = Material::default();
     options.all_materials.apply(&mut default);
-    materials.push(sanitise(default));
+    materials.push(sanitise(default, &override_origin));
     let default_index = materials.len() - 1;
 
     let mut parts = Vec::new();
@@ -327,17 +344,57 @@ pub fn load_obj(
     if parts.is_empty() {
         return Err(Error::input(path, None, "no triangles left to draw (all faces excluded or none present)"));
     }
+    if !parts.iter().any(|p| has_area(&p.vertices, &p.indices)) {
+        let triangles: usize = parts.iter().map(|p| p.indices.len() / 3).sum();
+        return Err(Error::input(
+            path,
+            None,
+            format!("all {triangles} triangle(s) are degenerate (zero area): nothing would be drawn"),
+        ));
+    }
     Ok(parts)
 }
 
 /// Keeps material values physically meaningful: albedo and F0 in [0, 1] (an albedo
-/// above 1 would create energy), roughness in the range GGX handles.
-pub fn sanitise(mut m: Material) -> Material {
+/// above 1 would reflect more light than arrives, creating energy), roughness in the
+/// range GGX handles. A value that had to change is reported as a warning naming
+/// `origin` (the file, and line where known, that set it), the material and the value.
+pub fn sanitise(mut m: Material, origin: &str) -> Material {
     let unit = |v: Vec3| Vec3::new(clamp01(v.x), clamp01(v.y), clamp01(v.z));
-    m.albedo = unit(m.albedo);
-    m.specular = unit(m.specular);
+    let albedo = unit(m.albedo);
+    if albedo != m.albedo {
+        log::warn!(
+            "{origin}: material \"{}\": albedo {} lies outside [0, 1] (above 1 would create energy); clamped to {}",
+            m.name,
+            m.albedo,
+            albedo
+        );
+    }
+    let specular = unit(m.specular);
+    if specular != m.specular {
+        log::warn!(
+            "{origin}: material \"{}\": specular F0 {} lies outside [0, 1]; clamped to {}",
+            m.name,
+            m.specular,
+            specular
+        );
+    }
+    m.albedo = albedo;
+    m.specular = specular;
     m.roughness = if m.roughness.is_finite() { m.roughness.clamp(0.02, 1.0) } else { 1.0 };
     m
+}
+
+/// Whether any triangle of the mesh has a non-zero, finite area.
+fn has_area(vertices: &[Vertex], indices: &[u32]) -> bool {
+    let p = |i: u32| vertices.get(i as usize).map(|v| Vec3::from(v.position));
+    indices.chunks_exact(3).any(|t| match (p(t[0]), p(t[1]), p(t[2])) {
+        (Some(a), Some(b), Some(c)) => {
+            let area2 = (b - a).cross(c - a).length();
+            area2.is_finite() && area2 > 0.0
+        }
+        _ => false,
+    })
 }
 
 fn clamp01(x: f32) -> f32 {
