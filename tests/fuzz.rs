@@ -1,10 +1,15 @@
-//! Property-based fuzzing of the scene-file and OBJ/MTL loading path (issue: robustness):
+//! Property-based fuzzing of the scene-file, OBJ/MTL and glTF loading paths (issues:
+//! robustness, glTF):
 //! random and mutated inputs must load or fail with an error naming the file, never
 //! panic. Bounded: a fixed number of cases per property (PROPTEST_CASES overrides).
 
+mod common;
+
 use std::path::Path;
 
+use common::gltf_writer::GltfWriter;
 use proptest::prelude::*;
+use serde_json::{json, Value};
 use ssdo::Scene;
 
 const SCENE: &str = include_str!("../tests/scenes/thin_plate.toml");
@@ -60,6 +65,69 @@ fn valid(scene: &Scene) {
     }
 }
 
+/// A small valid glTF: a textured quad in a node with a light and a camera.
+fn gltf_doc() -> GltfWriter {
+    let mut g = GltfWriter::new();
+    let mut png = Vec::new();
+    image::RgbaImage::from_pixel(2, 2, image::Rgba([200, 100, 50, 255]))
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let t = g.texture_png(&png);
+    let m = g.material("m", [0.8, 0.7, 0.6, 1.0], 0.2, 0.5, Some(t));
+    let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+    let n = [[0.0, 0.0, 1.0]; 4];
+    let uv = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    let mesh = g.mesh("quad", &p, Some(&n), Some(&uv), &[0, 1, 2, 0, 2, 3], m);
+    let cam = g.camera(0.8, 0.05, 20.0);
+    let light = g.light("l", "point", [1.0, 1.0, 1.0], 5.0);
+    let child = g.node(json!({"camera": cam, "translation": [0.5, 0.5, 3.0]}), false);
+    g.node(json!({"mesh": mesh, "children": [child], "rotation": [0.0, 0.0, 0.0, 1.0]}), true);
+    g.node(json!({"translation": [0.0, 2.0, 2.0], "extensions": {"KHR_lights_punctual": {"light": light}}}), true);
+    g
+}
+
+/// Loads glTF `json` (with `bin` as f.bin) written to disk as a bare scene.
+fn load_gltf_scene(json: &[u8], bin: &[u8], ext: &str) -> ssdo::Result<Scene> {
+    let dir = scratch();
+    std::fs::write(dir.join("f.bin"), bin).unwrap();
+    let path = dir.join(format!("f.{ext}"));
+    std::fs::write(&path, json).unwrap();
+    Scene::load(&path)
+}
+
+/// The numbers a structured glTF edit may put in: small, boundary and huge.
+fn number() -> impl Strategy<Value = Value> {
+    prop_oneof![
+        (0u64..64).prop_map(|v| json!(v)),
+        Just(json!(u32::MAX)),
+        Just(json!(u64::MAX)),
+        Just(json!(-1)),
+        Just(json!(1e30)),
+        Just(json!(f64::MIN_POSITIVE)),
+        prop_oneof![Just(5120), Just(5121), Just(5122), Just(5123), Just(5125), Just(5126), Just(7)]
+            .prop_map(|v| json!(v)),
+        prop_oneof![Just("SCALAR"), Just("VEC2"), Just("VEC3"), Just("MAT4"), Just("X")].prop_map(|v| json!(v)),
+    ]
+}
+
+/// Sets member `key` of the `index`-th object found under `array` (if there is one).
+fn edit(doc: &mut Value, array: &str, index: usize, key: &str, value: Value) {
+    if let Some(items) = doc.get_mut(array).and_then(Value::as_array_mut) {
+        if items.is_empty() {
+            return;
+        }
+        let n = items.len();
+        if let Some(obj) = items[index % n].as_object_mut() {
+            obj.insert(key.to_string(), value);
+        }
+    }
+}
+
+fn gltf_error_names_the_file(e: &ssdo::Error) -> bool {
+    let msg = e.to_string();
+    msg.contains("f.gltf") || msg.contains("f.glb") || msg.contains("f.bin")
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
 
@@ -111,5 +179,71 @@ proptest! {
                 prop_assert!(msg.contains("f.obj") || msg.contains(".mtl") || msg.contains("s.toml"), "{msg}");
             }
         }
+    }
+
+    #[test]
+    fn mutated_gltf_json_never_panics(edits in prop::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 1..8)) {
+        let g = gltf_doc();
+        let text = g.gltf_json("f.bin");
+        match load_gltf_scene(&mutate(&text, &edits), &g.bin(), "gltf") {
+            Ok(s) => valid(&s),
+            Err(e) => prop_assert!(gltf_error_names_the_file(&e), "{e}"),
+        }
+    }
+
+    #[test]
+    fn gltf_with_wrong_offsets_counts_and_types_never_panics(
+        edits in prop::collection::vec((0usize..8, any::<usize>(), number()), 1..5),
+        bin_cut in 0usize..400,
+    ) {
+        let g = gltf_doc();
+        let mut doc: Value = serde_json::from_str(&g.gltf_json("f.bin")).unwrap();
+        for (field, index, value) in edits {
+            let (array, key) = [
+                ("accessors", "count"),
+                ("accessors", "byteOffset"),
+                ("accessors", "componentType"),
+                ("accessors", "type"),
+                ("bufferViews", "byteOffset"),
+                ("bufferViews", "byteLength"),
+                ("bufferViews", "byteStride"),
+                ("buffers", "byteLength"),
+            ][field];
+            edit(&mut doc, array, index, key, value);
+        }
+        let mut bin = g.bin();
+        bin.truncate(bin.len().saturating_sub(bin_cut % (bin.len() + 1)));
+        match load_gltf_scene(doc.to_string().as_bytes(), &bin, "gltf") {
+            Ok(s) => valid(&s),
+            Err(e) => prop_assert!(gltf_error_names_the_file(&e), "{e}"),
+        }
+    }
+
+    #[test]
+    fn mutated_glb_never_panics(edits in prop::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 1..6)) {
+        let glb = gltf_doc().glb();
+        let mut bytes = glb.clone();
+        for (pos, op, value) in edits {
+            // Half of the edits hit the 20-byte header and chunk lengths.
+            let i = if op % 2 == 0 { pos % 20 } else { pos % bytes.len() };
+            bytes[i] = value;
+        }
+        match load_gltf_scene(&bytes, &[], "glb") {
+            Ok(s) => valid(&s),
+            Err(e) => prop_assert!(gltf_error_names_the_file(&e), "{e}"),
+        }
+    }
+}
+
+/// The documents the glTF properties mutate load as they are (so the mutations start
+/// from a file that exercises every reader: texture, normals, uvs, camera, light).
+#[test]
+fn the_fuzzed_gltf_documents_load_unchanged() {
+    let g = gltf_doc();
+    for (bytes, bin, ext) in [(g.gltf_json("f.bin").into_bytes(), g.bin(), "gltf"), (g.glb(), Vec::new(), "glb")] {
+        let s = load_gltf_scene(&bytes, &bin, ext).unwrap_or_else(|e| panic!("{ext}: {e}"));
+        valid(&s);
+        assert_eq!((s.meshes.len(), s.textures.len(), s.lights.len()), (1, 1, 1), "{ext}");
+        assert!((s.camera.eye - glam::Vec3::new(0.5, 0.5, 3.0)).length() < 1e-6, "{ext}: the child node's camera");
     }
 }

@@ -92,7 +92,8 @@ impl GpuScene {
         let index_buffer = upload::buffer(device, "scene indices", vk::BufferUsageFlags::INDEX_BUFFER, ibytes)?;
 
         // Textures: the scene's, then a 1x1 white one for untextured materials.
-        let sampler = Sampler::new(device, true, true, "albedo sampler")?;
+        // Surface textures tile in u and v (glTF's default wrap, and OBJ's uv beyond 1).
+        let sampler = Sampler::new(device, true, true, true, "albedo sampler")?;
         let mut textures = Vec::new();
         let mut sources: Vec<(String, u32, u32, Vec<u8>)> =
             scene.textures.iter().map(|t| (t.name.clone(), t.width, t.height, t.rgba.clone())).collect();

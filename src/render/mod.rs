@@ -451,8 +451,8 @@ impl Renderer {
             )));
         }
         let geometry = GpuScene::new(&device, scene)?;
-        let nearest = Sampler::new(&device, false, false, "nearest sampler")?;
-        let sky_sampler = Sampler::new(&device, true, true, "sky sampler")?;
+        let nearest = Sampler::new(&device, false, false, false, "nearest sampler")?;
+        let sky_sampler = Sampler::new(&device, true, true, false, "sky sampler")?;
         let (sky_image, sky_base_texels) = upload_sky(&device, &scene.sky)?;
         let frame_layout = DescriptorSetLayout::new(&device, &FRAME_BINDINGS, "frame set layout")?;
         let frames = options.frames_in_flight.max(1);

@@ -144,7 +144,27 @@ pub fn load_gltf(
             log::warn!("{}: uses the extension {ext}, which ssdo ignores (it is not required)", path.display());
         }
     }
-    let document = gltf::Document::from_json(document.into_json()).map_err(|e| fail(describe_invalid(&e)))?;
+    let json = document.into_json();
+    // gltf-json 1.4's validation indexes the POSITION accessor without a bounds check
+    // (mesh.rs, primitive_validate_hook) and panics on a missing one: check first.
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (k, primitive) in mesh.primitives.iter().enumerate() {
+            for (semantic, index) in &primitive.attributes {
+                if index.value() >= json.accessors.len() {
+                    let name = match semantic {
+                        gltf::json::validation::Checked::Valid(s) => s.to_string(),
+                        gltf::json::validation::Checked::Invalid => "(unknown)".to_string(),
+                    };
+                    return Err(fail(format!(
+                        "mesh {m} primitive {k}: attribute {name} names accessor {}, but the file has {}",
+                        index.value(),
+                        json.accessors.len()
+                    )));
+                }
+            }
+        }
+    }
+    let document = gltf::Document::from_json(json).map_err(|e| fail(describe_invalid(&e)))?;
     let buffers = load_buffers(files, path, &document, blob)?;
     let mut reader = Reader { path, files, document: &document, buffers, textures: BTreeMap::new() };
 
@@ -650,14 +670,24 @@ impl Reader<'_> {
         if let Some(t) = self.textures.get(&image) {
             return Ok(*t);
         }
-        let img = self.document.images().nth(image).ok_or_else(|| self.fail(format!("no image {image}")))?;
-        let (bytes, label) = match img.source() {
-            gltf::image::Source::View { view, .. } => (self.view_bytes(&view)?.to_vec(), format!("image {image}")),
-            gltf::image::Source::Uri { uri, .. } => {
+        // The JSON, not gltf's `Image::source`, which unwraps a missing mimeType or uri
+        // (validation does not require them). The image format is sniffed from the bytes.
+        let img = self.document.as_json().images.get(image).ok_or_else(|| self.fail(format!("no image {image}")))?;
+        let (bytes, label) = match (&img.buffer_view, &img.uri) {
+            (Some(view), _) => {
+                let view = self
+                    .document
+                    .views()
+                    .nth(view.value())
+                    .ok_or_else(|| self.fail(format!("image {image}: no buffer view {}", view.value())))?;
+                (self.view_bytes(&view)?.to_vec(), format!("image {image}"))
+            }
+            (None, Some(uri)) => {
                 let (data, file) =
                     read_uri(self.files, self.path, uri).map_err(|e| self.fail(format!("image {image}: {e}")))?;
                 (data, file.map(|f| f.display().to_string()).unwrap_or_else(|| format!("image {image}")))
             }
+            (None, None) => return Err(self.fail(format!("image {image} has neither a uri nor a bufferView"))),
         };
         let decoded =
             image::load_from_memory(&bytes).map_err(|e| self.fail(format!("{label} is not a readable image: {e}")))?;

@@ -106,17 +106,19 @@ impl Semaphore {
 
 impl Sampler {
     /// A sampler, `linear` or nearest (mipmaps likewise), clamped to the edge except in u
-    /// when `repeat_u` (equirectangular maps wrap around in longitude).
-    pub fn new(device: &Arc<Device>, linear: bool, repeat_u: bool, name: &str) -> Result<Sampler> {
+    /// when `repeat_u` (equirectangular maps wrap around in longitude) and in v when
+    /// `repeat_v` (surface textures tile in both).
+    pub fn new(device: &Arc<Device>, linear: bool, repeat_u: bool, repeat_v: bool, name: &str) -> Result<Sampler> {
         let filter = if linear { vk::Filter::LINEAR } else { vk::Filter::NEAREST };
         let mip = if linear { vk::SamplerMipmapMode::LINEAR } else { vk::SamplerMipmapMode::NEAREST };
-        let u_mode = if repeat_u { vk::SamplerAddressMode::REPEAT } else { vk::SamplerAddressMode::CLAMP_TO_EDGE };
+        let mode =
+            |repeat: bool| if repeat { vk::SamplerAddressMode::REPEAT } else { vk::SamplerAddressMode::CLAMP_TO_EDGE };
         let info = vk::SamplerCreateInfo::default()
             .mag_filter(filter)
             .min_filter(filter)
             .mipmap_mode(mip)
-            .address_mode_u(u_mode)
-            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_u(mode(repeat_u))
+            .address_mode_v(mode(repeat_v))
             .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .max_lod(vk::LOD_CLAMP_NONE);
         let raw = unsafe { device.raw.create_sampler(&info, None) }.vk("vkCreateSampler")?;

@@ -121,3 +121,5 @@ pub fn all_targets(r: &mut Renderer) -> Vec<TargetPixels> {
     let present: Vec<Target> = Target::ALL.iter().copied().filter(|t| r.has_target(*t)).collect();
     present.into_iter().map(|t| r.read_target(t).expect("read back")).collect()
 }
+
+pub mod gltf_writer;
