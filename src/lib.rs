@@ -20,7 +20,7 @@ pub mod shaders {
 }
 
 pub use error::{Error, Result};
-pub use render::executor::FrameTimings;
+pub use render::FrameTimings;
 pub use render::{plan_for_scene, plan_frame, FramePlan, Renderer, RendererOptions, TargetPixels};
 pub use scene::Scene;
 pub use settings::{Mode, Settings};

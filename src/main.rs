@@ -6,8 +6,8 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 
+use ssdo::render::names::ImageName;
 use ssdo::render::outputs;
-use ssdo::render::targets::Target;
 use ssdo::vk::{Device, DeviceOptions};
 use ssdo::{Renderer, RendererOptions, Scene, Settings};
 
@@ -301,9 +301,8 @@ fn passes(args: &PassesArgs) -> Result<()> {
     let settings = settings_for(&scene, &args.frame, None)?;
     let plan = ssdo::plan_for_scene(&scene, &settings)?;
     println!("frame of {} at {width}x{height}: {}", scene.source.display(), settings);
-    let names = |ts: &[Target]| {
-        let mut v: Vec<&str> = ts.iter().map(|t| t.name()).collect();
-        v.dedup();
+    let names = |ts: &[ImageName]| {
+        let v: Vec<&str> = ts.iter().map(|t| t.name()).collect();
         if v.is_empty() {
             "-".to_string()
         } else {
@@ -330,11 +329,21 @@ fn passes(args: &PassesArgs) -> Result<()> {
     }
     println!("images:");
     let mut total = 0;
-    for (t, bytes) in plan.estimated_bytes(width, height, &settings, ssdo::render::fixed_sizes(&scene, &settings)) {
-        println!("    {:20} {:24} {:>12}", t.name(), format!("{:?}", t.format()), ssdo::bench::human_bytes(bytes));
+    for image in &plan.images {
+        let bytes = image.info.bytes((width, height));
+        let (w, h) = image.info.extent((width, height));
+        let size = if image.info.layers > 1 { format!("{w}x{h}x{}", image.info.layers) } else { format!("{w}x{h}") };
+        println!(
+            "    {:20} {:24} {:14} {:10} {:>12}",
+            image.name.name(),
+            format!("{:?}", image.info.format),
+            size,
+            image.lifetime,
+            ssdo::bench::human_bytes(bytes)
+        );
         total += bytes;
     }
-    println!("    {:20} {:24} {:>12}", "total", "", ssdo::bench::human_bytes(total));
+    println!("    {:20} {:24} {:14} {:10} {:>12}", "total", "", "", "", ssdo::bench::human_bytes(total));
     Ok(())
 }
 
@@ -561,7 +570,7 @@ fn write_exr(path: &Path, px: &ssdo::TargetPixels) -> Result<()> {
             [v] => [v, v, v, 1.0],
             [r, g] => [r, g, 0.0, 1.0],
             [r, g, b] => [r, g, b, 1.0],
-            [r, g, b, a, ..] => [r, g, b, if px.target == Target::Final { 1.0 } else { a }],
+            [r, g, b, a, ..] => [r, g, b, if px.target == ImageName::FINAL { 1.0 } else { a }],
             [] => [0.0, 0.0, 0.0, 1.0],
         };
         rgba.extend_from_slice(&texel);

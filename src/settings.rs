@@ -204,6 +204,42 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("main_rotation", "rotation of the main model in degrees"),
 ];
 
+/// What changing a setting makes the renderer redo.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Invalidation {
+    /// Nothing: the value is a uniform or push constant read when a frame is recorded.
+    Nothing,
+    /// The frame: its plan, pipelines or images depend on the value (images that still
+    /// fit are reused).
+    Frame,
+}
+
+/// The settings the renderer reads when it records a frame (uniforms and push
+/// constants): changing one allocates and builds nothing.
+pub const RECORD_TIME: &[&str] = &[
+    "radius",
+    "exposure",
+    "blur_radius",
+    "blur_depth_sigma",
+    "blur_normal_power",
+    "ssao_offset",
+    "bounce_area",
+    "shadow_bias_min",
+    "shadow_slope_bias",
+    "shadow_normal_offset",
+    "shadow_samples",
+    "main_rotation",
+];
+
+/// What changing `key` invalidates.
+pub fn invalidation_of(key: &str) -> Invalidation {
+    if RECORD_TIME.contains(&key) {
+        Invalidation::Nothing
+    } else {
+        Invalidation::Frame
+    }
+}
+
 /// The most sample directions: one layer each in the direction array.
 pub const MAX_SAMPLES: u32 = 2048;
 
@@ -332,6 +368,16 @@ impl Settings {
         self.set(key, value)
     }
 
+    /// What going from these settings to `new` invalidates: the most any changed key does.
+    pub fn invalidation(&self, new: &Settings) -> Invalidation {
+        let changed = KNOWN.iter().map(|(k, _)| *k).filter(|k| self.get(k) != new.get(k));
+        if changed.map(invalidation_of).any(|i| i == Invalidation::Frame) {
+            Invalidation::Frame
+        } else {
+            Invalidation::Nothing
+        }
+    }
+
     /// Total number of sample directions N.
     pub fn sample_count(&self) -> u32 {
         self.samples_phi * self.samples_theta
@@ -400,6 +446,22 @@ mod tests {
             s.set(key, &value).unwrap_or_else(|e| panic!("{key}={value}: {e}"));
             assert_eq!(s, defaults, "{key}");
         }
+    }
+
+    #[test]
+    fn uniform_settings_invalidate_nothing_and_the_rest_the_frame() {
+        let a = Settings::default();
+        for (key, value) in [("radius", "2"), ("exposure", "3"), ("blur_radius", "2"), ("main_rotation", "40")] {
+            let mut b = a.clone();
+            b.set(key, value).unwrap();
+            assert_eq!(a.invalidation(&b), Invalidation::Nothing, "{key}");
+        }
+        for (key, value) in [("samples", "2x2"), ("mode", "ssao"), ("blur", "off"), ("direction_steps", "2")] {
+            let mut b = a.clone();
+            b.set(key, value).unwrap();
+            assert_eq!(a.invalidation(&b), Invalidation::Frame, "{key}");
+        }
+        assert!(RECORD_TIME.iter().all(|k| KNOWN.iter().any(|(n, _)| n == k)), "every record-time key is a setting");
     }
 
     #[test]

@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use glam::Vec3;
-use ssdo::render::targets::Target;
+use ssdo::render::names::ImageName;
 use ssdo::{Renderer, Scene, TargetPixels};
 
 fn on_floor(p: Vec3) -> bool {
@@ -25,9 +25,9 @@ fn the_bounce_bleeds_colour_from_the_red_wall() {
     let (w, h) = (480, 270);
     let mut on = rendered(&device, &scene, &settings(&scene, &["bounce=on"]), w, h);
     let pos = world_positions(&mut on);
-    let with = on.read_target(Target::Final).unwrap();
+    let with = on.read_target(ImageName::FINAL).unwrap();
     let mut off = rendered(&device, &scene, &settings(&scene, &["bounce=off"]), w, h);
-    let without = off.read_target(Target::Final).unwrap();
+    let without = off.read_target(ImageName::FINAL).unwrap();
 
     // The red wall is the plane x = 5.52 (scaled from the Cornell box's millimetres).
     let floor_by_red = region(&pos, |p| on_floor(p) && p.x > 5.1);
@@ -126,15 +126,15 @@ fn each_light_casts_a_hard_shadow_where_expected() {
     let o = occluders(&scene);
     let (w, h) = (480, 270);
     let mut none = rendered(&device, &scene, &settings(&scene, &["lights=none", "blur=off"]), w, h);
-    let dark = none.read_target(Target::Final).unwrap();
+    let dark = none.read_target(ImageName::FINAL).unwrap();
     for j in 0..scene.lights.len() {
         let lights = format!("lights={j}");
         let mut on = rendered(&device, &scene, &settings(&scene, &[&lights, "blur=off"]), w, h);
         let pos = world_positions(&mut on);
-        let factors = on.read_target(Target::ShadowRaw).unwrap();
-        let shadowed_img = on.read_target(Target::Final).unwrap();
+        let factors = on.read_target(ImageName::SHADOW_RAW).unwrap();
+        let shadowed_img = on.read_target(ImageName::FINAL).unwrap();
         let mut off = rendered(&device, &scene, &settings(&scene, &[&lights, "blur=off", "shadows=off"]), w, h);
-        let open_img = off.read_target(Target::Final).unwrap();
+        let open_img = off.read_target(ImageName::FINAL).unwrap();
         let (shadow, lit) = expected_regions(&pos, &o, scene.lights[j].position);
         assert!(count(&shadow) >= 30 && count(&lit) >= 200, "light {j}: {} / {} pixels", count(&shadow), count(&lit));
         let in_shadow = mean_over(&factors, &shadow, |t| t[0]);
@@ -170,8 +170,8 @@ fn three_lights_give_three_shadows_and_nothing_darker_than_all_shadowed() {
         let blur_setting = format!("blur={blur}");
         let mut all = rendered(&device, &scene, &settings(&scene, &[&blur_setting]), w, h);
         let pos = world_positions(&mut all);
-        let factors = all.read_target(Target::ShadowRaw).unwrap();
-        let image = all.read_target(Target::Final).unwrap();
+        let factors = all.read_target(ImageName::SHADOW_RAW).unwrap();
+        let image = all.read_target(ImageName::FINAL).unwrap();
         for j in 0..3 {
             let (shadow, lit) = expected_regions(&pos, &o, scene.lights[j].position);
             let in_shadow = mean_over(&factors, &shadow, |t| t[j]);
@@ -180,7 +180,7 @@ fn three_lights_give_three_shadows_and_nothing_darker_than_all_shadowed() {
             assert!(in_shadow > 0.95 && in_light < 0.02, "light {j}'s shadow is not where expected");
         }
         let mut none = rendered(&device, &scene, &settings(&scene, &["lights=none", &blur_setting]), w, h);
-        let limit = none.read_target(Target::Final).unwrap();
+        let limit = none.read_target(ImageName::FINAL).unwrap();
         let mut darker = 0;
         // Half-float storage rounds to 1/1024 relative. With the blur on, the blurred DO
         // ratio also mixes in neighbours' ratios, which with the lights on weight the
@@ -211,7 +211,7 @@ fn the_do_correction_closes_the_peter_panning_gap() {
     let measure = |cfg: &[&str]| {
         let mut r = rendered(&device, &scene, &settings(&scene, cfg), w, h);
         let pos = world_positions(&mut r);
-        let s = r.read_target(Target::ShadowRaw).unwrap();
+        let s = r.read_target(ImageName::SHADOW_RAW).unwrap();
         let plane = |p: Vec3| p.y.abs() < 0.005;
         // Right behind the contact point, on the side away from the light (+x).
         let contact = region(&pos, |p| plane(p) && p.x < 0.0 && p.x > -0.12 && p.z.abs() < 0.15);
@@ -258,7 +258,7 @@ fn grazing_light_on_a_wall_shows_no_acne_and_keeps_the_contact_shadow() {
     let measure = |cfg: &[&str]| {
         let mut r = rendered(&device, &scene, &settings(&scene, cfg), w, h);
         let pos = world_positions(&mut r);
-        let s = r.read_target(Target::ShadowRaw).unwrap();
+        let s = r.read_target(ImageName::SHADOW_RAW).unwrap();
         let wall = |p: Vec3| p.z.abs() < 0.01 && p.y > 0.05;
         let floor = |p: Vec3| p.y.abs() < 0.01 && p.z > 0.05;
         // The shadow's edge is uncertain by a shadow-map texel at the ball (2 · 13 / 512
@@ -316,7 +316,7 @@ fn full_pipeline_is_finite_and_right_from_the_first_frame() {
     for pass in ["shadow_map", "shadow", "ssdo", "bounce", "blur_do_bounce_v", "accumulate"] {
         assert!(names.contains(&pass), "{pass} should run: {names:?}");
     }
-    let first = r.read_target(Target::Final).unwrap();
+    let first = r.read_target(ImageName::FINAL).unwrap();
     for px in all_targets(&mut r) {
         assert!(px.all_finite(), "{} has NaN or Inf", px.target.name());
     }
@@ -325,7 +325,7 @@ fn full_pipeline_is_finite_and_right_from_the_first_frame() {
     for _ in 0..9 {
         r.render().unwrap();
     }
-    let tenth = r.read_target(Target::Final).unwrap();
+    let tenth = r.read_target(ImageName::FINAL).unwrap();
     assert!(first.data.iter().zip(&tenth.data).all(|(a, b)| a.to_bits() == b.to_bits()), "frame 1 != frame 10");
     drop(r);
     assert_clean(&device);

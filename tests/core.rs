@@ -5,8 +5,8 @@ mod common;
 
 use common::*;
 use glam::Vec3;
+use ssdo::render::names::ImageName;
 use ssdo::render::outputs::{self, OUTPUTS};
-use ssdo::render::targets::Target;
 use ssdo::{Renderer, RendererOptions, Scene};
 
 fn on_floor(p: Vec3) -> bool {
@@ -22,9 +22,9 @@ fn ssdo_darkens_creases_and_contacts_but_not_open_floor() {
     let (w, h) = (480, 270);
     let mut ssdo_r = rendered(&device, &scene, &settings(&scene, &["mode=ssdo"]), w, h);
     let pos = world_positions(&mut ssdo_r);
-    let ssdo_final = ssdo_r.read_target(Target::Final).unwrap();
+    let ssdo_final = ssdo_r.read_target(ImageName::FINAL).unwrap();
     let mut pbr_r = rendered(&device, &scene, &settings(&scene, &["mode=pbr"]), w, h);
-    let pbr_final = pbr_r.read_target(Target::Lpbr).unwrap();
+    let pbr_final = pbr_r.read_target(ImageName::LPBR).unwrap();
 
     // Within 0.25 of the red (x = 5.5) or green (x = 0) wall, behind the spheres.
     let crease = region(&pos, |p| on_floor(p) && (p.x > 5.25 || p.x < 0.3) && p.z > 2.5);
@@ -55,7 +55,7 @@ fn backface_test_removes_the_halo_of_a_thin_object() {
     let measure = |backface: &str| {
         let mut r = rendered(&device, &scene, &settings(&scene, &[&format!("backface={backface}"), "blur=off"]), w, h);
         let pos = world_positions(&mut r);
-        let fin = r.read_target(Target::Final).unwrap();
+        let fin = r.read_target(ImageName::FINAL).unwrap();
         let radial = |p: Vec3| (p.x * p.x + p.y * p.y).sqrt();
         let wall = |p: Vec3| p.z.abs() < 0.01;
         // The wall right around the sphere's silhouette, and far from it.
@@ -90,15 +90,19 @@ fn no_nan_or_inf_in_any_buffer() {
             assert!(px.all_finite(), "{cfg:?}: {} has a NaN or Inf", px.target.name());
             let min = px.data.iter().cloned().fold(f32::MAX, f32::min);
             match px.target {
-                Target::LdirRaw | Target::Ldiffuse | Target::Lspecular | Target::Lpbr | Target::Final => {
+                ImageName::LDIR_RAW
+                | ImageName::LDIFFUSE
+                | ImageName::LSPECULAR
+                | ImageName::LPBR
+                | ImageName::FINAL => {
                     assert!(min >= 0.0, "{cfg:?}: {} has negative radiance {min}", px.target.name());
                 }
                 _ => {}
             }
-            if matches!(px.target, Target::LdirRaw | Target::DoRatio | Target::DoRatioBlurred) {
+            if matches!(px.target, ImageName::LDIR_RAW | ImageName::DO_RATIO | ImageName::DO_RATIO_BLURRED) {
                 assert!(px.data.chunks(4).all(|t| (0.0..=1.0).contains(&t[3])), "{cfg:?}: visibility outside [0,1]");
             }
-            if matches!(px.target, Target::SsaoRaw | Target::SsaoBlurred) {
+            if matches!(px.target, ImageName::SSAO_RAW | ImageName::SSAO_BLURRED) {
                 assert!(px.data.iter().all(|v| (0.0..=1.0).contains(v)), "{cfg:?}: occlusion outside [0,1]");
             }
         }
@@ -114,11 +118,11 @@ fn two_renders_with_the_same_settings_are_bit_identical() {
     let s = settings(&scene, &[]);
     let mut a = rendered(&device, &scene, &s, 160, 90);
     let mut b = rendered(&device, &scene, &s, 160, 90);
-    let fa = a.read_target(Target::Final).unwrap();
-    let fb = b.read_target(Target::Final).unwrap();
+    let fa = a.read_target(ImageName::FINAL).unwrap();
+    let fb = b.read_target(ImageName::FINAL).unwrap();
     assert!(fa.data.iter().zip(&fb.data).all(|(x, y)| x.to_bits() == y.to_bits()), "two renderers differ");
     a.render().unwrap();
-    let fa2 = a.read_target(Target::Final).unwrap();
+    let fa2 = a.read_target(ImageName::FINAL).unwrap();
     assert!(
         fa.data.iter().zip(&fa2.data).all(|(x, y)| x.to_bits() == y.to_bits()),
         "the second frame differs from the first"
@@ -127,7 +131,7 @@ fn two_renders_with_the_same_settings_are_bit_identical() {
     seeded.seed = 99;
     a.set_settings(&seeded).unwrap();
     a.render().unwrap();
-    let fc = a.read_target(Target::Final).unwrap();
+    let fc = a.read_target(ImageName::FINAL).unwrap();
     assert!(fa.data != fc.data, "another seed gives another noise pattern");
     drop((a, b));
     assert_clean(&device);
@@ -157,7 +161,7 @@ fn every_output_gives_a_non_uniform_image() {
         println!("{:20} mean {mean:6.1} stddev {:6.2}", o.name, var.sqrt());
         assert!(max > 0.0, "{}: the picture is black", o.name);
         assert!(var.sqrt() > 2.0, "{}: the picture is uniform (stddev {})", o.name, var.sqrt());
-        assert_eq!(outputs::target_in(o, s.mode) == Target::Final, o.name == "final" && s.mode != ssdo::Mode::Pbr);
+        assert_eq!(outputs::target_in(o, s.mode) == ImageName::FINAL, o.name == "final" && s.mode != ssdo::Mode::Pbr);
     }
     drop(r);
     assert_clean(&device);

@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use common::*;
 use glam::Vec3;
-use ssdo::render::targets::Target;
+use ssdo::render::names::ImageName;
 use ssdo::scene::{Mesh, Vertex};
 use ssdo::vk::Device;
 use ssdo::{Renderer, RendererOptions, Scene, Settings};
@@ -43,25 +43,25 @@ fn check(device: &Arc<Device>, label: &str, scene: &Scene, s: &Settings, w: u32,
         assert!(px.all_finite(), "{label}: {name} has NaN or Inf");
         let (min, max) = px.data.iter().fold((f32::MAX, f32::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
         match px.target {
-            Target::LdirRaw => {
+            ImageName::LDIR_RAW => {
                 assert!(px.data.chunks(4).all(|t| (0.0..=1.0).contains(&t[3])), "{label}: visibility outside [0, 1]");
                 let top = px.data.chunks(4).map(|t| t[0].max(t[1]).max(t[2])).fold(0.0, f32::max);
                 assert!(min >= 0.0 && top <= bound, "{label}: {name} in [{min}, {top}], bound {bound}");
             }
-            Target::LindRaw
-            | Target::LindBlurred
-            | Target::Ldiffuse
-            | Target::Lspecular
-            | Target::Lpbr
-            | Target::Final => {
+            ImageName::LIND_RAW
+            | ImageName::LIND_BLURRED
+            | ImageName::LDIFFUSE
+            | ImageName::LSPECULAR
+            | ImageName::LPBR
+            | ImageName::FINAL => {
                 assert!(min >= 0.0 && max <= bound.max(1.0), "{label}: {name} in [{min}, {max}], bound {bound}");
             }
-            Target::SsaoRaw
-            | Target::SsaoBlurred
-            | Target::ShadowRaw
-            | Target::ShadowBlurred
-            | Target::DoRatio
-            | Target::DoRatioBlurred => {
+            ImageName::SSAO_RAW
+            | ImageName::SSAO_BLURRED
+            | ImageName::SHADOW_RAW
+            | ImageName::SHADOW_BLURRED
+            | ImageName::DO_RATIO
+            | ImageName::DO_RATIO_BLURRED => {
                 assert!(min >= 0.0 && max <= 1.0, "{label}: {name} in [{min}, {max}], not in [0, 1]");
             }
             _ => {}
@@ -138,7 +138,7 @@ fn window_sizes_from_one_pixel_to_4096() {
     let side = 4096.min(device.max_image_dimension_2d());
     let mut r = Renderer::new(device.clone(), &sc, &s, side, side, RendererOptions::default()).unwrap();
     r.render().unwrap();
-    for t in [Target::LdirRaw, Target::Final] {
+    for t in [ImageName::LDIR_RAW, ImageName::FINAL] {
         let px = r.read_target(t).unwrap();
         assert!(px.all_finite(), "{side}x{side}: {} has NaN or Inf", t.name());
     }
@@ -224,7 +224,7 @@ fn ten_million_triangles_render_or_fail_cleanly() {
     match Renderer::new(device.clone(), &sc, &s, 64, 36, RendererOptions::default()) {
         Ok(mut r) => {
             r.render().unwrap();
-            assert!(r.read_target(Target::Final).unwrap().all_finite());
+            assert!(r.read_target(ImageName::FINAL).unwrap().all_finite());
             eprintln!("{} triangles: rendered", sc.triangle_count());
         }
         Err(e) => {
@@ -288,7 +288,7 @@ fn nothing_leaks_at_exit() {
         r.render().unwrap();
         r.resize(50, 20).unwrap();
         r.render().unwrap();
-        let _ = r.read_target(Target::Final).unwrap();
+        let _ = r.read_target(ImageName::FINAL).unwrap();
     }
     assert_eq!(Arc::strong_count(&device), 1, "every object has given its device back");
     drop(device);

@@ -10,7 +10,7 @@ use common::gltf_writer::GltfWriter;
 use common::*;
 use glam::Vec3;
 use serde_json::json;
-use ssdo::render::targets::Target;
+use ssdo::render::names::ImageName;
 use ssdo::Scene;
 
 fn scratch(name: &str) -> PathBuf {
@@ -199,8 +199,8 @@ fn a_gltf_texture_light_and_camera_are_used() {
     let device = device();
     let (w, h) = (160, 90);
     let mut lit = rendered(&device, &scene, &settings(&scene, &[]), w, h);
-    let albedo = lit.read_target(Target::Albedo).unwrap();
-    let final_lit = lit.read_target(Target::Final).unwrap();
+    let albedo = lit.read_target(ImageName::ALBEDO).unwrap();
+    let final_lit = lit.read_target(ImageName::FINAL).unwrap();
     let floor = region(&world_positions(&mut lit), |p| p.y.abs() < 1e-3);
     assert!(count(&floor) > (w * h / 3) as usize, "the floor fills much of the view: {} px", count(&floor));
     let share = |pred: &dyn Fn(&[f32]) -> bool| {
@@ -227,7 +227,7 @@ fn a_gltf_texture_light_and_camera_are_used() {
     assert!(d < 0.1, "the front edge is in view ({d})");
     assert!(t[2] > 0.4 * t[0], "wrapped in v: red and blue blend at the edge ({t:?})");
     let mut dark = rendered(&device, &scene, &settings(&scene, &["lights=none"]), w, h);
-    let final_dark = dark.read_target(Target::Final).unwrap();
+    let final_dark = dark.read_target(ImageName::FINAL).unwrap();
     let gain = mean_over(&final_lit, &floor, |t| t[0]) - mean_over(&final_dark, &floor, |t| t[0]);
     let gain_blue = mean_over(&final_lit, &floor, |t| t[2]) - mean_over(&final_dark, &floor, |t| t[2]);
     println!("the light adds {gain:.4} red and {gain_blue:.4} blue radiance");

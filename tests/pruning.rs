@@ -7,7 +7,7 @@ mod common;
 use std::process::Command;
 
 use common::*;
-use ssdo::render::targets::Target;
+use ssdo::render::names::ImageName;
 use ssdo::{Renderer, RendererOptions, Scene, Settings};
 
 const W: u32 = 200;
@@ -102,7 +102,7 @@ fn shadows_without_casters_leave_no_images_behind() {
         Renderer::new(device.clone(), &scene, &settings(&scene, &["shadows=on"]), W, H, RendererOptions::default())
             .unwrap();
     r.render().unwrap();
-    for t in [Target::ShadowMap, Target::ShadowRaw, Target::ShadowBlurred] {
+    for t in [ImageName::SHADOW_MAP, ImageName::SHADOW_RAW, ImageName::SHADOW_BLURRED] {
         assert!(!r.has_target(t), "{} exists without a shadow-casting light", t.name());
     }
     assert!(r.plan().left_out.iter().any(|l| l.name == "shadow_map" && l.reason.contains("no shadow-casting light")));

@@ -14,7 +14,7 @@ use crate::vk::{
 };
 
 /// Per-draw push constants, mirrored by `glsl/common/draw.glsl`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C)]
 pub struct DrawPush {
     pub model: [f32; 16],
@@ -25,8 +25,7 @@ pub struct DrawPush {
 
 impl DrawPush {
     pub fn bytes(&self) -> &[u8] {
-        // SAFETY: repr(C) f32 data without padding.
-        unsafe { std::slice::from_raw_parts(self as *const Self as *const u8, std::mem::size_of::<Self>()) }
+        bytemuck::bytes_of(self)
     }
 }
 
@@ -81,13 +80,8 @@ impl GpuScene {
             vertices.extend_from_slice(&m.vertices);
             indices.extend_from_slice(&m.indices);
         }
-        // SAFETY: Vertex is repr(C) f32 data; u32 indices likewise.
-        let vbytes = unsafe {
-            std::slice::from_raw_parts(vertices.as_ptr() as *const u8, std::mem::size_of_val(vertices.as_slice()))
-        };
-        let ibytes = unsafe {
-            std::slice::from_raw_parts(indices.as_ptr() as *const u8, std::mem::size_of_val(indices.as_slice()))
-        };
+        let vbytes: &[u8] = bytemuck::cast_slice(&vertices);
+        let ibytes: &[u8] = bytemuck::cast_slice(&indices);
         let vertex_buffer = upload::buffer(device, "scene vertices", vk::BufferUsageFlags::VERTEX_BUFFER, vbytes)?;
         let index_buffer = upload::buffer(device, "scene indices", vk::BufferUsageFlags::INDEX_BUFFER, ibytes)?;
 

@@ -1,6 +1,6 @@
 //! The buffers a user can look at (`--output NAME`, the viewer's test rendering).
 
-use super::targets::Target;
+use super::names::ImageName;
 use crate::settings::Mode;
 
 /// How a buffer is turned into a picture.
@@ -24,7 +24,7 @@ pub enum View {
 #[derive(Clone, Copy, Debug)]
 pub struct Output {
     pub name: &'static str,
-    pub target: Target,
+    pub target: ImageName,
     pub view: View,
     pub description: &'static str,
     /// What the frame must run for this output to exist, for the listing.
@@ -37,7 +37,7 @@ pub struct Output {
 pub const OUTPUTS: &[Output] = &[
     Output {
         name: "final",
-        target: Target::Final,
+        target: ImageName::FINAL,
         view: View::Radiance,
         description: "fColor: the frame (equation 4; equation 1 in SSAO mode; L_pbr in PBR mode)",
         needs: "any mode",
@@ -45,7 +45,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "view_depth",
-        target: Target::ViewDepth,
+        target: ImageName::VIEW_DEPTH,
         view: View::Depth,
         description: "G-buffer: linear view depth (log scale)",
         needs: "any mode",
@@ -53,7 +53,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "normal",
-        target: Target::Normal,
+        target: ImageName::NORMAL,
         view: View::SignedVector,
         description: "G-buffer: view-space normal",
         needs: "any mode",
@@ -61,7 +61,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "albedo",
-        target: Target::Albedo,
+        target: ImageName::ALBEDO,
         view: View::Color,
         description: "G-buffer: albedo rho",
         needs: "any mode",
@@ -69,7 +69,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "coverage",
-        target: Target::Albedo,
+        target: ImageName::ALBEDO,
         view: View::Mask(3),
         description: "G-buffer: coverage mask in albedo alpha (report 2.2.1): white where a surface was drawn",
         needs: "any mode",
@@ -77,7 +77,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "specular_f0",
-        target: Target::Material,
+        target: ImageName::MATERIAL,
         view: View::Color,
         description: "G-buffer: specular reflectance F0",
         needs: "any mode",
@@ -85,7 +85,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "roughness",
-        target: Target::Material,
+        target: ImageName::MATERIAL,
         view: View::Channel(3),
         description: "G-buffer: GGX roughness",
         needs: "any mode",
@@ -93,7 +93,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "bounce_senders",
-        target: Target::Normal,
+        target: ImageName::NORMAL,
         view: View::Mask(3),
         description: "G-buffer: surfaces that send indirect light (the per-object bounce flag, sign of normal w)",
         needs: "any mode",
@@ -101,7 +101,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "backface_depth",
-        target: Target::BackfaceDepth,
+        target: ImageName::BACKFACE_DEPTH,
         view: View::Depth,
         description: "back-face depth for depth peeling (report fig. 5)",
         needs: "mode=ssdo, backface=on",
@@ -109,7 +109,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "ldir_raw",
-        target: Target::LdirRaw,
+        target: ImageName::LDIR_RAW,
         view: View::Radiance,
         description: "L_dir of equation 2 before the blur",
         needs: "mode=ssdo",
@@ -117,7 +117,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "visibility_raw",
-        target: Target::DoRatio,
+        target: ImageName::DO_RATIO,
         view: View::Channel(3),
         description: "plain directional occlusion: mean visibility V",
         needs: "mode=ssdo",
@@ -125,7 +125,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "do_ratio_raw",
-        target: Target::DoRatio,
+        target: ImageName::DO_RATIO,
         view: View::Color,
         description: "L_dir over its value with nothing occluded (the part the blur smooths), per channel",
         needs: "mode=ssdo",
@@ -133,7 +133,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "do_ratio_blurred",
-        target: Target::DoRatioBlurred,
+        target: ImageName::DO_RATIO_BLURRED,
         view: View::Color,
         description: "the DO ratio after the geometry-aware blur",
         needs: "mode=ssdo, blur=on",
@@ -141,7 +141,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "visibility_blurred",
-        target: Target::DoRatioBlurred,
+        target: ImageName::DO_RATIO_BLURRED,
         view: View::Channel(3),
         description: "DO visibility after the geometry-aware blur",
         needs: "mode=ssdo, blur=on",
@@ -149,7 +149,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "ldiffuse",
-        target: Target::Ldiffuse,
+        target: ImageName::LDIFFUSE,
         view: View::Radiance,
         description: "Lambertian radiance with shadows and no occlusion (L_dir = DO ratio x this)",
         needs: "mode=ssdo",
@@ -157,7 +157,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "lind_raw",
-        target: Target::LindRaw,
+        target: ImageName::LIND_RAW,
         view: View::Radiance,
         description: "L_ind of equation 3 before the blur (shown 8x brighter)",
         needs: "mode=ssdo, bounce=on",
@@ -165,7 +165,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "lind_blurred",
-        target: Target::LindBlurred,
+        target: ImageName::LIND_BLURRED,
         view: View::Radiance,
         description: "L_ind after the geometry-aware blur (shown 8x brighter)",
         needs: "mode=ssdo, bounce=on, blur=on",
@@ -173,7 +173,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "shadow_raw",
-        target: Target::ShadowRaw,
+        target: ImageName::SHADOW_RAW,
         view: View::Color,
         description:
             "shadow factor per shadow-casting light (slots 0, 1, 2 in red, green, blue), bias and DO correction",
@@ -182,7 +182,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "shadow_blurred",
-        target: Target::ShadowBlurred,
+        target: ImageName::SHADOW_BLURRED,
         view: View::Color,
         description: "per-light shadow factors after the geometry-aware blur",
         needs: "mode=ssdo, shadows=on, blur=on",
@@ -190,7 +190,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "lspecular",
-        target: Target::Lspecular,
+        target: ImageName::LSPECULAR,
         view: View::Radiance,
         description: "GGX specular of the lights and the sky",
         needs: "mode=ssdo",
@@ -198,7 +198,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "lpbr",
-        target: Target::Lpbr,
+        target: ImageName::LPBR,
         view: View::Radiance,
         description: "PBR reference: diffuse + specular, no occlusion",
         needs: "any mode",
@@ -206,7 +206,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "ssao_raw",
-        target: Target::SsaoRaw,
+        target: ImageName::SSAO_RAW,
         view: View::Channel(0),
         description: "SSAO occlusion of equation 1 before the blur (white = occluded)",
         needs: "mode=ssao",
@@ -214,7 +214,7 @@ pub const OUTPUTS: &[Output] = &[
     },
     Output {
         name: "ssao_blurred",
-        target: Target::SsaoBlurred,
+        target: ImageName::SSAO_BLURRED,
         view: View::Channel(0),
         description: "SSAO occlusion after the geometry-aware blur",
         needs: "mode=ssao, blur=on",
@@ -228,9 +228,9 @@ pub fn find(name: &str) -> Option<&'static Output> {
 }
 
 /// The target that holds output `o` in `mode` (in PBR mode the frame is L_pbr).
-pub fn target_in(o: &Output, mode: Mode) -> Target {
-    if o.target == Target::Final && mode == Mode::Pbr {
-        Target::Lpbr
+pub fn target_in(o: &Output, mode: Mode) -> ImageName {
+    if o.target == ImageName::FINAL && mode == Mode::Pbr {
+        ImageName::LPBR
     } else {
         o.target
     }

@@ -23,7 +23,7 @@ pub struct FullscreenKey {
     pub outputs: Vec<vk::Format>,
     pub push_bytes: u32,
     pub constants: Vec<(u32, u32)>,
-    pub per_channel: Option<(u32, u32)>,
+    pub variants: super::passes::Variants,
 }
 
 /// The shared part of a full-screen pass.

@@ -8,7 +8,7 @@ use crate::settings::{Mode, Settings};
 pub use crate::scene::{MAX_LIGHTS, MAX_SHADOWED_LIGHTS};
 
 /// One light, std140.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C)]
 pub struct GpuLight {
     /// xyz: view-space position.
@@ -21,8 +21,9 @@ pub struct GpuLight {
     pub info: [i32; 4],
 }
 
-/// The frame's uniforms, std140 (every member a multiple of 16 bytes).
-#[derive(Clone, Copy, Debug)]
+/// The frame's uniforms, std140 (every member a multiple of 16 bytes, so `Pod`: no
+/// padding anywhere).
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C)]
 pub struct FrameUniforms {
     pub view: [f32; 16],
@@ -106,7 +107,8 @@ pub fn cube_face_matrices(light: Vec3, range: f32) -> [Mat4; 6] {
 
 impl FrameUniforms {
     /// Fills the uniforms for `camera` at `width`×`height`, with the scene lights that
-    /// `settings` switches on (at most [`MAX_LIGHTS`]); `bounds` are the scene's.
+    /// `settings` switches on (at most [`MAX_LIGHTS`]); `bounds` are the scene's,
+    /// `sky_sh` its sky's irradiance (projected once, at upload).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         scene: &Scene,
@@ -116,6 +118,7 @@ impl FrameUniforms {
         width: u32,
         height: u32,
         sky_lod: f32,
+        sky_sh: &[Vec3; 9],
     ) -> FrameUniforms {
         let aspect = width as f32 / height.max(1) as f32;
         let view = camera.view();
@@ -124,10 +127,7 @@ impl FrameUniforms {
             crate::scene::Sky::Constant(c) => c.extend(sky_lod),
             crate::scene::Sky::Map { scale, .. } => Vec3::splat(*scale).extend(sky_lod),
         };
-        let mut sky_sh = [[0.0; 4]; 9];
-        for (dst, c) in sky_sh.iter_mut().zip(scene.sky.irradiance_sh9()) {
-            *dst = c.extend(0.0).to_array();
-        }
+        let sky_sh = sky_sh.map(|c| c.extend(0.0).to_array());
         let n = settings.sample_count();
         let shadowed = shadowed_lights(scene, settings);
         // One range for every shadow map: the largest any of them needs.
@@ -181,12 +181,6 @@ impl FrameUniforms {
             shadow_view_proj,
             lights,
         }
-    }
-
-    /// The uniforms as bytes.
-    pub fn as_bytes(&self) -> &[u8] {
-        // SAFETY: plain `repr(C)` data of f32/i32 with no padding between 16-byte members.
-        unsafe { std::slice::from_raw_parts(self as *const Self as *const u8, std::mem::size_of::<Self>()) }
     }
 }
 

@@ -20,7 +20,7 @@ use crate::error::{Error, Result};
 use crate::settings::Settings;
 
 /// One vertex as the GPU reads it (32 bytes).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C)]
 pub struct Vertex {
     pub position: [f32; 3],

@@ -9,7 +9,6 @@ use std::ffi::CStr;
 use std::sync::Arc;
 use std::time::Instant;
 
-use ash::vk;
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
@@ -21,13 +20,10 @@ use winit::window::{Window, WindowId};
 use self::controls::CameraControl;
 use self::state::{Key, ViewerState};
 use crate::error::{Error, Result};
-use crate::render::executor;
-use crate::render::targets::Target;
 use crate::scene::Scene;
 use crate::settings::Settings;
 use crate::vk::swapchain::{Acquired, Surface, Swapchain, ACQUIRE_WAIT_STAGE};
-use crate::vk::sync::image_barrier;
-use crate::vk::{Access, Device, DeviceOptions, Semaphore};
+use crate::vk::{Device, DeviceOptions, Semaphore};
 use crate::{Renderer, RendererOptions};
 
 /// How the viewer starts.
@@ -141,7 +137,8 @@ impl App {
         let surface = unsafe { Surface::new(&device, display, handle)? };
         let size = window.inner_size();
         let swapchain = Swapchain::new(&device, &surface, size.width.max(1), size.height.max(1), None)?;
-        let options = RendererOptions { frames_in_flight: 2, pass_timestamps: true };
+        // The present pass ends each frame with the copy to the swapchain image.
+        let options = RendererOptions { frames_in_flight: 2, present: true, ..RendererOptions::default() };
         let renderer = Renderer::new(
             device.clone(),
             &self.scene,
@@ -211,51 +208,7 @@ impl App {
         gpu.renderer.submit_frame(
             &[(gpu.acquire[slot].raw, ACQUIRE_WAIT_STAGE)],
             &[rendered],
-            &mut |device, cmd, targets| {
-                executor::transition_one(device, cmd, targets, Target::Display, Access::TransferSrc);
-                let range = vk::ImageSubresourceRange {
-                    aspect_mask: vk::ImageAspectFlags::COLOR,
-                    base_mip_level: 0,
-                    level_count: 1,
-                    base_array_layer: 0,
-                    layer_count: 1,
-                };
-                if let Some(t) = state.transition(Access::TransferDst, true) {
-                    let b = [image_barrier(swap_image, range, &t)];
-                    device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&b));
-                }
-                let display = targets.get(Target::Display);
-                let size = display.extent();
-                let layers = vk::ImageSubresourceLayers {
-                    aspect_mask: vk::ImageAspectFlags::COLOR,
-                    mip_level: 0,
-                    base_array_layer: 0,
-                    layer_count: 1,
-                };
-                let corner = |w: u32, h: u32| vk::Offset3D { x: w as i32, y: h as i32, z: 1 };
-                let region = vk::ImageBlit {
-                    src_subresource: layers,
-                    src_offsets: [vk::Offset3D::default(), corner(size.width, size.height)],
-                    dst_subresource: layers,
-                    dst_offsets: [vk::Offset3D::default(), corner(extent.width, extent.height)],
-                };
-                // A blit, not a copy: it converts RGBA to the swapchain's BGRA order.
-                unsafe {
-                    device.raw.cmd_blit_image(
-                        cmd,
-                        display.raw,
-                        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                        swap_image,
-                        vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                        &[region],
-                        vk::Filter::NEAREST,
-                    )
-                };
-                if let Some(t) = state.transition(Access::Present, false) {
-                    let b = [image_barrier(swap_image, range, &t)];
-                    device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&b));
-                }
-            },
+            Some((swap_image, extent, state)),
         )?;
         if !gpu.swapchain.present(index)? {
             self.needs_recreate = true;

@@ -110,6 +110,8 @@ pub struct Device {
     /// arrive during vkDestroyDevice / vkDestroyInstance).
     validation: Arc<ValidationLog>,
     queue_lock: Mutex<()>,
+    /// Images created on this device so far (allocation counts for tests and reports).
+    images_created: std::sync::atomic::AtomicU64,
 }
 
 impl Device {
@@ -277,6 +279,7 @@ impl Device {
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             validation,
             queue_lock: Mutex::new(()),
+            images_created: std::sync::atomic::AtomicU64::new(0),
         }))
     }
 
@@ -305,6 +308,16 @@ impl Device {
     }
 
     /// Gives a Vulkan object a debug name (shown by validation messages and tools).
+    /// Number of images created on this device so far.
+    pub fn images_created(&self) -> u64 {
+        self.images_created.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// Counts one more image (called by `Image::new`).
+    pub(crate) fn count_image(&self) {
+        self.images_created.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+
     pub fn set_name<H: vk::Handle>(&self, handle: H, name: &str) {
         if let Some(debug) = &self.debug_device {
             let Ok(name) = CString::new(name) else { return };

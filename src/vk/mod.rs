@@ -11,7 +11,7 @@ pub mod timing;
 pub mod upload;
 
 pub use device::{validation_requested, Device, DeviceOptions};
-pub use pipeline::{AttachmentDesc, Binding, GraphicsDesc, Load, VertexLayout, Write};
+pub use pipeline::{AttachmentDesc, Binding, Blend, GraphicsDesc, Load, VertexLayout, Write};
 pub use resources::{
     Buffer, CommandPool, DescriptorPool, DescriptorSetLayout, Fence, Framebuffer, Image, ImageDesc, ImageView,
     Pipeline, PipelineLayout, QueryPool, RenderPass, Sampler, Semaphore, ShaderModule,

@@ -300,6 +300,17 @@ pub struct GraphicsDesc<'a> {
     pub specialization: &'a [(u32, u32)],
     /// Channels the colour attachments receive (RGBA unless a pass writes fewer).
     pub color_write_mask: vk::ColorComponentFlags,
+    /// How the fragment's colour combines with the attachment's.
+    pub blend: Blend,
+}
+
+/// Colour blending of a pipeline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Blend {
+    /// The fragment replaces the attachment's value.
+    None,
+    /// The fragment is added to the attachment's value (accumulation).
+    Additive,
 }
 
 impl Pipeline {
@@ -372,9 +383,18 @@ impl Pipeline {
             .depth_compare_op(vk::CompareOp::LESS_OR_EQUAL);
         let blend_attachments: Vec<_> = (0..desc.color_count)
             .map(|_| {
-                vk::PipelineColorBlendAttachmentState::default()
-                    .blend_enable(false)
-                    .color_write_mask(desc.color_write_mask)
+                let state = vk::PipelineColorBlendAttachmentState::default().color_write_mask(desc.color_write_mask);
+                match desc.blend {
+                    Blend::None => state.blend_enable(false),
+                    Blend::Additive => state
+                        .blend_enable(true)
+                        .src_color_blend_factor(vk::BlendFactor::ONE)
+                        .dst_color_blend_factor(vk::BlendFactor::ONE)
+                        .color_blend_op(vk::BlendOp::ADD)
+                        .src_alpha_blend_factor(vk::BlendFactor::ONE)
+                        .dst_alpha_blend_factor(vk::BlendFactor::ONE)
+                        .alpha_blend_op(vk::BlendOp::ADD),
+                }
             })
             .collect();
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);

@@ -262,6 +262,7 @@ impl Image {
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
         let raw = unsafe { device.raw.create_image(&info, None) }.vk("vkCreateImage")?;
+        device.count_image();
         device.set_name(raw, &desc.name);
         let mut image = Image {
             device: device.clone(),
@@ -319,6 +320,15 @@ impl Image {
     }
 
     /// The whole image as a subresource range.
+    /// Gives the image (and its debug label) a new name, when a frame reuses it for
+    /// another purpose.
+    pub fn rename(&mut self, name: &str) {
+        if self.desc.name != name {
+            self.desc.name = name.to_string();
+            self.device.set_name(self.raw, name);
+        }
+    }
+
     pub fn full_range(&self) -> vk::ImageSubresourceRange {
         vk::ImageSubresourceRange {
             aspect_mask: aspect_of(self.desc.format),
@@ -397,7 +407,7 @@ impl Buffer {
     }
 
     /// Copies `data` into a host-visible buffer at `offset`.
-    pub fn write<T: Copy>(&mut self, offset: u64, data: &[T]) -> Result<()> {
+    pub fn write<T: bytemuck::Pod>(&mut self, offset: u64, data: &[T]) -> Result<()> {
         let bytes = std::mem::size_of_val(data) as u64;
         if offset + bytes > self.size {
             return Err(Error::Limit(format!(
@@ -409,8 +419,7 @@ impl Buffer {
         let slice = allocation
             .mapped_slice_mut()
             .ok_or_else(|| Error::Limit(format!("buffer {} is not host-visible", self.name)))?;
-        // SAFETY: `T: Copy` data viewed as bytes; the range was checked above.
-        let src = unsafe { std::slice::from_raw_parts(data.as_ptr() as *const u8, bytes as usize) };
+        let src: &[u8] = bytemuck::cast_slice(data);
         slice[offset as usize..(offset + bytes) as usize].copy_from_slice(src);
         Ok(())
     }

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Once};
 
 use glam::{Vec3, Vec4};
-use ssdo::render::targets::Target;
+use ssdo::render::names::ImageName;
 use ssdo::vk::{Device, DeviceOptions};
 use ssdo::{Renderer, RendererOptions, Scene, Settings, TargetPixels};
 
@@ -63,7 +63,7 @@ pub fn settings(scene: &Scene, assignments: &[&str]) -> Settings {
 
 /// World-space position of each pixel with geometry (from `view_depth`), or None.
 pub fn world_positions(r: &mut Renderer) -> Vec<Option<Vec3>> {
-    let depth = r.read_target(Target::ViewDepth).expect("view depth");
+    let depth = r.read_target(ImageName::VIEW_DEPTH).expect("view depth");
     let cam = *r.camera();
     let (w, h) = (depth.width, depth.height);
     let aspect = w as f32 / h as f32;
@@ -118,7 +118,7 @@ pub fn count(mask: &[bool]) -> usize {
 
 /// Every target of the current frame, read back.
 pub fn all_targets(r: &mut Renderer) -> Vec<TargetPixels> {
-    let present: Vec<Target> = Target::ALL.iter().copied().filter(|t| r.has_target(*t)).collect();
+    let present: Vec<ImageName> = r.image_names();
     present.into_iter().map(|t| r.read_target(t).expect("read back")).collect()
 }
 

@@ -1,8 +1,11 @@
 //! Accumulate pass (report §2.1 step 12): equation 4, or equation 1 in SSAO mode.
 
-use super::{BuildCtx, FullscreenPipeline, Pass, PassIo, RecordCtx};
+use ash::vk;
+
+use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::targets::Target;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::names::ImageName;
 
 /// The frame's radiance fColor.
 /// - SSDO, equation 4: fColor = L_ind + clamp(1 − shadow, 0, 1)·(L_dir + L_specular).
@@ -22,7 +25,7 @@ pub struct AccumulatePass {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DirectTerm {
     /// The DO ratio (raw or blurred) times `ldiffuse`, plus `lspecular`.
-    Occluded(Target),
+    Occluded(ImageHandle),
     /// `ldiffuse` + `lspecular` with no DO: the report's key 4 switched off.
     Unoccluded,
 }
@@ -31,45 +34,53 @@ pub enum DirectTerm {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AccumulateInputs {
     /// Equation 4: the direct term, and L_ind if the bounce runs.
-    Ssdo { direct: DirectTerm, indirect: Option<Target> },
+    Ssdo { direct: DirectTerm, indirect: Option<ImageHandle>, ldiffuse: ImageHandle, lspecular: ImageHandle },
     /// Equation 1: the occlusion (raw or blurred).
-    Ssao { occlusion: Target },
+    Ssao { occlusion: ImageHandle, lpbr: ImageHandle },
+}
+
+/// Adds the accumulate pass; returns the frame's radiance. `stand_in` fills the
+/// bindings a configuration leaves unread (the view depth).
+pub fn add(graph: &mut FrameGraph, a: AccumulateInputs, stand_in: ImageHandle) -> ImageHandle {
+    let final_image = graph.create(ImageName::FINAL, ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT));
+    let inputs = match a {
+        AccumulateInputs::Ssdo { direct, indirect, ldiffuse, lspecular } => [
+            match direct {
+                DirectTerm::Occluded(ratio) => ratio,
+                DirectTerm::Unoccluded => stand_in,
+            },
+            ldiffuse,
+            lspecular,
+            indirect.unwrap_or(stand_in),
+        ],
+        AccumulateInputs::Ssao { occlusion, lpbr } => [occlusion, lpbr, stand_in, stand_in],
+    };
+    let mut pass = graph.pass("accumulate");
+    for i in inputs {
+        pass = pass.read(i);
+    }
+    pass.write(final_image).build(move |ctx| Ok(Box::new(AccumulatePass::new(ctx, a, &inputs, final_image)?)));
+    final_image
 }
 
 impl AccumulatePass {
-    /// The inputs in binding order; `view_depth` stands in where a binding is unused
-    /// (the shader's constants never read it).
-    fn inputs(a: AccumulateInputs) -> Vec<Target> {
-        match a {
-            AccumulateInputs::Ssdo { direct, indirect } => vec![
-                match direct {
-                    DirectTerm::Occluded(ratio) => ratio,
-                    DirectTerm::Unoccluded => Target::ViewDepth,
-                },
-                Target::Ldiffuse,
-                Target::Lspecular,
-                indirect.unwrap_or(Target::ViewDepth),
-            ],
-            AccumulateInputs::Ssao { occlusion } => vec![occlusion, Target::Lpbr, Target::ViewDepth, Target::ViewDepth],
-        }
-    }
-
-    pub fn io(a: AccumulateInputs) -> PassIo {
-        PassIo { reads: Self::inputs(a), writes: vec![Target::Final] }
-    }
-
-    pub fn new(ctx: &BuildCtx<'_>, a: AccumulateInputs) -> Result<AccumulatePass> {
+    pub fn new(
+        ctx: &BuildCtx<'_>,
+        a: AccumulateInputs,
+        inputs: &[ImageHandle; 4],
+        output: ImageHandle,
+    ) -> Result<AccumulatePass> {
         let (mode, indirect) = match a {
-            AccumulateInputs::Ssdo { direct: DirectTerm::Occluded(_), indirect } => (0, indirect.is_some()),
-            AccumulateInputs::Ssdo { direct: DirectTerm::Unoccluded, indirect } => (2, indirect.is_some()),
+            AccumulateInputs::Ssdo { direct: DirectTerm::Occluded(_), indirect, .. } => (0, indirect.is_some()),
+            AccumulateInputs::Ssdo { direct: DirectTerm::Unoccluded, indirect, .. } => (2, indirect.is_some()),
             AccumulateInputs::Ssao { .. } => (1, false),
         };
         let fullscreen = FullscreenPipeline::new(
             ctx,
             "accumulate",
             crate::shaders::ACCUMULATE_FRAG,
-            &Self::inputs(a),
-            &[Target::Final],
+            inputs,
+            &[output],
             0,
             &[(2, mode), (4, indirect as u32)],
         )?;

@@ -2,9 +2,11 @@
 
 use ash::vk;
 
-use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, PassIo, RecordCtx};
+use super::gbuffer::Gbuffer;
+use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::targets::Target;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::names::ImageName;
 
 /// Renders every mesh again with front faces culled, keeping the nearest back face's
 /// linear depth. With the front depth it bounds each object's thickness, so that depth
@@ -17,24 +19,33 @@ pub struct BackfacePass {
     meshes: MeshPipeline,
 }
 
-impl BackfacePass {
-    pub fn io() -> PassIo {
-        PassIo { reads: vec![], writes: vec![Target::BackfaceDepth, Target::Depth] }
-    }
+/// Adds the back-face pass (reusing the G-buffer's depth image); returns the back-face
+/// depth.
+pub fn add(graph: &mut FrameGraph, g: &Gbuffer) -> ImageHandle {
+    let backface = graph.create(ImageName::BACKFACE_DEPTH, ImageInfo::screen(vk::Format::R32_SFLOAT));
+    let depth = g.depth;
+    graph
+        .pass("backface")
+        .write(backface)
+        .depth(depth)
+        .build(move |ctx| Ok(Box::new(BackfacePass::new(ctx, backface, depth)?)));
+    backface
+}
 
-    pub fn new(ctx: &BuildCtx<'_>) -> Result<BackfacePass> {
+impl BackfacePass {
+    pub fn new(ctx: &BuildCtx<'_>, backface: ImageHandle, depth: ImageHandle) -> Result<BackfacePass> {
         let far = ctx.scene.camera.far;
-        let views = vec![ctx.targets.get(Target::BackfaceDepth).view, ctx.targets.get(Target::Depth).view];
+        let views = vec![ctx.image(backface).view, ctx.image(depth).view];
         let meshes = MeshPipeline::new(
             ctx,
             &MeshDesc {
                 name: "backface",
                 vertex_spirv: crate::shaders::BACKFACE_VERT,
                 fragment_spirv: Some(crate::shaders::BACKFACE_FRAG),
-                colors: &[(Target::BackfaceDepth.format(), [far, 0.0, 0.0, 0.0])],
-                depth_format: Target::Depth.format(),
+                colors: &[(ctx.format(backface), [far, 0.0, 0.0, 0.0])],
+                depth_format: ctx.format(depth),
                 framebuffers: &[views],
-                extent: ctx.targets.extent(),
+                extent: ctx.extent(),
                 cull: vk::CullModeFlags::FRONT,
                 textured: false,
                 depth_bias: None,

@@ -1,8 +1,11 @@
 //! Geometry-aware blur (report §2.1 steps 5, 8, 11), one direction per instance.
 
-use super::{push_bytes, BuildCtx, FullscreenPipeline, Pass, PassIo, RecordCtx};
+use ash::vk;
+
+use super::{push_bytes, BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::targets::Target;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::names::ImageName;
 
 /// Which way a blur pass runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -21,61 +24,88 @@ pub enum Direction {
 /// - Writes: one destination per source.
 pub struct BlurPass {
     fullscreen: FullscreenPipeline,
-    push: BlurPush,
+    direction: Direction,
 }
 
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C)]
 struct BlurPush {
     step_radius: [i32; 4],
     weights: [f32; 4],
 }
 
+/// The half-way images of the separable blurs: one per buffer blurred together,
+/// shared by every blur of the frame (they run one after another). RGBA16F whatever the
+/// source, so that every blur rounds its half-way result alike.
+const SCRATCH: [ImageName; 2] = [ImageName::BLUR_SCRATCH, ImageName::BLUR_SCRATCH2];
+
+/// Adds both directions of a blur named `name` (passes `name_h`, `name_v`) of one or
+/// two `sources` (sharing the weights) into new images named `dests`, each like its
+/// source; returns them.
+pub fn add(
+    graph: &mut FrameGraph,
+    name: &str,
+    sources: &[ImageHandle],
+    dests: &[ImageName],
+    normal: ImageHandle,
+) -> Vec<ImageHandle> {
+    assert!(matches!(sources.len(), 1 | 2) && sources.len() == dests.len(), "a blur takes one or two buffers");
+    let scratch: Vec<ImageHandle> = (0..sources.len())
+        .map(|k| graph.scratch(SCRATCH[k], ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT)))
+        .collect();
+    let outputs: Vec<ImageHandle> =
+        sources.iter().zip(dests).map(|(s, d)| graph.create(*d, graph.image(*s).info)).collect();
+    for (suffix, from, to, direction) in
+        [("h", sources, &scratch, Direction::Horizontal), ("v", &scratch[..], &outputs, Direction::Vertical)]
+    {
+        // Inputs in binding order: the first source, normals (with depth in w), the
+        // second source.
+        let mut inputs = vec![from[0], normal];
+        inputs.extend_from_slice(&from[1..]);
+        let to = to.clone();
+        let pass_name = format!("{name}_{suffix}");
+        let mut pass = graph.pass(pass_name.clone());
+        for i in &inputs {
+            pass = pass.read(*i);
+        }
+        for o in &to {
+            pass = pass.write(*o);
+        }
+        pass.build(move |ctx| Ok(Box::new(BlurPass::new(ctx, &pass_name, &inputs, &to, direction)?)));
+    }
+    outputs
+}
+
 impl BlurPass {
-    /// Inputs in binding order: the first source, normals (with depth in w), the second
+    /// `inputs`: the first source, normals, the second source (if any); one output per
     /// source.
-    fn inputs(sources: &[Target]) -> Vec<Target> {
-        let mut v = vec![sources[0], Target::Normal];
-        v.extend_from_slice(&sources[1..]);
-        v
-    }
-
-    /// One or two buffers (`sources[k]` into `dests[k]`), sharing the weights.
-    pub fn io(sources: &[Target], dests: &[Target]) -> PassIo {
-        PassIo { reads: Self::inputs(sources), writes: dests.to_vec() }
-    }
-
     pub fn new(
         ctx: &BuildCtx<'_>,
         name: &str,
-        sources: &[Target],
-        dests: &[Target],
+        inputs: &[ImageHandle],
+        outputs: &[ImageHandle],
         direction: Direction,
     ) -> Result<BlurPass> {
-        assert!(matches!(sources.len(), 1 | 2) && sources.len() == dests.len(), "a blur takes one or two buffers");
-        let push = BlurPush {
-            step_radius: match direction {
-                Direction::Horizontal => [1, 0, ctx.settings.blur_radius as i32, 0],
-                Direction::Vertical => [0, 1, ctx.settings.blur_radius as i32, 0],
-            },
-            weights: [ctx.settings.blur_depth_sigma, ctx.settings.blur_normal_power, 0.0, 0.0],
-        };
-        let spirv = if sources.len() == 2 { crate::shaders::BLUR2_FRAG } else { crate::shaders::BLUR_FRAG };
-        let fullscreen = FullscreenPipeline::new(
-            ctx,
-            name,
-            spirv,
-            &Self::inputs(sources),
-            dests,
-            std::mem::size_of::<BlurPush>() as u32,
-            &[],
-        )?;
-        Ok(BlurPass { fullscreen, push })
+        let sources = outputs.len();
+        let spirv = if sources == 2 { crate::shaders::BLUR2_FRAG } else { crate::shaders::BLUR_FRAG };
+        let fullscreen =
+            FullscreenPipeline::new(ctx, name, spirv, inputs, outputs, std::mem::size_of::<BlurPush>() as u32, &[])?;
+        Ok(BlurPass { fullscreen, direction })
     }
 }
 
 impl Pass for BlurPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
-        self.fullscreen.record(ctx, Some(push_bytes(&self.push)));
+        // The weights are push constants read when recording: changing them rebuilds
+        // nothing.
+        let s = ctx.settings;
+        let push = BlurPush {
+            step_radius: match self.direction {
+                Direction::Horizontal => [1, 0, s.blur_radius as i32, 0],
+                Direction::Vertical => [0, 1, s.blur_radius as i32, 0],
+            },
+            weights: [s.blur_depth_sigma, s.blur_normal_power, 0.0, 0.0],
+        };
+        self.fullscreen.record(ctx, Some(push_bytes(&push)));
     }
 }

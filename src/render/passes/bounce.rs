@@ -1,8 +1,12 @@
 //! Bounce pass (report §2.1 step 7): equation 3.
 
-use super::{BuildCtx, FullscreenPipeline, Pass, PassIo, RecordCtx};
+use ash::vk;
+
+use super::gbuffer::Gbuffer;
+use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::targets::Target;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::names::ImageName;
 
 /// Indirect radiance by equation 3,
 /// L_ind(P) = Σ_i ρ/π · L_pixel · (1 − V(ω_i)) · A_s cos θ_s cos θ_r / d_i²,
@@ -19,35 +23,57 @@ pub struct BouncePass {
     fullscreen: FullscreenPipeline,
 }
 
+/// Where the bounce takes its senders' radiance from.
+#[derive(Clone, Copy, Debug)]
+pub enum Sender {
+    /// The DO pass's raw L_dir.
+    Raw(ImageHandle),
+    /// The blurred DO ratio, which the shader multiplies by the diffuse term.
+    Blurred { ratio: ImageHandle, diffuse: ImageHandle },
+}
+
+/// Adds the bounce pass; returns L_ind.
+pub fn add(
+    graph: &mut FrameGraph,
+    g: &Gbuffer,
+    sender: Sender,
+    occluder_mask: ImageHandle,
+    samples: ImageHandle,
+    backface: Option<ImageHandle>,
+) -> ImageHandle {
+    let lind = graph.create(ImageName::LIND_RAW, ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT));
+    // Absent inputs are replaced by the view depth (binding 7 for a raw sender, binding
+    // 6 without depth peeling); specialisation constants make the shader skip them.
+    let (radiance, diffuse) = match sender {
+        Sender::Raw(ldir) => (ldir, g.view_depth),
+        Sender::Blurred { ratio, diffuse } => (ratio, diffuse),
+    };
+    let inputs =
+        [g.view_depth, g.normal, g.albedo, radiance, occluder_mask, samples, backface.unwrap_or(g.view_depth), diffuse];
+    let blurred = matches!(sender, Sender::Blurred { .. });
+    let mut pass = graph.pass("bounce");
+    for i in inputs {
+        pass = pass.read(i);
+    }
+    pass.write(lind).build(move |ctx| Ok(Box::new(BouncePass::new(ctx, &inputs, lind, blurred)?)));
+    lind
+}
+
 impl BouncePass {
-    /// `sender` is `ldir_raw`, or the blurred DO ratio, which the shader multiplies by
-    /// `ldiffuse` (binding 7; `view_depth` stands in, unread, for a raw sender).
-    fn inputs(sender: Target, backface: bool) -> [Target; 8] {
-        [
-            Target::ViewDepth,
-            Target::Normal,
-            Target::Albedo,
-            sender,
-            Target::OccluderMask,
-            Target::SampleDirections,
-            if backface { Target::BackfaceDepth } else { Target::ViewDepth },
-            if sender == Target::LdirRaw { Target::ViewDepth } else { Target::Ldiffuse },
-        ]
-    }
-
-    pub fn io(sender: Target, backface: bool) -> PassIo {
-        PassIo { reads: Self::inputs(sender, backface).to_vec(), writes: vec![Target::LindRaw] }
-    }
-
-    pub fn new(ctx: &BuildCtx<'_>, sender: Target) -> Result<BouncePass> {
+    pub fn new(
+        ctx: &BuildCtx<'_>,
+        inputs: &[ImageHandle; 8],
+        output: ImageHandle,
+        blurred: bool,
+    ) -> Result<BouncePass> {
         let fullscreen = FullscreenPipeline::new(
             ctx,
             "bounce",
             crate::shaders::BOUNCE_FRAG,
-            &Self::inputs(sender, ctx.targets.contains(Target::BackfaceDepth)),
-            &[Target::LindRaw],
+            inputs,
+            &[output],
             0,
-            &[(7, (sender != Target::LdirRaw) as u32)],
+            &[(7, blurred as u32)],
         )?;
         Ok(BouncePass { fullscreen })
     }

@@ -2,9 +2,10 @@
 
 use ash::vk;
 
-use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, PassIo, RecordCtx};
+use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::targets::Target;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::names::ImageName;
 
 /// Renders every mesh once, storing what the screen-space passes need.
 ///
@@ -16,22 +17,50 @@ pub struct GbufferPass {
     meshes: MeshPipeline,
 }
 
-const COLORS: [Target; 4] = [Target::ViewDepth, Target::Normal, Target::Albedo, Target::Material];
+/// The G-buffer's images.
+#[derive(Clone, Copy, Debug)]
+pub struct Gbuffer {
+    pub depth: ImageHandle,
+    pub view_depth: ImageHandle,
+    pub normal: ImageHandle,
+    pub albedo: ImageHandle,
+    pub material: ImageHandle,
+}
+
+impl Gbuffer {
+    fn colors(&self) -> [ImageHandle; 4] {
+        [self.view_depth, self.normal, self.albedo, self.material]
+    }
+}
+
+/// Adds the G-buffer pass; returns its images.
+pub fn add(graph: &mut FrameGraph) -> Gbuffer {
+    let g = Gbuffer {
+        depth: graph.create(ImageName::DEPTH, ImageInfo::screen(vk::Format::D32_SFLOAT)),
+        // fp32: with near 1e-4 and far 1e5, half floats would lose the depth order.
+        // Depth and its change across one pixel (for the occluder test's tolerance).
+        view_depth: graph.create(ImageName::VIEW_DEPTH, ImageInfo::screen(vk::Format::R32G32_SFLOAT)),
+        normal: graph.create(ImageName::NORMAL, ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT)),
+        albedo: graph.create(ImageName::ALBEDO, ImageInfo::screen(vk::Format::R8G8B8A8_SRGB)),
+        material: graph.create(ImageName::MATERIAL, ImageInfo::screen(vk::Format::R8G8B8A8_UNORM)),
+    };
+    let mut pass = graph.pass("gbuffer");
+    for c in g.colors() {
+        pass = pass.write(c);
+    }
+    pass.depth(g.depth).build(move |ctx| Ok(Box::new(GbufferPass::new(ctx, &g)?)));
+    g
+}
 
 impl GbufferPass {
-    pub fn io() -> PassIo {
-        let mut writes = COLORS.to_vec();
-        writes.push(Target::Depth);
-        PassIo { reads: vec![], writes }
-    }
-
-    pub fn new(ctx: &BuildCtx<'_>) -> Result<GbufferPass> {
+    pub fn new(ctx: &BuildCtx<'_>, g: &Gbuffer) -> Result<GbufferPass> {
         let far = ctx.scene.camera.far;
         // An empty pixel lies at the far plane, so no sample can be behind it.
         let clears = [[far, 0.0, 0.0, 0.0], [0.0; 4], [0.0; 4], [0.0; 4]];
-        let colors: Vec<(vk::Format, [f32; 4])> = COLORS.iter().zip(clears).map(|(t, c)| (t.format(), c)).collect();
-        let mut views: Vec<vk::ImageView> = COLORS.iter().map(|t| ctx.targets.get(*t).view).collect();
-        views.push(ctx.targets.get(Target::Depth).view);
+        let colors: Vec<(vk::Format, [f32; 4])> =
+            g.colors().iter().zip(clears).map(|(t, c)| (ctx.format(*t), c)).collect();
+        let mut views: Vec<vk::ImageView> = g.colors().iter().map(|t| ctx.image(*t).view).collect();
+        views.push(ctx.image(g.depth).view);
         let meshes = MeshPipeline::new(
             ctx,
             &MeshDesc {
@@ -39,9 +68,9 @@ impl GbufferPass {
                 vertex_spirv: crate::shaders::GBUFFER_VERT,
                 fragment_spirv: Some(crate::shaders::GBUFFER_FRAG),
                 colors: &colors,
-                depth_format: Target::Depth.format(),
+                depth_format: ctx.format(g.depth),
                 framebuffers: &[views],
-                extent: ctx.targets.extent(),
+                extent: ctx.extent(),
                 cull: vk::CullModeFlags::BACK,
                 textured: true,
                 depth_bias: None,

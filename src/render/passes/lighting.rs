@@ -1,8 +1,12 @@
 //! Lighting pass (report §2.1 step 6).
 
-use super::{BuildCtx, FullscreenPipeline, Pass, PassIo, RecordCtx};
+use ash::vk;
+
+use super::gbuffer::Gbuffer;
+use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::targets::Target;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::names::ImageName;
 
 /// GGX microfacet specular of the point lights and the sky (`lspecular`) and the
 /// unoccluded Lambertian term (`ldiffuse`), each light scaled by its own shadow factor,
@@ -23,33 +27,57 @@ pub enum LightingVariant {
     PbrOnly,
     /// `lspecular` and `ldiffuse` (each light with its shadow factor from `shadow`, if
     /// any), and `lpbr` when `pbr` (it is shown).
-    Full { shadow: Option<Target>, pbr: bool },
+    Full { shadow: Option<ImageHandle>, pbr: bool },
+}
+
+/// The lighting pass's images.
+#[derive(Clone, Copy, Debug)]
+pub struct Lighting {
+    pub lspecular: Option<ImageHandle>,
+    pub ldiffuse: Option<ImageHandle>,
+    pub lpbr: Option<ImageHandle>,
+}
+
+/// Adds the lighting pass (named `pbr` when it writes `lpbr` alone); returns its images.
+pub fn add(graph: &mut FrameGraph, g: &Gbuffer, variant: LightingVariant) -> Lighting {
+    let radiance = || ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT);
+    let (name, lighting) = match variant {
+        LightingVariant::PbrOnly => {
+            ("pbr", Lighting { lspecular: None, ldiffuse: None, lpbr: Some(graph.create(ImageName::LPBR, radiance())) })
+        }
+        LightingVariant::Full { pbr, .. } => {
+            let lspecular = Some(graph.create(ImageName::LSPECULAR, radiance()));
+            let ldiffuse = Some(graph.create(ImageName::LDIFFUSE, radiance()));
+            let lpbr = pbr.then(|| graph.create(ImageName::LPBR, radiance()));
+            ("lighting", Lighting { lspecular, ldiffuse, lpbr })
+        }
+    };
+    // The inputs in binding order; without shadow maps `view_depth` stands in at the
+    // shadow binding and HAS_SHADOWS keeps the shader from reading it.
+    let mut inputs = vec![g.view_depth, g.normal, g.albedo, g.material];
+    if let LightingVariant::Full { shadow, .. } = variant {
+        inputs.push(shadow.unwrap_or(g.view_depth));
+    }
+    let outputs: Vec<ImageHandle> =
+        [lighting.lspecular, lighting.ldiffuse, lighting.lpbr].into_iter().flatten().collect();
+    let mut pass = graph.pass(name);
+    for i in &inputs {
+        pass = pass.read(*i);
+    }
+    for o in &outputs {
+        pass = pass.write(*o);
+    }
+    pass.build(move |ctx| Ok(Box::new(LightingPass::new(ctx, variant, &inputs, &outputs)?)));
+    lighting
 }
 
 impl LightingPass {
-    /// The inputs in binding order; without shadow maps `view_depth` stands in at the
-    /// shadow binding and HAS_SHADOWS keeps the shader from reading it.
-    fn inputs(v: LightingVariant) -> Vec<Target> {
-        let mut inputs = vec![Target::ViewDepth, Target::Normal, Target::Albedo, Target::Material];
-        if let LightingVariant::Full { shadow, .. } = v {
-            inputs.push(shadow.unwrap_or(Target::ViewDepth));
-        }
-        inputs
-    }
-
-    fn outputs(v: LightingVariant) -> Vec<Target> {
-        match v {
-            LightingVariant::PbrOnly => vec![Target::Lpbr],
-            LightingVariant::Full { pbr: true, .. } => vec![Target::Lspecular, Target::Ldiffuse, Target::Lpbr],
-            LightingVariant::Full { pbr: false, .. } => vec![Target::Lspecular, Target::Ldiffuse],
-        }
-    }
-
-    pub fn io(v: LightingVariant) -> PassIo {
-        PassIo { reads: Self::inputs(v), writes: Self::outputs(v) }
-    }
-
-    pub fn new(ctx: &BuildCtx<'_>, v: LightingVariant) -> Result<LightingPass> {
+    pub fn new(
+        ctx: &BuildCtx<'_>,
+        v: LightingVariant,
+        inputs: &[ImageHandle],
+        outputs: &[ImageHandle],
+    ) -> Result<LightingPass> {
         let (name, spirv, has_shadows) = match v {
             LightingVariant::PbrOnly => ("pbr", crate::shaders::PBR_FRAG, false),
             LightingVariant::Full { shadow, pbr: true } => {
@@ -59,15 +87,7 @@ impl LightingPass {
                 ("lighting", crate::shaders::SPECULAR_FRAG, shadow.is_some())
             }
         };
-        let fullscreen = FullscreenPipeline::new(
-            ctx,
-            name,
-            spirv,
-            &Self::inputs(v),
-            &Self::outputs(v),
-            0,
-            &[(3, has_shadows as u32)],
-        )?;
+        let fullscreen = FullscreenPipeline::new(ctx, name, spirv, inputs, outputs, 0, &[(3, has_shadows as u32)])?;
         Ok(LightingPass { fullscreen })
     }
 }

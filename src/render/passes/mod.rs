@@ -1,7 +1,9 @@
 //! One file per pass. A pass owns its pipeline, layout and descriptor set; `new` builds
-//! them and `record` records its commands. What it reads and writes is declared by its
-//! `io` function, which the frame plan uses, and from which the executor derives every
-//! barrier: passes never write barriers.
+//! them and `record` records its commands. Each file's `add` function puts the pass in
+//! the frame graph: it takes the handles the pass reads, creates the images it writes
+//! (their formats are the pass's business), declares every use, and returns the new
+//! handles. The executor derives every barrier from those uses: passes never write
+//! barriers.
 
 pub mod accumulate;
 pub mod backface;
@@ -10,6 +12,7 @@ pub mod bounce;
 pub mod display;
 pub mod gbuffer;
 pub mod lighting;
+pub mod present;
 pub mod shadow;
 pub mod shadow_map;
 pub mod ssao;
@@ -19,29 +22,25 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::frame::FrameImages;
 use super::geometry::GpuScene;
+use super::graph::ImageHandle;
+use super::names::ImageName;
 use super::pipelines::{FullscreenKey, FullscreenShared, MeshKey, MeshShared, PipelineStore};
-use super::targets::{Target, Targets};
 use crate::error::Result;
-use crate::scene::Scene;
+use crate::scene::{Camera, Scene};
 use crate::settings::Settings;
 use crate::vk::{
-    pipeline, AttachmentDesc, Binding, DescriptorPool, DescriptorSetLayout, Device, Framebuffer, GraphicsDesc, Load,
-    Pipeline, PipelineLayout, RenderPass, Sampler, Write,
+    pipeline, AttachmentDesc, Binding, Blend, DescriptorPool, DescriptorSetLayout, Device, Framebuffer, GraphicsDesc,
+    Image, Load, Pipeline, PipelineLayout, RenderPass, Sampler, Write,
 };
-
-/// What a pass reads (sampled in its fragment shader) and writes (as attachments).
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct PassIo {
-    pub reads: Vec<Target>,
-    pub writes: Vec<Target>,
-}
 
 /// Everything a pass needs to build itself.
 pub struct BuildCtx<'a> {
     pub device: &'a Arc<Device>,
-    pub targets: &'a Targets,
-    /// Layout of set 0: frame uniforms, sky map, sample directions.
+    /// The frame's images, by handle.
+    pub images: &'a FrameImages,
+    /// Layout of set 0: frame uniforms, sky map.
     pub frame_layout: &'a DescriptorSetLayout,
     /// Nearest-filtering sampler for the screen-space inputs (fetched with texelFetch).
     pub nearest: &'a Sampler,
@@ -53,15 +52,37 @@ pub struct BuildCtx<'a> {
 }
 
 impl BuildCtx<'_> {
+    /// The image of `handle`.
+    pub fn image(&self, handle: ImageHandle) -> &Image {
+        self.images.get(handle)
+    }
+
+    /// The format of `handle`.
+    pub fn format(&self, handle: ImageHandle) -> vk::Format {
+        self.images.info(handle).format
+    }
+
+    /// The size of the frame's screen-sized images.
+    pub fn extent(&self) -> vk::Extent2D {
+        self.images.extent()
+    }
+
     /// Specialisation constants every screen-space shader may declare (ids 0 and 1 of
     /// `glsl/common`): the sky kind and depth peeling.
     pub fn common_constants(&self) -> Vec<(u32, u32)> {
         let sky_is_map = matches!(self.scene.sky, crate::scene::Sky::Map { .. });
         // Depth peeling where the frame has the back-face pass (the plan may leave it out
         // although `backface` is on, when nothing runs the occluder test).
-        let backface = self.targets.contains(Target::BackfaceDepth);
+        let backface = self.images.find(ImageName::BACKFACE_DEPTH).is_some();
         vec![(0, sky_is_map as u32), (1, backface as u32)]
     }
+}
+
+/// An image supplied for one frame from outside the graph (the swapchain image).
+#[derive(Clone, Copy, Debug)]
+pub struct ExternalImage {
+    pub raw: vk::Image,
+    pub extent: vk::Extent2D,
 }
 
 /// Everything a pass needs to record itself into a frame.
@@ -72,6 +93,13 @@ pub struct RecordCtx<'a> {
     pub frame_set: vk::DescriptorSet,
     pub geometry: &'a GpuScene,
     pub settings: &'a Settings,
+    /// The camera of this frame.
+    pub camera: &'a Camera,
+    /// Nearest and farthest distance from the eye to the scene's bounds this frame (the
+    /// display pass's depth scale).
+    pub depth_range: (f32, f32),
+    /// The swapchain image of this frame, when there is one.
+    pub external: Option<ExternalImage>,
 }
 
 /// A pass of the frame.
@@ -93,18 +121,43 @@ pub struct FullscreenPipeline {
     extent: vk::Extent2D,
 }
 
+/// Which pipelines a full-screen pass has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Variants {
+    /// One pipeline overwriting its outputs.
+    One,
+    /// One pipeline per channel of the output; the first clears it.
+    PerChannel { channels: u32, constant_id: u32 },
+    /// One pipeline adding to its outputs' kept contents.
+    Additive,
+}
+
 impl FullscreenPipeline {
     /// Builds the pipeline of `fragment_spirv` reading `inputs` and writing `outputs`.
     pub fn new(
         ctx: &BuildCtx<'_>,
         name: &str,
         fragment_spirv: &[u8],
-        inputs: &[Target],
-        outputs: &[Target],
+        inputs: &[ImageHandle],
+        outputs: &[ImageHandle],
         push_bytes: u32,
         constants: &[(u32, u32)],
     ) -> Result<FullscreenPipeline> {
-        Self::build(ctx, name, fragment_spirv, inputs, outputs, push_bytes, constants, None)
+        Self::build(ctx, name, fragment_spirv, inputs, outputs, push_bytes, constants, Variants::One)
+    }
+
+    /// Like [`FullscreenPipeline::new`], but the outputs keep their contents (loaded,
+    /// not cleared) and the fragment's colour is added to them: read-modify-write of
+    /// persistent images.
+    pub fn accumulating(
+        ctx: &BuildCtx<'_>,
+        name: &str,
+        fragment_spirv: &[u8],
+        inputs: &[ImageHandle],
+        outputs: &[ImageHandle],
+        constants: &[(u32, u32)],
+    ) -> Result<FullscreenPipeline> {
+        Self::build(ctx, name, fragment_spirv, inputs, outputs, 0, constants, Variants::Additive)
     }
 
     /// One pipeline per channel of `output`: variant k gets specialisation constant
@@ -116,8 +169,8 @@ impl FullscreenPipeline {
         ctx: &BuildCtx<'_>,
         name: &str,
         fragment_spirv: &[u8],
-        inputs: &[Target],
-        output: Target,
+        inputs: &[ImageHandle],
+        output: ImageHandle,
         channels: u32,
         constant_id: u32,
         constants: &[(u32, u32)],
@@ -130,7 +183,7 @@ impl FullscreenPipeline {
             &[output],
             0,
             constants,
-            Some((channels.clamp(1, 4), constant_id)),
+            Variants::PerChannel { channels: channels.clamp(1, 4), constant_id },
         )
     }
 
@@ -139,11 +192,11 @@ impl FullscreenPipeline {
         ctx: &BuildCtx<'_>,
         name: &str,
         fragment_spirv: &[u8],
-        inputs: &[Target],
-        outputs: &[Target],
+        inputs: &[ImageHandle],
+        outputs: &[ImageHandle],
         push_bytes: u32,
         constants: &[(u32, u32)],
-        per_channel: Option<(u32, u32)>,
+        variants: Variants,
     ) -> Result<FullscreenPipeline> {
         let device = ctx.device;
         let mut all_constants = ctx.common_constants();
@@ -152,10 +205,10 @@ impl FullscreenPipeline {
             name: name.to_string(),
             fragment: fragment_spirv.as_ptr() as usize,
             inputs: inputs.len(),
-            outputs: outputs.iter().map(|t| t.format()).collect(),
+            outputs: outputs.iter().map(|t| ctx.format(*t)).collect(),
             push_bytes,
             constants: all_constants.clone(),
-            per_channel,
+            variants,
         };
         let bindings: Vec<Binding> = (0..inputs.len() as u32).map(Binding::fragment_image).collect();
         let shared = ctx.store.fullscreen(key, || {
@@ -163,25 +216,31 @@ impl FullscreenPipeline {
                 let colors: Vec<AttachmentDesc> = outputs
                     .iter()
                     .map(|t| AttachmentDesc {
-                        format: t.format(),
+                        format: ctx.format(*t),
                         load,
                         layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
                     })
                     .collect();
                 RenderPass::new(device, &colors, None, &format!("{name} render pass{label}"))
             };
-            let render_passes = match per_channel {
-                None => vec![pass_with(Load::Overwrite, "")?],
-                Some(_) => vec![pass_with(Load::Clear, " (clear)")?, pass_with(Load::Keep, " (keep)")?],
+            let render_passes = match variants {
+                Variants::One => vec![pass_with(Load::Overwrite, "")?],
+                Variants::PerChannel { .. } => {
+                    vec![pass_with(Load::Clear, " (clear)")?, pass_with(Load::Keep, " (keep)")?]
+                }
+                Variants::Additive => vec![pass_with(Load::Keep, " (keep)")?],
             };
             let set_layout = DescriptorSetLayout::new(device, &bindings, &format!("{name} inputs"))?;
             let layout =
                 PipelineLayout::new(device, &[ctx.frame_layout, &set_layout], push_bytes, &format!("{name} layout"))?;
             // (specialisation constants, channels written, debug name) of each pipeline.
             type Variant = (Vec<(u32, u32)>, vk::ColorComponentFlags, String);
-            let variants: Vec<Variant> = match per_channel {
-                None => vec![(all_constants.clone(), vk::ColorComponentFlags::RGBA, name.to_string())],
-                Some((channels, id)) => (0..channels)
+            let blend = if variants == Variants::Additive { Blend::Additive } else { Blend::None };
+            let pipeline_variants: Vec<Variant> = match variants {
+                Variants::One | Variants::Additive => {
+                    vec![(all_constants.clone(), vk::ColorComponentFlags::RGBA, name.to_string())]
+                }
+                Variants::PerChannel { channels, constant_id: id } => (0..channels)
                     .map(|k| {
                         let mut c = all_constants.clone();
                         c.push((id, k));
@@ -190,7 +249,7 @@ impl FullscreenPipeline {
                     .collect(),
             };
             let mut pipelines = Vec::new();
-            for (variant_constants, mask, label) in variants {
+            for (variant_constants, mask, label) in pipeline_variants {
                 pipelines.push(Pipeline::graphics(
                     device,
                     &GraphicsDesc {
@@ -207,13 +266,14 @@ impl FullscreenPipeline {
                         depth_bias: None,
                         specialization: &variant_constants,
                         color_write_mask: mask,
+                        blend,
                     },
                 )?);
             }
             Ok(FullscreenShared { render_passes, set_layout, layout, pipelines })
         })?;
-        let views: Vec<vk::ImageView> = outputs.iter().map(|t| ctx.targets.get(*t).view).collect();
-        let extent = ctx.targets.extent();
+        let views: Vec<vk::ImageView> = outputs.iter().map(|t| ctx.image(*t).view).collect();
+        let extent = ctx.image(outputs[0]).extent();
         // Render passes that differ only in load operations (with the same dependency)
         // are compatible: one framebuffer and one set of pipelines serve both.
         let framebuffer =
@@ -223,7 +283,7 @@ impl FullscreenPipeline {
         let writes: Vec<Write> = inputs
             .iter()
             .enumerate()
-            .map(|(i, t)| Write::Image { binding: i as u32, view: ctx.targets.get(*t).view, sampler: ctx.nearest.raw })
+            .map(|(i, t)| Write::Image { binding: i as u32, view: ctx.image(*t).view, sampler: ctx.nearest.raw })
             .collect();
         pipeline::write_set(device, set, &writes);
         Ok(FullscreenPipeline { shared, framebuffer, _pool: pool, set, extent })
@@ -276,10 +336,9 @@ impl FullscreenPipeline {
     }
 }
 
-/// Views plain-old-data push constants as bytes.
-pub fn push_bytes<T: Copy>(value: &T) -> &[u8] {
-    // SAFETY: callers pass repr(C) structs of 4-byte scalars without padding.
-    unsafe { std::slice::from_raw_parts(value as *const T as *const u8, std::mem::size_of::<T>()) }
+/// Views push constants as bytes: only `Pod` types (no padding, any bit pattern valid).
+pub fn push_bytes<T: bytemuck::Pod>(value: &T) -> &[u8] {
+    bytemuck::bytes_of(value)
 }
 
 /// The machinery of a pass that draws the scene's meshes: render pass over colour
@@ -370,6 +429,7 @@ impl MeshPipeline {
                     depth_bias: desc.depth_bias,
                     specialization: &[],
                     color_write_mask: vk::ColorComponentFlags::RGBA,
+                    blend: Blend::None,
                 },
             )?;
             Ok(MeshShared { render_pass, layout, pipeline })

@@ -1,8 +1,12 @@
 //! Shadow result pass (report §2.1 step 10, §2.2.5, §1.2.4).
 
-use super::{BuildCtx, FullscreenPipeline, Pass, PassIo, RecordCtx};
+use ash::vk;
+
+use super::gbuffer::Gbuffer;
+use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::targets::Target;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::names::ImageName;
 
 /// Per shadow-casting light, a shadow factor: the cube-map depth comparison with the
 /// slope-scaled bias of §2.2.5, bias = max(bias_min, patchSize·0.5·tan α), and the DO
@@ -16,29 +20,31 @@ pub struct ShadowPass {
     fullscreen: FullscreenPipeline,
 }
 
+/// Adds the shadow result pass; returns the per-light shadow factors.
+pub fn add(graph: &mut FrameGraph, g: &Gbuffer, backface: Option<ImageHandle>, map: ImageHandle) -> ImageHandle {
+    // Shadow factors in [0, 1]: 8 bits resolve the blur's soft edges well enough.
+    let raw = graph.create(ImageName::SHADOW_RAW, ImageInfo::screen(vk::Format::R8G8B8A8_UNORM));
+    // An absent back-face depth is replaced by the view depth, which the shader's
+    // USE_BACKFACE constant then never reads.
+    let inputs = [g.view_depth, g.normal, backface.unwrap_or(g.view_depth), map];
+    let mut pass = graph.pass("shadow");
+    for i in inputs {
+        pass = pass.read(i);
+    }
+    pass.write(raw).build(move |ctx| Ok(Box::new(ShadowPass::new(ctx, &inputs, raw)?)));
+    raw
+}
+
 impl ShadowPass {
-    fn inputs(backface: bool) -> [Target; 4] {
-        [
-            Target::ViewDepth,
-            Target::Normal,
-            if backface { Target::BackfaceDepth } else { Target::ViewDepth },
-            Target::ShadowMap,
-        ]
-    }
-
-    pub fn io(backface: bool) -> PassIo {
-        PassIo { reads: Self::inputs(backface).to_vec(), writes: vec![Target::ShadowRaw] }
-    }
-
-    pub fn new(ctx: &BuildCtx<'_>) -> Result<ShadowPass> {
+    pub fn new(ctx: &BuildCtx<'_>, inputs: &[ImageHandle; 4], output: ImageHandle) -> Result<ShadowPass> {
         let slots = crate::render::uniforms::shadowed_lights(ctx.scene, ctx.settings).len() as u32;
         // One variant per shadow slot, each writing its own channel (glsl/shadow.frag).
         let fullscreen = FullscreenPipeline::per_channel(
             ctx,
             "shadow",
             crate::shaders::SHADOW_FRAG,
-            &Self::inputs(ctx.targets.contains(Target::BackfaceDepth)),
-            Target::ShadowRaw,
+            inputs,
+            output,
             slots,
             6,
             &[(5, ctx.settings.shadow_correction as u32)],

@@ -3,9 +3,10 @@
 use ash::vk;
 use glam::Vec3;
 
-use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, PassIo, RecordCtx};
+use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::targets::Target;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::names::ImageName;
 
 /// Renders the scene into six 90° views (a cube, as six layers of a layered depth image)
 /// for each shadow-casting light that is on, storing distance / range as depth. Lights
@@ -34,13 +35,18 @@ pub fn sphere_meets_face(light: Vec3, face: usize, centre: Vec3, radius: f32) ->
     })
 }
 
-impl ShadowMapPass {
-    pub fn io() -> PassIo {
-        PassIo { reads: vec![], writes: vec![Target::ShadowMap] }
-    }
+/// Adds the shadow-map pass: cube faces of `size`² texels for `lights` shadow-casting
+/// lights; returns the layered depth image.
+pub fn add(graph: &mut FrameGraph, size: u32, lights: u32) -> ImageHandle {
+    let info = ImageInfo::fixed_array(vk::Format::D32_SFLOAT, size, size, 6 * lights).with_layer_views();
+    let map = graph.create(ImageName::SHADOW_MAP, info);
+    graph.pass("shadow_map").depth(map).build(move |ctx| Ok(Box::new(ShadowMapPass::new(ctx, map)?)));
+    map
+}
 
-    pub fn new(ctx: &BuildCtx<'_>) -> Result<ShadowMapPass> {
-        let image = ctx.targets.get(Target::ShadowMap);
+impl ShadowMapPass {
+    pub fn new(ctx: &BuildCtx<'_>, map: ImageHandle) -> Result<ShadowMapPass> {
+        let image = ctx.image(map);
         let framebuffers: Vec<Vec<vk::ImageView>> = image.layer_views.iter().map(|v| vec![*v]).collect();
         let meshes = MeshPipeline::new(
             ctx,
@@ -49,7 +55,7 @@ impl ShadowMapPass {
                 vertex_spirv: crate::shaders::SHADOW_MAP_VERT,
                 fragment_spirv: Some(crate::shaders::SHADOW_MAP_FRAG),
                 colors: &[],
-                depth_format: Target::ShadowMap.format(),
+                depth_format: ctx.format(map),
                 framebuffers: &framebuffers,
                 extent: image.extent(),
                 // Both sides: the room's walls are single-sided and may face away.

@@ -1,8 +1,12 @@
 //! SSAO pass (report §1.1): the occlusion of equation 1.
 
-use super::{BuildCtx, FullscreenPipeline, Pass, PassIo, RecordCtx};
+use ash::vk;
+
+use super::gbuffer::Gbuffer;
+use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::targets::Target;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::names::ImageName;
 
 /// Screen-space ambient occlusion after Shanmugam & Arikan: neighbours within r_far are
 /// sphere occluders, each adding its cap's solid angle times the cosine to the normal,
@@ -16,16 +20,23 @@ pub struct SsaoPass {
     fullscreen: FullscreenPipeline,
 }
 
-const INPUTS: [Target; 3] = [Target::ViewDepth, Target::Normal, Target::SampleDirections];
+/// Adds the SSAO pass; returns the occlusion.
+pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle) -> ImageHandle {
+    let raw = graph.create(ImageName::SSAO_RAW, ImageInfo::screen(vk::Format::R16_SFLOAT));
+    let inputs = [g.view_depth, g.normal, samples];
+    graph
+        .pass("ssao")
+        .read(inputs[0])
+        .read(inputs[1])
+        .read(inputs[2])
+        .write(raw)
+        .build(move |ctx| Ok(Box::new(SsaoPass::new(ctx, &inputs, raw)?)));
+    raw
+}
 
 impl SsaoPass {
-    pub fn io() -> PassIo {
-        PassIo { reads: INPUTS.to_vec(), writes: vec![Target::SsaoRaw] }
-    }
-
-    pub fn new(ctx: &BuildCtx<'_>) -> Result<SsaoPass> {
-        let fullscreen =
-            FullscreenPipeline::new(ctx, "ssao", crate::shaders::SSAO_FRAG, &INPUTS, &[Target::SsaoRaw], 0, &[])?;
+    pub fn new(ctx: &BuildCtx<'_>, inputs: &[ImageHandle; 3], output: ImageHandle) -> Result<SsaoPass> {
+        let fullscreen = FullscreenPipeline::new(ctx, "ssao", crate::shaders::SSAO_FRAG, inputs, &[output], 0, &[])?;
         Ok(SsaoPass { fullscreen })
     }
 }

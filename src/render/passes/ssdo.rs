@@ -1,8 +1,12 @@
 //! DO pass (report §2.1 step 4): equation 2.
 
-use super::{BuildCtx, FullscreenPipeline, Pass, PassIo, RecordCtx};
+use ash::vk;
+
+use super::gbuffer::Gbuffer;
+use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::targets::Target;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::names::ImageName;
 
 /// Direct radiance with directional occlusion, equation 2:
 /// L_dir(P) = Σ_i ρ/π · L_in(ω_i) · V(ω_i) · cos θ_i · Δω, with N = samplingPhi ×
@@ -23,44 +27,60 @@ pub struct SsdoPass {
 /// What the DO pass is built with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SsdoConfig {
-    pub backface: bool,
+    pub backface: Option<ImageHandle>,
     /// The shadow factors to apply per light, if any.
-    pub shadow: Option<Target>,
+    pub shadow: Option<ImageHandle>,
     /// Record the occluder mask for the bounce (and L_dir, its senders' radiance).
     pub occluder_mask: bool,
     /// Write L_dir itself (the ratio alone suffices for the frame).
     pub ldir: bool,
 }
 
+/// The DO pass's images.
+#[derive(Clone, Copy, Debug)]
+pub struct SsdoImages {
+    pub do_ratio: ImageHandle,
+    pub ldir: Option<ImageHandle>,
+    pub occluder_mask: Option<ImageHandle>,
+}
+
+/// Adds the DO pass; returns its images.
+pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, c: SsdoConfig) -> SsdoImages {
+    let radiance = || ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT);
+    let do_ratio = graph.create(ImageName::DO_RATIO, radiance());
+    let ldir = (c.ldir || c.occluder_mask).then(|| graph.create(ImageName::LDIR_RAW, radiance()));
+    // 64 bits: one per sample for N <= 64; the bounce re-tests samples beyond.
+    let occluder_mask =
+        c.occluder_mask.then(|| graph.create(ImageName::OCCLUDER_MASK, ImageInfo::screen(vk::Format::R32G32_UINT)));
+    // Optional inputs absent from the frame are replaced by the view depth; the
+    // shader's specialisation constants (USE_BACKFACE, HAS_SHADOWS) then never read them.
+    let inputs = [
+        g.view_depth,
+        g.normal,
+        g.albedo,
+        c.backface.unwrap_or(g.view_depth),
+        samples,
+        c.shadow.unwrap_or(g.view_depth),
+    ];
+    let outputs: Vec<ImageHandle> = [Some(do_ratio), ldir, occluder_mask].into_iter().flatten().collect();
+    let mut pass = graph.pass("ssdo");
+    for i in inputs {
+        pass = pass.read(i);
+    }
+    for o in &outputs {
+        pass = pass.write(*o);
+    }
+    pass.build(move |ctx| Ok(Box::new(SsdoPass::new(ctx, c, &inputs, &outputs)?)));
+    SsdoImages { do_ratio, ldir, occluder_mask }
+}
+
 impl SsdoPass {
-    /// Optional inputs absent from the frame are replaced by `view_depth`; the shader's
-    /// specialisation constants (USE_BACKFACE, HAS_SHADOWS) then never read them.
-    fn inputs(c: SsdoConfig) -> [Target; 6] {
-        [
-            Target::ViewDepth,
-            Target::Normal,
-            Target::Albedo,
-            if c.backface { Target::BackfaceDepth } else { Target::ViewDepth },
-            Target::SampleDirections,
-            c.shadow.unwrap_or(Target::ViewDepth),
-        ]
-    }
-
-    fn outputs(c: SsdoConfig) -> Vec<Target> {
-        if c.occluder_mask {
-            vec![Target::DoRatio, Target::LdirRaw, Target::OccluderMask]
-        } else if c.ldir {
-            vec![Target::DoRatio, Target::LdirRaw]
-        } else {
-            vec![Target::DoRatio]
-        }
-    }
-
-    pub fn io(c: SsdoConfig) -> PassIo {
-        PassIo { reads: Self::inputs(c).to_vec(), writes: Self::outputs(c) }
-    }
-
-    pub fn new(ctx: &BuildCtx<'_>, c: SsdoConfig) -> Result<SsdoPass> {
+    pub fn new(
+        ctx: &BuildCtx<'_>,
+        c: SsdoConfig,
+        inputs: &[ImageHandle; 6],
+        outputs: &[ImageHandle],
+    ) -> Result<SsdoPass> {
         let spirv = if c.occluder_mask {
             crate::shaders::SSDO_BOUNCE_FRAG
         } else if c.ldir {
@@ -72,8 +92,8 @@ impl SsdoPass {
             ctx,
             "ssdo",
             spirv,
-            &Self::inputs(c),
-            &Self::outputs(c),
+            inputs,
+            outputs,
             0,
             &[
                 (3, c.shadow.is_some() as u32),

@@ -1,0 +1,438 @@
+//! The frame graph: images are handles, passes declare what they do with them.
+//!
+//! A pass is added by a function that takes the handles it reads and returns the
+//! handles it writes (kajiya's `rg`, screen-13's render graph): it creates its output
+//! images from a description ([`ImageInfo`]), declares each access ([`Use`]), and hands
+//! the graph a factory that builds the pass's pipelines once the images exist. Nothing
+//! here touches the GPU: [`FrameGraph::plan`] describes the frame for `ssdo passes`,
+//! and [`super::frame::Frame::compile`] allocates (or reuses) the images and builds the
+//! passes. Barriers, debug labels and timestamps come from the declared uses alone.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::names::ImageName;
+use super::passes::{BuildCtx, Pass};
+use crate::error::Result;
+use crate::vk::Access;
+
+/// An image of one frame graph.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ImageHandle(pub(crate) usize);
+
+/// How large an image is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ImageSize {
+    /// The size of the frame (follows the window).
+    Screen,
+    /// A size of its own (shadow maps, the sample tile).
+    Fixed { width: u32, height: u32 },
+}
+
+/// What an image is: everything its allocation depends on but the usage.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ImageInfo {
+    pub format: vk::Format,
+    pub size: ImageSize,
+    pub layers: u32,
+    /// Viewed as a 2D array (sampler2DArray), whatever its layer count.
+    pub array: bool,
+    /// One view per layer besides the whole (layered render targets: cube faces).
+    pub layer_views: bool,
+}
+
+impl ImageInfo {
+    /// A frame-sized 2D image.
+    pub fn screen(format: vk::Format) -> ImageInfo {
+        ImageInfo { format, size: ImageSize::Screen, layers: 1, array: false, layer_views: false }
+    }
+
+    /// A `width`×`height` 2D array of `layers` layers.
+    pub fn fixed_array(format: vk::Format, width: u32, height: u32, layers: u32) -> ImageInfo {
+        ImageInfo {
+            format,
+            size: ImageSize::Fixed { width, height },
+            layers: layers.max(1),
+            array: true,
+            layer_views: false,
+        }
+    }
+
+    /// The same with a view of every layer.
+    pub fn with_layer_views(mut self) -> ImageInfo {
+        self.layer_views = true;
+        self
+    }
+
+    /// Width and height for a frame of `screen`.
+    pub fn extent(&self, screen: (u32, u32)) -> (u32, u32) {
+        match self.size {
+            ImageSize::Screen => screen,
+            ImageSize::Fixed { width, height } => (width, height),
+        }
+    }
+
+    /// Bytes of the image in a frame of `screen`.
+    pub fn bytes(&self, screen: (u32, u32)) -> u64 {
+        let (w, h) = self.extent(screen);
+        w as u64 * h as u64 * self.layers as u64 * crate::vk::resources::texel_bytes(self.format)
+    }
+}
+
+/// How long an image lives.
+#[derive(Clone, Debug)]
+pub enum Lifetime {
+    /// Made for the frame; its contents mean nothing before its first write in a frame.
+    /// Rebuilds reuse a transient image whose description and usage still fit.
+    Transient,
+    /// Shared by several passes of one frame that use it one after another (the
+    /// half-way result of each separable blur): one image for all of them.
+    Scratch,
+    /// Kept across frames and across rebuilds that keep its description (history for
+    /// temporal accumulation); cleared to zero when it is first made.
+    Persistent,
+    /// Filled from the host once, when the frame is built (the sample directions).
+    Uploaded(Arc<Vec<u8>>),
+    /// Supplied from outside for each frame (the swapchain image being presented).
+    External,
+}
+
+impl Lifetime {
+    /// A word for listings.
+    pub fn word(&self) -> &'static str {
+        match self {
+            Lifetime::Transient => "transient",
+            Lifetime::Scratch => "scratch",
+            Lifetime::Persistent => "persistent",
+            Lifetime::Uploaded(_) => "uploaded",
+            Lifetime::External => "external",
+        }
+    }
+}
+
+/// What a pass does with an image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Use {
+    /// Sampled or fetched in the fragment shader.
+    Sampled,
+    /// Written as a colour attachment, all of it: the old contents are dropped.
+    ColorWrite,
+    /// Written and tested as a depth attachment, cleared first.
+    DepthWrite,
+    /// Read-modify-write as a colour attachment: the old contents are kept (loaded).
+    ColorReadWrite,
+    /// Source of a copy or blit.
+    TransferSrc,
+    /// Destination of a copy or blit, all of it.
+    TransferDst,
+    /// Handed to the presentation engine (an export, after the last pass).
+    Present,
+}
+
+impl Use {
+    /// The access intent the executor synchronises.
+    pub fn access(self) -> Access {
+        match self {
+            Use::Sampled => Access::FragmentSampled,
+            Use::ColorWrite | Use::ColorReadWrite => Access::ColorWrite,
+            Use::DepthWrite => Access::DepthWrite,
+            Use::TransferSrc => Access::TransferSrc,
+            Use::TransferDst => Access::TransferDst,
+            Use::Present => Access::Present,
+        }
+    }
+
+    /// Whether the use overwrites the whole image (so the old contents may go).
+    pub fn discards(self) -> bool {
+        matches!(self, Use::ColorWrite | Use::DepthWrite | Use::TransferDst)
+    }
+
+    /// Whether the use writes the image.
+    pub fn writes(self) -> bool {
+        matches!(self, Use::ColorWrite | Use::DepthWrite | Use::ColorReadWrite | Use::TransferDst)
+    }
+
+    /// Whether the use reads the image.
+    pub fn reads(self) -> bool {
+        matches!(self, Use::Sampled | Use::ColorReadWrite | Use::TransferSrc)
+    }
+
+    /// The image usage the access needs.
+    pub fn usage(self) -> vk::ImageUsageFlags {
+        match self {
+            Use::Sampled => vk::ImageUsageFlags::SAMPLED,
+            Use::ColorWrite | Use::ColorReadWrite => vk::ImageUsageFlags::COLOR_ATTACHMENT,
+            Use::DepthWrite => vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            Use::TransferSrc => vk::ImageUsageFlags::TRANSFER_SRC,
+            Use::TransferDst => vk::ImageUsageFlags::TRANSFER_DST,
+            Use::Present => vk::ImageUsageFlags::empty(),
+        }
+    }
+}
+
+/// Builds a pass's GPU objects once its images exist.
+pub type PassFactory = Box<dyn FnOnce(&BuildCtx<'_>) -> Result<Box<dyn Pass>>>;
+
+/// One image of the graph.
+#[derive(Clone, Debug)]
+pub struct GraphImage {
+    pub name: ImageName,
+    pub info: ImageInfo,
+    pub lifetime: Lifetime,
+}
+
+/// One pass of the graph.
+pub struct GraphPass {
+    pub name: String,
+    pub uses: Vec<(ImageHandle, Use)>,
+    pub(crate) factory: PassFactory,
+}
+
+/// A pass the scene or settings do not need, and why.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LeftOut {
+    pub name: String,
+    pub reason: String,
+}
+
+/// The frame being declared.
+#[derive(Default)]
+pub struct FrameGraph {
+    pub(crate) images: Vec<GraphImage>,
+    pub(crate) passes: Vec<GraphPass>,
+    pub(crate) left_out: Vec<LeftOut>,
+    /// Uses after the last pass (the swapchain image handed to present).
+    pub(crate) exports: Vec<(ImageHandle, Use)>,
+}
+
+impl FrameGraph {
+    pub fn new() -> FrameGraph {
+        FrameGraph::default()
+    }
+
+    fn add_image(&mut self, name: ImageName, info: ImageInfo, lifetime: Lifetime) -> ImageHandle {
+        assert!(self.find(name).is_none(), "the frame graph already has an image named {name}");
+        self.images.push(GraphImage { name, info, lifetime });
+        ImageHandle(self.images.len() - 1)
+    }
+
+    /// A transient image for this frame.
+    pub fn create(&mut self, name: ImageName, info: ImageInfo) -> ImageHandle {
+        self.add_image(name, info, Lifetime::Transient)
+    }
+
+    /// The scratch image `name`: the same handle for every caller asking with the same
+    /// description, so passes that run one after another share one image.
+    pub fn scratch(&mut self, name: ImageName, info: ImageInfo) -> ImageHandle {
+        match self.find(name) {
+            Some(h) => {
+                let existing = &self.images[h.0];
+                assert!(
+                    matches!(existing.lifetime, Lifetime::Scratch) && existing.info == info,
+                    "scratch image {name} asked for with another description"
+                );
+                h
+            }
+            None => self.add_image(name, info, Lifetime::Scratch),
+        }
+    }
+
+    /// The persistent image `name`: its contents survive frames and rebuilds that keep
+    /// its description.
+    pub fn persistent(&mut self, name: ImageName, info: ImageInfo) -> ImageHandle {
+        assert!(
+            !crate::vk::resources::is_depth_format(info.format),
+            "persistent images are colour images (they are cleared with a colour)"
+        );
+        self.add_image(name, info, Lifetime::Persistent)
+    }
+
+    /// An image filled once from `bytes` (every layer, tightly packed) when the frame is
+    /// built.
+    pub fn upload(&mut self, name: ImageName, info: ImageInfo, bytes: Vec<u8>) -> ImageHandle {
+        self.add_image(name, info, Lifetime::Uploaded(Arc::new(bytes)))
+    }
+
+    /// An image supplied for each frame from outside (the swapchain image).
+    pub fn external(&mut self, name: ImageName, info: ImageInfo) -> ImageHandle {
+        self.add_image(name, info, Lifetime::External)
+    }
+
+    /// Starts a pass named `name`; [`PassBuilder::build`] adds it.
+    pub fn pass(&mut self, name: impl Into<String>) -> PassBuilder<'_> {
+        PassBuilder { graph: self, name: name.into(), uses: Vec::new() }
+    }
+
+    /// Records that the pass `name` is not part of this frame, and why.
+    pub fn leave_out(&mut self, name: &str, reason: impl Into<String>) {
+        self.left_out.push(LeftOut { name: name.to_string(), reason: reason.into() });
+    }
+
+    /// Leaves an image in `usage` after the frame (the swapchain image: present).
+    pub fn export(&mut self, image: ImageHandle, usage: Use) {
+        self.exports.push((image, usage));
+    }
+
+    /// The image named `name`, if the graph has one.
+    pub fn find(&self, name: ImageName) -> Option<ImageHandle> {
+        self.images.iter().position(|i| i.name == name).map(ImageHandle)
+    }
+
+    /// The description of `image`.
+    pub fn image(&self, image: ImageHandle) -> &GraphImage {
+        &self.images[image.0]
+    }
+
+    /// Whether some pass writes `image`.
+    pub fn written(&self, image: ImageHandle) -> bool {
+        self.passes.iter().any(|p| p.uses.iter().any(|(h, u)| *h == image && u.writes()))
+    }
+
+    /// The frame as it will run, for listings and tests.
+    pub fn plan(&self) -> FramePlan {
+        let names = |pass: &GraphPass, pick: fn(Use) -> bool| {
+            let mut v: Vec<ImageName> = Vec::new();
+            for (h, u) in &pass.uses {
+                let name = self.images[h.0].name;
+                if pick(*u) && !v.contains(&name) {
+                    v.push(name);
+                }
+            }
+            v
+        };
+        FramePlan {
+            passes: self
+                .passes
+                .iter()
+                .map(|p| PlannedPass {
+                    name: p.name.clone(),
+                    io: PassIo { reads: names(p, Use::reads), writes: names(p, Use::writes) },
+                })
+                .collect(),
+            left_out: self.left_out.clone(),
+            images: self
+                .images
+                .iter()
+                .filter(|i| !matches!(i.lifetime, Lifetime::External))
+                .map(|i| PlannedImage { name: i.name, info: i.info, lifetime: i.lifetime.word() })
+                .collect(),
+        }
+    }
+}
+
+/// Declares one pass's uses; `build` adds it to the graph.
+pub struct PassBuilder<'g> {
+    graph: &'g mut FrameGraph,
+    name: String,
+    uses: Vec<(ImageHandle, Use)>,
+}
+
+impl PassBuilder<'_> {
+    /// Declares `image` used as `usage` by the pass.
+    pub fn uses(mut self, image: ImageHandle, usage: Use) -> Self {
+        self.uses.push((image, usage));
+        self
+    }
+
+    /// Sampled in the fragment shader.
+    pub fn read(self, image: ImageHandle) -> Self {
+        self.uses(image, Use::Sampled)
+    }
+
+    /// Written whole as a colour attachment.
+    pub fn write(self, image: ImageHandle) -> Self {
+        self.uses(image, Use::ColorWrite)
+    }
+
+    /// Written and tested as the depth attachment.
+    pub fn depth(self, image: ImageHandle) -> Self {
+        self.uses(image, Use::DepthWrite)
+    }
+
+    /// Loaded and written as a colour attachment (read-modify-write).
+    pub fn read_write(self, image: ImageHandle) -> Self {
+        self.uses(image, Use::ColorReadWrite)
+    }
+
+    /// Adds the pass; `factory` builds its pipelines once the images exist.
+    pub fn build(self, factory: impl FnOnce(&BuildCtx<'_>) -> Result<Box<dyn Pass>> + 'static) {
+        let PassBuilder { graph, name, uses } = self;
+        for (h, _) in &uses {
+            assert!(h.0 < graph.images.len(), "pass {name} uses an image of another graph");
+        }
+        graph.passes.push(GraphPass { name, uses, factory: Box::new(factory) });
+    }
+}
+
+/// What a planned pass reads and writes (a read-modify-write is in both).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct PassIo {
+    pub reads: Vec<ImageName>,
+    pub writes: Vec<ImageName>,
+}
+
+/// One pass of the plan.
+#[derive(Clone, Debug)]
+pub struct PlannedPass {
+    pub name: String,
+    pub io: PassIo,
+}
+
+/// One image of the plan.
+#[derive(Clone, Debug)]
+pub struct PlannedImage {
+    pub name: ImageName,
+    pub info: ImageInfo,
+    pub lifetime: &'static str,
+}
+
+/// The frame as it will run: what `ssdo passes` prints.
+#[derive(Clone, Debug, Default)]
+pub struct FramePlan {
+    pub passes: Vec<PlannedPass>,
+    pub left_out: Vec<LeftOut>,
+    pub images: Vec<PlannedImage>,
+}
+
+impl FramePlan {
+    /// Whether some pass writes the image `name`.
+    pub fn produces(&self, name: ImageName) -> bool {
+        self.passes.iter().any(|p| p.io.writes.contains(&name))
+            || self.images.iter().any(|i| i.name == name && i.lifetime == "uploaded")
+    }
+
+    /// Every image of the plan with its format and bytes at `width`×`height`.
+    pub fn image_bytes(&self, width: u32, height: u32) -> Vec<(ImageName, vk::Format, u64)> {
+        self.images.iter().map(|i| (i.name, i.info.format, i.info.bytes((width, height)))).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Nothing;
+    impl Pass for Nothing {
+        fn record(&self, _: &super::super::passes::RecordCtx<'_>) {}
+    }
+
+    #[test]
+    fn passes_declare_uses_and_the_plan_lists_them() {
+        let mut g = FrameGraph::new();
+        let a = g.create(ImageName("a"), ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT));
+        let s1 = g.scratch(ImageName("s"), ImageInfo::screen(vk::Format::R8G8B8A8_UNORM));
+        let s2 = g.scratch(ImageName("s"), ImageInfo::screen(vk::Format::R8G8B8A8_UNORM));
+        assert_eq!(s1, s2, "one scratch image for both asks");
+        let h = g.persistent(ImageName("history"), ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT));
+        g.pass("first").write(a).build(|_| Ok(Box::new(Nothing)));
+        g.pass("second").read(a).read_write(h).write(s1).build(|_| Ok(Box::new(Nothing)));
+        let plan = g.plan();
+        assert_eq!(plan.passes.len(), 2);
+        assert_eq!(plan.passes[1].io.reads, vec![ImageName("a"), ImageName("history")]);
+        assert_eq!(plan.passes[1].io.writes, vec![ImageName("history"), ImageName("s")]);
+        assert!(plan.produces(ImageName("a")) && !plan.produces(ImageName("nothing")));
+        assert_eq!(plan.images.iter().find(|i| i.name == ImageName("history")).unwrap().lifetime, "persistent");
+        assert!(g.written(a) && g.written(h));
+    }
+}

@@ -1,0 +1,77 @@
+//! The names of the images the built-in passes create, each with what it holds. An
+//! image is created, with its format and size, by the pass that writes it (see
+//! [`super::graph`]); a name is only how the frame, `--output`, the read-back and the
+//! tests find it. A new pass names its images with a new `ImageName` of its own: this
+//! list is not a registry to extend.
+
+use std::fmt;
+
+/// The name of an image of the frame graph.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ImageName(pub &'static str);
+
+impl ImageName {
+    /// Hardware depth of the G-buffer pass, reused by the back-face pass.
+    pub const DEPTH: ImageName = ImageName("depth");
+    /// Linear view depth of the nearest front face (−z in view space; `far` where empty)
+    /// and its change across one pixel.
+    pub const VIEW_DEPTH: ImageName = ImageName("view_depth");
+    /// View-space normal (xyz) and linear depth at half precision (w; 0 where empty,
+    /// negative where the surface sends no indirect light).
+    pub const NORMAL: ImageName = ImageName("normal");
+    /// Albedo ρ (sRGB-encoded) and the coverage mask of §2.2.1 in alpha.
+    pub const ALBEDO: ImageName = ImageName("albedo");
+    /// Specular F0 (rgb) and GGX roughness (a).
+    pub const MATERIAL: ImageName = ImageName("material");
+    /// Linear view depth of the nearest back face (depth peeling, report fig. 5).
+    pub const BACKFACE_DEPTH: ImageName = ImageName("backface_depth");
+    /// λ_i·ω_i per tile pixel, one layer per sample (§2.2.2).
+    pub const SAMPLE_DIRECTIONS: ImageName = ImageName("sample_directions");
+    /// L_dir of equation 2 (rgb) and plain DO visibility (a).
+    pub const LDIR_RAW: ImageName = ImageName("ldir_raw");
+    /// L_dir over the same sum with every direction visible (rgb, per channel; 1 where
+    /// nothing is occluded) and visibility (a): the part of L_dir the blur may smooth.
+    pub const DO_RATIO: ImageName = ImageName("do_ratio");
+    /// The ratio after the geometry-aware blur.
+    pub const DO_RATIO_BLURRED: ImageName = ImageName("do_ratio_blurred");
+    /// Lambertian radiance of the lights (each with its shadow factor) and the whole
+    /// sky, no occlusion: the blurred ratio times this is the frame's L_dir.
+    pub const LDIFFUSE: ImageName = ImageName("ldiffuse");
+    /// Bit i set where DO found sample i occluded (samples 0..64), for the bounce.
+    pub const OCCLUDER_MASK: ImageName = ImageName("occluder_mask");
+    /// L_ind of equation 3.
+    pub const LIND_RAW: ImageName = ImageName("lind_raw");
+    pub const LIND_BLURRED: ImageName = ImageName("lind_blurred");
+    /// Cube shadow maps: six layers per shadow-casting light, light distance / range.
+    pub const SHADOW_MAP: ImageName = ImageName("shadow_map");
+    /// Per-light shadow factor (channel = shadow slot; 1 = in shadow).
+    pub const SHADOW_RAW: ImageName = ImageName("shadow_raw");
+    pub const SHADOW_BLURRED: ImageName = ImageName("shadow_blurred");
+    /// SSAO occlusion of equation 1.
+    pub const SSAO_RAW: ImageName = ImageName("ssao_raw");
+    pub const SSAO_BLURRED: ImageName = ImageName("ssao_blurred");
+    /// The half-way result of every separable blur (after the horizontal pass), shared:
+    /// the blurs run one after another.
+    pub const BLUR_SCRATCH: ImageName = ImageName("blur_scratch");
+    /// The second buffer's half-way result in a blur of two buffers.
+    pub const BLUR_SCRATCH2: ImageName = ImageName("blur_scratch_2");
+    /// GGX specular radiance of the point lights and the sky.
+    pub const LSPECULAR: ImageName = ImageName("lspecular");
+    /// PBR reference radiance, no occlusion.
+    pub const LPBR: ImageName = ImageName("lpbr");
+    /// fColor: the frame's radiance (equation 4, or 1 in SSAO mode).
+    pub const FINAL: ImageName = ImageName("final");
+    /// What is shown, sRGB: the final frame or a test-rendering output.
+    pub const DISPLAY: ImageName = ImageName("display");
+
+    /// The name as text.
+    pub fn name(self) -> &'static str {
+        self.0
+    }
+}
+
+impl fmt::Display for ImageName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.0)
+    }
+}

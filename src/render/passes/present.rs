@@ -1,0 +1,64 @@
+//! Present pass: the viewer's copy of the picture to the swapchain image.
+
+use ash::vk;
+
+use super::{Pass, RecordCtx};
+use crate::render::graph::{FrameGraph, ImageHandle, Use};
+use crate::render::names::ImageName;
+
+/// Blits the sRGB picture onto the swapchain image of the frame, which the executor
+/// then hands to the presentation engine. A blit, not a copy: it converts the RGBA
+/// picture to the swapchain's channel order, and scales if the window's size is not
+/// yet the frame's.
+///
+/// - Reads: `display` (as a transfer source).
+/// - Writes: `swapchain` (external: the image acquired for this frame).
+pub struct PresentPass {
+    display: vk::Image,
+    extent: vk::Extent2D,
+}
+
+/// The name of the swapchain image in the graph.
+pub const SWAPCHAIN: ImageName = ImageName("swapchain");
+
+/// Adds the present pass after `display`; returns the swapchain's handle.
+pub fn add(graph: &mut FrameGraph, display: ImageHandle) -> ImageHandle {
+    let info = graph.image(display).info;
+    let swapchain = graph.external(SWAPCHAIN, info);
+    graph.pass("present").uses(display, Use::TransferSrc).uses(swapchain, Use::TransferDst).build(move |ctx| {
+        let image = ctx.image(display);
+        Ok(Box::new(PresentPass { display: image.raw, extent: image.extent() }))
+    });
+    graph.export(swapchain, Use::Present);
+    swapchain
+}
+
+impl Pass for PresentPass {
+    fn record(&self, ctx: &RecordCtx<'_>) {
+        let Some(target) = ctx.external else { return };
+        let layers = vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        };
+        let corner = |e: vk::Extent2D| vk::Offset3D { x: e.width as i32, y: e.height as i32, z: 1 };
+        let region = vk::ImageBlit {
+            src_subresource: layers,
+            src_offsets: [vk::Offset3D::default(), corner(self.extent)],
+            dst_subresource: layers,
+            dst_offsets: [vk::Offset3D::default(), corner(target.extent)],
+        };
+        unsafe {
+            ctx.device.raw.cmd_blit_image(
+                ctx.cmd,
+                self.display,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                target.raw,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[region],
+                vk::Filter::NEAREST,
+            )
+        };
+    }
+}

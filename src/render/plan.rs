@@ -1,0 +1,350 @@
+//! The frame, built in one function from the settings: [`build_graph`] calls each
+//! pass's `add` in order, passing the handles one pass returns to the next, and leaves
+//! out (with the reason) every pass and image a configuration does not need. Adding a
+//! pass is its file, its shader, and one call here.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::graph::{FrameGraph, FramePlan, ImageHandle, ImageInfo};
+use super::names::ImageName;
+use super::outputs;
+use super::passes::accumulate::{self, AccumulateInputs, DirectTerm};
+use super::passes::bounce::{self, Sender};
+use super::passes::gbuffer::{self, Gbuffer};
+use super::passes::lighting::{self, LightingVariant};
+use super::passes::ssdo::{self, SsdoConfig};
+use super::passes::{backface, blur, display, present, shadow, shadow_map, ssao};
+use super::samples::SamplePattern;
+use super::uniforms;
+use crate::error::{Error, Result};
+use crate::scene::Scene;
+use crate::settings::{BounceSource, Mode, Settings};
+
+/// The images of a built frame that a [`FrameExtension`] may read.
+#[derive(Clone, Copy, Debug)]
+pub struct Stages {
+    pub gbuffer: Gbuffer,
+    /// The frame's radiance (`final`, or `lpbr` in PBR mode).
+    pub radiance: ImageHandle,
+}
+
+/// Passes added after the frame's radiance and before the display: post-processing
+/// of a user of the library, or a test's.
+pub type FrameExtension = Arc<dyn Fn(&mut FrameGraph, &Stages) -> Result<()> + Send + Sync>;
+
+/// What the frame is built for besides the settings.
+#[derive(Clone, Default)]
+pub struct GraphOptions {
+    /// Add the present pass (the viewer's copy to the swapchain image).
+    pub present: bool,
+    pub extension: Option<FrameExtension>,
+}
+
+/// The sample directions of `settings`: M×M×N texels, independent of the window.
+fn sample_directions(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle {
+    let pattern = SamplePattern::generate(settings.samples_phi, settings.samples_theta, settings.tile, settings.seed);
+    let info = ImageInfo::fixed_array(vk::Format::R16G16B16A16_SFLOAT, pattern.tile, pattern.tile, pattern.count());
+    let bytes = bytemuck::cast_slice(&pattern.as_half()).to_vec();
+    graph.upload(ImageName::SAMPLE_DIRECTIONS, info, bytes)
+}
+
+/// Builds the frame graph of `settings` with `shadowed_lights` shadow-casting lights.
+pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphOptions) -> Result<FrameGraph> {
+    let mut graph = FrameGraph::new();
+    let g = &mut graph;
+    let gb = gbuffer::add(g);
+    let mode = settings.mode;
+    let blur = settings.blur;
+    let radiance = match mode {
+        Mode::Ssdo => {
+            // The DO pass runs for L_dir (key 4) and for the bounce, which reuses its
+            // occluders and its L_dir as the senders' radiance.
+            let run_do = settings.directional_occlusion || settings.bounce;
+            let correction = shadowed_lights > 0 && settings.shadow_correction;
+            let backface = if settings.backface && (run_do || correction) {
+                Some(backface::add(g, &gb))
+            } else {
+                let reason = if !settings.backface {
+                    "backface=off: no depth peeling"
+                } else {
+                    "no occluder test runs (directional_occlusion, bounce, shadow_correction off)"
+                };
+                g.leave_out("backface", reason);
+                None
+            };
+            let samples = run_do.then(|| sample_directions(g, settings));
+            // Shadows come before DO: each light's shadow factor scales that light's own
+            // term inside L_dir and L_specular (equation 4 per light), and the bounce
+            // then sends shadowed light only.
+            let shadow = if shadowed_lights > 0 {
+                let map = shadow_map::add(g, settings.shadow_map_size, shadowed_lights as u32);
+                let raw = shadow::add(g, &gb, backface, map);
+                if blur {
+                    Some(blur::add(g, "blur_shadow", &[raw], &[ImageName::SHADOW_BLURRED], gb.normal)[0])
+                } else {
+                    g.leave_out("blur_shadow", "blur=off");
+                    Some(raw)
+                }
+            } else {
+                let reason = if settings.shadows { "no shadow-casting light is on" } else { "shadows=off" };
+                for name in ["shadow_map", "shadow", "blur_shadow"] {
+                    g.leave_out(name, reason);
+                }
+                None
+            };
+            // The lighting pass needs only the G-buffer and the shadows: it runs before DO
+            // so that a bounce reading blurred L_dir can use its diffuse term.
+            let pbr = settings.output == "lpbr";
+            let light = lighting::add(g, &gb, LightingVariant::Full { shadow, pbr });
+            let ldiffuse = light.ldiffuse.expect("the full lighting pass writes ldiffuse");
+            let lspecular = light.lspecular.expect("the full lighting pass writes lspecular");
+            // With the bounce reading raw L_dir, the bounce runs first and one blur (of the
+            // DO ratio and L_ind together, sharing its weights) serves both.
+            let joint_blur = blur && settings.bounce && settings.bounce_source == BounceSource::Raw;
+            let do_images = match samples {
+                Some(samples) => {
+                    let ldir = settings.bounce || settings.output == "ldir_raw";
+                    let c = SsdoConfig { backface, shadow, occluder_mask: settings.bounce, ldir };
+                    Some((ssdo::add(g, &gb, samples, c), samples))
+                }
+                None => {
+                    g.leave_out("ssdo", "directional_occlusion=off and bounce=off");
+                    g.leave_out("blur_do", "directional_occlusion=off and bounce=off");
+                    None
+                }
+            };
+            // The ratio the frame uses: blurred on its own, blurred with L_ind below, or raw.
+            let mut ratio = do_images.map(|(d, _)| d.do_ratio);
+            if let Some((d, _)) = do_images {
+                if blur && !joint_blur {
+                    ratio = Some(blur::add(g, "blur_do", &[d.do_ratio], &[ImageName::DO_RATIO_BLURRED], gb.normal)[0]);
+                } else if !blur {
+                    g.leave_out("blur_do", "blur=off");
+                }
+            }
+            let indirect = match do_images {
+                Some((d, samples)) if settings.bounce => {
+                    let mask = d.occluder_mask.expect("the DO pass writes the mask when the bounce runs");
+                    let sender = match settings.bounce_source {
+                        // A blurred sender is its blurred ratio times its diffuse term.
+                        BounceSource::Blurred => {
+                            Sender::Blurred { ratio: ratio.unwrap_or(d.do_ratio), diffuse: ldiffuse }
+                        }
+                        BounceSource::Raw => Sender::Raw(d.ldir.expect("the DO pass writes L_dir for the bounce")),
+                    };
+                    let lind = bounce::add(g, &gb, sender, mask, samples, backface);
+                    if joint_blur {
+                        let both = blur::add(
+                            g,
+                            "blur_do_bounce",
+                            &[d.do_ratio, lind],
+                            &[ImageName::DO_RATIO_BLURRED, ImageName::LIND_BLURRED],
+                            gb.normal,
+                        );
+                        ratio = Some(both[0]);
+                        Some(both[1])
+                    } else if blur {
+                        Some(blur::add(g, "blur_bounce", &[lind], &[ImageName::LIND_BLURRED], gb.normal)[0])
+                    } else {
+                        g.leave_out("blur_bounce", "blur=off");
+                        Some(lind)
+                    }
+                }
+                _ => {
+                    g.leave_out("bounce", "bounce=off");
+                    g.leave_out("blur_bounce", "bounce=off");
+                    None
+                }
+            };
+            // Key 4: the DO ratio times the diffuse term, or the diffuse term alone.
+            let direct = match ratio {
+                Some(ratio) if settings.directional_occlusion => DirectTerm::Occluded(ratio),
+                _ => DirectTerm::Unoccluded,
+            };
+            let acc = AccumulateInputs::Ssdo { direct, indirect, ldiffuse, lspecular };
+            g.leave_out("ssao", "mode=ssdo");
+            accumulate::add(g, acc, gb.view_depth)
+        }
+        Mode::Ssao => {
+            g.leave_out("backface", "mode=ssao: the SSAO occluder test uses no back-face depth");
+            for name in ["shadow_map", "shadow", "ssdo", "bounce"] {
+                g.leave_out(name, "mode=ssao: equation 1 has no shadow, DO or bounce term");
+            }
+            let samples = sample_directions(g, settings);
+            let raw = ssao::add(g, &gb, samples);
+            let occlusion = if blur {
+                blur::add(g, "blur_ssao", &[raw], &[ImageName::SSAO_BLURRED], gb.normal)[0]
+            } else {
+                g.leave_out("blur_ssao", "blur=off");
+                raw
+            };
+            let light = lighting::add(g, &gb, LightingVariant::PbrOnly);
+            let lpbr = light.lpbr.expect("the PBR lighting pass writes lpbr");
+            accumulate::add(g, AccumulateInputs::Ssao { occlusion, lpbr }, gb.view_depth)
+        }
+        Mode::Pbr => {
+            for name in ["backface", "shadow_map", "shadow", "ssdo", "ssao", "bounce", "blur", "accumulate"] {
+                g.leave_out(name, "mode=pbr: no occlusion; L_pbr is the frame");
+            }
+            lighting::add(g, &gb, LightingVariant::PbrOnly).lpbr.expect("the PBR lighting pass writes lpbr")
+        }
+    };
+    if let Some(extension) = &options.extension {
+        extension(g, &Stages { gbuffer: gb, radiance })?;
+    }
+
+    let output = outputs::find(&settings.output).ok_or_else(|| {
+        let names: Vec<&str> = outputs::OUTPUTS.iter().map(|o| o.name).collect();
+        Error::Settings(format!("unknown output \"{}\"; outputs: {}", settings.output, names.join(", ")))
+    })?;
+    let shown_name = outputs::target_in(output, mode);
+    let shown = match g.find(shown_name) {
+        Some(h) if g.written(h) => h,
+        _ => {
+            return Err(Error::Settings(format!(
+                "output \"{}\" is not produced by this frame ({}): it needs {}",
+                output.name,
+                g.left_out.iter().map(|l| format!("{} left out: {}", l.name, l.reason)).collect::<Vec<_>>().join("; "),
+                output.needs
+            )))
+        }
+    };
+    let picture = display::add(g, shown, output.view, output.gain);
+    if options.present {
+        present::add(g, picture);
+    }
+    Ok(graph)
+}
+
+/// The plan of `settings` with `shadowed_lights` shadow-casting lights (no device).
+pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePlan> {
+    Ok(build_graph(settings, shadowed_lights, &GraphOptions::default())?.plan())
+}
+
+/// The plan of `settings` for `scene` (which lights get shadow maps).
+pub fn plan_for_scene(scene: &Scene, settings: &Settings) -> Result<FramePlan> {
+    settings.lights.check(scene.lights.len()).map_err(Error::Settings)?;
+    plan_frame(settings, uniforms::shadowed_lights(scene, settings).len())
+}
+
+#[cfg(test)]
+#[allow(clippy::field_reassign_with_default)]
+mod tests {
+    use super::*;
+
+    fn names(plan: &FramePlan) -> Vec<&str> {
+        plan.passes.iter().map(|p| p.name.as_str()).collect()
+    }
+
+    #[test]
+    fn ssdo_frame_runs_the_report_passes_in_order() {
+        let plan = plan_frame(&Settings::default(), 3).unwrap();
+        assert_eq!(
+            names(&plan),
+            [
+                "gbuffer",
+                "backface",
+                "shadow_map",
+                "shadow",
+                "blur_shadow_h",
+                "blur_shadow_v",
+                "lighting",
+                "ssdo",
+                "bounce",
+                "blur_do_bounce_h",
+                "blur_do_bounce_v",
+                "accumulate",
+                "display"
+            ]
+        );
+        assert!(plan.left_out.iter().any(|l| l.name == "ssao"));
+    }
+
+    #[test]
+    fn switches_leave_passes_and_images_out() {
+        let mut s = Settings::default();
+        s.blur = false;
+        s.backface = false;
+        let plan = plan_frame(&s, 3).unwrap();
+        assert_eq!(
+            names(&plan),
+            ["gbuffer", "shadow_map", "shadow", "lighting", "ssdo", "bounce", "accumulate", "display"]
+        );
+        let has = |plan: &FramePlan, n: ImageName| plan.images.iter().any(|i| i.name == n);
+        assert!(!has(&plan, ImageName::BACKFACE_DEPTH));
+        assert!(!has(&plan, ImageName::DO_RATIO_BLURRED));
+        assert!(plan.left_out.iter().any(|l| l.name == "backface" && l.reason.contains("backface=off")));
+
+        s.bounce = false;
+        let plan = plan_frame(&s, 0).unwrap();
+        assert_eq!(names(&plan), ["gbuffer", "lighting", "ssdo", "accumulate", "display"]);
+        for t in [ImageName::SHADOW_MAP, ImageName::SHADOW_RAW, ImageName::OCCLUDER_MASK, ImageName::LIND_RAW] {
+            assert!(!has(&plan, t), "{t}");
+        }
+        assert!(plan.left_out.iter().any(|l| l.name == "shadow_map" && l.reason.contains("no shadow-casting light")));
+        assert!(plan.left_out.iter().any(|l| l.name == "bounce" && l.reason == "bounce=off"));
+    }
+
+    #[test]
+    fn pbr_mode_needs_only_the_gbuffer_and_pbr() {
+        let mut s = Settings::default();
+        s.mode = Mode::Pbr;
+        let plan = plan_frame(&s, 3).unwrap();
+        assert_eq!(names(&plan), ["gbuffer", "pbr", "display"]);
+        assert!(!plan.images.iter().any(|i| i.name == ImageName::SAMPLE_DIRECTIONS));
+    }
+
+    #[test]
+    fn ssao_mode_has_no_backface_pass() {
+        let mut s = Settings::default();
+        s.mode = Mode::Ssao;
+        let plan = plan_frame(&s, 3).unwrap();
+        assert_eq!(names(&plan), ["gbuffer", "ssao", "blur_ssao_h", "blur_ssao_v", "pbr", "accumulate", "display"]);
+    }
+
+    #[test]
+    fn the_blurs_share_one_scratch_image_and_blurred_images_keep_their_source_format() {
+        let plan = plan_frame(&Settings::default(), 3).unwrap();
+        let count = |n: ImageName| plan.images.iter().filter(|i| i.name == n).count();
+        assert_eq!(count(ImageName::BLUR_SCRATCH), 1);
+        let format = |n: ImageName| plan.images.iter().find(|i| i.name == n).unwrap().info.format;
+        assert_eq!(format(ImageName::SHADOW_BLURRED), format(ImageName::SHADOW_RAW));
+        assert_eq!(format(ImageName::DO_RATIO_BLURRED), format(ImageName::DO_RATIO));
+    }
+
+    #[test]
+    fn outputs_that_the_frame_does_not_produce_are_refused() {
+        let mut s = Settings::default();
+        s.output = "ssao_raw".into();
+        let e = plan_frame(&s, 3).unwrap_err().to_string();
+        assert!(e.contains("mode=ssao"), "{e}");
+        s.output = "nope".into();
+        assert!(plan_frame(&s, 3).unwrap_err().to_string().contains("unknown output"));
+    }
+
+    #[test]
+    fn every_pass_reads_only_what_an_earlier_pass_wrote() {
+        for mode in [Mode::Ssdo, Mode::Ssao, Mode::Pbr] {
+            for blur in [false, true] {
+                let mut s = Settings::default();
+                s.mode = mode;
+                s.blur = blur;
+                let plan = plan_frame(&s, 3).unwrap();
+                let mut written = vec![ImageName::SAMPLE_DIRECTIONS];
+                for p in &plan.passes {
+                    for r in &p.io.reads {
+                        assert!(
+                            written.contains(r),
+                            "{mode:?} blur={blur}: {} reads {} before it is written",
+                            p.name,
+                            r.name()
+                        );
+                    }
+                    written.extend(&p.io.writes);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,138 @@
+//! Read-backs: any image of the frame copied to the host as floats, and the shown
+//! picture as sRGB bytes.
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use super::colour::{linear_to_srgb8, srgb8_to_linear};
+use super::names::ImageName;
+use super::renderer::Renderer;
+use crate::error::{Error, Result};
+use crate::vk::{commands, Buffer};
+
+/// A target read back to the host: `channels` floats per texel, row-major, top row first.
+#[derive(Clone, Debug)]
+pub struct TargetPixels {
+    pub target: ImageName,
+    pub width: u32,
+    pub height: u32,
+    pub channels: u32,
+    pub data: Vec<f32>,
+}
+
+impl TargetPixels {
+    /// The `channels` values of texel (x, y).
+    pub fn texel(&self, x: u32, y: u32) -> &[f32] {
+        let c = self.channels as usize;
+        let i = (y as usize * self.width as usize + x as usize) * c;
+        &self.data[i..i + c]
+    }
+
+    /// Whether every value is finite.
+    pub fn all_finite(&self) -> bool {
+        self.data.iter().all(|v| v.is_finite())
+    }
+}
+
+impl Renderer {
+    /// Copies `target` to the host as floats. sRGB targets are decoded to linear; depth
+    /// is in view units. Waits for all work first.
+    pub fn read_target(&mut self, target: ImageName) -> Result<TargetPixels> {
+        self.finish()?;
+        let Some((img, info)) = self.frame.image(target) else {
+            return Err(Error::Settings(format!("image {target} is not part of this frame")));
+        };
+        let device = self.device.clone();
+        let (w, h, layers) = (img.desc.width, img.desc.height, img.desc.layers);
+        let format = info.format;
+        let texel = crate::vk::resources::texel_bytes(format);
+        let size = w as u64 * h as u64 * layers as u64 * texel;
+        let buffer = Buffer::new(
+            &device,
+            &format!("read {}", target.name()),
+            size,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )?;
+        let frame = &mut self.frame;
+        commands::one_shot(&device, &format!("read {}", target.name()), |cmd| {
+            frame.transition_image(&device, cmd, target, crate::vk::Access::TransferSrc);
+            let (image, _) = frame.image(target).expect("checked above");
+            let region = vk::BufferImageCopy {
+                buffer_offset: 0,
+                buffer_row_length: 0,
+                buffer_image_height: 0,
+                image_subresource: vk::ImageSubresourceLayers {
+                    aspect_mask: crate::vk::resources::aspect_of(format),
+                    mip_level: 0,
+                    base_array_layer: 0,
+                    layer_count: layers,
+                },
+                image_offset: vk::Offset3D::default(),
+                image_extent: vk::Extent3D { width: w, height: h, depth: 1 },
+            };
+            unsafe {
+                device.raw.cmd_copy_image_to_buffer(
+                    cmd,
+                    image.raw,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    buffer.raw,
+                    &[region],
+                )
+            };
+            Ok(())
+        })?;
+        let bytes = buffer.read()?;
+        let (channels, data) = decode(format, bytes);
+        Ok(TargetPixels { target, width: w, height: h * layers, channels, data })
+    }
+
+    /// The shown image as sRGB bytes.
+    pub fn read_display(&mut self) -> Result<image::RgbaImage> {
+        let px = self.read_target(ImageName::DISPLAY)?;
+        if px.channels != 4 {
+            return Err(Error::Settings(format!("display read-back has {} channels, not RGBA", px.channels)));
+        }
+        // read_target decodes sRGB to linear; encode back for the 8-bit picture.
+        let bytes: Vec<u8> = px
+            .data
+            .chunks_exact(4)
+            .flat_map(|c| {
+                [
+                    linear_to_srgb8(c[0]),
+                    linear_to_srgb8(c[1]),
+                    linear_to_srgb8(c[2]),
+                    (c[3].clamp(0.0, 1.0) * 255.0).round() as u8,
+                ]
+            })
+            .collect();
+        image::RgbaImage::from_raw(px.width, px.height, bytes)
+            .ok_or_else(|| Error::Settings("display read-back has the wrong size".into()))
+    }
+}
+
+/// Texel bytes to floats, by format.
+fn decode(format: vk::Format, bytes: &[u8]) -> (u32, Vec<f32>) {
+    let f16 = |b: &[u8]| half::f16::from_le_bytes([b[0], b[1]]).to_f32();
+    let f32v = |b: &[u8]| f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+    match format {
+        vk::Format::R32_SFLOAT | vk::Format::D32_SFLOAT => (1, bytes.chunks_exact(4).map(f32v).collect()),
+        vk::Format::R16_SFLOAT => (1, bytes.chunks_exact(2).map(f16).collect()),
+        vk::Format::R32G32_SFLOAT => (2, bytes.chunks_exact(4).map(f32v).collect()),
+        vk::Format::R32G32_UINT => {
+            (2, bytes.chunks_exact(4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32).collect())
+        }
+        vk::Format::R16G16B16A16_SFLOAT => (4, bytes.chunks_exact(2).map(f16).collect()),
+        vk::Format::R8G8B8A8_SRGB => (
+            4,
+            bytes
+                .chunks_exact(4)
+                .flat_map(|c| {
+                    [srgb8_to_linear(c[0]), srgb8_to_linear(c[1]), srgb8_to_linear(c[2]), c[3] as f32 / 255.0]
+                })
+                .collect(),
+        ),
+        // R8G8B8A8_UNORM (the shadow factors, the material) and any other 4×8-bit format.
+        _ => (4, bytes.iter().map(|b| *b as f32 / 255.0).collect()),
+    }
+}

@@ -1,0 +1,579 @@
+//! The renderer: one owner per lifetime. The scene on the GPU (geometry, textures, the
+//! sky and its SH9, computed once at upload) lives as long as the renderer; the frame
+//! (the compiled graph: images and passes) until the settings change its plan or the
+//! size changes; the per-frame-in-flight data (command buffer, fence, timestamps,
+//! uniforms) for ever, reused; and the view (camera, main rotation) changes every frame
+//! at no cost. Each setting says what it invalidates ([`Settings::invalidation`]): a
+//! uniform or push constant (radius, exposure, the blur weights) rebuilds nothing.
+
+use std::sync::Arc;
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use super::frame::{BuildBase, ExternalTarget, Frame, FrameStamps, FrameTimings, ImagePool};
+use super::geometry::GpuScene;
+use super::graph::FramePlan;
+use super::names::ImageName;
+use super::passes::{ExternalImage, RecordCtx};
+use super::pipelines::PipelineStore;
+use super::plan::{build_graph, plan_for_scene, FrameExtension, GraphOptions};
+use super::uniforms::{self, FrameUniforms};
+use crate::error::{Error, Result};
+use crate::scene::{Camera, Scene, Sky};
+use crate::settings::{Invalidation, Settings};
+use crate::vk::{
+    commands, upload, Binding, Buffer, CommandPool, DescriptorPool, DescriptorSetLayout, Device, Fence, Image,
+    ImageDesc, ImageState, Sampler, Timestamps, Write,
+};
+
+/// Options of a renderer that do not change the image.
+#[derive(Clone)]
+pub struct RendererOptions {
+    /// Frames the CPU may record ahead of the GPU (the viewer uses 2).
+    pub frames_in_flight: usize,
+    /// Bracket every pass with timestamps (on lavapipe each forces a flush).
+    pub pass_timestamps: bool,
+    /// End each frame with the present pass (a swapchain image is then given to
+    /// [`Renderer::submit_frame`]).
+    pub present: bool,
+    /// Passes added after the frame's radiance (post-processing).
+    pub extension: Option<FrameExtension>,
+}
+
+impl Default for RendererOptions {
+    fn default() -> Self {
+        RendererOptions { frames_in_flight: 1, pass_timestamps: true, present: false, extension: None }
+    }
+}
+
+/// The scene on the GPU, with what the renderer keeps of it on the host.
+struct SceneOnGpu {
+    /// The scene without its geometry (which is on the GPU in `geometry`): a
+    /// ten-million-triangle mesh need not stay in host memory twice.
+    info: Scene,
+    /// The scene's bounds, from the geometry.
+    bounds: (glam::Vec3, glam::Vec3),
+    geometry: GpuScene,
+    sky_image: Image,
+    sky_sampler: Sampler,
+    sky_base_texels: f32,
+    /// Irradiance of the sky in SH9: projected once, not every frame.
+    sky_sh: [glam::Vec3; 9],
+}
+
+/// Per frame in flight: command buffer, fence, timestamps, uniforms, set 0.
+struct FrameContext {
+    _pool: CommandPool,
+    cmd: vk::CommandBuffer,
+    fence: Fence,
+    timestamps: Timestamps,
+    uniforms: Buffer,
+    set: vk::DescriptorSet,
+    pending: Option<FrameStamps>,
+}
+
+/// What every build of the frame shares: set 0's layout, the sampler of the screen-
+/// space inputs, the pipelines built so far, the images kept between builds.
+struct FrameShared {
+    frame_layout: DescriptorSetLayout,
+    _frame_pool: DescriptorPool,
+    nearest: Sampler,
+    /// Pipelines of every configuration built so far.
+    store: PipelineStore,
+    /// Images between builds (transient ones to reuse, persistent ones to keep).
+    pool: ImagePool,
+}
+
+/// The renderer: a scene on the GPU, the frame built from the settings, and the frames
+/// in flight. The headless path and the viewer both drive this.
+pub struct Renderer {
+    pub(super) device: Arc<Device>,
+    // Field order is drop order: the frame (its passes and images) before the shared
+    // pipelines and pool, before the scene.
+    pub(super) frame: Frame,
+    shared: FrameShared,
+    contexts: Vec<FrameContext>,
+    scene: SceneOnGpu,
+    next_context: usize,
+    camera: Camera,
+    settings: Settings,
+    options: RendererOptions,
+    width: u32,
+    height: u32,
+    last_timings: Option<FrameTimings>,
+}
+
+/// Bindings of set 0 (mirrored in `glsl/common/frame.glsl`).
+const FRAME_BINDINGS: [Binding; 2] = [
+    Binding {
+        binding: 0,
+        kind: vk::DescriptorType::UNIFORM_BUFFER,
+        count: 1,
+        stages: vk::ShaderStageFlags::from_raw(
+            vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw(),
+        ),
+    },
+    Binding::fragment_image(1),
+];
+
+/// Checks a requested size against the device.
+pub fn check_size(device: &Device, width: u32, height: u32) -> Result<()> {
+    let max = device.max_image_dimension_2d();
+    if width == 0 || height == 0 || width > max || height > max {
+        return Err(Error::Settings(format!(
+            "size {width}x{height} is outside what this device renders: 1x1 to {max}x{max}"
+        )));
+    }
+    Ok(())
+}
+
+/// Checks the sample count against the device's array layers.
+fn check_samples(device: &Device, settings: &Settings) -> Result<()> {
+    let samples = settings.sample_count();
+    if samples > device.max_array_layers() {
+        return Err(Error::Settings(format!(
+            "samples: {samples} directions need {samples} array layers; this device allows {}",
+            device.max_array_layers()
+        )));
+    }
+    Ok(())
+}
+
+impl Renderer {
+    /// Uploads `scene` and builds the frame for `settings` at `width`×`height`.
+    pub fn new(
+        device: Arc<Device>,
+        scene: &Scene,
+        settings: &Settings,
+        width: u32,
+        height: u32,
+        options: RendererOptions,
+    ) -> Result<Renderer> {
+        check_size(&device, width, height)?;
+        settings.lights.check(scene.lights.len()).map_err(Error::Settings)?;
+        check_samples(&device, settings)?;
+        let geometry = GpuScene::new(&device, scene)?;
+        let nearest = Sampler::new(&device, false, false, false, "nearest sampler")?;
+        let sky_sampler = Sampler::new(&device, true, true, false, "sky sampler")?;
+        let (sky_image, sky_base_texels) = upload_sky(&device, &scene.sky)?;
+        let frame_layout = DescriptorSetLayout::new(&device, &FRAME_BINDINGS, "frame set layout")?;
+        let frames = options.frames_in_flight.max(1);
+        let frame_pool = DescriptorPool::new(&device, frames as u32, &FRAME_BINDINGS, "frame set pool")?;
+        let mut contexts = Vec::new();
+        for i in 0..frames {
+            let pool = CommandPool::new(&device, &format!("frame {i} commands"))?;
+            let cmd = pool.allocate(&format!("frame {i}"))?;
+            let uniforms = Buffer::new(
+                &device,
+                &format!("frame {i} uniforms"),
+                std::mem::size_of::<FrameUniforms>() as u64,
+                vk::BufferUsageFlags::UNIFORM_BUFFER,
+                MemoryLocation::CpuToGpu,
+            )?;
+            let set = frame_pool.allocate(&frame_layout, &format!("frame {i} set"))?;
+            contexts.push(FrameContext {
+                _pool: pool,
+                cmd,
+                fence: Fence::new(&device, true, &format!("frame {i} fence"))?,
+                timestamps: Timestamps::new(&device, 64, &format!("frame {i} timestamps"))?,
+                uniforms,
+                set,
+                pending: None,
+            });
+        }
+        let info = Scene {
+            source: scene.source.clone(),
+            meshes: Vec::new(),
+            materials: scene.materials.clone(),
+            textures: Vec::new(),
+            camera: scene.camera,
+            lights: scene.lights.clone(),
+            sky: scene.sky.clone(),
+            settings: scene.settings.clone(),
+        };
+        let scene_gpu = SceneOnGpu {
+            info,
+            bounds: scene.bounds(),
+            geometry,
+            sky_image,
+            sky_sampler,
+            sky_base_texels,
+            sky_sh: scene.sky.irradiance_sh9(),
+        };
+        let mut shared = FrameShared {
+            frame_layout,
+            _frame_pool: frame_pool,
+            nearest,
+            store: PipelineStore::default(),
+            pool: ImagePool::default(),
+        };
+        let frame = Self::compile(&device, &scene_gpu, &mut shared, settings, &options, width, height)?;
+        let renderer = Renderer {
+            camera: scene.camera,
+            device,
+            frame,
+            shared,
+            contexts,
+            scene: scene_gpu,
+            next_context: 0,
+            settings: settings.clone(),
+            options,
+            width,
+            height,
+            last_timings: None,
+        };
+        renderer.write_frame_sets();
+        Ok(renderer)
+    }
+
+    /// Builds the frame graph of `settings` and compiles it, reusing the pool's images.
+    fn compile(
+        device: &Arc<Device>,
+        scene: &SceneOnGpu,
+        shared: &mut FrameShared,
+        settings: &Settings,
+        options: &RendererOptions,
+        width: u32,
+        height: u32,
+    ) -> Result<Frame> {
+        let shadowed = uniforms::shadowed_lights(&scene.info, settings).len();
+        let graph_options = GraphOptions { present: options.present, extension: options.extension.clone() };
+        let graph = build_graph(settings, shadowed, &graph_options)?;
+        let base = BuildBase {
+            device,
+            frame_layout: &shared.frame_layout,
+            nearest: &shared.nearest,
+            settings,
+            scene: &scene.info,
+            geometry: &scene.geometry,
+            store: &shared.store,
+        };
+        Frame::compile(graph, &base, &mut shared.pool, width, height)
+    }
+
+    /// Replaces the frame by one for `settings` at `width`×`height`: the old frame's
+    /// images go back to the pool first, so that the new one reuses what fits.
+    fn rebuild(&mut self, settings: &Settings, width: u32, height: u32) -> Result<()> {
+        self.wait_all()?;
+        // The graph is built before anything is released: a bad setting leaves the
+        // renderer as it was.
+        let shadowed = uniforms::shadowed_lights(&self.scene.info, settings).len();
+        let graph_options = GraphOptions { present: self.options.present, extension: self.options.extension.clone() };
+        build_graph(settings, shadowed, &graph_options)?;
+        let placeholder = Self::compile_empty(&self.device, &self.scene, &mut self.shared, width, height)?;
+        let old = std::mem::replace(&mut self.frame, placeholder);
+        old.release(&mut self.shared.pool);
+        match Self::compile(&self.device, &self.scene, &mut self.shared, settings, &self.options, width, height) {
+            Ok(frame) => {
+                self.frame = frame;
+                Ok(())
+            }
+            Err(e) => {
+                // Put the last working frame back (its images were freed with the
+                // pool's leftovers), so that the renderer stays usable.
+                self.frame = Self::compile(
+                    &self.device,
+                    &self.scene,
+                    &mut self.shared,
+                    &self.settings,
+                    &self.options,
+                    self.width,
+                    self.height,
+                )?;
+                Err(e)
+            }
+        }
+    }
+
+    /// A frame without passes or images (held while the real one is rebuilt).
+    fn compile_empty(
+        device: &Arc<Device>,
+        scene: &SceneOnGpu,
+        shared: &mut FrameShared,
+        width: u32,
+        height: u32,
+    ) -> Result<Frame> {
+        let base = BuildBase {
+            device,
+            frame_layout: &shared.frame_layout,
+            nearest: &shared.nearest,
+            settings: &scene.info.settings,
+            scene: &scene.info,
+            geometry: &scene.geometry,
+            store: &shared.store,
+        };
+        // Nothing to allocate: the pool keeps its images for the real build.
+        let mut keep = ImagePool::default();
+        Frame::compile(super::graph::FrameGraph::new(), &base, &mut keep, width, height)
+    }
+
+    /// Points every frame-in-flight's set 0 at its uniforms and the sky.
+    fn write_frame_sets(&self) {
+        for c in &self.contexts {
+            let writes = [
+                Write::Uniform {
+                    binding: 0,
+                    buffer: c.uniforms.raw,
+                    offset: 0,
+                    range: std::mem::size_of::<FrameUniforms>() as u64,
+                },
+                Write::Image { binding: 1, view: self.scene.sky_image.view, sampler: self.scene.sky_sampler.raw },
+            ];
+            crate::vk::pipeline::write_set(&self.device, c.set, &writes);
+        }
+    }
+
+    /// Waits for every frame in flight.
+    fn wait_all(&mut self) -> Result<()> {
+        for c in &self.contexts {
+            c.fence.wait()?;
+        }
+        Ok(())
+    }
+
+    /// Applies new settings. What changed decides the cost: settings read as uniforms or
+    /// push constants take effect in the next frame and rebuild nothing; any other
+    /// rebuilds the frame (its images reused where they still fit).
+    pub fn set_settings(&mut self, settings: &Settings) -> Result<()> {
+        match self.settings.invalidation(settings) {
+            Invalidation::Nothing => {
+                self.settings = settings.clone();
+                return Ok(());
+            }
+            Invalidation::Frame => {}
+        }
+        check_samples(&self.device, settings)?;
+        // Plan first, so that a bad output name leaves the renderer as it was.
+        plan_for_scene(&self.scene.info, settings)?;
+        self.rebuild(settings, self.width, self.height)?;
+        self.settings = settings.clone();
+        Ok(())
+    }
+
+    /// Recreates every size-dependent image and the passes that use them.
+    pub fn resize(&mut self, width: u32, height: u32) -> Result<()> {
+        if (width, height) == (self.width, self.height) {
+            return Ok(());
+        }
+        check_size(&self.device, width, height)?;
+        let settings = self.settings.clone();
+        self.rebuild(&settings, width, height)?;
+        self.width = width;
+        self.height = height;
+        Ok(())
+    }
+
+    /// Moves the camera (orbit, zoom, fly).
+    pub fn set_camera(&mut self, camera: Camera) {
+        self.camera = camera;
+    }
+
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    pub fn scene(&self) -> &Scene {
+        &self.scene.info
+    }
+
+    pub fn device(&self) -> &Arc<Device> {
+        &self.device
+    }
+
+    pub fn plan(&self) -> &FramePlan {
+        &self.frame.plan
+    }
+
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// Whether this frame has the image `name`.
+    pub fn has_target(&self, name: ImageName) -> bool {
+        self.frame.image(name).is_some()
+    }
+
+    /// Names of the frame's images (those with memory), in the order they were declared.
+    pub fn image_names(&self) -> Vec<ImageName> {
+        self.frame.image_names()
+    }
+
+    /// GPU timings of the last frame that completed.
+    pub fn last_timings(&self) -> Option<&FrameTimings> {
+        self.last_timings.as_ref()
+    }
+
+    /// Waits until the frame-in-flight slot the next [`Renderer::submit_frame`] uses is
+    /// free, and returns its index (for per-slot objects such as acquire semaphores).
+    pub fn wait_next_slot(&mut self) -> Result<usize> {
+        self.contexts[self.next_context].fence.wait()?;
+        Ok(self.next_context)
+    }
+
+    /// Number of frames in flight.
+    pub fn frames_in_flight(&self) -> usize {
+        self.contexts.len()
+    }
+
+    /// Brackets every pass with timestamps (or only the frame) from the next frame on.
+    pub fn set_pass_timestamps(&mut self, on: bool) {
+        self.options.pass_timestamps = on;
+    }
+
+    /// Turns the main model without rebuilding the frame (the viewer's R key).
+    pub fn set_main_rotation(&mut self, degrees: f32) {
+        self.settings.main_rotation = degrees;
+    }
+
+    /// Records and submits one frame. With the present pass, `present` is the swapchain
+    /// image of this frame (and what it has been through); `wait`/`signal` are
+    /// semaphores for acquire and present.
+    pub fn submit_frame(
+        &mut self,
+        wait: &[(vk::Semaphore, vk::PipelineStageFlags2)],
+        signal: &[vk::Semaphore],
+        present: Option<(vk::Image, vk::Extent2D, &mut ImageState)>,
+    ) -> Result<()> {
+        let index = self.next_context;
+        self.next_context = (self.next_context + 1) % self.contexts.len();
+        {
+            let c = &mut self.contexts[index];
+            c.fence.wait()?;
+            if let Some(stamps) = c.pending.take() {
+                let ns = c.timestamps.read_ns()?;
+                self.last_timings = Some(stamps.resolve(&ns));
+            }
+        }
+        let sky_lod = sky_sample_lod(self.scene.sky_base_texels, self.settings.sample_count());
+        let uniforms = FrameUniforms::new(
+            &self.scene.info,
+            self.scene.bounds,
+            &self.camera,
+            &self.settings,
+            self.width,
+            self.height,
+            sky_lod,
+            &self.scene.sky_sh,
+        );
+        let c = &mut self.contexts[index];
+        c.uniforms.write(0, std::slice::from_ref(&uniforms))?;
+        commands::begin(&self.device, c.cmd)?;
+        let (external, external_state) = match present {
+            Some((raw, extent, state)) => (Some(ExternalImage { raw, extent }), Some(state)),
+            None => (None, None),
+        };
+        let ctx = RecordCtx {
+            device: &self.device,
+            cmd: c.cmd,
+            frame_set: c.set,
+            geometry: &self.scene.geometry,
+            settings: &self.settings,
+            camera: &self.camera,
+            depth_range: scene_depth_range(&self.camera, self.scene.bounds),
+            external,
+        };
+        let target = match (external, external_state) {
+            (Some(image), Some(state)) => Some(ExternalTarget { image, state }),
+            _ => None,
+        };
+        let stamps = self.frame.record(&ctx, &mut c.timestamps, self.options.pass_timestamps, target);
+        c.fence.reset()?;
+        commands::submit(&self.device, c.cmd, wait, signal, c.fence.raw)?;
+        c.pending = Some(stamps);
+        Ok(())
+    }
+
+    /// Renders one frame, waits for it, and returns its GPU timings.
+    pub fn render(&mut self) -> Result<FrameTimings> {
+        self.submit_frame(&[], &[], None)?;
+        self.finish()?;
+        Ok(self.last_timings.clone().unwrap_or_default())
+    }
+
+    /// Waits for all submitted frames and collects the latest timings.
+    pub fn finish(&mut self) -> Result<()> {
+        let n = self.contexts.len();
+        // Oldest first, so that the last timings are the newest frame's.
+        for k in 0..n {
+            let c = &mut self.contexts[(self.next_context + k) % n];
+            c.fence.wait()?;
+            if let Some(stamps) = c.pending.take() {
+                let ns = c.timestamps.read_ns()?;
+                self.last_timings = Some(stamps.resolve(&ns));
+            }
+        }
+        Ok(())
+    }
+
+    /// Bytes of GPU memory by what holds them: every image, the scene, the sky.
+    pub fn memory(&self) -> Vec<(String, u64)> {
+        let mut rows: Vec<(String, u64)> =
+            self.frame.images.memory().into_iter().map(|(t, b)| (t.name().to_string(), b)).collect();
+        rows.push(("scene geometry and textures".into(), self.scene.geometry.bytes()));
+        rows.push(("sky map".into(), self.scene.sky_image.bytes));
+        rows.push(("uniform buffers".into(), self.contexts.iter().map(|c| c.uniforms.bytes()).sum()));
+        rows
+    }
+}
+
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        // Nothing a command buffer still uses may be destroyed before it completes.
+        let _ = self.device.wait_idle();
+    }
+}
+
+/// The sky as a sampled image: the map with its mips, or a 1×1 texel for a constant
+/// sky (set 0 always binds one). Returns the image and its base texel count.
+fn upload_sky(device: &Arc<Device>, sky: &Sky) -> Result<(Image, f32)> {
+    let (name, levels, w, h) = match sky {
+        Sky::Constant(_) => ("sky (constant)".to_string(), vec![(1, 1, vec![[1.0f32; 4]])], 1, 1),
+        Sky::Map { map, .. } => (format!("sky {}", map.name), map.mip_chain(), map.width, map.height),
+    };
+    let mut desc = ImageDesc::new_2d(
+        name,
+        vk::Format::R16G16B16A16_SFLOAT,
+        w,
+        h,
+        vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+    );
+    desc.mips = levels.len() as u32;
+    let image = Image::new(device, desc)?;
+    let bytes: Vec<Vec<u8>> = levels
+        .iter()
+        .map(|(_, _, texels)| texels.iter().flatten().flat_map(|v| half::f16::from_f32(*v).to_le_bytes()).collect())
+        .collect();
+    upload::image(device, &image, &bytes)?;
+    Ok((image, (w * h) as f32))
+}
+
+/// Mip level of the sky map whose texels cover one DO sample's solid angle 2π/N:
+/// a base texel covers 4π/(W·H) on average, so lod = ½·log2(W·H / (2N)).
+fn sky_sample_lod(base_texels: f32, samples: u32) -> f32 {
+    (0.5 * (base_texels / (2.0 * samples.max(1) as f32)).log2()).max(0.0)
+}
+
+/// Nearest and farthest distance from the eye to the scene's bounding box corners,
+/// for the depth views. Never zero, never inverted.
+fn scene_depth_range(camera: &Camera, bounds: (glam::Vec3, glam::Vec3)) -> (f32, f32) {
+    let (lo, hi) = bounds;
+    let eye = camera.eye;
+    let mut far = 0.0f32;
+    for i in 0..8 {
+        let c = glam::Vec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        );
+        far = far.max((c - eye).length());
+    }
+    let closest = eye.clamp(lo, hi);
+    let near = (closest - eye).length().max(camera.near);
+    let far = far.min(camera.far).max(near * 1.01);
+    (near, far)
+}
