@@ -3,9 +3,20 @@
 //!
 //! `#include "name.glsl"` resolves against the including file's folder first, then
 //! `glsl/common/`. A GLSL error fails the build with glslang's `file:line: message`.
+//!
+//! Each shader is also compiled without optimisation and its SPIR-V reflected against
+//! `src/render/interface.rs` (specialisation-constant ids by name, set 0's bindings,
+//! the offsets of the frame uniforms, the lights and the draw push constants, set 1's
+//! bindings 0..n in order): a mismatch fails the build naming the shader and what
+//! differs.
 
+use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+#[path = "src/render/interface.rs"]
+#[allow(dead_code)]
+mod interface;
 
 fn main() {
     let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
@@ -34,34 +45,12 @@ fn main() {
         };
         let rel = path.strip_prefix(&root).unwrap_or(path).to_string_lossy().replace('\\', "/");
         let source = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{rel}: {e}"));
-        let mut options = shaderc::CompileOptions::new().expect("shaderc: cannot create options");
-        options.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_2 as u32);
-        options.set_optimization_level(shaderc::OptimizationLevel::Performance);
-        options.set_warnings_as_errors();
-        let glsl_dir = glsl.clone();
-        let common_dir = common.clone();
-        options.set_include_callback(move |name, kind, requester, _depth| {
-            let requester_dir = glsl_dir
-                .join(requester.trim_start_matches("glsl/"))
-                .parent()
-                .map(Path::to_path_buf)
-                .unwrap_or_else(|| glsl_dir.clone());
-            let candidates = match kind {
-                shaderc::IncludeType::Relative => vec![requester_dir.join(name), common_dir.join(name)],
-                shaderc::IncludeType::Standard => vec![common_dir.join(name)],
-            };
-            for candidate in candidates {
-                if let Ok(content) = std::fs::read_to_string(&candidate) {
-                    let resolved = candidate
-                        .strip_prefix(glsl_dir.parent().unwrap_or(&glsl_dir))
-                        .unwrap_or(&candidate)
-                        .to_string_lossy()
-                        .replace('\\', "/");
-                    return Ok(shaderc::ResolvedInclude { resolved_name: resolved, content });
-                }
-            }
-            Err(format!("cannot find include \"{name}\" (looked beside {requester} and in glsl/common/)"))
-        });
+        let options = compile_options(&glsl, &common, shaderc::OptimizationLevel::Performance);
+        let reflect_options = compile_options(&glsl, &common, shaderc::OptimizationLevel::Zero);
+        match compiler.compile_into_spirv(&source, kind, &rel, "main", Some(&reflect_options)) {
+            Ok(artifact) => failures.extend(check_interface(&rel, artifact.as_binary())),
+            Err(e) => failures.push(e.to_string()),
+        }
         match compiler.compile_into_spirv(&source, kind, &rel, "main", Some(&options)) {
             Ok(artifact) => {
                 let file_name =
@@ -85,10 +74,208 @@ fn main() {
             }
             eprintln!("{failure}");
         }
-        eprintln!("error: {} shader(s) failed to compile", failures.len());
+        eprintln!("error: {} shader problem(s): see above", failures.len());
         std::process::exit(1);
     }
     std::fs::write(out.join("shaders.rs"), table).expect("cannot write shaders.rs");
+}
+
+/// Options for Vulkan 1.2 SPIR-V at `level`, warnings as errors, with the include
+/// callback that resolves beside the requester and in `glsl/common/`.
+fn compile_options<'a>(glsl: &Path, common: &Path, level: shaderc::OptimizationLevel) -> shaderc::CompileOptions<'a> {
+    let mut options = shaderc::CompileOptions::new().expect("shaderc: cannot create options");
+    options.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_2 as u32);
+    options.set_optimization_level(level);
+    options.set_warnings_as_errors();
+    let glsl_dir = glsl.to_path_buf();
+    let common_dir = common.to_path_buf();
+    options.set_include_callback(move |name, kind, requester, _depth| {
+        let requester_dir = glsl_dir
+            .join(requester.trim_start_matches("glsl/"))
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| glsl_dir.clone());
+        let candidates = match kind {
+            shaderc::IncludeType::Relative => vec![requester_dir.join(name), common_dir.join(name)],
+            shaderc::IncludeType::Standard => vec![common_dir.join(name)],
+        };
+        for candidate in candidates {
+            if let Ok(content) = std::fs::read_to_string(&candidate) {
+                let resolved = candidate
+                    .strip_prefix(glsl_dir.parent().unwrap_or(&glsl_dir))
+                    .unwrap_or(&candidate)
+                    .to_string_lossy()
+                    .replace('\\', "/");
+                return Ok(shaderc::ResolvedInclude { resolved_name: resolved, content });
+            }
+        }
+        Err(format!("cannot find include \"{name}\" (looked beside {requester} and in glsl/common/)"))
+    });
+    options
+}
+
+/// What reflection needs of a SPIR-V module.
+#[derive(Default)]
+struct Module {
+    names: HashMap<u32, String>,
+    /// Every OpName of an id (a `const int k = SLOT;` names the constant twice).
+    all_names: HashMap<u32, Vec<String>>,
+    member_names: HashMap<(u32, u32), String>,
+    /// (target, decoration) -> first literal.
+    decorations: HashMap<(u32, u32), u32>,
+    /// (struct type, member) -> byte offset.
+    offsets: HashMap<(u32, u32), u32>,
+    /// Pointer type -> pointee type.
+    pointers: HashMap<u32, u32>,
+    /// Array type -> element type.
+    arrays: HashMap<u32, u32>,
+    /// Struct type -> member types.
+    structs: HashMap<u32, Vec<u32>>,
+    /// (variable, pointer type, storage class).
+    variables: Vec<(u32, u32, u32)>,
+    spec_ids: Vec<u32>,
+}
+
+const DECORATION_SPEC_ID: u32 = 1;
+const DECORATION_BINDING: u32 = 33;
+const DECORATION_SET: u32 = 34;
+
+fn parse(words: &[u32]) -> Module {
+    let string = |w: &[u32]| -> String {
+        let bytes: Vec<u8> = w.iter().flat_map(|x| x.to_le_bytes()).take_while(|b| *b != 0).collect();
+        String::from_utf8_lossy(&bytes).into_owned()
+    };
+    let mut m = Module::default();
+    let mut at = 5;
+    while at < words.len() {
+        let count = (words[at] >> 16) as usize;
+        let op = words[at] & 0xffff;
+        if count == 0 || at + count > words.len() {
+            break;
+        }
+        let w = &words[at + 1..at + count];
+        match op {
+            5 => {
+                let name = string(&w[1..]);
+                m.all_names.entry(w[0]).or_default().push(name.clone());
+                m.names.entry(w[0]).or_insert(name);
+            }
+            6 => {
+                m.member_names.insert((w[0], w[1]), string(&w[2..]));
+            }
+            28 => {
+                m.arrays.insert(w[0], w[1]);
+            }
+            30 => {
+                m.structs.insert(w[0], w[1..].to_vec());
+            }
+            32 => {
+                m.pointers.insert(w[0], w[2]);
+            }
+            59 => m.variables.push((w[1], w[0], w[2])),
+            71 if w.len() >= 2 => {
+                m.decorations.insert((w[0], w[1]), w.get(2).copied().unwrap_or(0));
+                if w[1] == DECORATION_SPEC_ID {
+                    m.spec_ids.push(w[0]);
+                }
+            }
+            72 if w.len() >= 4 && w[2] == 35 => {
+                m.offsets.insert((w[0], w[1]), w[3]);
+            }
+            _ => {}
+        }
+        at += count;
+    }
+    m
+}
+
+/// Checks one shader's interface against src/render/interface.rs; returns the failures.
+fn check_interface(rel: &str, words: &[u32]) -> Vec<String> {
+    let m = parse(words);
+    let mut failures = Vec::new();
+    let mut fail = |what: String| failures.push(format!("{rel}: {what} (src/render/interface.rs)"));
+    let spec: BTreeMap<&str, u32> = interface::SPEC_CONSTANTS.iter().copied().collect();
+    for id in &m.spec_ids {
+        let names = m.all_names.get(id).cloned().unwrap_or_default();
+        let name = names.iter().find(|n| spec.contains_key(n.as_str())).or(names.first()).cloned().unwrap_or_default();
+        let given = m.decorations[&(*id, DECORATION_SPEC_ID)];
+        match spec.get(name.as_str()) {
+            Some(expected) if *expected == given => {}
+            Some(expected) => {
+                fail(format!("specialisation constant {name} has constant_id {given}, the table says {expected}"))
+            }
+            None => fail(format!("specialisation constant {name} (constant_id {given}) is not in SPEC_CONSTANTS")),
+        }
+    }
+    let struct_of = |var_type: u32| m.pointers.get(&var_type).copied();
+    let check_layout = |fail: &mut dyn FnMut(String), ty: u32, block: &str, layout: &[(&str, usize)]| {
+        let members = m.structs.get(&ty).map(Vec::len).unwrap_or(0);
+        if members != layout.len() {
+            fail(format!("{block} has {members} members, the Rust struct {}", layout.len()));
+        }
+        for k in 0..members as u32 {
+            let name = m.member_names.get(&(ty, k)).cloned().unwrap_or_default();
+            let offset = m.offsets.get(&(ty, k)).copied();
+            match layout.iter().find(|(n, _)| *n == name) {
+                Some((_, expected)) if offset == Some(*expected as u32) => {}
+                Some((_, expected)) => fail(format!(
+                    "{block}.{name} is at byte {}, the Rust struct puts it at {expected}",
+                    offset.map(|o| o.to_string()).unwrap_or_else(|| "(none)".into())
+                )),
+                None => fail(format!("{block}.{name} has no field of that name in the Rust struct")),
+            }
+        }
+    };
+    let mut set1 = Vec::new();
+    for (var, ptr, storage) in &m.variables {
+        let pointee = struct_of(*ptr);
+        let type_name = pointee.and_then(|t| m.names.get(&t)).cloned().unwrap_or_default();
+        let var_name = m.names.get(var).cloned().unwrap_or_default();
+        if *storage == 9 && type_name == "DrawPush" {
+            check_layout(&mut fail, pointee.unwrap(), "DrawPush", interface::DRAW_PUSH_LAYOUT);
+        }
+        let (Some(set), Some(binding)) =
+            (m.decorations.get(&(*var, DECORATION_SET)), m.decorations.get(&(*var, DECORATION_BINDING)))
+        else {
+            continue;
+        };
+        match set {
+            0 => {
+                let label = if type_name.is_empty() || *storage == 0 { var_name.clone() } else { type_name.clone() };
+                match interface::SET0_BINDINGS.iter().find(|(b, _)| b == binding) {
+                    Some((_, expected)) if *expected == label => {}
+                    Some((_, expected)) => {
+                        fail(format!("set 0 binding {binding} is {label}, the table says {expected}"))
+                    }
+                    None => fail(format!("set 0 binding {binding} ({label}) is not in SET0_BINDINGS")),
+                }
+                if type_name == "FrameUniforms" {
+                    let ty = pointee.unwrap();
+                    check_layout(&mut fail, ty, "FrameUniforms", interface::FRAME_UNIFORMS_LAYOUT);
+                    // The lights: an array of the PointLight struct.
+                    for (k, member) in m.structs[&ty].iter().enumerate() {
+                        if let Some(element) = m.arrays.get(member) {
+                            if m.names.get(element).map(String::as_str) == Some("PointLight") {
+                                check_layout(&mut fail, *element, "PointLight", interface::GPU_LIGHT_LAYOUT);
+                                let _ = k;
+                            }
+                        }
+                    }
+                }
+            }
+            1 => set1.push((*binding, var_name)),
+            other => fail(format!("{var_name} is in set {other}; passes bind sets 0 and 1 only")),
+        }
+    }
+    set1.sort();
+    let bindings: Vec<u32> = set1.iter().map(|(b, _)| *b).collect();
+    if bindings.iter().enumerate().any(|(k, b)| *b != k as u32) {
+        fail(format!(
+            "set 1 bindings are {bindings:?}: a pass binds its k-th input at binding k, so they must be 0..{}",
+            bindings.len()
+        ));
+    }
+    failures
 }
 
 fn collect(dir: &Path, into: &mut Vec<PathBuf>) {

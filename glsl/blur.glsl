@@ -6,6 +6,7 @@
 // and blur2.frag set SOURCES: with 2, two buffers share one set of weights (L_dir and
 // L_ind together), so the depth and normal taps are fetched once for both.
 #include "frame.glsl"
+#include "gbuffer.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2D source;
 layout(set = 1, binding = 1) uniform sampler2D normals; // xyz: normal, |w|: linear depth (0: empty)
@@ -33,7 +34,7 @@ void main() {
     vec4 centre2 = texelFetch(source2, px, 0);
 #endif
     vec4 g0 = texelFetch(normals, px, 0);
-    float d0 = abs(g0.w);
+    float d0 = depth_of(g0);
     if (d0 <= 0.0) {
         out_value = centre;
 #if SOURCES == 2
@@ -58,7 +59,7 @@ void main() {
         ivec2 q = px + step * k;
         if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;
         vec4 g = texelFetch(normals, q, 0);
-        float d = abs(g.w);
+        float d = depth_of(g);
         if (d <= 0.0) continue;
         vec3 n = g.xyz;
         float w = (abs(k) == radius ? 0.5 : 1.0)

@@ -11,6 +11,7 @@
 // and the patch's solid angle A_s cos(theta_s) / d^2 to at most the solid angle one
 // sample stands for, 2 pi / N: a sender touching P would otherwise make the sum infinite.
 #include "frame.glsl"
+#include "gbuffer.glsl"
 #include "color.glsl"
 #include "tangent.glsl"
 #include "occlusion.glsl"
@@ -34,8 +35,8 @@ vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float rad
     // Normal and depth in one fetch; a negative depth marks a surface whose object does
     // not send indirect light (the per-object bounce flag), zero the background.
     vec4 sender_n = texelFetch(normals, sender_px, 0);
-    if (sender_n.w <= 0.0) return vec3(0.0);
-    float sender_depth = sender_n.w;
+    if (!sends_indirect(sender_n)) return vec3(0.0);
+    float sender_depth = depth_of(sender_n);
     vec3 sender = view_position(pixel_uv(sender_px), sender_depth);
     vec3 to_sender = sender - p;
     float d2 = dot(to_sender, to_sender);
@@ -53,9 +54,10 @@ vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float rad
 }
 
 void main() {
-    ivec2 px = ivec2(gl_FragCoord.xy);
-    vec2 uv = pixel_uv(px);
-    float depth = texelFetch(view_depth, px, 0).r;
+    Pixel q = current_pixel(view_depth);
+    ivec2 px = q.px;
+    vec2 uv = q.uv;
+    float depth = q.depth;
     if (is_empty_depth(depth)) {
         out_lind = vec4(0.0);
         return;
@@ -63,10 +65,11 @@ void main() {
     vec3 rho = texelFetch(albedo, px, 0).rgb;
     vec3 n = texelFetch(normals, px, 0).xyz;
     vec3 p = view_position(uv, depth);
-    mat3 frame_n = tangent_frame(n);
-    ivec2 tile_px = px % int(frame.sampling.z);
-    int count = int(frame.sampling.y);
-    float radius = frame.sampling.x;
+    Kernel kernel = kernel_at(px, n);
+    mat3 frame_n = kernel.frame_n;
+    ivec2 tile_px = kernel.tile_px;
+    int count = kernel.count;
+    float radius = kernel.radius;
     float area = frame.occlusion.z;
     float max_solid_angle = frame.sampling.w;
     uvec2 mask = texelFetch(occluder_mask, px, 0).xy;

@@ -2,6 +2,7 @@
 // G-buffer pass (report 2.1 step 1): linear depth, normal, albedo with the coverage
 // mask of 2.2.1, material.
 #include "frame.glsl"
+#include "gbuffer.glsl"
 #include "draw.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2D albedo_map;
@@ -28,10 +29,10 @@ void main() {
     // The occluder test allows for it, so that a slanted plane seen at a grazing angle
     // does not occlude itself between pixel centres.
     out_view_depth = vec2(-v_view_position.z, fwidth(v_view_position.z));
-    // w: the linear depth again, at half precision (the blurs and the bounce read normal
-    // and depth in one fetch; 1e-3 relative is plenty for their weights), negated where
-    // the surface sends no indirect light (the per-object bounce flag of equation 3).
-    out_normal = vec4(n, -v_view_position.z * (draw.flags.x > 0.5 ? 1.0 : -1.0));
+    // w: the linear depth, negated where the surface sends no indirect light
+    // (glsl/common/gbuffer.glsl); half precision, 1e-3 relative, is plenty for the blur
+    // weights and the bounce.
+    out_normal = vec4(n, encode_normal_w(-v_view_position.z, draw.flags.x > 0.5));
     // Alpha 1 marks a covered pixel (2.2.1); the clear value 0 marks the background.
     out_albedo = vec4(draw.albedo.rgb * texel.rgb, 1.0);
     out_material = draw.specular;

@@ -3,6 +3,7 @@
 // WRITE_PBR is 1: lighting.frag) the PBR colour L_pbr (diffuse + specular, no occlusion)
 // for comparison; specular.frag writes L_specular alone.
 #include "frame.glsl"
+#include "gbuffer.glsl"
 #include "color.glsl"
 #include "shading.glsl"
 #include "shadow.glsl"
@@ -22,9 +23,10 @@ layout(location = 2) out vec4 out_pbr;
 #endif
 
 void main() {
-    ivec2 px = ivec2(gl_FragCoord.xy);
-    vec2 uv = pixel_uv(px);
-    float depth = texelFetch(view_depth, px, 0).r;
+    Pixel q = current_pixel(view_depth);
+    ivec2 px = q.px;
+    vec2 uv = q.uv;
+    float depth = q.depth;
     if (is_empty_depth(depth)) {
         vec3 sky = safe_radiance(sky_radiance_direct(to_world_dir(view_ray(uv))));
         out_specular = vec4(0.0);

@@ -2,6 +2,7 @@
 // PBR pass: the lighting pass reduced to L_pbr (no occlusion), for the PBR and SSAO
 // modes, which need nothing else from it.
 #include "frame.glsl"
+#include "gbuffer.glsl"
 #include "color.glsl"
 #include "shading.glsl"
 
@@ -13,9 +14,10 @@ layout(set = 1, binding = 3) uniform sampler2D material;
 layout(location = 0) out vec4 out_pbr;
 
 void main() {
-    ivec2 px = ivec2(gl_FragCoord.xy);
-    vec2 uv = pixel_uv(px);
-    float depth = texelFetch(view_depth, px, 0).r;
+    Pixel q = current_pixel(view_depth);
+    ivec2 px = q.px;
+    vec2 uv = q.uv;
+    float depth = q.depth;
     if (is_empty_depth(depth)) {
         out_pbr = vec4(safe_radiance(sky_radiance_direct(to_world_dir(view_ray(uv)))), 1.0);
         return;

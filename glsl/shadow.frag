@@ -6,6 +6,7 @@
 // and the DO correction of Peter Panning: K samples between P and P + b*l are tested
 // with the DO occluder test; if any is an occluder, P is in shadow.
 #include "frame.glsl"
+#include "gbuffer.glsl"
 #include "occlusion.glsl"
 #include "shadow.glsl"
 
@@ -24,14 +25,15 @@ layout(set = 1, binding = 3) uniform sampler2DArray shadow_maps;
 layout(location = 0) out vec4 out_shadow; // channel SLOT (the write mask keeps the others): 1 = in shadow
 
 void main() {
-    ivec2 px = ivec2(gl_FragCoord.xy);
-    float depth = texelFetch(view_depth, px, 0).r;
+    Pixel q = current_pixel(view_depth);
+    ivec2 px = q.px;
+    float depth = q.depth;
     vec4 result = vec4(0.0);
     if (is_empty_depth(depth)) {
         out_shadow = result;
         return;
     }
-    vec3 p_view = view_position(pixel_uv(px), depth);
+    vec3 p_view = view_position(q.uv, depth);
     vec3 p = (frame.inv_view * vec4(p_view, 1.0)).xyz;
     vec3 n = to_world_dir(texelFetch(normals, px, 0).xyz);
     float range = frame.shadow.x;

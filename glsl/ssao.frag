@@ -8,6 +8,7 @@
 // The view-direction trick: every occluder is pushed away from the eye by a small
 // offset, so that neighbours on the same plane drop below P's tangent plane.
 #include "frame.glsl"
+#include "gbuffer.glsl"
 #include "tangent.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2D view_depth;
@@ -17,19 +18,21 @@ layout(set = 1, binding = 2) uniform sampler2DArray sample_directions;
 layout(location = 0) out float out_occlusion;
 
 void main() {
-    ivec2 px = ivec2(gl_FragCoord.xy);
-    vec2 uv = pixel_uv(px);
-    float depth = texelFetch(view_depth, px, 0).r;
+    Pixel q = current_pixel(view_depth);
+    ivec2 px = q.px;
+    vec2 uv = q.uv;
+    float depth = q.depth;
     if (is_empty_depth(depth)) {
         out_occlusion = 0.0;
         return;
     }
     vec3 n = texelFetch(normals, px, 0).xyz;
     vec3 p = view_position(uv, depth);
-    mat3 frame_n = tangent_frame(n);
-    ivec2 tile_px = px % int(frame.sampling.z);
-    int count = int(frame.sampling.y);
-    float r_far = frame.sampling.x;
+    Kernel kernel = kernel_at(px, n);
+    mat3 frame_n = kernel.frame_n;
+    ivec2 tile_px = kernel.tile_px;
+    int count = kernel.count;
+    float r_far = kernel.radius;
     float r_sphere = r_far / sqrt(float(count));
     float offset = frame.occlusion.x;
     float occlusion = 0.0;

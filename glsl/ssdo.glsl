@@ -9,6 +9,7 @@
 // occlusion removes the fraction of the lobe around l that is blocked. With shadow maps,
 // each light's term is also scaled by its own shadow factor (equation 4 per light).
 #include "frame.glsl"
+#include "gbuffer.glsl"
 #include "color.glsl"
 #include "sky.glsl"
 #include "lights.glsl"
@@ -53,9 +54,10 @@ layout(location = 2) out uvec2 out_occluders;
 #endif
 
 void main() {
-    ivec2 px = ivec2(gl_FragCoord.xy);
-    vec2 uv = pixel_uv(px);
-    float depth = texelFetch(view_depth, px, 0).r;
+    Pixel q = current_pixel(view_depth);
+    ivec2 px = q.px;
+    vec2 uv = q.uv;
+    float depth = q.depth;
     if (is_empty_depth(depth)) {
         // Background: the sky as seen through the pixel, fully visible.
 #if WRITE_LDIR
@@ -70,11 +72,12 @@ void main() {
     vec3 rho = texelFetch(albedo, px, 0).rgb;
     vec3 n = texelFetch(normals, px, 0).xyz;
     vec3 p = view_position(uv, depth);
-    mat3 frame_n = tangent_frame(n);
-    ivec2 tile_px = px % int(frame.sampling.z);
-    int count = int(frame.sampling.y);
+    Kernel kernel = kernel_at(px, n);
+    mat3 frame_n = kernel.frame_n;
+    ivec2 tile_px = kernel.tile_px;
+    int count = kernel.count;
     int light_count = frame.counts.z;
-    float radius = frame.sampling.x;
+    float radius = kernel.radius;
 
     // The absorb weights of up to eight lights, four at a time: column k of tangent_lights
     // holds component k of each light's direction in the normal's frame, so that one

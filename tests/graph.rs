@@ -26,15 +26,8 @@ impl LuminancePass {
     fn add(graph: &mut FrameGraph, radiance: ImageHandle) -> ImageHandle {
         let out = graph.create(LUMINANCE, ImageInfo::screen(vk::Format::R16_SFLOAT));
         graph.pass("luminance").read(radiance).write(out).build(move |ctx: &BuildCtx<'_>| {
-            let fullscreen = FullscreenPipeline::new(
-                ctx,
-                "luminance",
-                ssdo::shaders::LUMINANCE_FRAG,
-                &[radiance],
-                &[out],
-                0,
-                &[],
-            )?;
+            let fullscreen =
+                FullscreenPipeline::new(ctx, "luminance", ssdo::shaders::LUMINANCE_FRAG, &[radiance], &[out], 0, &[])?;
             Ok(Box::new(LuminancePass { fullscreen }) as Box<dyn Pass>)
         });
         out
@@ -58,8 +51,14 @@ impl CountPass {
     fn add(graph: &mut FrameGraph) -> ImageHandle {
         let count = graph.persistent(FRAMES_SEEN, ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT));
         graph.pass("count_frames").read_write(count).build(move |ctx: &BuildCtx<'_>| {
-            let fullscreen =
-                FullscreenPipeline::accumulating(ctx, "count_frames", ssdo::shaders::COUNT_FRAMES_FRAG, &[], &[count], &[])?;
+            let fullscreen = FullscreenPipeline::accumulating(
+                ctx,
+                "count_frames",
+                ssdo::shaders::COUNT_FRAMES_FRAG,
+                &[],
+                &[count],
+                &[],
+            )?;
             Ok(Box::new(CountPass { fullscreen }) as Box<dyn Pass>)
         });
         count
@@ -92,7 +91,10 @@ fn a_post_pass_is_one_file_its_shader_and_one_call() {
     let at = names.iter().position(|n| *n == "luminance").expect("the pass runs");
     assert_eq!(names[at - 1], "accumulate", "after the frame's radiance: {names:?}");
     let planned = &r.plan().passes[at];
-    assert_eq!((planned.io.reads.as_slice(), planned.io.writes.as_slice()), (&[ImageName::FINAL][..], &[LUMINANCE][..]));
+    assert_eq!(
+        (planned.io.reads.as_slice(), planned.io.writes.as_slice()),
+        (&[ImageName::FINAL][..], &[LUMINANCE][..])
+    );
     let radiance = r.read_target(ImageName::FINAL).unwrap();
     let luminance = r.read_target(LUMINANCE).unwrap();
     assert_eq!(luminance.channels, 1);

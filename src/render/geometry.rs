@@ -13,15 +13,7 @@ use crate::vk::{
     VertexLayout, Write,
 };
 
-/// Per-draw push constants, mirrored by `glsl/common/draw.glsl`.
-#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
-#[repr(C)]
-pub struct DrawPush {
-    pub model: [f32; 16],
-    pub albedo: [f32; 4],
-    pub specular: [f32; 4],
-    pub flags: [f32; 4],
-}
+pub use super::interface::DrawPush;
 
 impl DrawPush {
     pub fn bytes(&self) -> &[u8] {

@@ -6,6 +6,7 @@ pub mod colour;
 pub mod frame;
 pub mod geometry;
 pub mod graph;
+pub mod interface;
 pub mod names;
 pub mod outputs;
 pub mod passes;

@@ -5,57 +5,7 @@ use glam::{Mat4, Vec3};
 use crate::scene::{Camera, Scene};
 use crate::settings::{Mode, Settings};
 
-pub use crate::scene::{MAX_LIGHTS, MAX_SHADOWED_LIGHTS};
-
-/// One light, std140.
-#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
-#[repr(C)]
-pub struct GpuLight {
-    /// xyz: view-space position.
-    pub position_view: [f32; 4],
-    /// xyz: world-space position.
-    pub position_world: [f32; 4],
-    /// rgb: intensity in W/sr.
-    pub intensity: [f32; 4],
-    /// x: index of the light in the scene; y: shadow slot or −1.
-    pub info: [i32; 4],
-}
-
-/// The frame's uniforms, std140 (every member a multiple of 16 bytes, so `Pod`: no
-/// padding anywhere).
-#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
-#[repr(C)]
-pub struct FrameUniforms {
-    pub view: [f32; 16],
-    pub proj: [f32; 16],
-    pub inv_view: [f32; 16],
-    pub inv_proj: [f32; 16],
-    /// width, height, 1/width, 1/height.
-    pub viewport: [f32; 4],
-    /// near, far, tan(fov_y/2), aspect.
-    pub camera: [f32; 4],
-    /// rgb: constant sky radiance or map scale; a: mip level matching Δω of a DO sample.
-    pub sky: [f32; 4],
-    /// Irradiance of the sky in SH9 (world space), rgb per coefficient.
-    pub sky_sh: [[f32; 4]; 9],
-    /// r_max, N, tile M, Δω = 2π/N.
-    pub sampling: [f32; 4],
-    /// samplingPhi, samplingTheta, light count, points tested along each direction.
-    pub counts: [i32; 4],
-    /// SSAO view-direction offset (scene units), min light distance, A_s, unused.
-    pub occlusion: [f32; 4],
-    /// Light range (stored depth = distance / range), face size, bias_min, slope-bias scale.
-    pub shadow: [f32; 4],
-    /// Shadowed lights, K correction samples, unused, unused.
-    pub shadow_counts: [i32; 4],
-    /// Normal offset of the shadow lookup in shadow-map texels at the receiver, unused ×3.
-    pub shadow_receiver: [f32; 4],
-    /// World position of each shadow slot's light.
-    pub shadow_light: [[f32; 4]; MAX_SHADOWED_LIGHTS],
-    /// View-projection of each cube face (+X −X +Y −Y +Z −Z) of each shadow slot.
-    pub shadow_view_proj: [[f32; 16]; MAX_SHADOWED_LIGHTS * 6],
-    pub lights: [GpuLight; MAX_LIGHTS],
-}
+pub use super::interface::{FrameUniforms, GpuLight, MAX_LIGHTS, MAX_SHADOWED_LIGHTS};
 
 /// The scene lights that get a shadow map with `settings`: on, casting shadows, with
 /// shadows on in SSDO mode; at most [`MAX_SHADOWED_LIGHTS`], in scene order.

@@ -85,12 +85,8 @@ pub struct Mesh {
     pub main: bool,
 }
 
-/// Most point lights a scene may hold: the size of the renderer's uniform light array
-/// (`MAX_LIGHTS` in glsl/common/frame.glsl).
-pub const MAX_LIGHTS: usize = 8;
-
-/// Most lights that may cast shadows: one channel each of the RGBA shadow buffer.
-pub const MAX_SHADOWED_LIGHTS: usize = 4;
+/// The size of the renderer's light arrays (glsl/common/frame.glsl).
+pub use crate::render::interface::{MAX_LIGHTS, MAX_SHADOWED_LIGHTS};
 
 /// A point light emitting `intensity` W/sr in every direction.
 #[derive(Clone, Debug, PartialEq)]

@@ -5,6 +5,7 @@ use ash::vk;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::interface::spec;
 use crate::render::names::ImageName;
 
 /// The frame's radiance fColor.
@@ -82,7 +83,7 @@ impl AccumulatePass {
             inputs,
             &[output],
             0,
-            &[(2, mode), (4, indirect as u32)],
+            &[(spec::MODE, mode), (spec::HAS_INDIRECT, indirect as u32)],
         )?;
         Ok(AccumulatePass { fullscreen })
     }

@@ -6,6 +6,7 @@ use super::gbuffer::Gbuffer;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::interface::spec;
 use crate::render::names::ImageName;
 
 /// Indirect radiance by equation 3,
@@ -73,7 +74,7 @@ impl BouncePass {
             inputs,
             &[output],
             0,
-            &[(7, blurred as u32)],
+            &[(spec::SENDER_BLURRED, blurred as u32)],
         )?;
         Ok(BouncePass { fullscreen })
     }

@@ -6,6 +6,7 @@ use super::gbuffer::Gbuffer;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::interface::spec;
 use crate::render::names::ImageName;
 
 /// GGX microfacet specular of the point lights and the sky (`lspecular`) and the
@@ -87,7 +88,8 @@ impl LightingPass {
                 ("lighting", crate::shaders::SPECULAR_FRAG, shadow.is_some())
             }
         };
-        let fullscreen = FullscreenPipeline::new(ctx, name, spirv, inputs, outputs, 0, &[(3, has_shadows as u32)])?;
+        let fullscreen =
+            FullscreenPipeline::new(ctx, name, spirv, inputs, outputs, 0, &[(spec::HAS_SHADOWS, has_shadows as u32)])?;
         Ok(LightingPass { fullscreen })
     }
 }

@@ -28,6 +28,7 @@ use super::graph::ImageHandle;
 use super::names::ImageName;
 use super::pipelines::{FullscreenKey, FullscreenShared, MeshKey, MeshShared, PipelineStore};
 use crate::error::Result;
+use crate::render::interface::spec;
 use crate::scene::{Camera, Scene};
 use crate::settings::Settings;
 use crate::vk::{
@@ -74,7 +75,7 @@ impl BuildCtx<'_> {
         // Depth peeling where the frame has the back-face pass (the plan may leave it out
         // although `backface` is on, when nothing runs the occluder test).
         let backface = self.images.find(ImageName::BACKFACE_DEPTH).is_some();
-        vec![(0, sky_is_map as u32), (1, backface as u32)]
+        vec![(spec::SKY_IS_MAP, sky_is_map as u32), (spec::USE_BACKFACE, backface as u32)]
     }
 }
 

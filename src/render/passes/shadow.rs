@@ -6,6 +6,7 @@ use super::gbuffer::Gbuffer;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::interface::spec;
 use crate::render::names::ImageName;
 
 /// Per shadow-casting light, a shadow factor: the cube-map depth comparison with the
@@ -46,8 +47,8 @@ impl ShadowPass {
             inputs,
             output,
             slots,
-            6,
-            &[(5, ctx.settings.shadow_correction as u32)],
+            spec::SLOT,
+            &[(spec::SHADOW_CORRECTION, ctx.settings.shadow_correction as u32)],
         )?;
         Ok(ShadowPass { fullscreen })
     }

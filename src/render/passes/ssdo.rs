@@ -6,6 +6,7 @@ use super::gbuffer::Gbuffer;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::interface::spec;
 use crate::render::names::ImageName;
 
 /// Direct radiance with directional occlusion, equation 2:
@@ -96,10 +97,10 @@ impl SsdoPass {
             outputs,
             0,
             &[
-                (3, c.shadow.is_some() as u32),
-                (8, ctx.settings.direction_steps),
+                (spec::HAS_SHADOWS, c.shadow.is_some() as u32),
+                (spec::DIRECTION_STEPS, ctx.settings.direction_steps),
                 // The scene's lights, on or off: toggling one needs no new pipeline.
-                (9, (ctx.scene.lights.len() > 4) as u32),
+                (spec::MORE_THAN_FOUR_LIGHTS, (ctx.scene.lights.len() > 4) as u32),
             ],
         )?;
         Ok(SsdoPass { fullscreen })

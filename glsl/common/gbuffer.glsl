@@ -1,0 +1,58 @@
+// The G-buffer as the screen-space passes read it: the prologue each of them starts
+// with (the pixel, its depth, its point and normal), the codec of the normal target's
+// w, and the set-up of the sampling kernels.
+#ifndef GBUFFER_GLSL
+#define GBUFFER_GLSL
+#include "frame.glsl"
+#include "tangent.glsl"
+
+// The pixel under gl_FragCoord, its texel centre and its linear view depth.
+struct Pixel {
+    ivec2 px;
+    vec2 uv;
+    float depth;
+};
+
+Pixel current_pixel(sampler2D view_depth) {
+    Pixel q;
+    q.px = ivec2(gl_FragCoord.xy);
+    q.uv = pixel_uv(q.px);
+    q.depth = texelFetch(view_depth, q.px, 0).r;
+    return q;
+}
+
+// The normal target's w: the linear depth again, at half precision (the blurs and the
+// bounce read normal and depth in one fetch), negative where the surface sends no
+// indirect light (the per-object bounce flag of equation 3), 0 for the background.
+float encode_normal_w(float depth, bool sends_indirect) {
+    return sends_indirect ? depth : -depth;
+}
+
+float depth_of(vec4 normal_texel) {
+    return abs(normal_texel.w);
+}
+
+bool sends_indirect(vec4 normal_texel) {
+    return normal_texel.w > 0.0;
+}
+
+// What the DO-like kernels (DO, SSAO, the bounce) set up before their sample loop: the
+// tangent frame of the normal, the pixel's place in the interleaved M x M tile, the
+// sample count N and the radius r_max.
+struct Kernel {
+    mat3 frame_n;
+    ivec2 tile_px;
+    int count;
+    float radius;
+};
+
+Kernel kernel_at(ivec2 px, vec3 n) {
+    Kernel k;
+    k.frame_n = tangent_frame(n);
+    k.tile_px = px % int(frame.sampling.z);
+    k.count = int(frame.sampling.y);
+    k.radius = frame.sampling.x;
+    return k;
+}
+
+#endif
