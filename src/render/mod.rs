@@ -15,6 +15,7 @@ pub mod plan;
 pub mod readback;
 pub mod renderer;
 pub mod samples;
+pub mod scene_gpu;
 pub mod uniforms;
 
 pub use colour::{linear_to_srgb8, srgb8_to_linear};

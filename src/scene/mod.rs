@@ -1,9 +1,11 @@
 //! Scenes: meshes (OBJ/MTL and analytic shapes), materials, camera, point lights, sky.
 
 mod assets;
+mod bare;
 mod camera;
 mod file;
 mod gltf_file;
+mod gltf_read;
 mod obj;
 mod shapes;
 mod sky;
@@ -126,9 +128,9 @@ impl Scene {
     pub fn load(path: &Path) -> Result<Scene> {
         let is_obj = path.extension().and_then(|e| e.to_str()).map(|e| e.eq_ignore_ascii_case("obj")).unwrap_or(false);
         if is_obj {
-            file::load_bare_obj(&Files::Disk, path)
+            bare::load_bare_obj(&Files::Disk, path)
         } else if gltf_file::is_gltf(path) {
-            file::load_bare_gltf(&Files::Disk, path)
+            bare::load_bare_gltf(&Files::Disk, path)
         } else {
             file::load_scene(&Files::Disk, path)
         }

@@ -1,0 +1,223 @@
+//! The benchmark: GPU time per pass and per frame from timestamp queries, memory of
+//! every image and buffer (here), sweeps over settings and the cost model fitted to
+//! them (`sweep`), and the plots (`plot`).
+
+mod plot;
+mod sweep;
+
+pub use plot::{plot_png, register_plot_font, PlotKind, Series};
+pub use sweep::{combinations, fit_line, parse_size, sweep, sweep_csv, Fit, SweepAxis, SweepRow};
+
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::render::{LeftOut, Renderer};
+
+/// Median, minimum and maximum of a series, in milliseconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Stats {
+    pub median: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Stats {
+    /// The statistics of `values` (all zero for an empty series).
+    pub fn of(values: &[f64]) -> Stats {
+        if values.is_empty() {
+            return Stats::default();
+        }
+        let mut v = values.to_vec();
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let median = if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) };
+        Stats { median, min: v[0], max: v[n - 1] }
+    }
+}
+
+/// One pass's GPU times over the measured frames.
+#[derive(Clone, Debug, Serialize)]
+pub struct PassStats {
+    pub name: String,
+    pub median_ms: f64,
+    pub min_ms: f64,
+    pub max_ms: f64,
+}
+
+/// A pass left out of the frame, and why.
+#[derive(Clone, Debug, Serialize)]
+pub struct LeftOutJson {
+    pub name: String,
+    pub reason: String,
+}
+
+/// Bytes held by one image or buffer.
+#[derive(Clone, Debug, Serialize)]
+pub struct MemoryJson {
+    pub name: String,
+    pub bytes: u64,
+}
+
+/// Everything `ssdo bench` reports; `--json` writes exactly this (schema in the README).
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchReport {
+    pub device: String,
+    /// [width, height]
+    pub size: [u32; 2],
+    /// N = samplingPhi × samplingTheta.
+    pub samples: u32,
+    pub settings: String,
+    pub frames: u32,
+    pub warmup: u32,
+    /// Whole-frame GPU time; with per-pass timestamps when they were on.
+    pub frame_ms: Stats,
+    /// Whole-frame GPU time with only the frame's two timestamps (absent when per-pass
+    /// timing was not measured, the frame_ms is then already this).
+    pub frame_ms_without_pass_timestamps: Option<Stats>,
+    /// Per pass, in the order they ran (empty with --no-pass-timestamps).
+    pub passes: Vec<PassStats>,
+    pub left_out: Vec<LeftOutJson>,
+    /// Total bytes of GPU memory of every image and buffer.
+    pub memory_bytes: u64,
+    pub memory: Vec<MemoryJson>,
+}
+
+/// Renders `warmup` frames, then `frames` timed ones, calling `progress` after each.
+/// With `pass_timestamps`, the timed frames are measured twice: with a timestamp pair
+/// around every pass, and with the frame's two alone (what per-pass timing costs).
+pub fn run(
+    renderer: &mut Renderer,
+    frames: u32,
+    warmup: u32,
+    pass_timestamps: bool,
+    progress: &mut dyn FnMut(),
+) -> Result<BenchReport> {
+    if frames == 0 {
+        return Err(Error::Settings("--frames must be at least 1".into()));
+    }
+    renderer.set_pass_timestamps(pass_timestamps);
+    for _ in 0..warmup {
+        renderer.render()?;
+        progress();
+    }
+    let mut frame = Vec::new();
+    let mut per_pass: Vec<(String, Vec<f64>)> = Vec::new();
+    for _ in 0..frames {
+        let t = renderer.render()?;
+        frame.push(t.frame_ms);
+        for (i, (name, ms)) in t.passes.iter().enumerate() {
+            if per_pass.len() <= i {
+                per_pass.push((name.clone(), Vec::new()));
+            }
+            per_pass[i].1.push(*ms);
+        }
+        progress();
+    }
+    let without = if pass_timestamps {
+        renderer.set_pass_timestamps(false);
+        let mut v = Vec::new();
+        for _ in 0..frames {
+            v.push(renderer.render()?.frame_ms);
+            progress();
+        }
+        renderer.set_pass_timestamps(true);
+        Some(Stats::of(&v))
+    } else {
+        None
+    };
+    let memory: Vec<MemoryJson> =
+        renderer.memory().into_iter().map(|(name, bytes)| MemoryJson { name, bytes }).collect();
+    let (w, h) = renderer.size();
+    Ok(BenchReport {
+        device: renderer.device().description.clone(),
+        size: [w, h],
+        samples: renderer.settings().sample_count(),
+        settings: renderer.settings().to_string(),
+        frames,
+        warmup,
+        frame_ms: Stats::of(&frame),
+        frame_ms_without_pass_timestamps: without,
+        passes: per_pass
+            .into_iter()
+            .map(|(name, v)| {
+                let s = Stats::of(&v);
+                PassStats { name, median_ms: s.median, min_ms: s.min, max_ms: s.max }
+            })
+            .collect(),
+        left_out: renderer
+            .plan()
+            .left_out
+            .iter()
+            .map(|LeftOut { name, reason }| LeftOutJson { name: name.clone(), reason: reason.clone() })
+            .collect(),
+        memory_bytes: memory.iter().map(|m| m.bytes).sum(),
+        memory,
+    })
+}
+
+/// Bytes as KiB or MiB.
+pub fn human_bytes(b: u64) -> String {
+    if b >= 1 << 20 {
+        format!("{:.2} MiB", b as f64 / (1u64 << 20) as f64)
+    } else {
+        format!("{:.1} KiB", b as f64 / 1024.0)
+    }
+}
+
+impl BenchReport {
+    /// The report as printed by `ssdo bench`.
+    pub fn table(&self) -> String {
+        let mut out = String::new();
+        let width = self.passes.iter().map(|p| p.name.len()).max().unwrap_or(5).max(22);
+        let _ = writeln!(
+            out,
+            "{} at {}x{}, N = {} samples, {} frames after {} warm-up",
+            self.device, self.size[0], self.size[1], self.samples, self.frames, self.warmup
+        );
+        let _ = writeln!(out, "{:width$}  {:>10} {:>10} {:>10}", "pass", "median ms", "min ms", "max ms");
+        for p in &self.passes {
+            let _ = writeln!(out, "{:width$}  {:10.3} {:10.3} {:10.3}", p.name, p.median_ms, p.min_ms, p.max_ms);
+        }
+        let f = self.frame_ms;
+        let label = if self.passes.is_empty() { "frame" } else { "frame (per-pass stamps)" };
+        let _ = writeln!(out, "{label:width$}  {:10.3} {:10.3} {:10.3}", f.median, f.min, f.max);
+        if let Some(w) = self.frame_ms_without_pass_timestamps {
+            let _ = writeln!(
+                out,
+                "{:width$}  {:10.3} {:10.3} {:10.3}",
+                "frame (frame stamps only)", w.median, w.min, w.max
+            );
+            if w.median > 0.0 {
+                let _ = writeln!(
+                    out,
+                    "per-pass timing costs {:+.1} % of the frame here (each mid-frame timestamp flushes lavapipe)",
+                    (f.median / w.median - 1.0) * 100.0
+                );
+            }
+        }
+        if !self.left_out.is_empty() {
+            let _ = writeln!(out, "\nleft out:");
+            for l in &self.left_out {
+                let _ = writeln!(out, "  {:20} {}", l.name, l.reason);
+            }
+        }
+        let _ = writeln!(out, "\nGPU memory: {} in all", human_bytes(self.memory_bytes));
+        for m in &self.memory {
+            let _ = writeln!(out, "  {:30} {:>12}", m.name, human_bytes(m.bytes));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_are_the_median_min_and_max() {
+        let s = Stats::of(&[3.0, 1.0, 2.0, 10.0]);
+        assert_eq!(s, Stats { median: 2.5, min: 1.0, max: 10.0 });
+    }
+}

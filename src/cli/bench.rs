@@ -1,0 +1,161 @@
+//! `ssdo bench`: GPU time per pass and frame, memory, sweeps with their cost fit.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use clap::Args;
+
+use super::args::{check_writable, load_scene, parse_size, progress_bar, settings_for, FrameArgs};
+use ssdo::vk::{Device, DeviceOptions};
+use ssdo::{Renderer, RendererOptions};
+
+#[derive(Args)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub frame: FrameArgs,
+    /// Image size WxH.
+    #[arg(long, default_value = "1280x720")]
+    pub size: String,
+    /// Timed frames.
+    #[arg(long, default_value_t = 20)]
+    pub frames: u32,
+    /// Frames rendered first and not timed (shader compilation, caches).
+    #[arg(long, default_value_t = 3)]
+    pub warmup: u32,
+    /// Also write the report as JSON (schema in the README).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Time only whole frames (no timestamp between passes).
+    #[arg(long)]
+    pub no_pass_timestamps: bool,
+    /// Sweep a setting (or `size`) over values, e.g. --sweep samples=4x2,4x4; repeatable.
+    #[arg(long, value_name = "KEY=V1,V2,...")]
+    pub sweep: Vec<String>,
+    /// Where the sweep's CSV goes.
+    #[arg(long, default_value = "bench-sweep.csv")]
+    pub csv: PathBuf,
+    /// Where the sweep's plot goes.
+    #[arg(long, default_value = "bench-sweep.png")]
+    pub plot: PathBuf,
+}
+
+pub fn bench(args: &BenchArgs) -> Result<()> {
+    let (width, height) = parse_size(&args.size)?;
+    let scene = load_scene(&args.frame)?;
+    let settings = settings_for(&scene, &args.frame, None)?;
+    ssdo::plan_for_scene(&scene, &settings)?;
+    let axes = args.sweep.iter().map(|s| ssdo::bench::SweepAxis::parse(s)).collect::<ssdo::Result<Vec<_>>>()?;
+    if let Some(j) = &args.json {
+        check_writable(j)?;
+    }
+    let device = Device::new(&DeviceOptions::headless())?;
+    if !axes.is_empty() {
+        check_writable(&args.csv)?;
+        check_writable(&args.plot)?;
+        let points = ssdo::bench::combinations(&axes).len() as u64;
+        let bar = progress_bar(points * (args.warmup + 2 * args.frames) as u64);
+        let rows = ssdo::bench::sweep(
+            &device,
+            &scene,
+            &settings,
+            (width, height),
+            &axes,
+            args.frames,
+            args.warmup,
+            &mut |label| {
+                bar.set_message(label.to_string());
+                bar.inc(1);
+            },
+        )?;
+        bar.finish_and_clear();
+        print_sweep(&rows);
+        ssdo::write_atomically(&args.csv, |tmp| {
+            std::fs::write(tmp, ssdo::bench::sweep_csv(&rows))
+                .map_err(|source| ssdo::Error::Io { path: args.csv.clone(), source })
+        })?;
+        plot_sweep(&rows, &args.plot)?;
+        println!("wrote {} and {}", args.csv.display(), args.plot.display());
+        device.check_validation()?;
+        return Ok(());
+    }
+    let mut renderer = Renderer::new(device.clone(), &scene, &settings, width, height, RendererOptions::default())?;
+    let per_frame = if args.no_pass_timestamps { 1 } else { 2 };
+    let bar = progress_bar((args.warmup + per_frame * args.frames) as u64);
+    let report =
+        ssdo::bench::run(&mut renderer, args.frames, args.warmup, !args.no_pass_timestamps, &mut || bar.inc(1))?;
+    bar.finish_and_clear();
+    drop(renderer);
+    device.check_validation()?;
+    print!("{}", report.table());
+    if let Some(path) = &args.json {
+        let text = serde_json::to_string_pretty(&report).context("JSON")?;
+        ssdo::write_atomically(path, |tmp| {
+            std::fs::write(tmp, text.as_bytes()).map_err(|source| ssdo::Error::Io { path: path.clone(), source })
+        })?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn print_sweep(rows: &[ssdo::bench::SweepRow]) {
+    let opt = |v: Option<f64>| v.map(|x| format!("{x:9.2}")).unwrap_or_else(|| format!("{:>9}", "-"));
+    println!("{:40} {:>10} {:>12} {:>9} {:>9}", "configuration", "frame ms", "no-stamps ms", "DO ms", "bounce ms");
+    for r in rows {
+        let label = r.point.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ");
+        println!(
+            "{label:40} {:10.2} {:12.2} {} {}",
+            r.frame_ms,
+            r.frame_ms_without_pass_timestamps,
+            opt(r.ssdo_ms),
+            opt(r.bounce_ms)
+        );
+    }
+    let points: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| ((r.width as f64 * r.height as f64 * r.samples as f64) / 1e6, r.frame_ms_without_pass_timestamps))
+        .collect();
+    if let Some(f) = ssdo::bench::fit_line(&points) {
+        println!(
+            "frame cost = {:.2} ms + {:.3} ms per million pixel-samples (pixels x N), R^2 = {:.3}",
+            f.intercept, f.slope, f.r2
+        );
+    }
+    let do_points: Vec<(f64, f64)> = rows
+        .iter()
+        .filter_map(|r| r.ssdo_ms.map(|ms| ((r.width as f64 * r.height as f64 * r.samples as f64) / 1e6, ms)))
+        .collect();
+    if let Some(f) = ssdo::bench::fit_line(&do_points) {
+        println!(
+            "DO pass cost = {:.2} ms + {:.3} ms per million pixel-samples, R^2 = {:.3}",
+            f.intercept, f.slope, f.r2
+        );
+    }
+}
+
+/// Frame ms against N, one series per size (or per other swept values).
+fn plot_sweep(rows: &[ssdo::bench::SweepRow], path: &Path) -> Result<()> {
+    let mut series: Vec<ssdo::bench::Series> = Vec::new();
+    for r in rows {
+        let label: Vec<String> =
+            r.point.iter().filter(|(k, _)| k != "samples").map(|(k, v)| format!("{k}={v}")).collect();
+        let label = if label.is_empty() { format!("{}x{}", r.width, r.height) } else { label.join(" ") };
+        let point = (r.samples as f64, r.frame_ms_without_pass_timestamps);
+        match series.iter_mut().find(|s| s.label == label) {
+            Some(s) => s.points.push(point),
+            None => series.push(ssdo::bench::Series { label, points: vec![point], point_labels: Vec::new() }),
+        }
+    }
+    for s in &mut series {
+        s.points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    ssdo::bench::plot_png(
+        path,
+        "GPU frame time against sample count",
+        "samples N",
+        "frame ms",
+        &series,
+        &[],
+        ssdo::bench::PlotKind::Cost,
+    )?;
+    Ok(())
+}

@@ -1,0 +1,68 @@
+//! `ssdo passes`: the frame graph as it will run, without a GPU.
+
+use anyhow::Result;
+use clap::Args;
+
+use super::args::{load_scene, parse_size, settings_for, FrameArgs};
+use ssdo::render::names::ImageName;
+
+#[derive(Args)]
+pub struct PassesArgs {
+    #[command(flatten)]
+    pub frame: FrameArgs,
+    /// Image size WxH, for the image bytes.
+    #[arg(long, default_value = "1280x720")]
+    pub size: String,
+}
+
+pub fn passes(args: &PassesArgs) -> Result<()> {
+    let (width, height) = parse_size(&args.size)?;
+    let scene = load_scene(&args.frame)?;
+    let settings = settings_for(&scene, &args.frame, None)?;
+    let plan = ssdo::plan_for_scene(&scene, &settings)?;
+    println!("frame of {} at {width}x{height}: {}", scene.source.display(), settings);
+    let names = |ts: &[ImageName]| {
+        let v: Vec<&str> = ts.iter().map(|t| t.name()).collect();
+        if v.is_empty() {
+            "-".to_string()
+        } else {
+            v.join(", ")
+        }
+    };
+    let width_name = plan.passes.iter().map(|p| p.name.len()).max().unwrap_or(8);
+    for (i, p) in plan.passes.iter().enumerate() {
+        println!(
+            "{:2}. {:width_name$}  reads: {}
+    {:width_name$}  writes: {}",
+            i + 1,
+            p.name,
+            names(&p.io.reads),
+            "",
+            names(&p.io.writes)
+        );
+    }
+    if !plan.left_out.is_empty() {
+        println!("left out:");
+        for l in &plan.left_out {
+            println!("    {:20} {}", l.name, l.reason);
+        }
+    }
+    println!("images:");
+    let mut total = 0;
+    for image in &plan.images {
+        let bytes = image.info.bytes((width, height));
+        let (w, h) = image.info.extent((width, height));
+        let size = if image.info.layers > 1 { format!("{w}x{h}x{}", image.info.layers) } else { format!("{w}x{h}") };
+        println!(
+            "    {:20} {:24} {:14} {:10} {:>12}",
+            image.name.name(),
+            format!("{:?}", image.info.format),
+            size,
+            image.lifetime,
+            ssdo::bench::human_bytes(bytes)
+        );
+        total += bytes;
+    }
+    println!("    {:20} {:24} {:14} {:10} {:>12}", "total", "", "", "", ssdo::bench::human_bytes(total));
+    Ok(())
+}

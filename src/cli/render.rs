@@ -1,0 +1,121 @@
+//! `ssdo render`: one frame headless, to a PNG and optionally an EXR.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use clap::Args;
+
+use super::args::{check_writable, load_scene, parse_size, settings_for, FrameArgs};
+use ssdo::render::names::ImageName;
+use ssdo::render::outputs;
+use ssdo::vk::{Device, DeviceOptions};
+use ssdo::{Renderer, RendererOptions};
+
+#[derive(Args)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub frame: FrameArgs,
+    /// The PNG to write (sRGB).
+    #[arg(short = 'o', long = "out", default_value = "ssdo.png")]
+    pub out: PathBuf,
+    /// Image size WxH.
+    #[arg(long, default_value = "1280x720")]
+    pub size: String,
+    /// The buffer to write instead of the frame (see --list-outputs).
+    #[arg(long)]
+    pub output: Option<String>,
+    /// Also write linear radiance (or the chosen buffer's values) to this EXR.
+    #[arg(long)]
+    pub exr: Option<PathBuf>,
+    /// List the buffers --output can write, and exit.
+    #[arg(long)]
+    pub list_outputs: bool,
+    /// Frames rendered before the one that is saved and timed (lavapipe compiles
+    /// shaders during the first frame that uses them).
+    #[arg(long, default_value_t = 1)]
+    pub warmup: u32,
+}
+
+pub fn print_timings(timings: &ssdo::FrameTimings) {
+    let width = timings.passes.iter().map(|(n, _)| n.len()).max().unwrap_or(5).max(5);
+    println!("{:width$}  {:>9}", "pass", "GPU ms");
+    for (name, ms) in &timings.passes {
+        println!("{name:width$}  {ms:9.3}");
+    }
+    println!("{:width$}  {:9.3}", "frame", timings.frame_ms);
+}
+
+pub fn render(args: &RenderArgs) -> Result<()> {
+    if args.list_outputs {
+        println!("{}", outputs::listing());
+        return Ok(());
+    }
+    let (width, height) = parse_size(&args.size)?;
+    let scene = load_scene(&args.frame)?;
+    let settings = settings_for(&scene, &args.frame, args.output.as_deref())?;
+    ssdo::plan_for_scene(&scene, &settings)?;
+    check_writable(&args.out)?;
+    if let Some(exr) = &args.exr {
+        check_writable(exr)?;
+    }
+    let device = Device::new(&DeviceOptions::headless())?;
+    let mut renderer = Renderer::new(device.clone(), &scene, &settings, width, height, RendererOptions::default())?;
+    for _ in 0..args.warmup {
+        renderer.render()?;
+    }
+    let timings = renderer.render()?;
+    let picture = renderer.read_display()?;
+    let exr_pixels = match &args.exr {
+        Some(_) => {
+            let output = outputs::find(&settings.output).expect("plan_frame checked the output");
+            Some(renderer.read_target(outputs::target_in(output, settings.mode))?)
+        }
+        None => None,
+    };
+    drop(renderer);
+    device.check_validation()?;
+
+    ssdo::write_atomically(&args.out, |tmp| {
+        picture
+            .save_with_format(tmp, image::ImageFormat::Png)
+            .map_err(|e| ssdo::Error::input(&args.out, None, format!("cannot write PNG: {e}")))
+    })?;
+    if let (Some(path), Some(px)) = (&args.exr, exr_pixels) {
+        write_exr(path, &px)?;
+    }
+    println!(
+        "rendered {} ({}x{}, mode {}, output {}) on {}",
+        args.out.display(),
+        width,
+        height,
+        settings.mode.name(),
+        settings.output,
+        device.description
+    );
+    print_timings(&timings);
+    Ok(())
+}
+
+/// Writes linear floats as an RGBA EXR (one channel is repeated into RGB).
+fn write_exr(path: &Path, px: &ssdo::TargetPixels) -> Result<()> {
+    let mut rgba = Vec::with_capacity((px.width * px.height * 4) as usize);
+    // Every channel count a target can have maps to RGBA by its own rule: one channel
+    // is grey, two (view depth and its change) fill R and G, three leave alpha opaque.
+    // The frame's alpha is coverage, not a value, so its EXR is opaque.
+    for t in px.data.chunks_exact(px.channels.max(1) as usize) {
+        let texel = match *t {
+            [v] => [v, v, v, 1.0],
+            [r, g] => [r, g, 0.0, 1.0],
+            [r, g, b] => [r, g, b, 1.0],
+            [r, g, b, a, ..] => [r, g, b, if px.target == ImageName::FINAL { 1.0 } else { a }],
+            [] => [0.0, 0.0, 0.0, 1.0],
+        };
+        rgba.extend_from_slice(&texel);
+    }
+    let img = image::Rgba32FImage::from_raw(px.width, px.height, rgba).context("EXR buffer size")?;
+    ssdo::write_atomically(path, |tmp| {
+        img.save_with_format(tmp, image::ImageFormat::OpenExr)
+            .map_err(|e| ssdo::Error::input(path, None, format!("cannot write EXR: {e}")))
+    })?;
+    Ok(())
+}
