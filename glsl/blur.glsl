@@ -45,7 +45,7 @@ void main() {
     vec3 n0 = g0.xyz;
     ivec2 step = blur.step_radius.xy;
     int radius = blur.step_radius.z;
-    ivec2 size = ivec2(frame.viewport.xy);
+    ivec2 size = ivec2(frame.viewport_size);
     // sigma is relative to depth, so the tolerance scales with distance; the floor keeps
     // the division finite for any depth the G-buffer can hold.
     float inv_sigma = 1.0 / max(blur.weights.x * d0, 1e-20);

@@ -70,8 +70,8 @@ void main() {
     ivec2 tile_px = kernel.tile_px;
     int count = kernel.count;
     float radius = kernel.radius;
-    float area = frame.occlusion.z;
-    float max_solid_angle = frame.sampling.w;
+    float area = frame.bounce_area;
+    float max_solid_angle = frame.delta_omega;
     uvec2 mask = texelFetch(occluder_mask, px, 0).xy;
     vec3 sum = vec3(0.0);
     // Visit only the samples DO marked as occluded: their pixels are known to hold the

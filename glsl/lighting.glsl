@@ -50,7 +50,7 @@ void main() {
     // per light); L_pbr has no directional occlusion (the report's key 4 compares them).
     vec3 spec = sky_specular(s);
     vec3 diffuse = s.rho / PI * sky_irradiance(to_world_dir(s.n));
-    for (int j = 0; j < frame.counts.z; ++j) {
+    for (int j = 0; j < frame.light_count; ++j) {
         float lit = light_unshadowed(shadow_factors, px, j);
         vec3 e;
         vec3 l = light_direction(j, s.p, e);

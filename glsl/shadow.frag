@@ -36,8 +36,8 @@ void main() {
     vec3 p_view = view_position(q.uv, depth);
     vec3 p = (frame.inv_view * vec4(p_view, 1.0)).xyz;
     vec3 n = to_world_dir(texelFetch(normals, px, 0).xyz);
-    float range = frame.shadow.x;
-    float face_size = frame.shadow.y;
+    float range = frame.shadow_range;
+    float face_size = frame.shadow_face_size;
     const int k = SLOT;
     vec3 to_light = frame.shadow_light[k].xyz - p;
     float dist = length(to_light);
@@ -65,14 +65,14 @@ void main() {
     // least 0.71 texel * sin(alpha) therefore leaves no acne at any angle; the default
     // 1.5 keeps a factor of two for curved receivers and the normal's half precision.
     float texel_world = 2.0 * dist / face_size;
-    vec3 p_lookup = p + n * (frame.shadow_receiver.x * texel_world * sin_a);
+    vec3 p_lookup = p + n * (frame.shadow_normal_offset * texel_world * sin_a);
     vec3 to_light_lookup = frame.shadow_light[k].xyz - p_lookup;
     float dist_lookup = length(to_light_lookup);
     float d = dist_lookup / range;
     // patchSize is the size of one shadow-map texel in the map's depth units: a
     // 90-degree face spans 2 d over face_size texels.
     float patch_size = 2.0 * d / face_size;
-    float bias = max(frame.shadow.z, patch_size * 0.5 * tan_a * frame.shadow.w);
+    float bias = max(frame.shadow_bias_min, patch_size * 0.5 * tan_a * frame.shadow_slope_scale);
     // A light within the offset of the surface could put P' on it: the floor keeps the
     // direction finite (any face then serves; such a light lights P fully anyway).
     l = to_light_lookup / max(dist_lookup, 1e-30);
@@ -90,7 +90,7 @@ void main() {
         vec3 l_view = mat3(frame.view) * l;
         vec3 p_view_lookup = (frame.view * vec4(p_lookup, 1.0)).xyz;
         float b = bias * range;
-        int samples = frame.shadow_counts.y;
+        int samples = frame.shadow_samples;
         for (int i = 1; i <= samples; ++i) {
             ivec2 hit;
             vec3 s = p_view_lookup + l_view * (b * float(i) / float(samples));

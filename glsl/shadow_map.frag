@@ -9,5 +9,5 @@ layout(location = 1) flat in int v_slot;
 
 void main() {
     float d = length(v_world_position - frame.shadow_light[v_slot].xyz);
-    gl_FragDepth = clamp(d / frame.shadow.x, 0.0, 1.0);
+    gl_FragDepth = clamp(d / frame.shadow_range, 0.0, 1.0);
 }

@@ -34,7 +34,7 @@ void main() {
     int count = kernel.count;
     float r_far = kernel.radius;
     float r_sphere = r_far / sqrt(float(count));
-    float offset = frame.occlusion.x;
+    float offset = frame.ssao_offset;
     float occlusion = 0.0;
     for (int i = 0; i < count; ++i) {
         vec4 s = texelFetch(sample_directions, ivec3(tile_px, i), 0);

@@ -76,7 +76,7 @@ void main() {
     mat3 frame_n = kernel.frame_n;
     ivec2 tile_px = kernel.tile_px;
     int count = kernel.count;
-    int light_count = frame.counts.z;
+    int light_count = frame.light_count;
     float radius = kernel.radius;
 
     // The absorb weights of up to eight lights, four at a time: column k of tangent_lights
@@ -158,11 +158,11 @@ void main() {
     }
     float visibility = visible / float(count);
     if (!SKY_IS_MAP) {
-        sky_sum = frame.sky.rgb * cos_visible;
-        sky_open = frame.sky.rgb * cos_all;
+        sky_sum = frame.sky_radiance * cos_visible;
+        sky_open = frame.sky_radiance * cos_all;
     }
-    vec3 irradiance = sky_sum * frame.sampling.w;
-    vec3 irradiance_open = sky_open * frame.sampling.w;
+    vec3 irradiance = sky_sum * frame.delta_omega;
+    vec3 irradiance_open = sky_open * frame.delta_omega;
     for (int j = 0; j < light_count; ++j) {
         vec3 e;
         vec3 l = light_direction(j, p, e);

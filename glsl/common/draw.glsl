@@ -1,5 +1,5 @@
 // Per-draw push constants of the mesh passes (G-buffer, back-face, shadow map),
-// mirrored by DrawPush in src/render/geometry.rs.
+// mirrored by DrawPush in src/render/interface.rs.
 #ifndef DRAW_GLSL
 #define DRAW_GLSL
 

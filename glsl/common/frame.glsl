@@ -1,4 +1,4 @@
-// The per-frame uniforms (set 0), mirrored by src/render/uniforms.rs (std140), and the
+// The per-frame uniforms (set 0), mirrored by src/render/interface.rs (std140), and the
 // camera maths every screen-space pass shares.
 #ifndef FRAME_GLSL
 #define FRAME_GLSL
@@ -20,16 +20,41 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     mat4 proj;
     mat4 inv_view;
     mat4 inv_proj;
-    vec4 viewport;    // width, height, 1/width, 1/height
-    vec4 camera;      // near, far, tan(fov_y/2), aspect
-    vec4 sky;         // rgb: constant radiance or map scale; a: mip level of one DO sample's solid angle
-    vec4 sky_sh[9];   // irradiance of the sky, SH9, world space
-    vec4 sampling;    // r_max, N, tile M, delta omega = 2 pi / N
-    ivec4 counts;     // samplingPhi, samplingTheta, light count, points tested along each DO direction
-    vec4 occlusion;   // SSAO view-direction offset, min light distance, A_s (equation 3), unused
-    vec4 shadow;      // light range (distance stored as d / range), face size, bias_min, slope-bias scale
-    ivec4 shadow_counts; // shadowed lights, K correction samples, unused, unused
-    vec4 shadow_receiver; // normal offset of the lookup in shadow-map texels at the receiver, unused x3
+    // Named members, packed by std140 exactly as the Rust struct of
+    // src/render/interface.rs (build.rs checks every offset).
+    vec2 viewport_size;      // width, height in pixels
+    vec2 inv_viewport_size;  // 1/width, 1/height
+    float camera_near;
+    float camera_far;
+    float tan_half_fov;      // tan(fov_y / 2)
+    float aspect;            // width / height
+    vec3 sky_radiance;       // constant radiance, or the map's scale (grey)
+    float sky_lod;           // mip level of the sky map matching one DO sample's solid angle
+    vec4 sky_sh[9];          // irradiance of the sky, SH9, world space
+    float r_max;             // the sampling radius
+    float sample_count;      // N
+    float tile;              // side M of the interleaved M x M pattern
+    float delta_omega;       // 2 pi / N
+    int samples_phi;
+    int samples_theta;
+    int light_count;
+    int direction_steps;     // points tested along each DO direction
+    float ssao_offset;       // SSAO view-direction offset, scene units
+    float min_light_distance; // a light nearer than this is treated as this far
+    float bounce_area;       // A_s of equation 3
+    float occlusion_unused;
+    float shadow_range;      // distance stored in a shadow map as d / range
+    float shadow_face_size;  // texels per cube-face side
+    float shadow_bias_min;   // bias_min of 2.2.5
+    float shadow_slope_scale; // scale of the slope-bias term
+    int shadowed_lights;
+    int shadow_samples;      // K of the DO shadow correction
+    int shadow_unused0;
+    int shadow_unused1;
+    float shadow_normal_offset; // normal offset of the shadow lookup, in shadow-map texels
+    float receiver_unused0;
+    float receiver_unused1;
+    float receiver_unused2;
     vec4 shadow_light[MAX_SHADOWED_LIGHTS];               // world position of each shadow slot's light
     mat4 shadow_view_proj[MAX_SHADOWED_LIGHTS * 6];       // cube faces +X -X +Y -Y +Z -Z per slot
     PointLight lights[MAX_LIGHTS];
@@ -40,20 +65,20 @@ layout(set = 0, binding = 1) uniform sampler2D sky_map;
 // True where the scene's sky is an equirectangular map (set per frame, not branched on).
 layout(constant_id = 0) const bool SKY_IS_MAP = false;
 
-float far_plane() { return frame.camera.y; }
+float far_plane() { return frame.camera_far; }
 
 // A view depth at or beyond the far plane marks a pixel without geometry: the G-buffer
 // clears its depth to exactly `far`.
-bool is_empty_depth(float d) { return d >= frame.camera.y; }
+bool is_empty_depth(float d) { return d >= frame.camera_far; }
 
 // Texel centre of the pixel at gl_FragCoord, in [0,1]^2.
-vec2 pixel_uv(ivec2 px) { return (vec2(px) + 0.5) * frame.viewport.zw; }
+vec2 pixel_uv(ivec2 px) { return (vec2(px) + 0.5) * frame.inv_viewport_size; }
 
 // View-space position of the surface at `uv` with linear view depth `depth` (> 0).
 // Vulkan NDC y points down while view-space y points up, hence the sign.
 vec3 view_position(vec2 uv, float depth) {
     vec2 ndc = uv * 2.0 - 1.0;
-    return vec3(ndc.x * frame.camera.z * frame.camera.w, -ndc.y * frame.camera.z, -1.0) * depth;
+    return vec3(ndc.x * frame.tan_half_fov * frame.aspect, -ndc.y * frame.tan_half_fov, -1.0) * depth;
 }
 
 // Direction from the eye through `uv`, view space, unit length.
@@ -65,15 +90,15 @@ vec3 view_ray(vec2 uv) { return normalize(view_position(uv, 1.0)); }
 // a matrix product (it runs once per sample).
 bool project_to_screen(vec3 p, out vec2 uv) {
     uv = vec2(-1.0);
-    if (-p.z < frame.camera.x) return false;
+    if (-p.z < frame.camera_near) return false;
     float inv_depth = -1.0 / p.z;
-    vec2 ndc = vec2(p.x / (frame.camera.z * frame.camera.w), -p.y / frame.camera.z) * inv_depth;
+    vec2 ndc = vec2(p.x / (frame.tan_half_fov * frame.aspect), -p.y / frame.tan_half_fov) * inv_depth;
     uv = ndc * 0.5 + 0.5;
     return all(greaterThanEqual(uv, vec2(0.0))) && all(lessThan(uv, vec2(1.0)));
 }
 
 ivec2 uv_to_pixel(vec2 uv) {
-    return clamp(ivec2(uv * frame.viewport.xy), ivec2(0), ivec2(frame.viewport.xy) - 1);
+    return clamp(ivec2(uv * frame.viewport_size), ivec2(0), ivec2(frame.viewport_size) - 1);
 }
 
 // World-space direction of a view-space direction.

@@ -49,9 +49,9 @@ struct Kernel {
 Kernel kernel_at(ivec2 px, vec3 n) {
     Kernel k;
     k.frame_n = tangent_frame(n);
-    k.tile_px = px % int(frame.sampling.z);
-    k.count = int(frame.sampling.y);
-    k.radius = frame.sampling.x;
+    k.tile_px = px % int(frame.tile);
+    k.count = int(frame.sample_count);
+    k.radius = frame.r_max;
     return k;
 }
 

@@ -8,7 +8,7 @@
 // size): a light lying on a surface gives a large but finite value, not Inf.
 vec3 light_direction(int i, vec3 p, out vec3 irradiance_normal) {
     vec3 to_light = frame.lights[i].position_view.xyz - p;
-    float d2 = max(dot(to_light, to_light), frame.occlusion.y * frame.occlusion.y);
+    float d2 = max(dot(to_light, to_light), frame.min_light_distance * frame.min_light_distance);
     irradiance_normal = frame.lights[i].intensity.rgb / d2;
     float len = sqrt(dot(to_light, to_light));
     return len > 0.0 ? to_light / len : vec3(0.0, 0.0, 1.0);

@@ -14,7 +14,7 @@ layout(constant_id = 1) const bool USE_BACKFACE = true;
 // G-buffer's second channel): a sample lies anywhere inside its pixel, so a plane seen
 // at a grazing angle would otherwise occlude itself between pixel centres.
 float occlusion_bias(float depth, float pixel_slope) {
-    return depth * 1e-4 + frame.sampling.x * 0.01 + pixel_slope;
+    return depth * 1e-4 + frame.r_max * 0.01 + pixel_slope;
 }
 
 // Whether view-space sample point s is hidden from the eye by the surface at its pixel.

@@ -36,14 +36,14 @@ vec3 sky_specular(Surface s) {
 vec3 specular_radiance(Surface s) {
     vec3 sum = sky_specular(s);
     if (!has_specular(s.f0)) return sum;
-    for (int j = 0; j < frame.counts.z; ++j) sum += light_specular(s, j);
+    for (int j = 0; j < frame.light_count; ++j) sum += light_specular(s, j);
     return sum;
 }
 
 // Lambertian radiance from every light and the whole sky, with no occlusion.
 vec3 unoccluded_diffuse(Surface s) {
     vec3 e_sum = sky_irradiance(to_world_dir(s.n));
-    for (int j = 0; j < frame.counts.z; ++j) {
+    for (int j = 0; j < frame.light_count; ++j) {
         vec3 e;
         vec3 l = light_direction(j, s.p, e);
         e_sum += e * max(dot(s.n, l), 0.0);

@@ -14,13 +14,13 @@ vec2 equirect_uv(vec3 d) {
 // Radiance arriving from world direction d, prefiltered to mip `lod`.
 vec3 sky_radiance_lod(vec3 d, float lod) {
     if (SKY_IS_MAP) {
-        return textureLod(sky_map, equirect_uv(d), lod).rgb * frame.sky.rgb;
+        return textureLod(sky_map, equirect_uv(d), lod).rgb * frame.sky_radiance;
     }
-    return frame.sky.rgb;
+    return frame.sky_radiance;
 }
 
 // Radiance from d as one DO sample sees it: filtered over that sample's solid angle.
-vec3 sky_radiance_sample(vec3 d) { return sky_radiance_lod(d, frame.sky.a); }
+vec3 sky_radiance_sample(vec3 d) { return sky_radiance_lod(d, frame.sky_lod); }
 
 // Radiance seen directly through a pixel.
 vec3 sky_radiance_direct(vec3 d) { return sky_radiance_lod(d, 0.0); }

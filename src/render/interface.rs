@@ -79,26 +79,61 @@ pub struct FrameUniforms {
     pub proj: [f32; 16],
     pub inv_view: [f32; 16],
     pub inv_proj: [f32; 16],
-    /// width, height, 1/width, 1/height.
-    pub viewport: [f32; 4],
-    /// near, far, tan(fov_y/2), aspect.
-    pub camera: [f32; 4],
-    /// rgb: constant sky radiance or map scale; a: mip level matching Δω of a DO sample.
-    pub sky: [f32; 4],
+    /// Width and height in pixels.
+    pub viewport_size: [f32; 2],
+    /// 1/width, 1/height.
+    pub inv_viewport_size: [f32; 2],
+    pub camera_near: f32,
+    pub camera_far: f32,
+    /// tan(fov_y / 2).
+    pub tan_half_fov: f32,
+    /// Width over height.
+    pub aspect: f32,
+    /// Constant sky radiance, or the map's scale (grey).
+    pub sky_radiance: [f32; 3],
+    /// Mip level of the sky map matching Δω of one DO sample.
+    pub sky_lod: f32,
     /// Irradiance of the sky in SH9 (world space), rgb per coefficient.
     pub sky_sh: [[f32; 4]; 9],
-    /// r_max, N, tile M, Δω = 2π/N.
-    pub sampling: [f32; 4],
-    /// samplingPhi, samplingTheta, light count, points tested along each direction.
-    pub counts: [i32; 4],
-    /// SSAO view-direction offset (scene units), min light distance, A_s, unused.
-    pub occlusion: [f32; 4],
-    /// Light range (stored depth = distance / range), face size, bias_min, slope-bias scale.
-    pub shadow: [f32; 4],
-    /// Shadowed lights, K correction samples, unused, unused.
-    pub shadow_counts: [i32; 4],
-    /// Normal offset of the shadow lookup in shadow-map texels at the receiver, unused ×3.
-    pub shadow_receiver: [f32; 4],
+    /// r_max: the sampling radius.
+    pub r_max: f32,
+    /// N, as a float.
+    pub sample_count: f32,
+    /// Side M of the interleaved M×M pattern.
+    pub tile: f32,
+    /// Δω = 2π/N.
+    pub delta_omega: f32,
+    pub samples_phi: i32,
+    pub samples_theta: i32,
+    /// Lights switched on.
+    pub light_count: i32,
+    /// Points tested along each DO direction.
+    pub direction_steps: i32,
+    /// SSAO view-direction offset, scene units.
+    pub ssao_offset: f32,
+    /// A light nearer than this is treated as this far (the 1/d² falloff stays finite).
+    pub min_light_distance: f32,
+    /// A_s of equation 3, scene units².
+    pub bounce_area: f32,
+    pub occlusion_unused: f32,
+    /// Stored shadow-map depth = distance / range.
+    pub shadow_range: f32,
+    /// Texels per cube-face side.
+    pub shadow_face_size: f32,
+    /// bias_min of §2.2.5.
+    pub shadow_bias_min: f32,
+    /// Scale of the slope-bias term.
+    pub shadow_slope_scale: f32,
+    pub shadowed_lights: i32,
+    /// K of the DO shadow correction.
+    pub shadow_samples: i32,
+    pub shadow_unused0: i32,
+    pub shadow_unused1: i32,
+    /// Normal offset of the shadow lookup in shadow-map texels at the receiver.
+    pub shadow_normal_offset: f32,
+    pub receiver_unused0: f32,
+    pub receiver_unused1: f32,
+    pub receiver_unused2: f32,
     /// World position of each shadow slot's light.
     pub shadow_light: [[f32; 4]; MAX_SHADOWED_LIGHTS],
     /// View-projection of each cube face (+X −X +Y −Y +Z −Z) of each shadow slot.
@@ -122,16 +157,39 @@ pub const FRAME_UNIFORMS_LAYOUT: &[(&str, usize)] = &[
     ("proj", offset_of!(FrameUniforms, proj)),
     ("inv_view", offset_of!(FrameUniforms, inv_view)),
     ("inv_proj", offset_of!(FrameUniforms, inv_proj)),
-    ("viewport", offset_of!(FrameUniforms, viewport)),
-    ("camera", offset_of!(FrameUniforms, camera)),
-    ("sky", offset_of!(FrameUniforms, sky)),
+    ("viewport_size", offset_of!(FrameUniforms, viewport_size)),
+    ("inv_viewport_size", offset_of!(FrameUniforms, inv_viewport_size)),
+    ("camera_near", offset_of!(FrameUniforms, camera_near)),
+    ("camera_far", offset_of!(FrameUniforms, camera_far)),
+    ("tan_half_fov", offset_of!(FrameUniforms, tan_half_fov)),
+    ("aspect", offset_of!(FrameUniforms, aspect)),
+    ("sky_radiance", offset_of!(FrameUniforms, sky_radiance)),
+    ("sky_lod", offset_of!(FrameUniforms, sky_lod)),
     ("sky_sh", offset_of!(FrameUniforms, sky_sh)),
-    ("sampling", offset_of!(FrameUniforms, sampling)),
-    ("counts", offset_of!(FrameUniforms, counts)),
-    ("occlusion", offset_of!(FrameUniforms, occlusion)),
-    ("shadow", offset_of!(FrameUniforms, shadow)),
-    ("shadow_counts", offset_of!(FrameUniforms, shadow_counts)),
-    ("shadow_receiver", offset_of!(FrameUniforms, shadow_receiver)),
+    ("r_max", offset_of!(FrameUniforms, r_max)),
+    ("sample_count", offset_of!(FrameUniforms, sample_count)),
+    ("tile", offset_of!(FrameUniforms, tile)),
+    ("delta_omega", offset_of!(FrameUniforms, delta_omega)),
+    ("samples_phi", offset_of!(FrameUniforms, samples_phi)),
+    ("samples_theta", offset_of!(FrameUniforms, samples_theta)),
+    ("light_count", offset_of!(FrameUniforms, light_count)),
+    ("direction_steps", offset_of!(FrameUniforms, direction_steps)),
+    ("ssao_offset", offset_of!(FrameUniforms, ssao_offset)),
+    ("min_light_distance", offset_of!(FrameUniforms, min_light_distance)),
+    ("bounce_area", offset_of!(FrameUniforms, bounce_area)),
+    ("occlusion_unused", offset_of!(FrameUniforms, occlusion_unused)),
+    ("shadow_range", offset_of!(FrameUniforms, shadow_range)),
+    ("shadow_face_size", offset_of!(FrameUniforms, shadow_face_size)),
+    ("shadow_bias_min", offset_of!(FrameUniforms, shadow_bias_min)),
+    ("shadow_slope_scale", offset_of!(FrameUniforms, shadow_slope_scale)),
+    ("shadowed_lights", offset_of!(FrameUniforms, shadowed_lights)),
+    ("shadow_samples", offset_of!(FrameUniforms, shadow_samples)),
+    ("shadow_unused0", offset_of!(FrameUniforms, shadow_unused0)),
+    ("shadow_unused1", offset_of!(FrameUniforms, shadow_unused1)),
+    ("shadow_normal_offset", offset_of!(FrameUniforms, shadow_normal_offset)),
+    ("receiver_unused0", offset_of!(FrameUniforms, receiver_unused0)),
+    ("receiver_unused1", offset_of!(FrameUniforms, receiver_unused1)),
+    ("receiver_unused2", offset_of!(FrameUniforms, receiver_unused2)),
     ("shadow_light", offset_of!(FrameUniforms, shadow_light)),
     ("shadow_view_proj", offset_of!(FrameUniforms, shadow_view_proj)),
     ("lights", offset_of!(FrameUniforms, lights)),
