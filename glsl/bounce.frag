@@ -22,6 +22,8 @@ layout(set = 1, binding = 2) uniform sampler2D albedo;
 // The senders' L_dir: raw (binding 3), or, when SENDER_BLURRED, the blurred DO ratio
 // (binding 3) times the unoccluded diffuse term (binding 7).
 layout(constant_id = 7) const bool SENDER_BLURRED = false;
+// Points tested along each DO direction (as in glsl/ssdo.glsl).
+layout(constant_id = 8) const int DIRECTION_STEPS = 1;
 layout(set = 1, binding = 3) uniform sampler2D sender_radiance;
 layout(set = 1, binding = 4) uniform usampler2D occluder_mask;
 layout(set = 1, binding = 5) uniform sampler2DArray sample_directions;
@@ -47,7 +49,13 @@ vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float rad
     // Senders facing away from P send nothing towards it.
     float cos_s = max(dot(sender_n.xyz, -w), 0.0);
     float d2_clamped = min(d2, radius * radius);
-    float solid_angle = min(area * cos_s / d2_clamped, max_solid_angle);
+    // What the sender stands for: the solid angle of the sample direction that found it
+    // (the hemisphere's share of one of N samples, Delta omega, as the rendering equation
+    // integrates; zero where the sender faces away), or an area A_s seen at its
+    // distance, at most Delta omega. Blended by a 0/1 uniform rather than branched on
+    // (lavapipe may recompile a shader for each value of a uniform in its control flow).
+    float facing = cos_s > 0.0 ? 1.0 : 0.0;
+    float solid_angle = mix(min(area * cos_s / d2_clamped, max_solid_angle), max_solid_angle * facing, frame.bounce_solid_angle);
     vec3 l_pixel = texelFetch(sender_radiance, sender_px, 0).rgb;
     if (SENDER_BLURRED) l_pixel *= texelFetch(sender_diffuse, sender_px, 0).rgb;
     return l_pixel * (solid_angle * cos_r);
@@ -82,9 +90,26 @@ void main() {
             int i = findLSB(bits) + 32 * word;
             bits &= bits - 1u;
             vec4 s = texelFetch(sample_directions, ivec3(tile_px, i), 0);
-            vec2 suv;
-            project_to_screen(p + frame_n * s.xyz * radius, suv);
-            sum += sender_contribution(p, n, uv_to_pixel(suv), depth, radius, area, max_solid_angle);
+            vec3 offset = frame_n * s.xyz;
+            ivec2 sender_px;
+            if (DIRECTION_STEPS > 1) {
+                // The sender is the point that found the occluder, in the DO pass's
+                // order: the sample point, then the points k/K of the way from P. The
+                // occluder test gives its pixel (on screen by construction).
+                if (!sample_occluded(view_depth, backface_depth, p + offset * radius, sender_px)) {
+                    for (int k = 1; k < DIRECTION_STEPS; ++k) {
+                        vec3 step_point = p + offset * (radius * float(k) / float(DIRECTION_STEPS));
+                        if (sample_occluded(view_depth, backface_depth, step_point, sender_px)) break;
+                    }
+                }
+            } else {
+                // One point per direction: DO found the occluder at the sample point,
+                // which is then on screen (samples outside the frustum are visible).
+                vec2 suv;
+                project_to_screen(p + offset * radius, suv);
+                sender_px = uv_to_pixel(suv);
+            }
+            sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle);
         }
     }
     // Samples beyond the mask's 64 bits are tested here.

@@ -172,6 +172,10 @@ void main() {
         // With few samples no direction may fall inside the light's lobe; the plain
         // visibility then stands in for the lobe's.
         float lobe_v = all_j > 1e-6 ? visible_j / all_j : visibility;
+        // A light with a shadow map gets its visibility from the map alone
+        // (light_unshadowed): the lobe would occlude it a second time. DO's lobe stands
+        // in for the visibility of lights without one.
+        if (HAS_SHADOWS && frame.lights[j].info.y >= 0) lobe_v = 1.0;
         vec3 e_lit = e * (cos_l * light_unshadowed(shadow_factors, px, j));
         irradiance += e_lit * lobe_v;
         irradiance_open += e_lit;

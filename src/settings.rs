@@ -67,6 +67,19 @@ impl LightSelection {
     }
 }
 
+/// What one occluded sample's sender stands for in equation 3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BouncePatch {
+    /// The solid angle of one sample direction, Δω = 2π/N (times the sender's facing):
+    /// the hemisphere the DO samples split, as the rendering equation integrates it.
+    SolidAngle,
+    /// A disc of radius r_max split among the N samples: A_s = π r_max² / N, seen at
+    /// the sender's distance (A_s cos θ_s / d², at most Δω).
+    Disc,
+    /// The report's fixed A_s = `bounce_area` (does not follow r_max).
+    Fixed,
+}
+
 /// Where the bounce pass reads the sender's L_dir from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BounceSource {
@@ -117,8 +130,11 @@ pub struct Settings {
     pub blur_normal_power: f32,
     /// SSAO: how far occluders move along the view direction (fraction of the radius).
     pub ssao_offset: f32,
-    /// A_s of equation 3: the area a sender pixel stands for, in scene units².
+    /// A_s of equation 3 when `bounce_patch` is `fixed`: the area a sender pixel stands
+    /// for, in scene units².
     pub bounce_area: f32,
+    /// What one occluded sample's sender stands for in equation 3.
+    pub bounce_patch: BouncePatch,
     /// Bounce reads the sender's raw or blurred L_dir.
     pub bounce_source: BounceSource,
     /// bias_min of §2.2.5, in shadow-map depth units (distance / light range).
@@ -161,6 +177,7 @@ impl Default for Settings {
             blur_normal_power: 8.0,
             ssao_offset: 0.1,
             bounce_area: 0.25,
+            bounce_patch: BouncePatch::Disc,
             bounce_source: BounceSource::Raw,
             shadow_bias_min: 0.0005,
             shadow_slope_bias: 1.0,
@@ -193,7 +210,8 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("blur_depth_sigma", "relative depth tolerance of the blur (> 0)"),
     ("blur_normal_power", "exponent of the blur's normal weight (>= 0)"),
     ("ssao_offset", "SSAO view-direction offset, fraction of the radius (>= 0)"),
-    ("bounce_area", "A_s of equation 3, scene units squared (>= 0)"),
+    ("bounce_area", "A_s of equation 3 with bounce_patch=fixed, scene units squared (>= 0)"),
+    ("bounce_patch", "solid_angle | disc | fixed: what an occluded sample's sender stands for in equation 3"),
     ("bounce_source", "raw | blurred: which L_dir the bounce reads"),
     ("shadow_bias_min", "bias_min of the shadow test, in units of the light's range (>= 0)"),
     ("shadow_slope_bias", "scale of the slope-scaled bias term (0 = off)"),
@@ -224,6 +242,7 @@ pub const RECORD_TIME: &[&str] = &[
     "blur_normal_power",
     "ssao_offset",
     "bounce_area",
+    "bounce_patch",
     "shadow_bias_min",
     "shadow_slope_bias",
     "shadow_normal_offset",
@@ -339,6 +358,14 @@ impl Settings {
             "blur_normal_power" => self.blur_normal_power = parse_f32(key, value, 0.0, 1024.0)?,
             "ssao_offset" => self.ssao_offset = parse_f32(key, value, 0.0, 10.0)?,
             "bounce_area" => self.bounce_area = parse_f32(key, value, 0.0, 1e6)?,
+            "bounce_patch" => {
+                self.bounce_patch = match value.trim().to_ascii_lowercase().as_str() {
+                    "solid_angle" => BouncePatch::SolidAngle,
+                    "disc" => BouncePatch::Disc,
+                    "fixed" => BouncePatch::Fixed,
+                    other => return Err(format!("bounce_patch: expected solid_angle, disc or fixed, got \"{other}\"")),
+                }
+            }
             "bounce_source" => {
                 self.bounce_source = match value.trim().to_ascii_lowercase().as_str() {
                     "raw" => BounceSource::Raw,
@@ -410,6 +437,11 @@ impl Settings {
             "blur_normal_power" => self.blur_normal_power.to_string(),
             "ssao_offset" => self.ssao_offset.to_string(),
             "bounce_area" => self.bounce_area.to_string(),
+            "bounce_patch" => match self.bounce_patch {
+                BouncePatch::SolidAngle => "solid_angle".into(),
+                BouncePatch::Disc => "disc".into(),
+                BouncePatch::Fixed => "fixed".into(),
+            },
             "bounce_source" => match self.bounce_source {
                 BounceSource::Raw => "raw".into(),
                 BounceSource::Blurred => "blurred".into(),

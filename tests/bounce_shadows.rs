@@ -17,16 +17,18 @@ fn redness(t: &[f32]) -> f32 {
 }
 
 /// Colour bleeding: with the bounce, the floor and the white back wall next to the red
-/// wall turn redder; a patch of floor far from any coloured surface changes little.
+/// wall turn redder; a patch of floor far from any coloured surface changes little. At
+/// r_max = 1.5 (a quarter of the room): the patch area follows r_max (π r_max² / N), so
+/// at the scene's small default radius the bounce is faint (issue 12's far field).
 #[test]
 fn the_bounce_bleeds_colour_from_the_red_wall() {
     let device = device();
     let scene = Scene::builtin().unwrap();
     let (w, h) = (480, 270);
-    let mut on = rendered(&device, &scene, &settings(&scene, &["bounce=on"]), w, h);
+    let mut on = rendered(&device, &scene, &settings(&scene, &["bounce=on", "radius=1.5"]), w, h);
     let pos = world_positions(&mut on);
     let with = on.read_target(ImageName::FINAL).unwrap();
-    let mut off = rendered(&device, &scene, &settings(&scene, &["bounce=off"]), w, h);
+    let mut off = rendered(&device, &scene, &settings(&scene, &["bounce=off", "radius=1.5"]), w, h);
     let without = off.read_target(ImageName::FINAL).unwrap();
 
     // The red wall is the plane x = 5.52 (scaled from the Cornell box's millimetres).
@@ -328,5 +330,72 @@ fn full_pipeline_is_finite_and_right_from_the_first_frame() {
     let tenth = r.read_target(ImageName::FINAL).unwrap();
     assert!(first.data.iter().zip(&tenth.data).all(|(a, b)| a.to_bits() == b.to_bits()), "frame 1 != frame 10");
     drop(r);
+    assert_clean(&device);
+}
+
+/// A point light with a shadow map gets its visibility from the map alone: DO does not
+/// occlude it a second time (issue 12). Lit by that light only (no sky), the frame with
+/// DO equals the frame without it; the same light without a shadow map is occluded by DO.
+#[test]
+fn a_shadow_mapped_light_is_not_darkened_by_do() {
+    let device = device();
+    let mut scene = Scene::load(&asset("tests/scenes/cornell.toml")).unwrap();
+    scene.sky = ssdo::scene::Sky::Constant(Vec3::ZERO);
+    let (w, h) = (240, 135);
+    let frame =
+        |cfg: &[&str]| rendered(&device, &scene, &settings(&scene, cfg), w, h).read_target(ImageName::FINAL).unwrap();
+    // Blur off: the blur of the ratio would carry shadowed neighbours' plain visibility
+    // (the ratio where no light arrives) onto lit pixels at shadow edges.
+    let with_do = frame(&["radius=2", "bounce=off", "blur=off"]);
+    let without = frame(&["radius=2", "bounce=off", "blur=off", "directional_occlusion=off"]);
+    let worst = with_do
+        .data
+        .chunks(4)
+        .zip(without.data.chunks(4))
+        .map(|(a, b)| (luminance(a) - luminance(b)).abs() / luminance(b).max(1e-3))
+        .fold(0.0f32, f32::max);
+    println!("mapped light: largest relative change from DO {worst:.5}");
+    assert!(worst < 2e-3, "DO changed a shadow-mapped light's frame by {worst}");
+    // Without its shadow map, DO is the light's only visibility: it darkens the frame.
+    let unmapped = frame(&["radius=2", "bounce=off", "blur=off", "shadows=off"]);
+    let open = frame(&["radius=2", "bounce=off", "blur=off", "shadows=off", "directional_occlusion=off"]);
+    let (sum_do, sum_open): (f32, f32) = unmapped
+        .data
+        .chunks(4)
+        .zip(open.data.chunks(4))
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + luminance(x), b + luminance(y)));
+    println!("unmapped light: DO keeps {:.3} of the light", sum_do / sum_open);
+    assert!(sum_do < 0.97 * sum_open, "DO should occlude a light without a shadow map ({sum_do} of {sum_open})");
+    assert_clean(&device);
+}
+
+/// The bounce's patch area follows r_max (A_s = π r_max² / N, issue 12): on the Cornell
+/// box the mean L_ind rises with the radius towards the path tracer's one-bounce light
+/// (depth-3 minus depth-2 references, mean luminance 0.0665) without exceeding it; with
+/// the report's fixed A_s it stays near zero.
+#[test]
+fn the_bounce_grows_with_the_radius_towards_the_path_tracers() {
+    let device = device();
+    let scene = Scene::load(&asset("tests/scenes/cornell.toml")).unwrap();
+    let reference = 0.0665;
+    let (w, h) = (240, 135);
+    let mean_lind = |cfg: &[&str]| {
+        let px = rendered(&device, &scene, &settings(&scene, cfg), w, h).read_target(ImageName::LIND_RAW).unwrap();
+        px.data.chunks(4).map(luminance).sum::<f32>() / (w * h) as f32
+    };
+    let mut last = 0.0;
+    for r in ["0.6", "2", "4", "6"] {
+        let radius = format!("radius={r}");
+        let m = mean_lind(&[&radius]);
+        let fixed = mean_lind(&[&radius, "bounce_patch=fixed"]);
+        println!(
+            "r_max {r}: mean L_ind {m:.5} ({:.0} % of the path tracer's); fixed A_s {fixed:.5}",
+            100.0 * m / reference
+        );
+        assert!(m > last, "mean L_ind should rise with r_max: {last} -> {m}");
+        assert!(m < reference, "the bounce should not exceed the path tracer's one-bounce light ({m})");
+        last = m;
+    }
+    assert!(last > 0.2 * reference, "at room scale the bounce reaches a fifth of the path tracer's ({last})");
     assert_clean(&device);
 }

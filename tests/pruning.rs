@@ -58,15 +58,24 @@ fn check(
 fn pruned_frames_equal_full_frames_with_the_effect_zeroed() {
     let device = device();
     let scene = Scene::builtin().unwrap();
-    // Bounce off = the bounce with A_s = 0 (L_ind = 0).
-    check(&device, &scene, &scene, &["bounce=off"], &["bounce_area=0"], &["bounce", "blur_do_bounce_h"]);
-    // Shadows off = shadow maps whose bias is the whole range (nothing shadowed).
+    // Bounce off = the bounce with a fixed A_s = 0 (L_ind = 0).
     check(
         &device,
         &scene,
         &scene,
-        &["shadows=off", "shadow_correction=off"],
-        &["shadow_bias_min=1", "shadow_correction=off"],
+        &["bounce=off"],
+        &["bounce_patch=fixed", "bounce_area=0"],
+        &["bounce", "blur_do_bounce_h"],
+    );
+    // Shadows off = shadow maps whose bias is the whole range (nothing shadowed). With DO
+    // and the bounce off: DO occludes a light only where it has no shadow map, so with
+    // DO on the two frames differ by design (tests/bounce_shadows.rs).
+    check(
+        &device,
+        &scene,
+        &scene,
+        &["shadows=off", "shadow_correction=off", "directional_occlusion=off", "bounce=off"],
+        &["shadow_bias_min=1", "shadow_correction=off", "directional_occlusion=off", "bounce=off"],
         &["shadow_map", "shadow", "blur_shadow_h"],
     );
     // Blur off = the blur with radius 0.

@@ -41,8 +41,8 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     int direction_steps;     // points tested along each DO direction
     float ssao_offset;       // SSAO view-direction offset, scene units
     float min_light_distance; // a light nearer than this is treated as this far
-    float bounce_area;       // A_s of equation 3
-    float occlusion_unused;
+    float bounce_area;       // A_s of equation 3 (the disc's pi r_max^2 / N, or the fixed one)
+    float bounce_solid_angle; // 1: a sender stands for one sample's solid angle; 0: for A_s
     float shadow_range;      // distance stored in a shadow map as d / range
     float shadow_face_size;  // texels per cube-face side
     float shadow_bias_min;   // bias_min of 2.2.5

@@ -113,9 +113,11 @@ pub struct FrameUniforms {
     pub ssao_offset: f32,
     /// A light nearer than this is treated as this far (the 1/d² falloff stays finite).
     pub min_light_distance: f32,
-    /// A_s of equation 3, scene units².
+    /// A_s of equation 3, scene units² (the disc's π r_max²/N, or the fixed one).
     pub bounce_area: f32,
-    pub occlusion_unused: f32,
+    /// 1: an occluded sample's sender stands for Δω (the solid angle of one sample
+    /// direction); 0: for A_s seen at its distance.
+    pub bounce_solid_angle: f32,
     /// Stored shadow-map depth = distance / range.
     pub shadow_range: f32,
     /// Texels per cube-face side.
@@ -177,7 +179,7 @@ pub const FRAME_UNIFORMS_LAYOUT: &[(&str, usize)] = &[
     ("ssao_offset", offset_of!(FrameUniforms, ssao_offset)),
     ("min_light_distance", offset_of!(FrameUniforms, min_light_distance)),
     ("bounce_area", offset_of!(FrameUniforms, bounce_area)),
-    ("occlusion_unused", offset_of!(FrameUniforms, occlusion_unused)),
+    ("bounce_solid_angle", offset_of!(FrameUniforms, bounce_solid_angle)),
     ("shadow_range", offset_of!(FrameUniforms, shadow_range)),
     ("shadow_face_size", offset_of!(FrameUniforms, shadow_face_size)),
     ("shadow_bias_min", offset_of!(FrameUniforms, shadow_bias_min)),

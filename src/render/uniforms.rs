@@ -3,7 +3,7 @@
 use glam::{Mat4, Vec3};
 
 use crate::scene::{Camera, Scene};
-use crate::settings::{Mode, Settings};
+use crate::settings::{BouncePatch, Mode, Settings};
 
 pub use super::interface::{FrameUniforms, GpuLight, MAX_LIGHTS, MAX_SHADOWED_LIGHTS};
 
@@ -131,8 +131,11 @@ impl FrameUniforms {
             // A light closer than 1e-4 of the scene's size is treated as that far: the
             // 1/d² falloff stays finite when a light sits on a surface.
             min_light_distance: extent * 1e-4,
-            bounce_area: settings.bounce_area,
-            occlusion_unused: 0.0,
+            bounce_area: match settings.bounce_patch {
+                BouncePatch::Disc => std::f32::consts::PI * settings.radius * settings.radius / n as f32,
+                _ => settings.bounce_area,
+            },
+            bounce_solid_angle: (settings.bounce_patch == BouncePatch::SolidAngle) as u32 as f32,
             shadow_range: range,
             shadow_face_size: settings.shadow_map_size as f32,
             shadow_bias_min: settings.shadow_bias_min,

@@ -74,7 +74,7 @@ impl BouncePass {
             inputs,
             &[output],
             0,
-            &[(spec::SENDER_BLURRED, blurred as u32)],
+            &[(spec::SENDER_BLURRED, blurred as u32), (spec::DIRECTION_STEPS, ctx.settings.direction_steps)],
         )?;
         Ok(BouncePass { fullscreen })
     }
