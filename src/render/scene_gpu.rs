@@ -60,15 +60,7 @@ pub(super) fn sky_sample_lod(base_texels: f32, samples: u32) -> f32 {
 pub(super) fn scene_depth_range(camera: &Camera, bounds: (glam::Vec3, glam::Vec3)) -> (f32, f32) {
     let (lo, hi) = bounds;
     let eye = camera.eye;
-    let mut far = 0.0f32;
-    for i in 0..8 {
-        let c = glam::Vec3::new(
-            if i & 1 == 0 { lo.x } else { hi.x },
-            if i & 2 == 0 { lo.y } else { hi.y },
-            if i & 4 == 0 { lo.z } else { hi.z },
-        );
-        far = far.max((c - eye).length());
-    }
+    let far = crate::scene::farthest_corner(bounds, eye);
     let closest = eye.clamp(lo, hi);
     let near = (closest - eye).length().max(camera.near);
     let far = far.min(camera.far).max(near * 1.01);

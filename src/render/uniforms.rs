@@ -25,16 +25,7 @@ pub fn enabled_lights(scene: &Scene, settings: &Settings) -> Vec<usize> {
 /// The distance a light's shadow map covers: to the farthest corner of the scene's
 /// bounds `(lo, hi)`.
 pub fn shadow_range(bounds: (Vec3, Vec3), light: Vec3) -> f32 {
-    let (lo, hi) = bounds;
-    let mut far = 0.0f32;
-    for i in 0..8 {
-        let c = Vec3::new(
-            if i & 1 == 0 { lo.x } else { hi.x },
-            if i & 2 == 0 { lo.y } else { hi.y },
-            if i & 4 == 0 { lo.z } else { hi.z },
-        );
-        far = far.max((c - light).length());
-    }
+    let far = crate::scene::farthest_corner(bounds, light);
     // 1 % margin so that the farthest corner is inside the range; never zero.
     (far * 1.01).max(1e-3)
 }

@@ -76,16 +76,7 @@ impl GltfCamera {
         // where the view axis passes the scene's centre, at least a little ahead.
         let extent = (hi - lo).length().max(1e-3);
         let ahead = (centre - self.eye).dot(self.forward).max(extent * 0.01);
-        let farthest = (0..8)
-            .map(|i| {
-                let c = Vec3::new(
-                    if i & 1 == 0 { lo.x } else { hi.x },
-                    if i & 2 == 0 { lo.y } else { hi.y },
-                    if i & 4 == 0 { lo.z } else { hi.z },
-                );
-                (c - self.eye).length()
-            })
-            .fold(0.0f32, f32::max);
+        let farthest = super::farthest_corner(bounds, self.eye);
         Camera {
             eye: self.eye,
             target: self.eye + self.forward * ahead,

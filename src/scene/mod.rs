@@ -177,16 +177,7 @@ impl Scene {
         c.fov_y_deg = fov_y_deg.unwrap_or(c.fov_y_deg);
         if eye.is_some() || target.is_some() {
             let (lo, hi) = self.bounds();
-            let farthest = (0..8)
-                .map(|i| {
-                    let corner = Vec3::new(
-                        if i & 1 == 0 { lo.x } else { hi.x },
-                        if i & 2 == 0 { lo.y } else { hi.y },
-                        if i & 4 == 0 { lo.z } else { hi.z },
-                    );
-                    (corner - c.eye).length()
-                })
-                .fold(0.0f32, f32::max);
+            let farthest = farthest_corner((lo, hi), c.eye);
             if farthest.is_finite() && farthest > 0.0 {
                 c.far = c.far.max(farthest * 1.01);
                 // The nearest surface may be as close as the box allows; 1e-4 of far
@@ -221,6 +212,21 @@ impl Scene {
         }
         Ok(())
     }
+}
+
+/// The distance from `p` to the farthest corner of the box `(lo, hi)`.
+pub fn farthest_corner(bounds: (Vec3, Vec3), p: Vec3) -> f32 {
+    let (lo, hi) = bounds;
+    (0..8)
+        .map(|i| {
+            let corner = Vec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            );
+            (corner - p).length()
+        })
+        .fold(0.0f32, f32::max)
 }
 
 /// Computes smooth, area-weighted vertex normals for the vertices whose normal is
