@@ -8,13 +8,16 @@
 #include "frame.glsl"
 #include "color.glsl"
 
-// 0: SSDO, 1: SSAO, 2: SSDO with DO off (the report's key 4: L_pbr for L_dir + L_spec).
+// 0: SSDO, 1: SSAO, 2: SSDO with DO off (the report's key 4: L_pbr for L_dir + L_spec),
+// 3: AO, the fair baseline: the lights' diffuse terms (shadowed) + L_specular +
+//    (1 - occlusion) * the sky's diffuse light.
 layout(constant_id = 2) const int MODE = 0;
 // SSDO with the bounce: binding 3 holds L_ind.
 layout(constant_id = 4) const bool HAS_INDIRECT = false;
 
 // SSDO: 0 = DO ratio, 1 = unoccluded diffuse, 2 = L_specular, 3 = L_ind.
-// SSAO: 0 = occlusion, 1 = L_pbr. Unused bindings hold stand-ins, never read.
+// SSAO: 0 = occlusion, 1 = L_pbr. AO: 0 = occlusion, 1 = the lights' diffuse terms,
+// 2 = L_specular, 3 = the sky's diffuse light. Unused bindings hold stand-ins, never read.
 layout(set = 1, binding = 0) uniform sampler2D ratio_or_occlusion;
 layout(set = 1, binding = 1) uniform sampler2D diffuse_or_pbr;
 layout(set = 1, binding = 2) uniform sampler2D specular;
@@ -28,6 +31,10 @@ void main() {
     if (MODE == 1) {
         float occlusion = texelFetch(ratio_or_occlusion, px, 0).r;
         color = clamp(1.0 - occlusion, 0.0, 1.0) * texelFetch(diffuse_or_pbr, px, 0).rgb;
+    } else if (MODE == 3) {
+        float occlusion = texelFetch(ratio_or_occlusion, px, 0).r;
+        color = texelFetch(diffuse_or_pbr, px, 0).rgb + texelFetch(specular, px, 0).rgb
+            + clamp(1.0 - occlusion, 0.0, 1.0) * texelFetch(indirect, px, 0).rgb;
     } else {
         vec3 diffuse = texelFetch(diffuse_or_pbr, px, 0).rgb;
         if (MODE == 0) diffuse *= texelFetch(ratio_or_occlusion, px, 0).rgb;

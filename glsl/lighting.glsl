@@ -21,6 +21,11 @@ layout(location = 1) out vec4 out_diffuse;
 #if WRITE_PBR
 layout(location = 2) out vec4 out_pbr;
 #endif
+#if WRITE_SKY
+// The sky's diffuse light alone, which the AO mode occludes; out_diffuse then holds the
+// lights' diffuse terms only.
+layout(location = 2) out vec4 out_sky;
+#endif
 
 void main() {
     Pixel q = current_pixel(view_depth);
@@ -34,6 +39,9 @@ void main() {
         out_diffuse = vec4(sky, 1.0);
 #if WRITE_PBR
         out_pbr = vec4(sky, 1.0);
+#endif
+#if WRITE_SKY
+        out_sky = vec4(0.0, 0.0, 0.0, 1.0);
 #endif
         return;
     }
@@ -49,7 +57,13 @@ void main() {
     // Each light's own shadow factor scales its specular and diffuse terms (equation 4
     // per light); L_pbr has no directional occlusion (the report's key 4 compares them).
     vec3 spec = sky_specular(s);
-    vec3 diffuse = s.rho / PI * sky_irradiance(to_world_dir(s.n));
+    vec3 sky_diffuse = s.rho / PI * sky_irradiance(to_world_dir(s.n));
+#if WRITE_SKY
+    vec3 diffuse = vec3(0.0);
+    out_sky = vec4(safe_radiance(sky_diffuse), 1.0);
+#else
+    vec3 diffuse = sky_diffuse;
+#endif
     for (int j = 0; j < frame.light_count; ++j) {
         float lit = light_unshadowed(shadow_factors, px, j);
         vec3 e;

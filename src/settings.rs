@@ -9,6 +9,10 @@ pub enum Mode {
     Ssdo,
     /// Screen-space ambient occlusion: equation 1.
     Ssao,
+    /// Ambient occlusion as renderers use it, the fair baseline for SSDO: the SSAO kernel
+    /// occludes the sky's diffuse light only; the point lights are shadowed by the same
+    /// shadow maps as in SSDO mode.
+    Ao,
     /// Physically based shading with no occlusion (the reference of the report's test rendering).
     Pbr,
 }
@@ -19,6 +23,7 @@ impl Mode {
         match self {
             Mode::Ssdo => "ssdo",
             Mode::Ssao => "ssao",
+            Mode::Ao => "ao",
             Mode::Pbr => "pbr",
         }
     }
@@ -192,7 +197,7 @@ impl Default for Settings {
 
 /// The known setting names, with a line of help each, in the order `--set` lists them.
 pub const KNOWN: &[(&str, &str)] = &[
-    ("mode", "ssdo | ssao | pbr"),
+    ("mode", "ssdo | ssao | ao | pbr (ao: AO on the sky term, lights through shadow maps)"),
     ("samples", "PHIxTHETA, e.g. 4x4 (N = PHI*THETA directions)"),
     ("radius", "sampling radius r_max in scene units (> 0)"),
     ("blur", "on | off: geometry-aware blur"),
@@ -313,8 +318,9 @@ impl Settings {
                 self.mode = match value.trim().to_ascii_lowercase().as_str() {
                     "ssdo" => Mode::Ssdo,
                     "ssao" => Mode::Ssao,
+                    "ao" => Mode::Ao,
                     "pbr" => Mode::Pbr,
-                    other => return Err(format!("mode: expected ssdo, ssao or pbr, got \"{other}\"")),
+                    other => return Err(format!("mode: expected ssdo, ssao, ao or pbr, got \"{other}\"")),
                 }
             }
             "samples" => (self.samples_phi, self.samples_theta) = parse_samples(value)?,

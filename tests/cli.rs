@@ -117,7 +117,7 @@ fn bad_flags_are_rejected_without_writing_anything() {
         (&["--size", "100000x100000"], "100000x100000"),
         (&["--size", "wide"], "WxH"),
         (&["--samples", "0x0"], "at least 1"),
-        (&["--mode", "fast"], "ssdo, ssao or pbr"),
+        (&["--mode", "fast"], "ssdo, ssao, ao or pbr"),
         (&["--set", "radiuss=1"], "known settings"),
         (&["--set", "blur"], "key=value"),
         (&["--output", "nothing"], "unknown output"),

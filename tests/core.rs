@@ -82,6 +82,8 @@ fn no_nan_or_inf_in_any_buffer() {
         &["mode=ssdo", "blur=off", "backface=off"],
         &["mode=ssao"],
         &["mode=ssao", "blur=off"],
+        &["mode=ao"],
+        &["mode=ao", "blur=off", "shadows=off"],
         &["mode=pbr"],
     ];
     for cfg in configs {
@@ -210,4 +212,46 @@ fn the_messenger_catches_validation_errors() {
     let errors = device.validation_errors();
     assert!(errors.iter().any(|e| e.contains("size")), "the deliberate error was not reported: {errors:?}");
     assert!(device.check_validation().is_err());
+}
+
+/// The AO mode, the fair baseline (issue 12): AO scales the sky's diffuse light only,
+/// and the point lights are shadowed by the same shadow maps as in SSDO mode. Lit by the
+/// lights alone it is SSDO with DO and the bounce off; lit by the sky alone it is never
+/// brighter than the unoccluded PBR frame, and darker in the room's creases.
+#[test]
+fn ao_mode_occludes_the_sky_only_and_shadows_the_lights_like_ssdo() {
+    let device = device();
+    let mut scene = Scene::builtin().unwrap();
+    let sky = scene.sky.clone();
+    scene.sky = ssdo::scene::Sky::Constant(Vec3::ZERO);
+    let (w, h) = (200, 112);
+    let picture =
+        |scene: &Scene, cfg: &[&str]| rendered(&device, scene, &settings(scene, cfg), w, h).read_display().unwrap();
+    let direct = picture(&scene, &["mode=ssdo", "directional_occlusion=off", "bounce=off", "shadow_correction=off"]);
+    // The DO correction of the shadows tests occluders with depth peeling in SSDO mode
+    // and without in AO mode (no back-face pass): compare without it.
+    let ao_plain = picture(&scene, &["mode=ao", "shadow_correction=off"]);
+    let worst = ao_plain.as_raw().iter().zip(direct.as_raw()).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
+    assert!(worst <= 1, "lights only: AO mode differs from the shadowed direct light by {worst}/255");
+    scene.sky = sky;
+    let ao_sky = rendered(&device, &scene, &settings(&scene, &["mode=ao", "lights=none"]), w, h)
+        .read_target(ImageName::FINAL)
+        .unwrap();
+    let open = rendered(&device, &scene, &settings(&scene, &["mode=pbr", "lights=none"]), w, h)
+        .read_target(ImageName::LPBR)
+        .unwrap();
+    let (mut darker, mut brighter) = (0, 0);
+    for (a, b) in ao_sky.data.chunks(4).zip(open.data.chunks(4)) {
+        // Half-float storage rounds to 1/1024 relative.
+        if luminance(a) > luminance(b) * (1.0 + 2e-3) + 1e-4 {
+            brighter += 1;
+        }
+        if luminance(a) < luminance(b) * 0.95 {
+            darker += 1;
+        }
+    }
+    println!("sky only: {darker} pixels darker than unoccluded by 5 %, {brighter} brighter");
+    assert_eq!(brighter, 0, "AO only darkens");
+    assert!(darker > (w * h / 50) as usize, "AO darkens the creases ({darker} pixels)");
+    assert_clean(&device);
 }

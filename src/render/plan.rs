@@ -184,6 +184,45 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             let lpbr = light.lpbr.expect("the PBR lighting pass writes lpbr");
             accumulate::add(g, AccumulateInputs::Ssao { occlusion, lpbr }, gb.view_depth)
         }
+        Mode::Ao => {
+            g.leave_out("backface", "mode=ao: the SSAO occluder test uses no back-face depth");
+            for name in ["ssdo", "bounce"] {
+                g.leave_out(name, "mode=ao: ambient occlusion has no DO or bounce term");
+            }
+            // The same shadow maps as SSDO mode (their DO correction without depth peeling).
+            let shadow = if shadowed_lights > 0 {
+                let map = shadow_map::add(g, settings.shadow_map_size, shadowed_lights as u32);
+                let raw = shadow::add(g, &gb, None, map);
+                if blur {
+                    Some(blur::add(g, "blur_shadow", &[raw], &[ImageName::SHADOW_BLURRED], gb.normal)[0])
+                } else {
+                    g.leave_out("blur_shadow", "blur=off");
+                    Some(raw)
+                }
+            } else {
+                let reason = if settings.shadows { "no shadow-casting light is on" } else { "shadows=off" };
+                for name in ["shadow_map", "shadow", "blur_shadow"] {
+                    g.leave_out(name, reason);
+                }
+                None
+            };
+            let samples = sample_directions(g, settings);
+            let raw = ssao::add(g, &gb, samples);
+            let occlusion = if blur {
+                blur::add(g, "blur_ssao", &[raw], &[ImageName::SSAO_BLURRED], gb.normal)[0]
+            } else {
+                g.leave_out("blur_ssao", "blur=off");
+                raw
+            };
+            let light = lighting::add(g, &gb, LightingVariant::SkyApart { shadow });
+            let inputs = AccumulateInputs::Ao {
+                occlusion,
+                ldiffuse: light.ldiffuse.expect("the AO lighting pass writes ldiffuse"),
+                lspecular: light.lspecular.expect("the AO lighting pass writes lspecular"),
+                lsky: light.lsky.expect("the AO lighting pass writes lsky"),
+            };
+            accumulate::add(g, inputs, gb.view_depth)
+        }
         Mode::Pbr => {
             for name in ["backface", "shadow_map", "shadow", "ssdo", "ssao", "bounce", "blur", "accumulate"] {
                 g.leave_out(name, "mode=pbr: no occlusion; L_pbr is the frame");

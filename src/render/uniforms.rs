@@ -10,7 +10,7 @@ pub use super::interface::{FrameUniforms, GpuLight, MAX_LIGHTS, MAX_SHADOWED_LIG
 /// The scene lights that get a shadow map with `settings`: on, casting shadows, with
 /// shadows on in SSDO mode; at most [`MAX_SHADOWED_LIGHTS`], in scene order.
 pub fn shadowed_lights(scene: &Scene, settings: &Settings) -> Vec<usize> {
-    if !settings.shadows || settings.mode != Mode::Ssdo {
+    if !settings.shadows || !matches!(settings.mode, Mode::Ssdo | Mode::Ao) {
         return Vec::new();
     }
     let on: Vec<usize> = enabled_lights(scene, settings);

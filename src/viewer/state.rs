@@ -49,7 +49,7 @@ type Producible<'a> = &'a dyn Fn(&Settings) -> bool;
 
 impl ViewerState {
     pub fn new(settings: Settings, light_count: usize) -> Self {
-        let occluding_mode = if settings.mode == Mode::Ssao { Mode::Ssao } else { Mode::Ssdo };
+        let occluding_mode = if settings.mode == Mode::Pbr { Mode::Ssdo } else { settings.mode };
         let test_output = OUTPUTS.iter().position(|o| o.name == settings.output).filter(|i| *i != 0);
         ViewerState { settings, test_output, rotate: false, light_count, occluding_mode }
     }

@@ -38,6 +38,8 @@ pub enum AccumulateInputs {
     Ssdo { direct: DirectTerm, indirect: Option<ImageHandle>, ldiffuse: ImageHandle, lspecular: ImageHandle },
     /// Equation 1: the occlusion (raw or blurred).
     Ssao { occlusion: ImageHandle, lpbr: ImageHandle },
+    /// The AO mode: the occlusion scales the sky's diffuse light only.
+    Ao { occlusion: ImageHandle, ldiffuse: ImageHandle, lspecular: ImageHandle, lsky: ImageHandle },
 }
 
 /// Adds the accumulate pass; returns the frame's radiance. `stand_in` fills the
@@ -55,6 +57,7 @@ pub fn add(graph: &mut FrameGraph, a: AccumulateInputs, stand_in: ImageHandle) -
             indirect.unwrap_or(stand_in),
         ],
         AccumulateInputs::Ssao { occlusion, lpbr } => [occlusion, lpbr, stand_in, stand_in],
+        AccumulateInputs::Ao { occlusion, ldiffuse, lspecular, lsky } => [occlusion, ldiffuse, lspecular, lsky],
     };
     let mut pass = graph.pass("accumulate");
     for i in inputs {
@@ -75,6 +78,7 @@ impl AccumulatePass {
             AccumulateInputs::Ssdo { direct: DirectTerm::Occluded(_), indirect, .. } => (0, indirect.is_some()),
             AccumulateInputs::Ssdo { direct: DirectTerm::Unoccluded, indirect, .. } => (2, indirect.is_some()),
             AccumulateInputs::Ssao { .. } => (1, false),
+            AccumulateInputs::Ao { .. } => (3, false),
         };
         let fullscreen = FullscreenPipeline::new(
             ctx,

@@ -29,6 +29,9 @@ pub enum LightingVariant {
     /// `lspecular` and `ldiffuse` (each light with its shadow factor from `shadow`, if
     /// any), and `lpbr` when `pbr` (it is shown).
     Full { shadow: Option<ImageHandle>, pbr: bool },
+    /// The AO mode's: `lspecular`, the lights' diffuse terms in `ldiffuse` (each with its
+    /// shadow factor) and the sky's diffuse light apart in `lsky`.
+    SkyApart { shadow: Option<ImageHandle> },
 }
 
 /// The lighting pass's images.
@@ -37,30 +40,46 @@ pub struct Lighting {
     pub lspecular: Option<ImageHandle>,
     pub ldiffuse: Option<ImageHandle>,
     pub lpbr: Option<ImageHandle>,
+    pub lsky: Option<ImageHandle>,
 }
+
+/// The sky's diffuse light, apart (AO mode).
+pub const LSKY: ImageName = ImageName("lsky");
 
 /// Adds the lighting pass (named `pbr` when it writes `lpbr` alone); returns its images.
 pub fn add(graph: &mut FrameGraph, g: &Gbuffer, variant: LightingVariant) -> Lighting {
     let radiance = || ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT);
     let (name, lighting) = match variant {
-        LightingVariant::PbrOnly => {
-            ("pbr", Lighting { lspecular: None, ldiffuse: None, lpbr: Some(graph.create(ImageName::LPBR, radiance())) })
-        }
+        LightingVariant::PbrOnly => (
+            "pbr",
+            Lighting {
+                lspecular: None,
+                ldiffuse: None,
+                lpbr: Some(graph.create(ImageName::LPBR, radiance())),
+                lsky: None,
+            },
+        ),
         LightingVariant::Full { pbr, .. } => {
             let lspecular = Some(graph.create(ImageName::LSPECULAR, radiance()));
             let ldiffuse = Some(graph.create(ImageName::LDIFFUSE, radiance()));
             let lpbr = pbr.then(|| graph.create(ImageName::LPBR, radiance()));
-            ("lighting", Lighting { lspecular, ldiffuse, lpbr })
+            ("lighting", Lighting { lspecular, ldiffuse, lpbr, lsky: None })
+        }
+        LightingVariant::SkyApart { .. } => {
+            let lspecular = Some(graph.create(ImageName::LSPECULAR, radiance()));
+            let ldiffuse = Some(graph.create(ImageName::LDIFFUSE, radiance()));
+            let lsky = Some(graph.create(LSKY, radiance()));
+            ("lighting", Lighting { lspecular, ldiffuse, lpbr: None, lsky })
         }
     };
     // The inputs in binding order; without shadow maps `view_depth` stands in at the
     // shadow binding and HAS_SHADOWS keeps the shader from reading it.
     let mut inputs = vec![g.view_depth, g.normal, g.albedo, g.material];
-    if let LightingVariant::Full { shadow, .. } = variant {
+    if let LightingVariant::Full { shadow, .. } | LightingVariant::SkyApart { shadow } = variant {
         inputs.push(shadow.unwrap_or(g.view_depth));
     }
     let outputs: Vec<ImageHandle> =
-        [lighting.lspecular, lighting.ldiffuse, lighting.lpbr].into_iter().flatten().collect();
+        [lighting.lspecular, lighting.ldiffuse, lighting.lpbr, lighting.lsky].into_iter().flatten().collect();
     let mut pass = graph.pass(name);
     for i in &inputs {
         pass = pass.read(*i);
@@ -87,6 +106,7 @@ impl LightingPass {
             LightingVariant::Full { shadow, pbr: false } => {
                 ("lighting", crate::shaders::SPECULAR_FRAG, shadow.is_some())
             }
+            LightingVariant::SkyApart { shadow } => ("lighting", crate::shaders::LIGHTING_AO_FRAG, shadow.is_some()),
         };
         let fullscreen =
             FullscreenPipeline::new(ctx, name, spirv, inputs, outputs, 0, &[(spec::HAS_SHADOWS, has_shadows as u32)])?;
