@@ -50,6 +50,32 @@ fn sample_directions(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle
     graph.upload(ImageName::SAMPLE_DIRECTIONS, info, bytes)
 }
 
+/// The shadow maps, the per-light shadow result and its blur; returns the shadow factors
+/// the lighting reads, or None (and the passes left out) without a shadow-casting light.
+fn shadows(
+    g: &mut FrameGraph,
+    gb: &Gbuffer,
+    settings: &Settings,
+    shadowed_lights: usize,
+    backface: Option<ImageHandle>,
+) -> Option<ImageHandle> {
+    if shadowed_lights == 0 {
+        let reason = if settings.shadows { "no shadow-casting light is on" } else { "shadows=off" };
+        for name in ["shadow_map", "shadow", "blur_shadow"] {
+            g.leave_out(name, reason);
+        }
+        return None;
+    }
+    let map = shadow_map::add(g, settings.shadow_map_size, shadowed_lights as u32);
+    let raw = shadow::add(g, gb, backface, map);
+    if settings.blur {
+        Some(blur::add(g, "blur_shadow", &[raw], &[ImageName::SHADOW_BLURRED], gb.normal)[0])
+    } else {
+        g.leave_out("blur_shadow", "blur=off");
+        Some(raw)
+    }
+}
+
 /// Builds the frame graph of `settings` with `shadowed_lights` shadow-casting lights.
 pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphOptions) -> Result<FrameGraph> {
     let mut graph = FrameGraph::new();
@@ -78,22 +104,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // Shadows come before DO: each light's shadow factor scales that light's own
             // term inside L_dir and L_specular (equation 4 per light), and the bounce
             // then sends shadowed light only.
-            let shadow = if shadowed_lights > 0 {
-                let map = shadow_map::add(g, settings.shadow_map_size, shadowed_lights as u32);
-                let raw = shadow::add(g, &gb, backface, map);
-                if blur {
-                    Some(blur::add(g, "blur_shadow", &[raw], &[ImageName::SHADOW_BLURRED], gb.normal)[0])
-                } else {
-                    g.leave_out("blur_shadow", "blur=off");
-                    Some(raw)
-                }
-            } else {
-                let reason = if settings.shadows { "no shadow-casting light is on" } else { "shadows=off" };
-                for name in ["shadow_map", "shadow", "blur_shadow"] {
-                    g.leave_out(name, reason);
-                }
-                None
-            };
+            let shadow = shadows(g, &gb, settings, shadowed_lights, backface);
             // The lighting pass needs only the G-buffer and the shadows: it runs before DO
             // so that a bounce reading blurred L_dir can use its diffuse term.
             let pbr = settings.output == "lpbr";
@@ -190,22 +201,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 g.leave_out(name, "mode=ao: ambient occlusion has no DO or bounce term");
             }
             // The same shadow maps as SSDO mode (their DO correction without depth peeling).
-            let shadow = if shadowed_lights > 0 {
-                let map = shadow_map::add(g, settings.shadow_map_size, shadowed_lights as u32);
-                let raw = shadow::add(g, &gb, None, map);
-                if blur {
-                    Some(blur::add(g, "blur_shadow", &[raw], &[ImageName::SHADOW_BLURRED], gb.normal)[0])
-                } else {
-                    g.leave_out("blur_shadow", "blur=off");
-                    Some(raw)
-                }
-            } else {
-                let reason = if settings.shadows { "no shadow-casting light is on" } else { "shadows=off" };
-                for name in ["shadow_map", "shadow", "blur_shadow"] {
-                    g.leave_out(name, reason);
-                }
-                None
-            };
+            let shadow = shadows(g, &gb, settings, shadowed_lights, None);
             let samples = sample_directions(g, settings);
             let raw = ssao::add(g, &gb, samples);
             let occlusion = if blur {
