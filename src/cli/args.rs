@@ -11,9 +11,9 @@ use ssdo::{Scene, Settings};
 /// Settings shared by every command that builds a frame.
 #[derive(Args, Clone, Default)]
 pub struct FrameArgs {
-    /// A .toml scene file or a bare .obj (default: the built-in scene).
+    /// A .toml scene file, a bare .obj, or a glTF (.gltf, .glb) (default: the built-in scene).
     pub scene: Option<PathBuf>,
-    /// ssdo | ssao | pbr
+    /// ssdo | ssao | ao | pbr
     #[arg(long)]
     pub mode: Option<String>,
     /// Sample directions as PHIxTHETA, e.g. 4x4.
