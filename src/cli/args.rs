@@ -114,6 +114,14 @@ pub fn check_writable(path: &Path) -> Result<()> {
     Ok(())
 }
 
+/// A progress callback that names the configuration and steps `bar`.
+pub fn ticker(bar: &indicatif::ProgressBar) -> impl FnMut(&str) + '_ {
+    move |label| {
+        bar.set_message(label.to_string());
+        bar.inc(1);
+    }
+}
+
 pub fn progress_bar(total: u64) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(total);
     bar.set_style(

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::Args;
 
-use super::args::{check_writable, load_scene, parse_size, progress_bar, settings_for, FrameArgs};
+use super::args::{check_writable, load_scene, parse_size, progress_bar, settings_for, ticker, FrameArgs};
 use ssdo::vk::{Device, DeviceOptions};
 use ssdo::{Renderer, RendererOptions};
 
@@ -62,10 +62,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             &axes,
             args.frames,
             args.warmup,
-            &mut |label| {
-                bar.set_message(label.to_string());
-                bar.inc(1);
-            },
+            &mut ticker(&bar),
         )?;
         bar.finish_and_clear();
         print_sweep(&rows);

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use super::args::{check_writable, load_scene, progress_bar, settings_for, FrameArgs};
+use super::args::{check_writable, load_scene, progress_bar, settings_for, ticker, FrameArgs};
 use ssdo::vk::{Device, DeviceOptions};
 
 #[derive(Args)]
@@ -59,10 +59,7 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
         &axes,
         args.frames,
         args.warmup,
-        &mut |label| {
-            bar.set_message(label.to_string());
-            bar.inc(1);
-        },
+        &mut ticker(&bar),
         &mut |label, map| match &args.heatmap {
             Some(dir) => {
                 let name: String =

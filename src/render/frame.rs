@@ -273,11 +273,12 @@ impl Frame {
     }
 
     /// Gives the frame's images back to `pool` for the next build (the GPU must be done
-    /// with them).
-    pub fn release(self, pool: &mut ImagePool) {
-        let Frame { passes, images, .. } = self;
-        drop(passes);
-        for entry in images.images {
+    /// with them), leaving the frame without passes or images.
+    pub fn release(&mut self, pool: &mut ImagePool) {
+        // The passes' framebuffers and descriptor sets go before the images they view.
+        self.passes.clear();
+        self.exports.clear();
+        for entry in std::mem::take(&mut self.images.images) {
             let Some(image) = entry.image else { continue };
             let (w, h) = (image.desc.width, image.desc.height);
             let key = PoolKey { info: entry.info, width: w, height: h, usage: entry.usage };

@@ -50,6 +50,19 @@ fn sample_directions(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle
     graph.upload(ImageName::SAMPLE_DIRECTIONS, info, bytes)
 }
 
+/// The SSAO kernel's occlusion (equation 1's), blurred unless the blur is off (SSAO and
+/// AO modes).
+fn ambient_occlusion(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings) -> ImageHandle {
+    let samples = sample_directions(g, settings);
+    let raw = ssao::add(g, gb, samples);
+    if settings.blur {
+        blur::add(g, "blur_ssao", &[raw], &[ImageName::SSAO_BLURRED], gb.normal)[0]
+    } else {
+        g.leave_out("blur_ssao", "blur=off");
+        raw
+    }
+}
+
 /// The shadow maps, the per-light shadow result and its blur; returns the shadow factors
 /// the lighting reads, or None (and the passes left out) without a shadow-casting light.
 fn shadows(
@@ -183,14 +196,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             for name in ["shadow_map", "shadow", "ssdo", "bounce"] {
                 g.leave_out(name, "mode=ssao: equation 1 has no shadow, DO or bounce term");
             }
-            let samples = sample_directions(g, settings);
-            let raw = ssao::add(g, &gb, samples);
-            let occlusion = if blur {
-                blur::add(g, "blur_ssao", &[raw], &[ImageName::SSAO_BLURRED], gb.normal)[0]
-            } else {
-                g.leave_out("blur_ssao", "blur=off");
-                raw
-            };
+            let occlusion = ambient_occlusion(g, &gb, settings);
             let light = lighting::add(g, &gb, LightingVariant::PbrOnly);
             let lpbr = light.lpbr.expect("the PBR lighting pass writes lpbr");
             accumulate::add(g, AccumulateInputs::Ssao { occlusion, lpbr }, gb.view_depth)
@@ -202,14 +208,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             }
             // The same shadow maps as SSDO mode (their DO correction without depth peeling).
             let shadow = shadows(g, &gb, settings, shadowed_lights, None);
-            let samples = sample_directions(g, settings);
-            let raw = ssao::add(g, &gb, samples);
-            let occlusion = if blur {
-                blur::add(g, "blur_ssao", &[raw], &[ImageName::SSAO_BLURRED], gb.normal)[0]
-            } else {
-                g.leave_out("blur_ssao", "blur=off");
-                raw
-            };
+            let occlusion = ambient_occlusion(g, &gb, settings);
             let light = lighting::add(g, &gb, LightingVariant::SkyApart { shadow });
             let inputs = AccumulateInputs::Ao {
                 occlusion,

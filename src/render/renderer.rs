@@ -13,11 +13,11 @@ use gpu_allocator::MemoryLocation;
 
 use super::frame::{BuildBase, ExternalTarget, Frame, FrameStamps, FrameTimings, ImagePool};
 use super::geometry::GpuScene;
-use super::graph::FramePlan;
+use super::graph::{FrameGraph, FramePlan};
 use super::names::ImageName;
 use super::passes::{ExternalImage, RecordCtx};
 use super::pipelines::PipelineStore;
-use super::plan::{build_graph, plan_for_scene, FrameExtension, GraphOptions};
+use super::plan::{build_graph, FrameExtension, GraphOptions};
 use super::scene_gpu::{scene_depth_range, sky_sample_lod, upload_sky, SceneOnGpu};
 use super::uniforms::{self, FrameUniforms};
 use crate::error::{Error, Result};
@@ -194,7 +194,8 @@ impl Renderer {
             store: PipelineStore::default(),
             pool: ImagePool::default(),
         };
-        let frame = Self::compile(&device, &scene_gpu, &mut shared, settings, &options, width, height)?;
+        let graph = Self::graph(&scene_gpu, settings, &options)?;
+        let frame = Self::compile(&device, &scene_gpu, &mut shared, graph, settings, width, height)?;
         let renderer = Renderer {
             camera: scene.camera,
             device,
@@ -213,19 +214,24 @@ impl Renderer {
         Ok(renderer)
     }
 
-    /// Builds the frame graph of `settings` and compiles it, reusing the pool's images.
+    /// The frame graph of `settings` (which lights get shadow maps, the present pass and
+    /// the extension as the options say). No GPU work: a bad setting fails here.
+    fn graph(scene: &SceneOnGpu, settings: &Settings, options: &RendererOptions) -> Result<FrameGraph> {
+        let shadowed = uniforms::shadowed_lights(&scene.info, settings).len();
+        let graph_options = GraphOptions { present: options.present, extension: options.extension.clone() };
+        build_graph(settings, shadowed, &graph_options)
+    }
+
+    /// Compiles `graph`, taking back from the pool the images that fit.
     fn compile(
         device: &Arc<Device>,
         scene: &SceneOnGpu,
         shared: &mut FrameShared,
+        graph: FrameGraph,
         settings: &Settings,
-        options: &RendererOptions,
         width: u32,
         height: u32,
     ) -> Result<Frame> {
-        let shadowed = uniforms::shadowed_lights(&scene.info, settings).len();
-        let graph_options = GraphOptions { present: options.present, extension: options.extension.clone() };
-        let graph = build_graph(settings, shadowed, &graph_options)?;
         let base = BuildBase {
             device,
             frame_layout: &shared.frame_layout,
@@ -241,57 +247,32 @@ impl Renderer {
     /// Replaces the frame by one for `settings` at `width`×`height`: the old frame's
     /// images go back to the pool first, so that the new one reuses what fits.
     fn rebuild(&mut self, settings: &Settings, width: u32, height: u32) -> Result<()> {
-        self.wait_all()?;
         // The graph is built before anything is released: a bad setting leaves the
         // renderer as it was.
-        let shadowed = uniforms::shadowed_lights(&self.scene.info, settings).len();
-        let graph_options = GraphOptions { present: self.options.present, extension: self.options.extension.clone() };
-        build_graph(settings, shadowed, &graph_options)?;
-        let placeholder = Self::compile_empty(&self.device, &self.scene, &mut self.shared, width, height)?;
-        let old = std::mem::replace(&mut self.frame, placeholder);
-        old.release(&mut self.shared.pool);
-        match Self::compile(&self.device, &self.scene, &mut self.shared, settings, &self.options, width, height) {
+        let graph = Self::graph(&self.scene, settings, &self.options)?;
+        self.wait_all()?;
+        self.frame.release(&mut self.shared.pool);
+        match Self::compile(&self.device, &self.scene, &mut self.shared, graph, settings, width, height) {
             Ok(frame) => {
                 self.frame = frame;
                 Ok(())
             }
             Err(e) => {
-                // Put the last working frame back (its images were freed with the
-                // pool's leftovers), so that the renderer stays usable.
+                // Put the last working configuration back (its images were freed with
+                // the pool's leftovers), so that the renderer stays usable.
+                let graph = Self::graph(&self.scene, &self.settings, &self.options)?;
                 self.frame = Self::compile(
                     &self.device,
                     &self.scene,
                     &mut self.shared,
+                    graph,
                     &self.settings,
-                    &self.options,
                     self.width,
                     self.height,
                 )?;
                 Err(e)
             }
         }
-    }
-
-    /// A frame without passes or images (held while the real one is rebuilt).
-    fn compile_empty(
-        device: &Arc<Device>,
-        scene: &SceneOnGpu,
-        shared: &mut FrameShared,
-        width: u32,
-        height: u32,
-    ) -> Result<Frame> {
-        let base = BuildBase {
-            device,
-            frame_layout: &shared.frame_layout,
-            nearest: &shared.nearest,
-            settings: &scene.info.settings,
-            scene: &scene.info,
-            geometry: &scene.geometry,
-            store: &shared.store,
-        };
-        // Nothing to allocate: the pool keeps its images for the real build.
-        let mut keep = ImagePool::default();
-        Frame::compile(super::graph::FrameGraph::new(), &base, &mut keep, width, height)
     }
 
     /// Points every frame-in-flight's set 0 at its uniforms and the sky.
@@ -330,8 +311,9 @@ impl Renderer {
             Invalidation::Frame => {}
         }
         check_samples(&self.device, settings)?;
-        // Plan first, so that a bad output name leaves the renderer as it was.
-        plan_for_scene(&self.scene.info, settings)?;
+        settings.lights.check(self.scene.info.lights.len()).map_err(Error::Settings)?;
+        // rebuild builds the graph before it releases anything: a bad output name leaves
+        // the renderer as it was.
         self.rebuild(settings, self.width, self.height)?;
         self.settings = settings.clone();
         Ok(())

@@ -16,17 +16,7 @@ pub fn load_bare_obj(files: &Files, path: &Path) -> Result<Scene> {
     let mut materials = Vec::new();
     let mut textures = Vec::new();
     let parts = load_obj(files, path, &ObjOptions::default(), &mut materials, &mut textures)?;
-    let meshes: Vec<Mesh> = parts
-        .into_iter()
-        .map(|p| Mesh {
-            name: p.name,
-            vertices: p.vertices,
-            indices: p.indices,
-            material: p.material,
-            transform: Mat4::IDENTITY,
-            main: true,
-        })
-        .collect();
+    let meshes: Vec<Mesh> = parts.into_iter().map(|p| p.into_mesh(Mat4::IDENTITY, true)).collect();
     let mut scene = bare_scene(path, meshes, materials, textures);
     scene.camera = framing_camera(scene.bounds());
     scene.lights.push(key_light(scene.bounds()));
@@ -40,18 +30,7 @@ pub fn load_bare_gltf(files: &Files, path: &Path) -> Result<Scene> {
     let mut materials = Vec::new();
     let mut textures = Vec::new();
     let content = load_gltf(files, path, &GltfOptions::default(), &mut materials, &mut textures)?;
-    let meshes: Vec<Mesh> = content
-        .parts
-        .into_iter()
-        .map(|p| Mesh {
-            name: p.name,
-            vertices: p.vertices,
-            indices: p.indices,
-            material: p.material,
-            transform: p.transform,
-            main: true,
-        })
-        .collect();
+    let meshes: Vec<Mesh> = content.parts.into_iter().map(|p| p.into_mesh(Mat4::IDENTITY, true)).collect();
     let mut scene = bare_scene(path, meshes, materials, textures);
     let bounds = scene.bounds();
     scene.camera = match &content.camera {

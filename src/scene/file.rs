@@ -321,7 +321,7 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
             Error::Io { .. } => Error::input(path, at(span.clone()), format!("{label}: {e}")),
             other => other,
         };
-        let meshes: Vec<Mesh> = match (&m.obj, &m.gltf) {
+        let parts: Vec<super::ModelPart> = match (&m.obj, &m.gltf) {
             (Some(obj), None) => {
                 let options = ObjOptions {
                     exclude: m.exclude.clone(),
@@ -333,16 +333,6 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
                 let obj_path = files.resolve(path, obj);
                 load_obj(files, &obj_path, &options, &mut scene.materials, &mut scene.textures)
                     .map_err(|e| at_entry("obj", e))?
-                    .into_iter()
-                    .map(|p| Mesh {
-                        name: p.name,
-                        vertices: p.vertices,
-                        indices: p.indices,
-                        material: p.material,
-                        transform,
-                        main: m.main,
-                    })
-                    .collect()
             }
             (None, Some(gltf)) => {
                 let options = GltfOptions {
@@ -358,16 +348,6 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
                 load_gltf(files, &gltf_path, &options, &mut scene.materials, &mut scene.textures)
                     .map_err(|e| at_entry("gltf", e))?
                     .parts
-                    .into_iter()
-                    .map(|p| Mesh {
-                        name: p.name,
-                        vertices: p.vertices,
-                        indices: p.indices,
-                        material: p.material,
-                        transform: transform * p.transform,
-                        main: m.main,
-                    })
-                    .collect()
             }
             _ => {
                 return Err(Error::input(
@@ -377,7 +357,7 @@ pub fn parse_scene(files: &Files, text: &str, path: &Path) -> Result<Scene> {
                 ))
             }
         };
-        scene.meshes.extend(meshes);
+        scene.meshes.extend(parts.into_iter().map(|p| p.into_mesh(transform, m.main)));
     }
 
     for entry in file.sphere {

@@ -26,7 +26,7 @@ use gltf::khr_lights_punctual::Kind;
 
 use super::gltf_read::{load_buffers, Reader};
 use super::obj::MaterialOverride;
-use super::{Camera, Files, Material, PointLight, Texture, Vertex, MAX_LIGHTS, MAX_SHADOWED_LIGHTS};
+use super::{Camera, Files, Material, ModelPart, PointLight, Texture, MAX_LIGHTS, MAX_SHADOWED_LIGHTS};
 use crate::error::{Error, Result};
 
 /// Extensions whose presence in `extensionsRequired` the loader honours.
@@ -45,16 +45,6 @@ pub struct GltfOptions {
     pub recompute_normals: bool,
     /// Where the overrides come from (the scene file and line), for warnings.
     pub override_origin: String,
-}
-
-/// One primitive of the file, in its node's place.
-pub struct GltfPart {
-    pub name: String,
-    pub vertices: Vec<Vertex>,
-    pub indices: Vec<u32>,
-    pub material: usize,
-    /// The node's world transform.
-    pub transform: Mat4,
 }
 
 /// A perspective camera of the file. `far` is None where the file gives an infinite one.
@@ -90,7 +80,8 @@ impl GltfCamera {
 
 /// Everything a glTF file holds that the renderer uses.
 pub struct GltfContent {
-    pub parts: Vec<GltfPart>,
+    /// The primitives, each in its node's place.
+    pub parts: Vec<ModelPart>,
     pub camera: Option<GltfCamera>,
     pub lights: Vec<PointLight>,
 }
@@ -204,7 +195,7 @@ pub fn load_gltf(
                         materials.len() - 1
                     }
                 };
-                parts.push(GltfPart { name, vertices, indices, material, transform: world });
+                parts.push(ModelPart { name, vertices, indices, material, transform: world });
             }
         }
         if let (None, Some(cam)) = (&camera, node.camera()) {

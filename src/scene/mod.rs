@@ -75,6 +75,31 @@ pub fn roughness_from_shininess(ns: f32) -> f32 {
     (2.0 / (ns.max(0.0) + 2.0)).sqrt().clamp(0.02, 1.0)
 }
 
+/// One object of a model file (an OBJ object, a glTF primitive): its geometry, its
+/// material (an index into the scene's) and its place in the file (identity for OBJ, the
+/// node's world transform for glTF).
+pub struct ModelPart {
+    pub name: String,
+    pub vertices: Vec<Vertex>,
+    pub indices: Vec<u32>,
+    pub material: usize,
+    pub transform: Mat4,
+}
+
+impl ModelPart {
+    /// The part as a scene mesh, the file placed by `placement`.
+    pub fn into_mesh(self, placement: Mat4, main: bool) -> Mesh {
+        Mesh {
+            name: self.name,
+            vertices: self.vertices,
+            indices: self.indices,
+            material: self.material,
+            transform: placement * self.transform,
+            main,
+        }
+    }
+}
+
 /// A triangle mesh with one material, placed by `transform`.
 #[derive(Clone, Debug)]
 pub struct Mesh {

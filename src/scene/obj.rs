@@ -6,9 +6,9 @@ use std::collections::BTreeMap;
 use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 
-use super::{fill_missing_normals, roughness_from_shininess, Files, Material, Texture, Vertex};
+use super::{fill_missing_normals, roughness_from_shininess, Files, Material, ModelPart, Texture, Vertex};
 use crate::error::{Error, Result};
 
 /// Changes to a material's MTL values, from the scene file.
@@ -56,14 +56,6 @@ pub struct ObjOptions {
     pub recompute_normals: bool,
     /// Where the overrides come from (the scene file and line), for warnings.
     pub override_origin: String,
-}
-
-/// One object of the file: its name, geometry and index into the scene's materials.
-pub struct ObjPart {
-    pub name: String,
-    pub vertices: Vec<Vertex>,
-    pub indices: Vec<u32>,
-    pub material: usize,
 }
 
 /// What the line check learned: where each `mtllib` is.
@@ -217,7 +209,7 @@ pub fn load_obj(
     options: &ObjOptions,
     materials: &mut Vec<Material>,
     textures: &mut Vec<Texture>,
-) -> Result<Vec<ObjPart>> {
+) -> Result<Vec<ModelPart>> {
     let bytes = files.read(path)?;
     let scan = scan_obj(path, &bytes)?;
 
@@ -334,11 +326,12 @@ pub fn load_obj(
         fill_missing_normals(&mut vertices, &mesh.indices, !options.recompute_normals);
         let material =
             mesh.material_id.filter(|id| *id < obj_materials.len()).map(|id| base + id).unwrap_or(default_index);
-        parts.push(ObjPart {
+        parts.push(ModelPart {
             name: if model.name.is_empty() { path.display().to_string() } else { model.name },
             vertices,
             indices: mesh.indices,
             material,
+            transform: Mat4::IDENTITY,
         });
     }
     if parts.is_empty() {
