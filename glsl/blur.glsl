@@ -45,7 +45,6 @@ void main() {
     vec3 n0 = g0.xyz;
     ivec2 step = blur.step_radius.xy;
     int radius = blur.step_radius.z;
-    ivec2 size = ivec2(frame.viewport_size);
     // sigma is relative to depth, so the tolerance scales with distance; the floor keeps
     // the division finite for any depth the G-buffer can hold.
     float inv_sigma = 1.0 / max(blur.weights.x * d0, 1e-20);
@@ -57,7 +56,8 @@ void main() {
     for (int k = -radius; k <= radius; ++k) {
         if (k == 0) continue;
         ivec2 q = px + step * k;
-        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;
+        // Only the visible part holds the blurred buffer (the guard band is G-buffer only).
+        if (!is_visible_pixel(q)) continue;
         vec4 g = texelFetch(normals, q, 0);
         float d = depth_of(g);
         if (d <= 0.0) continue;

@@ -27,7 +27,8 @@ layout(constant_id = 8) const int DIRECTION_STEPS = 1;
 layout(set = 1, binding = 3) uniform sampler2D sender_radiance;
 layout(set = 1, binding = 4) uniform usampler2D occluder_mask;
 layout(set = 1, binding = 5) uniform sampler2DArray sample_directions;
-layout(set = 1, binding = 6) uniform sampler2D backface_depth;
+// The occluder test's depths (as the DO pass reads them).
+layout(set = 1, binding = 6) uniform sampler2D depth_pyramid;
 layout(set = 1, binding = 7) uniform sampler2D sender_diffuse;
 
 layout(location = 0) out vec4 out_lind;
@@ -38,6 +39,9 @@ vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float rad
     // not send indirect light (the per-object bounce flag), zero the background.
     vec4 sender_n = texelFetch(normals, sender_px, 0);
     if (!sends_indirect(sender_n)) return vec3(0.0);
+    // A sender in the guard band occludes (DO found it) but its L_dir is unknown: the DO
+    // pass runs on the visible part only.
+    if (!is_visible_pixel(sender_px)) return vec3(0.0);
     float sender_depth = depth_of(sender_n);
     vec3 sender = view_position(pixel_uv(sender_px), sender_depth);
     vec3 to_sender = sender - p;
@@ -93,14 +97,14 @@ void main() {
             vec3 offset = frame_n * s.xyz;
             ivec2 sender_px;
             if (DIRECTION_STEPS > 1) {
-                // The sender is the point that found the occluder, in the DO pass's
-                // order: the sample point, then the points k/K of the way from P. The
-                // occluder test gives its pixel (on screen by construction).
-                if (!sample_occluded(view_depth, backface_depth, p + offset * radius, sender_px)) {
-                    for (int k = 1; k < DIRECTION_STEPS; ++k) {
-                        vec3 step_point = p + offset * (radius * float(k) / float(DIRECTION_STEPS));
-                        if (sample_occluded(view_depth, backface_depth, step_point, sender_px)) break;
-                    }
+                // The sender is the nearest of the direction's K points that is
+                // occluded (the DO pass's points, glsl/ssdo.glsl): the first surface
+                // along the direction. The occluder test gives its pixel (on screen by
+                // construction); the last point's pixel stands in should the test,
+                // repeated, disagree with the mask.
+                vec3 w = offset / s.w;
+                    for (int k = 0; k < DIRECTION_STEPS; ++k) {
+                    if (sample_occluded_far(depth_pyramid, px, p + w * (radius * direction_point(k, DIRECTION_STEPS, s.w)), sender_px)) break;
                 }
             } else {
                 // One point per direction: DO found the occluder at the sample point,
@@ -116,7 +120,7 @@ void main() {
     for (int i = 64; i < count; ++i) {
         vec4 s = texelFetch(sample_directions, ivec3(tile_px, i), 0);
         ivec2 sender_px;
-        if (sample_occluded(view_depth, backface_depth, p + frame_n * s.xyz * radius, sender_px)) {
+        if (sample_occluded_far(depth_pyramid, px, p + frame_n * s.xyz * radius, sender_px)) {
             sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle);
         }
     }

@@ -2,6 +2,9 @@
 // Display pass: maps the frame, or any intermediate buffer (the report's test
 // rendering), to the sRGB image that is shown or saved. The attachment is sRGB, so
 // radiance is written linear; visualisations already in display space are linearised.
+// The picture is the visible part of the frame: the shown buffer is read past the guard
+// band.
+#include "frame.glsl"
 #include "color.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2D shown;
@@ -14,7 +17,7 @@ layout(push_constant) uniform DisplayPush {
 layout(location = 0) out vec4 out_color;
 
 void main() {
-    ivec2 px = ivec2(gl_FragCoord.xy);
+    ivec2 px = ivec2(gl_FragCoord.xy) + frame.guard_band;
     vec4 t = texelFetch(shown, px, 0);
     vec3 c;
     int mode = display.mode.x;

@@ -34,7 +34,8 @@ layout(constant_id = 9) const bool MORE_THAN_FOUR_LIGHTS = false;
 layout(set = 1, binding = 0) uniform sampler2D view_depth;
 layout(set = 1, binding = 1) uniform sampler2D normals;
 layout(set = 1, binding = 2) uniform sampler2D albedo;
-layout(set = 1, binding = 3) uniform sampler2D backface_depth;
+// Front and back depth of the occluder test, with its far-field levels.
+layout(set = 1, binding = 3) uniform sampler2D depth_pyramid;
 layout(set = 1, binding = 4) uniform sampler2DArray sample_directions;
 layout(set = 1, binding = 5) uniform sampler2D shadow_factors;
 
@@ -117,17 +118,24 @@ void main() {
         vec3 w = offset * inv_lambda;
         float cos_theta = max(s.z * inv_lambda, 0.0);
         ivec2 hit;
-        // Multiple sampling along the direction (report 1.2.2, fig. 5 right): the
-        // points at k/K of the step catch an occluder between P and the sample point
-        // that the sample point alone misses (case B).
-        // The sample point itself (k = K) first; the points nearer P only where it is
-        // visible. The loop is absent when K = 1: on lavapipe even a one-pass loop with a
-        // break costs a quarter of the pass.
-        float v = sample_occluded(view_depth, backface_depth, p + offset * radius, hit) ? 0.0 : 1.0;
-        if (DIRECTION_STEPS > 1) {
-            for (int k = 1; k < DIRECTION_STEPS; ++k) {
-                if (v == 0.0) break;
-                if (sample_occluded(view_depth, backface_depth, p + offset * (radius * float(k) / float(DIRECTION_STEPS)), hit)) v = 0.0;
+        // One point per direction (the report): the sample point at lambda_i r_max. The
+        // loop is absent when K = 1: on lavapipe even a one-pass loop with a break costs
+        // a quarter of the pass.
+        // Multiple sampling along the direction (report 1.2.2, fig. 5 right), K > 1:
+        // the direction is blocked if any of K points stratified over [0, r_max] along
+        // it is, at (k + lambda_i) r_max / K (lambda_i jitters them per sample and
+        // pixel). The report's K points between P and the sample point cover only
+        // lambda_i r_max of the direction: with a room-scale r_max, a direction blocked
+        // beyond its sample point (a ceiling above the floor) looked open.
+        float v = 1.0;
+        if (DIRECTION_STEPS == 1) {
+            if (sample_occluded_far(depth_pyramid, px, p + offset * radius, hit)) v = 0.0;
+        } else {
+            for (int k = 0; k < DIRECTION_STEPS; ++k) {
+                if (sample_occluded_far(depth_pyramid, px, p + w * (radius * direction_point(k, DIRECTION_STEPS, s.w)), hit)) {
+                    v = 0.0;
+                    break;
+                }
             }
         }
         visible += v;

@@ -93,7 +93,9 @@ pub enum BounceSource {
 }
 
 /// Every setting of the renderer. `Default` is the report's configuration with the
-/// deficiencies of its conclusion fixed.
+/// deficiencies of its conclusion fixed, and what measured best against the path
+/// tracer for its cost (README, "Defaults"): 2×4 directions with 8 points each over a
+/// radius from the scene (far-field taps from the depth pyramid), a guard band of 0.1.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
     pub mode: Mode,
@@ -101,8 +103,9 @@ pub struct Settings {
     pub samples_phi: u32,
     /// samplingTheta: strata in azimuth.
     pub samples_theta: u32,
-    /// r_max: the sampling radius in scene units (SSAO's r_far too).
-    pub radius: f32,
+    /// r_max: the sampling radius in scene units (SSAO's r_far too); `None` derives it
+    /// from the scene's bounds and the camera ([`crate::scene::auto_radius`]).
+    pub radius: Option<f32>,
     /// Geometry-aware blur of L_dir / AO (and of L_ind and shadows).
     pub blur: bool,
     /// The direct term is L_dir + L_specular (equation 2); off: the unoccluded L_pbr
@@ -125,6 +128,12 @@ pub struct Settings {
     /// Points tested along each DO direction (report §1.2.2, multiple sampling): 1 is
     /// the sample point alone.
     pub direction_steps: u32,
+    /// Distant taps of the occluder test read coarse levels of a depth pyramid
+    /// (Scalable Ambient Obscurance); off: every tap at full resolution.
+    pub far_field: bool,
+    /// The G-buffer's margin beyond the visible image on each side, as a fraction of
+    /// the image height: occluders just outside the view are found.
+    pub guard_band: f32,
     /// Scale of linear radiance before sRGB encoding.
     pub exposure: f32,
     /// Half-width in pixels of the geometry-aware blur.
@@ -163,9 +172,9 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             mode: Mode::Ssdo,
-            samples_phi: 4,
+            samples_phi: 2,
             samples_theta: 4,
-            radius: 0.5,
+            radius: None,
             blur: true,
             directional_occlusion: true,
             bounce: true,
@@ -175,7 +184,9 @@ impl Default for Settings {
             seed: 1,
             tile: 4,
             backface: true,
-            direction_steps: 1,
+            direction_steps: 8,
+            far_field: true,
+            guard_band: 0.1,
             exposure: 1.0,
             blur_radius: 4,
             blur_depth_sigma: 0.05,
@@ -199,7 +210,7 @@ impl Default for Settings {
 pub const KNOWN: &[(&str, &str)] = &[
     ("mode", "ssdo | ssao | ao | pbr (ao: AO on the sky term, lights through shadow maps)"),
     ("samples", "PHIxTHETA, e.g. 4x4 (N = PHI*THETA directions)"),
-    ("radius", "sampling radius r_max in scene units (> 0)"),
+    ("radius", "sampling radius r_max in scene units (> 0), or auto: the view's height at the target, at most the scene's diagonal"),
     ("blur", "on | off: geometry-aware blur"),
     ("directional_occlusion", "on | off: direct light with DO (equation 2), or unoccluded L_pbr"),
     ("bounce", "on | off: indirect bounce (equation 3)"),
@@ -210,6 +221,8 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("tile", "side M of the interleaved MxM sample pattern (1..=16)"),
     ("backface", "on | off: depth peeling with back-face depth"),
     ("direction_steps", "points tested along each DO direction, multiple sampling of report 1.2.2 (1..=8)"),
+    ("guard_band", "G-buffer margin beyond the view on each side, fraction of the height (0..=0.5)"),
+    ("far_field", "on | off: distant occluder taps read a depth mip pyramid (SAO); off: all at full resolution"),
     ("exposure", "scale of radiance before sRGB encoding (> 0)"),
     ("blur_radius", "blur half-width in pixels (0..=16)"),
     ("blur_depth_sigma", "relative depth tolerance of the blur (> 0)"),
@@ -326,7 +339,10 @@ impl Settings {
             "samples" => (self.samples_phi, self.samples_theta) = parse_samples(value)?,
             // Radii below 1e-6 vanish against depth precision; above 1e6 every sample
             // leaves the frustum. Both ends still render (issue: extreme cases).
-            "radius" => self.radius = parse_f32(key, value, 1e-6, 1e6)?,
+            "radius" => {
+                self.radius =
+                    if value.trim() == "auto" { None } else { Some(parse_f32(key, value, 1e-6, 1e6)?) }
+            }
             "blur" => self.blur = parse_bool(key, value)?,
             "directional_occlusion" => self.directional_occlusion = parse_bool(key, value)?,
             "bounce" => self.bounce = parse_bool(key, value)?,
@@ -358,6 +374,8 @@ impl Settings {
             "tile" => self.tile = parse_u32(key, value, 1, 16)?,
             "backface" => self.backface = parse_bool(key, value)?,
             "direction_steps" => self.direction_steps = parse_u32(key, value, 1, 8)?,
+            "far_field" => self.far_field = parse_bool(key, value)?,
+            "guard_band" => self.guard_band = parse_f32(key, value, 0.0, 0.5)?,
             "exposure" => self.exposure = parse_f32(key, value, 1e-6, 1e6)?,
             "blur_radius" => self.blur_radius = parse_u32(key, value, 0, 16)?,
             "blur_depth_sigma" => self.blur_depth_sigma = parse_f32(key, value, 1e-6, 1e6)?,
@@ -422,7 +440,7 @@ impl Settings {
         Some(match key {
             "mode" => self.mode.name().into(),
             "samples" => format!("{}x{}", self.samples_phi, self.samples_theta),
-            "radius" => self.radius.to_string(),
+            "radius" => self.radius.map_or_else(|| "auto".to_string(), |r| r.to_string()),
             "blur" => onoff(self.blur),
             "directional_occlusion" => onoff(self.directional_occlusion),
             "bounce" => onoff(self.bounce),
@@ -437,6 +455,8 @@ impl Settings {
             "tile" => self.tile.to_string(),
             "backface" => onoff(self.backface),
             "direction_steps" => self.direction_steps.to_string(),
+            "far_field" => onoff(self.far_field),
+            "guard_band" => self.guard_band.to_string(),
             "exposure" => self.exposure.to_string(),
             "blur_radius" => self.blur_radius.to_string(),
             "blur_depth_sigma" => self.blur_depth_sigma.to_string(),

@@ -371,8 +371,8 @@ fn a_shadow_mapped_light_is_not_darkened_by_do() {
 
 /// The bounce's patch area follows r_max (A_s = π r_max² / N, issue 12): on the Cornell
 /// box the mean L_ind rises with the radius towards the path tracer's one-bounce light
-/// (depth-3 minus depth-2 references, mean luminance 0.0665) without exceeding it; with
-/// the report's fixed A_s it stays near zero.
+/// (depth-3 minus depth-2 references, mean luminance 0.0665) without exceeding it, and
+/// reaches half of it at room scale; with the report's fixed A_s it stays near zero.
 #[test]
 fn the_bounce_grows_with_the_radius_towards_the_path_tracers() {
     let device = device();
@@ -396,6 +396,6 @@ fn the_bounce_grows_with_the_radius_towards_the_path_tracers() {
         assert!(m < reference, "the bounce should not exceed the path tracer's one-bounce light ({m})");
         last = m;
     }
-    assert!(last > 0.2 * reference, "at room scale the bounce reaches a fifth of the path tracer's ({last})");
+    assert!(last > 0.5 * reference, "at room scale the bounce reaches half the path tracer's ({last})");
     assert_clean(&device);
 }

@@ -255,3 +255,48 @@ fn ao_mode_occludes_the_sky_only_and_shadows_the_lights_like_ssdo() {
     assert!(darker > (w * h / 50) as usize, "AO darkens the creases ({darker} pixels)");
     assert_clean(&device);
 }
+
+/// The guard band (issue 12): the G-buffer covers a margin beyond the view, so that the
+/// floor at the left border finds the wall standing just outside it
+/// (tests/scenes/guard_band.toml). Without the band those samples leave the frustum and
+/// count as open sky (report §2.2.3). The right border, with nothing beyond it, keeps
+/// its visibility; the band changes nothing visible but the border's occlusion.
+#[test]
+fn the_guard_band_finds_an_occluder_just_outside_the_view() {
+    let device = device();
+    let scene = Scene::load(&asset("tests/scenes/guard_band.toml")).unwrap();
+    let (w, h) = (320, 180);
+    let visibility = |guard: &str| {
+        let s = settings(&scene, &["blur=off", &format!("guard_band={guard}")]);
+        let mut r = rendered(&device, &scene, &s, w, h);
+        let pos = world_positions(&mut r);
+        let ratio = r.read_target(ImageName::DO_RATIO).unwrap();
+        assert!(ratio.all_finite());
+        (pos, ratio)
+    };
+    let (pos, without) = visibility("0");
+    let (pos_with, with) = visibility("0.1");
+    assert_eq!(pos, pos_with, "the band leaves the visible G-buffer as it was");
+    let strip = |left: bool| -> Vec<bool> {
+        (0..(w * h) as usize)
+            .map(|i| {
+                let x = i as u32 % w;
+                let border = if left { x < 8 } else { x >= w - 8 };
+                // The floor near the wall's foot (z 0..1.5), away from the wall itself.
+                border && pos[i].is_some_and(|p| p.y < 0.01 && p.z > -0.5 && p.z < 1.5)
+            })
+            .collect()
+    };
+    let (left, right) = (strip(true), strip(false));
+    assert!(count(&left) > 50 && count(&right) > 50, "{} {}", count(&left), count(&right));
+    let mean = |px: &ssdo::render::readback::TargetPixels, m: &[bool]| mean_over(px, m, |t| t[3]);
+    let (left_without, left_with) = (mean(&without, &left), mean(&with, &left));
+    let (right_without, right_with) = (mean(&without, &right), mean(&with, &right));
+    println!(
+        "DO visibility at the left border {left_without:.3} -> {left_with:.3} with the band; \
+         right border {right_without:.3} -> {right_with:.3}"
+    );
+    assert!(left_with < left_without - 0.05, "the wall beyond the border should occlude: {left_without} -> {left_with}");
+    assert!((right_with - right_without).abs() < 0.02, "nothing beyond the right border: {right_without} -> {right_with}");
+    assert_clean(&device);
+}

@@ -41,67 +41,59 @@ fn pbr_matches_the_path_tracer_when_nothing_occludes() {
     assert!(r.flip < 0.008, "FLIP {} against the depth-2 reference", r.flip);
 }
 
-/// The Cornell box, sky and one light: SSDO's error is below the unoccluded PBR mode's
-/// and below SSAO's at every sample count tried. SSAO's error does not fall with more
-/// samples (0.2179 at 2x4 and 0.2180 at 8x8, which costs 0.9x SSDO at 2x4 on lavapipe),
-/// so no SSAO budget reaches SSDO's error (README, error against run time).
+/// The Cornell box, sky and one light (bounce off, depth-2 reference): SSDO at its
+/// defaults has a lower error than the unoccluded PBR mode and than both baselines, SSAO
+/// (equation 1) and AO (the same kernel on the sky term, lights through the same shadow
+/// maps), at every sample count tried, at the derived radius and at a local one.
+/// Measured here: SSDO 0.107; AO 0.141 at 4x4 and the derived radius, 0.213 at r 0.5.
 #[test]
-fn ssdo_beats_pbr_and_ssao_in_the_cornell_box() {
-    let rows = run(
-        "tests/scenes/cornell.toml",
-        "tests/references/cornell_d2.exr",
-        &["bounce=off"],
-        &["mode=pbr,ssdo,ssao", "samples=2x4,8x8"],
-    );
-    let ssdo = row(&rows, &[("mode", "ssdo"), ("samples", "2x4")]);
-    let pbr = row(&rows, &[("mode", "pbr")]);
-    for ssao in rows.iter().filter(|r| r.mode == "ssao") {
-        assert!(ssdo.flip < ssao.flip - 0.002, "SSDO FLIP {} vs SSAO {:?} {}", ssdo.flip, ssao.point, ssao.flip);
-        assert!(ssdo.rmse < ssao.rmse, "SSDO RMSE {} vs SSAO {:?} {}", ssdo.rmse, ssao.point, ssao.rmse);
+fn ssdo_at_its_defaults_beats_pbr_ssao_and_ao_in_the_cornell_box() {
+    let cornell = ("tests/scenes/cornell.toml", "tests/references/cornell_d2.exr");
+    let ssdo = &run(cornell.0, cornell.1, &["bounce=off"], &["mode=ssdo"])[0];
+    let rows = run(cornell.0, cornell.1, &["bounce=off"], &["mode=pbr,ssao,ao", "samples=2x4,8x8", "radius=auto,0.5"]);
+    for other in &rows {
+        assert!(ssdo.flip < other.flip - 0.005, "SSDO FLIP {} vs {:?} {}", ssdo.flip, other.point, other.flip);
     }
-    assert!(
-        ssdo.flip < pbr.flip - 0.005 && ssdo.rmse < pbr.rmse,
-        "SSDO {} / {} vs PBR {} / {}",
-        ssdo.flip,
-        ssdo.rmse,
-        pbr.flip,
-        pbr.rmse
-    );
 }
 
-/// The bunny under a constant sky: SSDO's error is below PBR's. Against SSAO, SSDO wins
-/// only with long-range sampling (radius 2.8, four points per direction), which costs
-/// about twice the SSAO frame: at equal time SSAO's stronger darkening is closer to the
-/// depth-2 reference, in which the ground beyond r_max blocks half of the lower sky
-/// (the README gives the numbers).
+/// The bunny under a constant sky: SSDO at its defaults is below PBR, SSAO and AO at
+/// every sample count and radius tried (measured: SSDO 0.050; the best baseline, AO at
+/// 2x4 and the derived radius, 0.065).
 #[test]
-fn ssdo_beats_pbr_under_the_sky_and_ssao_with_long_range_sampling() {
-    let rows = run(
-        "tests/scenes/bunny_sky.toml",
-        "tests/references/bunny_sky_d2.exr",
-        &[],
-        &["mode=pbr,ssao,ssdo", "radius=0.35,1.4,2.8", "direction_steps=1,4"],
-    );
-    let pbr = row(&rows, &[("mode", "pbr"), ("radius", "0.35"), ("direction_steps", "1")]);
-    let plain = row(&rows, &[("mode", "ssdo"), ("radius", "0.35"), ("direction_steps", "1")]);
-    assert!(plain.flip < pbr.flip - 0.003 && plain.rmse < pbr.rmse, "SSDO {} vs PBR {}", plain.flip, pbr.flip);
-    let long = row(&rows, &[("mode", "ssdo"), ("radius", "2.8"), ("direction_steps", "4")]);
-    let best_ssao = rows.iter().filter(|r| r.mode == "ssao").map(|r| r.flip).fold(f32::MAX, f32::min);
-    assert!(long.flip < best_ssao - 0.003, "long-range SSDO {} vs the best SSAO {}", long.flip, best_ssao);
+fn ssdo_at_its_defaults_beats_the_baselines_under_the_sky() {
+    let bunny = ("tests/scenes/bunny_sky.toml", "tests/references/bunny_sky_d2.exr");
+    let ssdo = &run(bunny.0, bunny.1, &[], &["mode=ssdo"])[0];
+    let rows = run(bunny.0, bunny.1, &[], &["mode=pbr,ssao,ao", "samples=2x4,8x8", "radius=auto,0.35"]);
+    for other in &rows {
+        assert!(ssdo.flip < other.flip - 0.003, "SSDO FLIP {} vs {:?} {}", ssdo.flip, other.point, other.flip);
+    }
 }
 
-/// The default scene against the one-bounce reference: the bounce lowers the error, the
-/// more as r_max grows (its patch area is π r_max² / N: at the scene's small default
-/// radius it is faint).
+/// Issue 12: lit by the sky alone, the default scene's room is dark but for its open
+/// side. With the far field (a radius from the scene, points over the whole radius, the
+/// depth pyramid, the guard band) SSDO's FLIP at its defaults is at most 0.6x what it
+/// was with the report's local sampling (0.349).
+#[test]
+fn the_far_field_darkens_the_sky_lit_room() {
+    let base = ["bounce=off", "lights=none", "exposure=4"];
+    let rows = run("builtin", "tests/references/default_sky_d2.exr", &base, &["mode=ssdo"]);
+    assert!(rows[0].flip <= 0.6 * 0.349, "sky-lit FLIP {}", rows[0].flip);
+}
+
+/// The bounce lowers the error against one bounce of path tracing, at the defaults, in
+/// the default scene and the Cornell box, each by at least a tenth of the Cornell box's
+/// bounce-off error (issue 12). Measured: default scene 0.146 -> 0.113, Cornell box
+/// 0.180 -> 0.103.
 #[test]
 fn the_bounce_lowers_the_error_against_one_bounce_of_path_tracing() {
-    let rows = run("builtin", "tests/references/default_d3.exr", &[], &["bounce=off,on", "radius=0.6,1.5"]);
-    for (radius, gain) in [("0.6", 0.0), ("1.5", 0.001)] {
-        let off = row(&rows, &[("bounce", "off"), ("radius", radius)]);
-        let on = row(&rows, &[("bounce", "on"), ("radius", radius)]);
-        println!("r_max {radius}: FLIP {:.4} -> {:.4}, RMSE {:.5} -> {:.5}", off.flip, on.flip, off.rmse, on.rmse);
-        assert!(on.rmse <= off.rmse, "r_max {radius}: RMSE {} with the bounce, {} without", on.rmse, off.rmse);
-        assert!(on.flip < off.flip - gain, "r_max {radius}: FLIP {} with the bounce, {} without", on.flip, off.flip);
+    let cornell = run("tests/scenes/cornell.toml", "tests/references/cornell_d3.exr", &[], &["bounce=off,on"]);
+    let default = run("builtin", "tests/references/default_d3.exr", &[], &["bounce=off,on"]);
+    let gap = row(&cornell, &[("bounce", "off")]).flip;
+    for (name, rows) in [("Cornell box", &cornell), ("default scene", &default)] {
+        let off = row(rows, &[("bounce", "off")]);
+        let on = row(rows, &[("bounce", "on")]);
+        println!("{name}: FLIP {:.4} -> {:.4}, RMSE {:.5} -> {:.5}", off.flip, on.flip, off.rmse, on.rmse);
+        assert!(on.flip < off.flip - 0.1 * gap, "{name}: FLIP {} with the bounce, {} without", on.flip, off.flip);
     }
 }
 

@@ -22,11 +22,11 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     mat4 inv_proj;
     // Named members, packed by std140 exactly as the Rust struct of
     // src/render/interface.rs (build.rs checks every offset).
-    vec2 viewport_size;      // width, height in pixels
+    vec2 viewport_size;      // width, height in pixels of the rendered frame (guard band included)
     vec2 inv_viewport_size;  // 1/width, 1/height
     float camera_near;
     float camera_far;
-    float tan_half_fov;      // tan(fov_y / 2)
+    float tan_half_fov;      // tan(fov_y / 2) of the rendered frame
     float aspect;            // width / height
     vec3 sky_radiance;       // constant radiance, or the map's scale (grey)
     float sky_lod;           // mip level of the sky map matching one DO sample's solid angle
@@ -49,7 +49,7 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     float shadow_slope_scale; // scale of the slope-bias term
     int shadowed_lights;
     int shadow_samples;      // K of the DO shadow correction
-    int shadow_unused0;
+    int guard_band;          // pixels of guard band on each side of the visible image
     int shadow_unused1;
     float shadow_normal_offset; // normal offset of the shadow lookup, in shadow-map texels
     float receiver_unused0;
@@ -95,6 +95,14 @@ bool project_to_screen(vec3 p, out vec2 uv) {
     vec2 ndc = vec2(p.x / (frame.tan_half_fov * frame.aspect), -p.y / frame.tan_half_fov) * inv_depth;
     uv = ndc * 0.5 + 0.5;
     return all(greaterThanEqual(uv, vec2(0.0))) && all(lessThan(uv, vec2(1.0)));
+}
+
+// Whether pixel px of a screen-sized image is in the visible part, which every pass but
+// the G-buffer's writes (the guard band holds G-buffer data only).
+bool is_visible_pixel(ivec2 px) {
+    ivec2 lo = ivec2(frame.guard_band);
+    ivec2 hi = ivec2(frame.viewport_size) - frame.guard_band;
+    return all(greaterThanEqual(px, lo)) && all(lessThan(px, hi));
 }
 
 ivec2 uv_to_pixel(vec2 uv) {

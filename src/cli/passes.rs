@@ -20,7 +20,14 @@ pub fn passes(args: &PassesArgs) -> Result<()> {
     let scene = load_scene(&args.frame)?;
     let settings = settings_for(&scene, &args.frame, None)?;
     let plan = ssdo::plan_for_scene(&scene, &settings)?;
-    println!("frame of {} at {width}x{height}: {}", scene.source.display(), settings);
+    let frame = ssdo::render::graph::FrameSize::new(width, height, settings.guard_band);
+    let (rw, rh) = frame.render();
+    println!(
+        "frame of {} at {width}x{height} (rendered {rw}x{rh}: {} px of guard band): {}",
+        scene.source.display(),
+        frame.guard,
+        settings
+    );
     let names = |ts: &[ImageName]| {
         let v: Vec<&str> = ts.iter().map(|t| t.name()).collect();
         if v.is_empty() {
@@ -50,8 +57,8 @@ pub fn passes(args: &PassesArgs) -> Result<()> {
     println!("images:");
     let mut total = 0;
     for image in &plan.images {
-        let bytes = image.info.bytes((width, height));
-        let (w, h) = image.info.extent((width, height));
+        let bytes = image.info.bytes(frame);
+        let (w, h) = image.info.extent(frame);
         let size = if image.info.layers > 1 { format!("{w}x{h}x{}", image.info.layers) } else { format!("{w}x{h}") };
         println!(
             "    {:20} {:24} {:14} {:10} {:>12}",

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::geometry::GpuScene;
-use super::graph::{FrameGraph, FramePlan, GraphImage, ImageHandle, ImageInfo, Lifetime, Use};
+use super::graph::{FrameGraph, FramePlan, FrameSize, GraphImage, ImageHandle, ImageInfo, Lifetime, Use};
 use super::names::ImageName;
 use super::passes::{BuildCtx, ExternalImage, Pass, RecordCtx};
 use super::pipelines::PipelineStore;
@@ -70,8 +70,7 @@ pub struct FrameImage {
 /// The images of a compiled frame, by handle.
 pub struct FrameImages {
     images: Vec<FrameImage>,
-    width: u32,
-    height: u32,
+    size: FrameSize,
 }
 
 impl FrameImages {
@@ -91,9 +90,25 @@ impl FrameImages {
         self.images.iter().position(|i| i.name == name).map(ImageHandle)
     }
 
-    /// The size of the screen-sized images.
+    /// The size of the screen-sized images (the guard band included).
     pub fn extent(&self) -> vk::Extent2D {
-        vk::Extent2D { width: self.width, height: self.height }
+        let (width, height) = self.size.render();
+        vk::Extent2D { width, height }
+    }
+
+    /// The frame's size and guard band.
+    pub fn size(&self) -> FrameSize {
+        self.size
+    }
+
+    /// The visible part of a screen-sized image: what a pass that does not fill the
+    /// guard band renders.
+    pub fn visible_rect(&self) -> vk::Rect2D {
+        let g = self.size.guard as i32;
+        vk::Rect2D {
+            offset: vk::Offset2D { x: g, y: g },
+            extent: vk::Extent2D { width: self.size.width, height: self.size.height },
+        }
     }
 
     /// Every image with a GPU allocation, with its bytes.
@@ -188,8 +203,7 @@ impl Frame {
         graph: FrameGraph,
         base: &BuildBase<'_>,
         pool: &mut ImagePool,
-        width: u32,
-        height: u32,
+        size: FrameSize,
     ) -> Result<Frame> {
         let plan = graph.plan();
         let FrameGraph { images: graph_images, passes, exports, .. } = graph;
@@ -202,12 +216,16 @@ impl Frame {
         for (GraphImage { name, info, lifetime }, mut usage) in graph_images.into_iter().zip(usage) {
             // Every image can be read back (tests, --output, eval).
             usage |= vk::ImageUsageFlags::TRANSFER_SRC;
+            // Levels below 0 are blitted from level 0 (vk::mips).
+            if info.mips > 1 {
+                usage |= vk::ImageUsageFlags::TRANSFER_DST;
+            }
             match lifetime {
                 Lifetime::Uploaded(_) => usage |= vk::ImageUsageFlags::TRANSFER_DST,
                 Lifetime::Persistent => usage |= vk::ImageUsageFlags::TRANSFER_DST,
                 _ => {}
             }
-            let (w, h) = info.extent((width, height));
+            let (w, h) = info.extent(size);
             let key = PoolKey { info, width: w, height: h, usage };
             let make = || {
                 let mut desc = if info.array {
@@ -216,6 +234,7 @@ impl Frame {
                     ImageDesc::new_2d(name.name(), info.format, w, h, usage)
                 };
                 desc.layer_views = info.layer_views;
+                desc.mips = info.levels((w, h));
                 Image::new(device, desc)
             };
             let (image, state) = match &lifetime {
@@ -246,7 +265,7 @@ impl Frame {
             images.push(FrameImage { name, info, lifetime, image, state, usage });
         }
         pool.drop_unused();
-        let images = FrameImages { images, width, height };
+        let images = FrameImages { images, size };
         let mut compiled = Vec::with_capacity(passes.len());
         {
             let ctx = BuildCtx {

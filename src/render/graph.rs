@@ -21,11 +21,39 @@ use crate::vk::Access;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ImageHandle(pub(crate) usize);
 
+/// The size of a frame: the visible image and the guard band around it, `guard`
+/// pixels on each side, that the G-buffer covers so that the screen-space passes find
+/// occluders just outside the view.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameSize {
+    pub width: u32,
+    pub height: u32,
+    pub guard: u32,
+}
+
+impl FrameSize {
+    /// A frame of `width`×`height` with a guard band of `fraction` of the height on each
+    /// side (rounded to whole pixels).
+    pub fn new(width: u32, height: u32, fraction: f32) -> FrameSize {
+        // The settings keep the fraction in 0..=0.5; the product is a few thousand at most.
+        let guard = (fraction.clamp(0.0, 0.5) * height as f32).round() as u32;
+        FrameSize { width, height, guard }
+    }
+
+    /// Width and height of the rendered area, guard band included.
+    pub fn render(&self) -> (u32, u32) {
+        (self.width + 2 * self.guard, self.height + 2 * self.guard)
+    }
+}
+
 /// How large an image is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ImageSize {
-    /// The size of the frame (follows the window).
+    /// The size of the frame with its guard band (follows the window). Only the
+    /// G-buffer passes fill the band; the others write the visible part.
     Screen,
+    /// The visible part of the frame (what is shown and presented).
+    Visible,
     /// A size of its own (shadow maps, the sample tile).
     Fixed { width: u32, height: u32 },
 }
@@ -40,12 +68,15 @@ pub struct ImageInfo {
     pub array: bool,
     /// One view per layer besides the whole (layered render targets: cube faces).
     pub layer_views: bool,
+    /// Mip levels at most (fewer where the image is smaller than 2^(mips-1) texels).
+    /// A pass writing the image renders level 0 and makes the others from it.
+    pub mips: u32,
 }
 
 impl ImageInfo {
     /// A frame-sized 2D image.
     pub fn screen(format: vk::Format) -> ImageInfo {
-        ImageInfo { format, size: ImageSize::Screen, layers: 1, array: false, layer_views: false }
+        ImageInfo { format, size: ImageSize::Screen, layers: 1, array: false, layer_views: false, mips: 1 }
     }
 
     /// A `width`×`height` 2D array of `layers` layers.
@@ -56,7 +87,20 @@ impl ImageInfo {
             layers: layers.max(1),
             array: true,
             layer_views: false,
+            mips: 1,
         }
+    }
+
+    /// The same with up to `mips` mip levels.
+    pub fn with_mips(mut self, mips: u32) -> ImageInfo {
+        self.mips = mips.max(1);
+        self
+    }
+
+    /// The mip levels of an image of `width`×`height`: down to 1×1 at most.
+    pub fn levels(&self, (width, height): (u32, u32)) -> u32 {
+        let full = 32 - width.max(height).max(1).leading_zeros();
+        self.mips.min(full)
     }
 
     /// The same with a view of every layer.
@@ -65,18 +109,25 @@ impl ImageInfo {
         self
     }
 
-    /// Width and height for a frame of `screen`.
-    pub fn extent(&self, screen: (u32, u32)) -> (u32, u32) {
+    /// A 2D image of the visible part of the frame.
+    pub fn visible(format: vk::Format) -> ImageInfo {
+        ImageInfo { size: ImageSize::Visible, ..ImageInfo::screen(format) }
+    }
+
+    /// Width and height in a frame of `frame`.
+    pub fn extent(&self, frame: FrameSize) -> (u32, u32) {
         match self.size {
-            ImageSize::Screen => screen,
+            ImageSize::Screen => frame.render(),
+            ImageSize::Visible => (frame.width, frame.height),
             ImageSize::Fixed { width, height } => (width, height),
         }
     }
 
-    /// Bytes of the image in a frame of `screen`.
-    pub fn bytes(&self, screen: (u32, u32)) -> u64 {
-        let (w, h) = self.extent(screen);
-        w as u64 * h as u64 * self.layers as u64 * crate::vk::resources::texel_bytes(self.format)
+    /// Bytes of the image in a frame of `frame`.
+    pub fn bytes(&self, frame: FrameSize) -> u64 {
+        let (w, h) = self.extent(frame);
+        let texels: u64 = (0..self.levels((w, h))).map(|l| (w >> l).max(1) as u64 * (h >> l).max(1) as u64).sum();
+        texels * self.layers as u64 * crate::vk::resources::texel_bytes(self.format)
     }
 }
 
@@ -402,9 +453,9 @@ impl FramePlan {
             || self.images.iter().any(|i| i.name == name && i.lifetime == "uploaded")
     }
 
-    /// Every image of the plan with its format and bytes at `width`×`height`.
-    pub fn image_bytes(&self, width: u32, height: u32) -> Vec<(ImageName, vk::Format, u64)> {
-        self.images.iter().map(|i| (i.name, i.info.format, i.info.bytes((width, height)))).collect()
+    /// Every image of the plan with its format and bytes in a frame of `frame`.
+    pub fn image_bytes(&self, frame: FrameSize) -> Vec<(ImageName, vk::Format, u64)> {
+        self.images.iter().map(|i| (i.name, i.info.format, i.info.bytes(frame))).collect()
     }
 }
 

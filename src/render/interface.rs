@@ -37,6 +37,8 @@ pub mod spec {
     pub const DIRECTION_STEPS: u32 = 8;
     /// The scene has more than four lights: the DO pass weighs a second group.
     pub const MORE_THAN_FOUR_LIGHTS: u32 = 9;
+    /// Levels of the depth pyramid the occluder test reads (glsl/common/occlusion.glsl).
+    pub const PYRAMID_LEVELS: u32 = 10;
 }
 
 /// Every specialisation constant by name, as build.rs checks them.
@@ -51,6 +53,7 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("SENDER_BLURRED", spec::SENDER_BLURRED),
     ("DIRECTION_STEPS", spec::DIRECTION_STEPS),
     ("MORE_THAN_FOUR_LIGHTS", spec::MORE_THAN_FOUR_LIGHTS),
+    ("PYRAMID_LEVELS", spec::PYRAMID_LEVELS),
 ];
 
 /// Set 0 of every pass: (binding, the name of its variable or block in GLSL).
@@ -129,7 +132,8 @@ pub struct FrameUniforms {
     pub shadowed_lights: i32,
     /// K of the DO shadow correction.
     pub shadow_samples: i32,
-    pub shadow_unused0: i32,
+    /// Pixels of guard band on each side of the visible image.
+    pub guard_band: i32,
     pub shadow_unused1: i32,
     /// Normal offset of the shadow lookup in shadow-map texels at the receiver.
     pub shadow_normal_offset: f32,
@@ -186,7 +190,7 @@ pub const FRAME_UNIFORMS_LAYOUT: &[(&str, usize)] = &[
     ("shadow_slope_scale", offset_of!(FrameUniforms, shadow_slope_scale)),
     ("shadowed_lights", offset_of!(FrameUniforms, shadowed_lights)),
     ("shadow_samples", offset_of!(FrameUniforms, shadow_samples)),
-    ("shadow_unused0", offset_of!(FrameUniforms, shadow_unused0)),
+    ("guard_band", offset_of!(FrameUniforms, guard_band)),
     ("shadow_unused1", offset_of!(FrameUniforms, shadow_unused1)),
     ("shadow_normal_offset", offset_of!(FrameUniforms, shadow_normal_offset)),
     ("receiver_unused0", offset_of!(FrameUniforms, receiver_unused0)),

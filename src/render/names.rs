@@ -25,6 +25,9 @@ impl ImageName {
     pub const MATERIAL: ImageName = ImageName("material");
     /// Linear view depth of the nearest back face (depth peeling, report fig. 5).
     pub const BACKFACE_DEPTH: ImageName = ImageName("backface_depth");
+    /// Front depth, its change across one pixel and back-face depth (rgb), with coarser
+    /// levels of single texels of the finer: the far field of the occluder test.
+    pub const DEPTH_PYRAMID: ImageName = ImageName("depth_pyramid");
     /// λ_i·ω_i per tile pixel, one layer per sample (§2.2.2).
     pub const SAMPLE_DIRECTIONS: ImageName = ImageName("sample_directions");
     /// L_dir of equation 2 (rgb) and plain DO visibility (a).

@@ -15,7 +15,7 @@ use super::passes::bounce::{self, Sender};
 use super::passes::gbuffer::{self, Gbuffer};
 use super::passes::lighting::{self, LightingVariant};
 use super::passes::ssdo::{self, SsdoConfig};
-use super::passes::{backface, blur, display, present, shadow, shadow_map, ssao};
+use super::passes::{backface, blur, depth_pyramid, display, present, shadow, shadow_map, ssao};
 use super::samples::SamplePattern;
 use super::uniforms;
 use crate::error::{Error, Result};
@@ -130,18 +130,21 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             let do_images = match samples {
                 Some(samples) => {
                     let ldir = settings.bounce || settings.output == "ldir_raw";
-                    let c = SsdoConfig { backface, shadow, occluder_mask: settings.bounce, ldir };
-                    Some((ssdo::add(g, &gb, samples, c), samples))
+                    let levels = if settings.far_field { depth_pyramid::MAX_LEVELS } else { 1 };
+                    let pyramid = depth_pyramid::add(g, &gb, backface, levels);
+                    let c = SsdoConfig { pyramid, shadow, occluder_mask: settings.bounce, ldir };
+                    Some((ssdo::add(g, &gb, samples, c), samples, pyramid))
                 }
                 None => {
+                    g.leave_out("depth_pyramid", "directional_occlusion=off and bounce=off");
                     g.leave_out("ssdo", "directional_occlusion=off and bounce=off");
                     g.leave_out("blur_do", "directional_occlusion=off and bounce=off");
                     None
                 }
             };
             // The ratio the frame uses: blurred on its own, blurred with L_ind below, or raw.
-            let mut ratio = do_images.map(|(d, _)| d.do_ratio);
-            if let Some((d, _)) = do_images {
+            let mut ratio = do_images.map(|(d, _, _)| d.do_ratio);
+            if let Some((d, _, _)) = do_images {
                 if blur && !joint_blur {
                     ratio = Some(blur::add(g, "blur_do", &[d.do_ratio], &[ImageName::DO_RATIO_BLURRED], gb.normal)[0]);
                 } else if !blur {
@@ -149,7 +152,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 }
             }
             let indirect = match do_images {
-                Some((d, samples)) if settings.bounce => {
+                Some((d, samples, pyramid)) if settings.bounce => {
                     let mask = d.occluder_mask.expect("the DO pass writes the mask when the bounce runs");
                     let sender = match settings.bounce_source {
                         // A blurred sender is its blurred ratio times its diffuse term.
@@ -158,7 +161,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                         }
                         BounceSource::Raw => Sender::Raw(d.ldir.expect("the DO pass writes L_dir for the bounce")),
                     };
-                    let lind = bounce::add(g, &gb, sender, mask, samples, backface);
+                    let lind = bounce::add(g, &gb, sender, mask, samples, pyramid);
                     if joint_blur {
                         let both = blur::add(
                             g,
@@ -285,6 +288,7 @@ mod tests {
                 "blur_shadow_h",
                 "blur_shadow_v",
                 "lighting",
+                "depth_pyramid",
                 "ssdo",
                 "bounce",
                 "blur_do_bounce_h",
@@ -304,7 +308,7 @@ mod tests {
         let plan = plan_frame(&s, 3).unwrap();
         assert_eq!(
             names(&plan),
-            ["gbuffer", "shadow_map", "shadow", "lighting", "ssdo", "bounce", "accumulate", "display"]
+            ["gbuffer", "shadow_map", "shadow", "lighting", "depth_pyramid", "ssdo", "bounce", "accumulate", "display"]
         );
         let has = |plan: &FramePlan, n: ImageName| plan.images.iter().any(|i| i.name == n);
         assert!(!has(&plan, ImageName::BACKFACE_DEPTH));
@@ -313,7 +317,7 @@ mod tests {
 
         s.bounce = false;
         let plan = plan_frame(&s, 0).unwrap();
-        assert_eq!(names(&plan), ["gbuffer", "lighting", "ssdo", "accumulate", "display"]);
+        assert_eq!(names(&plan), ["gbuffer", "lighting", "depth_pyramid", "ssdo", "accumulate", "display"]);
         for t in [ImageName::SHADOW_MAP, ImageName::SHADOW_RAW, ImageName::OCCLUDER_MASK, ImageName::LIND_RAW] {
             assert!(!has(&plan, t), "{t}");
         }

@@ -5,6 +5,7 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use super::colour::{linear_to_srgb8, srgb8_to_linear};
+use super::graph::ImageSize;
 use super::names::ImageName;
 use super::renderer::Renderer;
 use crate::error::{Error, Result};
@@ -43,7 +44,15 @@ impl Renderer {
             return Err(Error::Settings(format!("image {target} is not part of this frame")));
         };
         let device = self.device.clone();
-        let (w, h, layers) = (img.desc.width, img.desc.height, img.desc.layers);
+        // A screen-sized image is read in its visible part (the guard band is the
+        // G-buffer's margin, not part of the picture).
+        let (offset, (w, h)) = if info.size == ImageSize::Screen {
+            let r = self.frame.images.visible_rect();
+            (vk::Offset3D { x: r.offset.x, y: r.offset.y, z: 0 }, (r.extent.width, r.extent.height))
+        } else {
+            (vk::Offset3D::default(), (img.desc.width, img.desc.height))
+        };
+        let layers = img.desc.layers;
         let format = info.format;
         let texel = crate::vk::resources::texel_bytes(format);
         let size = w as u64 * h as u64 * layers as u64 * texel;
@@ -68,7 +77,7 @@ impl Renderer {
                     base_array_layer: 0,
                     layer_count: layers,
                 },
-                image_offset: vk::Offset3D::default(),
+                image_offset: offset,
                 image_extent: vk::Extent3D { width: w, height: h, depth: 1 },
             };
             unsafe {

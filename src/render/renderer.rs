@@ -13,7 +13,7 @@ use gpu_allocator::MemoryLocation;
 
 use super::frame::{BuildBase, ExternalTarget, Frame, FrameStamps, FrameTimings, ImagePool};
 use super::geometry::GpuScene;
-use super::graph::{FrameGraph, FramePlan};
+use super::graph::{FrameGraph, FramePlan, FrameSize};
 use super::names::ImageName;
 use super::passes::{ExternalImage, RecordCtx};
 use super::pipelines::PipelineStore;
@@ -241,7 +241,7 @@ impl Renderer {
             geometry: &scene.geometry,
             store: &shared.store,
         };
-        Frame::compile(graph, &base, &mut shared.pool, width, height)
+        Frame::compile(graph, &base, &mut shared.pool, FrameSize::new(width, height, settings.guard_band))
     }
 
     /// Replaces the frame by one for `settings` at `width`×`height`: the old frame's
@@ -423,8 +423,7 @@ impl Renderer {
             self.scene.bounds,
             &self.camera,
             &self.settings,
-            self.width,
-            self.height,
+            self.frame.images.size(),
             sky_lod,
             &self.scene.sky_sh,
         );

@@ -2,6 +2,7 @@
 
 use glam::{Mat4, Vec3};
 
+use super::graph::FrameSize;
 use crate::scene::{Camera, Scene};
 use crate::settings::{BouncePatch, Mode, Settings};
 
@@ -47,7 +48,8 @@ pub fn cube_face_matrices(light: Vec3, range: f32) -> [Mat4; 6] {
 }
 
 impl FrameUniforms {
-    /// Fills the uniforms for `camera` at `width`×`height`, with the scene lights that
+    /// Fills the uniforms for `camera` in a frame of `size` (the frustum widened to its
+    /// guard band), with the scene lights that
     /// `settings` switches on (at most [`MAX_LIGHTS`]); `bounds` are the scene's,
     /// `sky_sh` its sky's irradiance (projected once, at upload).
     #[allow(clippy::too_many_arguments)]
@@ -56,14 +58,18 @@ impl FrameUniforms {
         bounds: (Vec3, Vec3),
         camera: &Camera,
         settings: &Settings,
-        width: u32,
-        height: u32,
+        size: FrameSize,
         sky_lod: f32,
         sky_sh: &[Vec3; 9],
     ) -> FrameUniforms {
+        // The rendered frustum holds the visible one and the guard band: its tangents
+        // grow with its pixel count, so that a visible pixel keeps its direction.
+        let (width, height) = size.render();
         let aspect = width as f32 / height.max(1) as f32;
+        let widen = height as f32 / size.height.max(1) as f32;
+        let tan_half_fov = camera.tan_half_fov() * widen;
         let view = camera.view();
-        let proj = camera.projection(aspect);
+        let proj = camera.projection_widened(widen, aspect);
         let sky = match &scene.sky {
             crate::scene::Sky::Constant(c) => c.extend(sky_lod),
             crate::scene::Sky::Map { scale, .. } => Vec3::splat(*scale).extend(sky_lod),
@@ -96,6 +102,7 @@ impl FrameUniforms {
         }
         let (lo, hi) = bounds;
         let extent = (hi - lo).length().max(1e-6);
+        let radius = settings.radius.unwrap_or_else(|| crate::scene::auto_radius(camera, bounds));
         FrameUniforms {
             view: view.to_cols_array(),
             proj: proj.to_cols_array(),
@@ -105,12 +112,12 @@ impl FrameUniforms {
             inv_viewport_size: [1.0 / width as f32, 1.0 / height as f32],
             camera_near: camera.near,
             camera_far: camera.far,
-            tan_half_fov: camera.tan_half_fov(),
+            tan_half_fov,
             aspect,
             sky_radiance: sky.truncate().to_array(),
             sky_lod: sky.w,
             sky_sh,
-            r_max: settings.radius,
+            r_max: radius,
             sample_count: n as f32,
             tile: settings.tile as f32,
             delta_omega: std::f32::consts::TAU / n as f32,
@@ -118,12 +125,12 @@ impl FrameUniforms {
             samples_theta: settings.samples_theta as i32,
             light_count: on.len() as i32,
             direction_steps: settings.direction_steps as i32,
-            ssao_offset: settings.ssao_offset * settings.radius,
+            ssao_offset: settings.ssao_offset * radius,
             // A light closer than 1e-4 of the scene's size is treated as that far: the
             // 1/d² falloff stays finite when a light sits on a surface.
             min_light_distance: extent * 1e-4,
             bounce_area: match settings.bounce_patch {
-                BouncePatch::Disc => std::f32::consts::PI * settings.radius * settings.radius / n as f32,
+                BouncePatch::Disc => std::f32::consts::PI * radius * radius / n as f32,
                 _ => settings.bounce_area,
             },
             bounce_solid_angle: (settings.bounce_patch == BouncePatch::SolidAngle) as u32 as f32,
@@ -133,7 +140,7 @@ impl FrameUniforms {
             shadow_slope_scale: settings.shadow_slope_bias,
             shadowed_lights: shadowed.len() as i32,
             shadow_samples: settings.shadow_samples as i32,
-            shadow_unused0: 0,
+            guard_band: size.guard as i32,
             shadow_unused1: 0,
             shadow_normal_offset: settings.shadow_normal_offset,
             receiver_unused0: 0.0,

@@ -49,10 +49,10 @@ pub fn load_bare_gltf(files: &Files, path: &Path) -> Result<Scene> {
     Ok(scene)
 }
 
-/// The scene of a bare model file: a grey sky and the default settings, with r_max
-/// scaled to the model (0.15 of half its bounding box's diagonal).
+/// The scene of a bare model file: a grey sky and the default settings (r_max derived
+/// from the model's bounds and the framing camera).
 fn bare_scene(path: &Path, meshes: Vec<Mesh>, materials: Vec<Material>, textures: Vec<super::Texture>) -> Scene {
-    let mut scene = Scene {
+    Scene {
         source: path.to_path_buf(),
         meshes,
         materials,
@@ -61,9 +61,7 @@ fn bare_scene(path: &Path, meshes: Vec<Mesh>, materials: Vec<Material>, textures
         lights: Vec::new(),
         sky: Sky::Constant(Vec3::splat(0.6)),
         settings: Settings::default(),
-    };
-    scene.settings.radius = bounding_radius(scene.bounds()) * 0.15;
-    scene
+    }
 }
 
 /// Half the diagonal of `bounds`, never zero, so a single point or a flat mesh still frames.

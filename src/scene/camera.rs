@@ -59,7 +59,14 @@ impl Camera {
     /// View to Vulkan clip space: depth in [0, 1], Y pointing down in NDC so that the
     /// image comes out upright.
     pub fn projection(&self, aspect: f32) -> Mat4 {
-        let mut p = Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, self.near, self.far);
+        self.projection_widened(1.0, aspect)
+    }
+
+    /// The projection of a frustum `scale` times as tall as the camera's (the same eye
+    /// and centre), of `aspect`: the visible image with a guard band around it.
+    pub fn projection_widened(&self, scale: f32, aspect: f32) -> Mat4 {
+        let fov = 2.0 * (self.tan_half_fov() * scale).atan();
+        let mut p = Mat4::perspective_rh(fov, aspect, self.near, self.far);
         p.y_axis.y = -p.y_axis.y;
         p
     }
@@ -108,5 +115,31 @@ mod tests {
         assert!(centre.z > 0.0 && centre.z < 1.0);
         let above = vp.project_point3(c.target + Vec3::Y * 0.5);
         assert!(above.y < 0.0, "Vulkan NDC y points down: above the target is negative, got {}", above.y);
+    }
+}
+
+/// The sampling radius r_max a scene gets when its settings do not name one: the
+/// height of the view at the target's distance, at most the diagonal of the scene's
+/// bounds `(lo, hi)`.
+///
+/// Occlusion of the sky has no range: a wall shades a floor at any distance. What
+/// limits a screen-space estimate is what the screen shows, and the largest scale it
+/// resolves is the view itself; beyond the scene's own size there is nothing to find.
+/// Measured before this was chosen (FLIP against the path tracer, 2x4 samples, 8
+/// points per direction, guard band 0.1): the default scene under the sky 0.348 at
+/// r_max 0.6, 0.221 at 4.76 (half its diagonal), 0.199 at 5.5, 0.149 at 7.8 (its view
+/// height); the Cornell box 0.118 at 4.76, 0.107 at 5.7 (its view height); the bunny
+/// under a sky 0.046 at 1.4, 0.048 at 2.8 (its view height is 2.7), 0.060 at 5.6.
+pub fn auto_radius(camera: &Camera, (lo, hi): (Vec3, Vec3)) -> f32 {
+    let distance = (camera.target - camera.eye).length();
+    let view_height = 2.0 * distance * camera.tan_half_fov();
+    let scene = (hi - lo).length();
+    // A scene of one point has no size: the view alone decides. A checked camera gives a
+    // positive, finite view height; 1 is only a last resort, never NaN.
+    let r = if scene > 1e-6 { view_height.min(scene) } else { view_height };
+    if r.is_finite() && r > 1e-6 {
+        r.min(1e6)
+    } else {
+        1.0
     }
 }

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use glam::{Mat4, Vec3};
 
 pub use assets::{Files, BUILTIN_SCENE_NAME};
-pub use camera::Camera;
+pub use camera::{auto_radius, Camera};
 pub use sky::{Sky, SkyMap, MAX_SKY_RADIANCE};
 
 use crate::error::{Error, Result};

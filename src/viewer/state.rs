@@ -42,16 +42,23 @@ pub struct ViewerState {
     pub light_count: usize,
     /// Rendering mode to return to from PBR (X) or SSAO (O).
     occluding_mode: Mode,
+    /// r_max the scene gets with `radius = auto` (where - and = start from).
+    pub auto_radius: f32,
 }
 
 /// Whether `settings` can show output `index` (the frame produces its buffer).
 type Producible<'a> = &'a dyn Fn(&Settings) -> bool;
 
 impl ViewerState {
-    pub fn new(settings: Settings, light_count: usize) -> Self {
+    pub fn new(settings: Settings, light_count: usize, auto_radius: f32) -> Self {
         let occluding_mode = if settings.mode == Mode::Pbr { Mode::Ssdo } else { settings.mode };
         let test_output = OUTPUTS.iter().position(|o| o.name == settings.output).filter(|i| *i != 0);
-        ViewerState { settings, test_output, rotate: false, light_count, occluding_mode }
+        ViewerState { settings, test_output, rotate: false, light_count, occluding_mode, auto_radius }
+    }
+
+    /// The r_max rendered with.
+    pub fn radius(&self) -> f32 {
+        self.settings.radius.unwrap_or(self.auto_radius)
     }
 
     /// Applies `key`. `producible` says whether a candidate configuration can be
@@ -59,6 +66,7 @@ impl ViewerState {
     /// Returns whether anything changed.
     pub fn press(&mut self, key: Key, producible: Producible<'_>) -> bool {
         let before = (self.settings.clone(), self.test_output, self.rotate);
+        let radius = self.radius();
         let s = &mut self.settings;
         match key {
             Key::X => {
@@ -107,9 +115,10 @@ impl ViewerState {
                     (s.samples_phi, s.samples_theta) = (*a, *b);
                 }
             }
-            // Factor 1.25 per press; kept within what the settings accept.
-            Key::SmallerRadius => s.radius = (s.radius / 1.25).max(1e-5),
-            Key::LargerRadius => s.radius = (s.radius * 1.25).min(1e5),
+            // Factor 1.25 per press from the radius shown (the derived one at first);
+            // kept within what the settings accept.
+            Key::SmallerRadius => s.radius = Some((radius / 1.25).max(1e-5)),
+            Key::LargerRadius => s.radius = Some((radius * 1.25).min(1e5)),
         }
         self.settings.output = self.test_output.map(|i| OUTPUTS[i].name).unwrap_or("final").to_string();
         // A test output that the new settings no longer produce falls back to the frame.
@@ -151,7 +160,10 @@ impl ViewerState {
                 s.samples_theta,
                 s.sample_count()
             ),
-            format!("Radius: {} [Press keys - and = to change]", s.radius),
+            match s.radius {
+                Some(r) => format!("Radius: {r} [Press keys - and = to change]"),
+                None => format!("Radius: {} (from the scene) [Press keys - and = to change]", self.auto_radius),
+            },
             "Camera: drag to orbit, wheel to zoom, WASD/QE to fly; Escape quits".into(),
             "[Press key Space to show info again]".into(),
             "-----".into(),
@@ -170,7 +182,7 @@ mod tests {
 
     #[test]
     fn x_switches_between_ssdo_and_pbr_and_leaves_test_rendering() {
-        let mut v = ViewerState::new(Settings::default(), 3);
+        let mut v = ViewerState::new(Settings::default(), 3, 2.0);
         assert!(v.console()[0].contains("SSDO rendering - enable status: true"));
         assert!(v.press(Key::X, &all));
         assert_eq!(v.settings.mode, Mode::Pbr);
@@ -187,7 +199,7 @@ mod tests {
 
     #[test]
     fn left_right_wrap_round_and_skip_what_the_frame_lacks() {
-        let mut v = ViewerState::new(Settings::default(), 3);
+        let mut v = ViewerState::new(Settings::default(), 3, 2.0);
         v.press(Key::Left, &all);
         assert_eq!(v.settings.output, OUTPUTS[OUTPUTS.len() - 1].name, "left from the frame wraps to the last output");
         v.press(Key::Right, &all);
@@ -201,7 +213,7 @@ mod tests {
 
     #[test]
     fn digits_toggle_lights_and_features() {
-        let mut v = ViewerState::new(Settings::default(), 3);
+        let mut v = ViewerState::new(Settings::default(), 3, 2.0);
         v.press(Key::Digit(2), &all);
         assert!(!v.settings.lights.is_on(1) && v.settings.lights.is_on(0));
         assert!(v.console().iter().any(|l| l == "[ssdo] Light 1 - enable status: false [Press key 2 to switch]"));
@@ -221,15 +233,17 @@ mod tests {
 
     #[test]
     fn samples_and_radius_step() {
-        let mut v = ViewerState::new(Settings::default(), 3);
+        let mut v = ViewerState::new(Settings::default(), 3, 2.0);
         v.press(Key::MoreSamples, &all);
         assert_eq!(v.settings.sample_count(), 32);
         v.press(Key::FewerSamples, &all);
         v.press(Key::FewerSamples, &all);
         assert_eq!(v.settings.sample_count(), 8);
-        let r = v.settings.radius;
+        assert_eq!(v.radius(), 2.0, "the derived radius until a key changes it");
         v.press(Key::LargerRadius, &all);
-        assert!((v.settings.radius - r * 1.25).abs() < 1e-6);
+        assert_eq!(v.settings.radius, Some(2.5));
+        v.press(Key::SmallerRadius, &all);
+        assert!((v.radius() - 2.0).abs() < 1e-6);
         v.press(Key::O, &all);
         assert_eq!(v.settings.mode, Mode::Ssao);
         v.press(Key::X, &all);

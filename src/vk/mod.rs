@@ -3,6 +3,7 @@
 
 pub mod commands;
 pub mod device;
+pub mod mips;
 pub mod pipeline;
 pub mod resources;
 pub mod swapchain;

@@ -421,6 +421,12 @@ impl Pipeline {
 
 /// Sets a viewport and scissor covering `extent` (Y down, as Vulkan's default).
 pub fn set_viewport(device: &Device, cmd: vk::CommandBuffer, extent: vk::Extent2D) {
+    set_viewport_scissor(device, cmd, extent, vk::Rect2D { offset: vk::Offset2D::default(), extent });
+}
+
+/// A viewport over all of `extent` (fragment coordinates are the image's pixels) with
+/// drawing limited to `scissor`.
+pub fn set_viewport_scissor(device: &Device, cmd: vk::CommandBuffer, extent: vk::Extent2D, scissor: vk::Rect2D) {
     let viewport = vk::Viewport {
         x: 0.0,
         y: 0.0,
@@ -429,7 +435,6 @@ pub fn set_viewport(device: &Device, cmd: vk::CommandBuffer, extent: vk::Extent2
         min_depth: 0.0,
         max_depth: 1.0,
     };
-    let scissor = vk::Rect2D { offset: vk::Offset2D::default(), extent };
     unsafe {
         device.raw.cmd_set_viewport(cmd, 0, &[viewport]);
         device.raw.cmd_set_scissor(cmd, 0, &[scissor]);

@@ -189,6 +189,8 @@ pub struct Image {
     pub view: vk::ImageView,
     /// One 2D view per layer, when asked for.
     pub layer_views: Vec<vk::ImageView>,
+    /// One view per mip level, when there are several (rendering into one level).
+    pub mip_views: Vec<vk::ImageView>,
     allocation: Option<Allocation>,
     pub desc: ImageDesc,
     /// Bytes of device memory this image holds.
@@ -269,6 +271,7 @@ impl Image {
             raw,
             view: vk::ImageView::null(),
             layer_views: Vec::new(),
+            mip_views: Vec::new(),
             allocation: None,
             bytes: 0,
             desc,
@@ -292,31 +295,50 @@ impl Image {
         image.bytes = allocation.size();
         image.allocation = Some(allocation);
 
-        image.view = image.create_view(image.desc.view_type, 0, image.desc.layers)?;
+        let all_mips = (0, image.desc.mips);
+        image.view = image.create_view(image.desc.view_type, 0, image.desc.layers, all_mips)?;
         if image.desc.layer_views {
             for layer in 0..image.desc.layers {
-                let v = image.create_view(vk::ImageViewType::TYPE_2D, layer, 1)?;
+                let v = image.create_view(vk::ImageViewType::TYPE_2D, layer, 1, all_mips)?;
                 image.layer_views.push(v);
+            }
+        }
+        if image.desc.mips > 1 {
+            for level in 0..image.desc.mips {
+                let v = image.create_view(image.desc.view_type, 0, image.desc.layers, (level, 1))?;
+                image.mip_views.push(v);
             }
         }
         Ok(image)
     }
 
-    fn create_view(&self, view_type: vk::ImageViewType, base_layer: u32, layers: u32) -> Result<vk::ImageView> {
+    fn create_view(
+        &self,
+        view_type: vk::ImageViewType,
+        base_layer: u32,
+        layers: u32,
+        (base_mip, mips): (u32, u32),
+    ) -> Result<vk::ImageView> {
         let info = vk::ImageViewCreateInfo::default()
             .image(self.raw)
             .view_type(view_type)
             .format(self.desc.format)
             .subresource_range(vk::ImageSubresourceRange {
                 aspect_mask: aspect_of(self.desc.format),
-                base_mip_level: 0,
-                level_count: self.desc.mips,
+                base_mip_level: base_mip,
+                level_count: mips,
                 base_array_layer: base_layer,
                 layer_count: layers,
             });
         let view = unsafe { self.device.raw.create_image_view(&info, None) }.vk("vkCreateImageView")?;
-        self.device.set_name(view, &format!("{} view {base_layer}+{layers}", self.desc.name));
+        self.device.set_name(view, &format!("{} view {base_layer}+{layers} mip {base_mip}+{mips}", self.desc.name));
         Ok(view)
+    }
+
+    /// The view a render pass writes: level 0 of an image with several levels (the
+    /// others are made from it), the whole image otherwise.
+    pub fn attachment_view(&self) -> vk::ImageView {
+        self.mip_views.first().copied().unwrap_or(self.view)
     }
 
     /// The whole image as a subresource range.
@@ -348,7 +370,7 @@ impl Image {
 impl Drop for Image {
     fn drop(&mut self) {
         unsafe {
-            for v in self.layer_views.drain(..) {
+            for v in self.layer_views.drain(..).chain(self.mip_views.drain(..)) {
                 self.device.raw.destroy_image_view(v, None);
             }
             self.device.raw.destroy_image_view(self.view, None);

@@ -21,3 +21,5 @@ render tests/scenes/cornell.toml "$out/cornell_d3.exr" --depth 3
 render assets/default.toml "$out/default_d2.exr" --depth 2
 render assets/default.toml "$out/default_d3.exr" --depth 3
 render assets/default.toml "$out/default_sky_d2.exr" --depth 2 --lights none
+render tests/scenes/arcade.toml "$out/arcade_d2.exr" --depth 2
+render tests/scenes/arcade.toml "$out/arcade_d3.exr" --depth 3

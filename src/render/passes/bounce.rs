@@ -17,8 +17,8 @@ use crate::render::names::ImageName;
 ///
 /// - Reads: `view_depth`, `normal`, `albedo`, the sender radiance (`ldir_raw`, or the
 ///   blurred DO ratio and `ldiffuse`), `occluder_mask`, `sample_directions`,
-///   `backface_depth` (for samples beyond the mask's 64; `view_depth` stands in when
-///   depth peeling is off).
+///   `depth_pyramid` (the occluder test's depths, to find the step that found the
+///   occluder and for samples beyond the mask's 64).
 /// - Writes: `lind_raw`.
 pub struct BouncePass {
     fullscreen: FullscreenPipeline,
@@ -40,17 +40,17 @@ pub fn add(
     sender: Sender,
     occluder_mask: ImageHandle,
     samples: ImageHandle,
-    backface: Option<ImageHandle>,
+    pyramid: ImageHandle,
 ) -> ImageHandle {
     let lind = graph.create(ImageName::LIND_RAW, ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT));
-    // Absent inputs are replaced by the view depth (binding 7 for a raw sender, binding
-    // 6 without depth peeling); specialisation constants make the shader skip them.
+    // The diffuse term is absent for a raw sender: the view depth stands in and a
+    // specialisation constant makes the shader skip it.
     let (radiance, diffuse) = match sender {
         Sender::Raw(ldir) => (ldir, g.view_depth),
         Sender::Blurred { ratio, diffuse } => (ratio, diffuse),
     };
     let inputs =
-        [g.view_depth, g.normal, g.albedo, radiance, occluder_mask, samples, backface.unwrap_or(g.view_depth), diffuse];
+        [g.view_depth, g.normal, g.albedo, radiance, occluder_mask, samples, pyramid, diffuse];
     let blurred = matches!(sender, Sender::Blurred { .. });
     let mut pass = graph.pass("bounce");
     for i in inputs {
@@ -74,7 +74,11 @@ impl BouncePass {
             inputs,
             &[output],
             0,
-            &[(spec::SENDER_BLURRED, blurred as u32), (spec::DIRECTION_STEPS, ctx.settings.direction_steps)],
+            &[
+                (spec::SENDER_BLURRED, blurred as u32),
+                (spec::DIRECTION_STEPS, ctx.settings.direction_steps),
+                (spec::PYRAMID_LEVELS, ctx.image(inputs[6]).desc.mips),
+            ],
         )?;
         Ok(BouncePass { fullscreen })
     }

@@ -33,7 +33,7 @@ struct DisplayPush {
 /// Adds the display pass showing `shown` as `view`, radiance times the exposure and
 /// `gain`; returns the sRGB picture.
 pub fn add(graph: &mut FrameGraph, shown: ImageHandle, view: View, gain: f32) -> ImageHandle {
-    let display = graph.create(ImageName::DISPLAY, ImageInfo::screen(vk::Format::R8G8B8A8_SRGB));
+    let display = graph.create(ImageName::DISPLAY, ImageInfo::visible(vk::Format::R8G8B8A8_SRGB));
     graph
         .pass("display")
         .read(shown)

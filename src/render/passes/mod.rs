@@ -9,6 +9,7 @@ pub mod accumulate;
 pub mod backface;
 pub mod blur;
 pub mod bounce;
+pub mod depth_pyramid;
 pub mod display;
 pub mod gbuffer;
 pub mod lighting;
@@ -24,7 +25,7 @@ use ash::vk;
 
 use super::frame::FrameImages;
 use super::geometry::GpuScene;
-use super::graph::ImageHandle;
+use super::graph::{ImageHandle, ImageSize};
 use super::names::ImageName;
 use super::pipelines::{FullscreenKey, FullscreenShared, MeshKey, MeshShared, PipelineStore};
 use crate::error::Result;
@@ -120,6 +121,9 @@ pub struct FullscreenPipeline {
     _pool: DescriptorPool,
     set: vk::DescriptorSet,
     extent: vk::Extent2D,
+    /// What the pass draws: the visible part of a screen-sized image (the guard band
+    /// is the G-buffer's), or all of it.
+    area: vk::Rect2D,
 }
 
 /// Which pipelines a full-screen pass has.
@@ -273,8 +277,15 @@ impl FullscreenPipeline {
             }
             Ok(FullscreenShared { render_passes, set_layout, layout, pipelines })
         })?;
-        let views: Vec<vk::ImageView> = outputs.iter().map(|t| ctx.image(*t).view).collect();
+        let views: Vec<vk::ImageView> = outputs.iter().map(|t| ctx.image(*t).attachment_view()).collect();
         let extent = ctx.image(outputs[0]).extent();
+        // Screen-sized outputs are drawn in their visible part; a visible-sized output
+        // (the display) and images of their own size are drawn whole.
+        let area = if ctx.images.info(outputs[0]).size == ImageSize::Screen {
+            ctx.images.visible_rect()
+        } else {
+            vk::Rect2D { offset: vk::Offset2D::default(), extent }
+        };
         // Render passes that differ only in load operations (with the same dependency)
         // are compatible: one framebuffer and one set of pipelines serve both.
         let framebuffer =
@@ -287,7 +298,13 @@ impl FullscreenPipeline {
             .map(|(i, t)| Write::Image { binding: i as u32, view: ctx.image(*t).view, sampler: ctx.nearest.raw })
             .collect();
         pipeline::write_set(device, set, &writes);
-        Ok(FullscreenPipeline { shared, framebuffer, _pool: pool, set, extent })
+        Ok(FullscreenPipeline { shared, framebuffer, _pool: pool, set, extent, area })
+    }
+
+    /// Draws the guard band too (the passes that make G-buffer data).
+    pub fn whole_frame(mut self) -> FullscreenPipeline {
+        self.area = vk::Rect2D { offset: vk::Offset2D::default(), extent: self.extent };
+        self
     }
 
     /// Records the full-screen triangle with optional push constants.
@@ -308,12 +325,12 @@ impl FullscreenPipeline {
         let begin = vk::RenderPassBeginInfo::default()
             .render_pass(self.shared.render_passes[render_pass].raw)
             .framebuffer(self.framebuffer.raw)
-            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: self.extent })
+            .render_area(self.area)
             .clear_values(&clears);
         unsafe {
             d.cmd_begin_render_pass(ctx.cmd, &begin, vk::SubpassContents::INLINE);
             d.cmd_bind_pipeline(ctx.cmd, vk::PipelineBindPoint::GRAPHICS, self.shared.pipelines[pipeline].raw);
-            pipeline::set_viewport(ctx.device, ctx.cmd, self.extent);
+            pipeline::set_viewport_scissor(ctx.device, ctx.cmd, self.extent, self.area);
             d.cmd_bind_descriptor_sets(
                 ctx.cmd,
                 vk::PipelineBindPoint::GRAPHICS,

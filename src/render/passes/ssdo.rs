@@ -16,8 +16,9 @@ use crate::render::names::ImageName;
 /// lights weighted by the absorb coefficient max(0, ω·l) (§2.2.4), each scaled by its
 /// own shadow factor when there are shadow maps. See `glsl/ssdo.glsl`.
 ///
-/// - Reads: `view_depth`, `normal`, `albedo`, `backface_depth` (when depth peeling is
-///   on), `sample_directions`, the shadow factors (when there are shadow maps).
+/// - Reads: `view_depth`, `normal`, `albedo`, `depth_pyramid` (the occluder test's
+///   front and back depths, far taps from its coarse levels), `sample_directions`, the
+///   shadow factors (when there are shadow maps).
 /// - Writes: `do_ratio` (L_dir over its unoccluded value, per channel: what the blur
 ///   smooths; a: plain DO visibility), `ldir_raw` (rgb: L_dir) when the bounce or the
 ///   view needs it, and `occluder_mask` when the bounce runs.
@@ -28,7 +29,8 @@ pub struct SsdoPass {
 /// What the DO pass is built with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SsdoConfig {
-    pub backface: Option<ImageHandle>,
+    /// The occluder test's depths (`depth_pyramid`).
+    pub pyramid: ImageHandle,
     /// The shadow factors to apply per light, if any.
     pub shadow: Option<ImageHandle>,
     /// Record the occluder mask for the bounce (and L_dir, its senders' radiance).
@@ -59,7 +61,7 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, c: SsdoCon
         g.view_depth,
         g.normal,
         g.albedo,
-        c.backface.unwrap_or(g.view_depth),
+        c.pyramid,
         samples,
         c.shadow.unwrap_or(g.view_depth),
     ];
@@ -99,6 +101,7 @@ impl SsdoPass {
             &[
                 (spec::HAS_SHADOWS, c.shadow.is_some() as u32),
                 (spec::DIRECTION_STEPS, ctx.settings.direction_steps),
+                (spec::PYRAMID_LEVELS, ctx.image(inputs[3]).desc.mips),
                 // The scene's lights, on or off: toggling one needs no new pipeline.
                 (spec::MORE_THAN_FOUR_LIGHTS, (ctx.scene.lights.len() > 4) as u32),
             ],

@@ -1,0 +1,68 @@
+//! Depth pyramid pass: the far field of the occluder test (Scalable Ambient Obscurance,
+//! McGuire, Mara and Luebke, HPG 2012).
+
+use ash::vk;
+
+use super::gbuffer::Gbuffer;
+use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
+use crate::error::Result;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::names::ImageName;
+use crate::vk::mips;
+
+/// Levels of the pyramid at most: level 5 is 1/32 of the frame (40×23 at 1280×720),
+/// where SAO stops too; a tap farther than 16·2⁵ pixels reads it.
+pub const MAX_LEVELS: u32 = 6;
+
+/// Packs what the occluder test of equations 2 and 3 reads at a pixel — front depth,
+/// its change across one pixel, back-face depth — into one texel of level 0, then makes
+/// the coarser levels from it. Each texel of level k is one texel of level k − 1 (a
+/// nearest-texel blit, as SAO's rotated-grid subsampling): a coarse level holds real
+/// surface depths, never an average of a near and a far one. The DO pass and the bounce
+/// read a tap at the level its screen distance from P asks for
+/// (`glsl/common/occlusion.glsl`): taps near P at full resolution (contact detail),
+/// distant ones from a small level that stays in the cache, so a room-scale r_max and
+/// several points per direction cost about what a local radius did. One fetch per tap
+/// instead of two (front, back) at every level.
+///
+/// - Reads: `view_depth`, `backface_depth` (when depth peeling is on).
+/// - Writes: `depth_pyramid` (RGBA32F, r: front depth, g: its change across one level-0
+///   pixel, b: back-face depth; `levels` mip levels).
+pub struct DepthPyramidPass {
+    fullscreen: FullscreenPipeline,
+    chain: mips::MipChain,
+}
+
+/// Adds the pyramid pass with up to `levels` levels (1: level 0 alone, the full-resolution
+/// test); returns the pyramid.
+pub fn add(graph: &mut FrameGraph, g: &Gbuffer, backface: Option<ImageHandle>, levels: u32) -> ImageHandle {
+    // fp32: the depths are compared with a tolerance of 1e-4 of the depth.
+    let info = ImageInfo::screen(vk::Format::R32G32B32A32_SFLOAT).with_mips(levels.clamp(1, MAX_LEVELS));
+    let pyramid = graph.create(ImageName::DEPTH_PYRAMID, info);
+    // Without depth peeling the view depth stands in for the back face; the shader's
+    // USE_BACKFACE constant then never reads it.
+    let inputs = [g.view_depth, backface.unwrap_or(g.view_depth)];
+    let mut pass = graph.pass("depth_pyramid").read(g.view_depth);
+    if let Some(b) = backface {
+        pass = pass.read(b);
+    }
+    pass.write(pyramid).build(move |ctx| Ok(Box::new(DepthPyramidPass::new(ctx, &inputs, pyramid)?)));
+    pyramid
+}
+
+impl DepthPyramidPass {
+    pub fn new(ctx: &BuildCtx<'_>, inputs: &[ImageHandle; 2], pyramid: ImageHandle) -> Result<DepthPyramidPass> {
+        // The guard band too: the occluder test reads it.
+        let fullscreen =
+            FullscreenPipeline::new(ctx, "depth_pyramid", crate::shaders::DEPTH_PYRAMID_FRAG, inputs, &[pyramid], 0, &[])?
+                .whole_frame();
+        Ok(DepthPyramidPass { fullscreen, chain: mips::MipChain::of(ctx.image(pyramid)) })
+    }
+}
+
+impl Pass for DepthPyramidPass {
+    fn record(&self, ctx: &RecordCtx<'_>) {
+        self.fullscreen.record(ctx, None);
+        mips::blit_chain(ctx.device, ctx.cmd, &self.chain);
+    }
+}

@@ -1,0 +1,121 @@
+//! Mip chains made on the GPU from level 0 by nearest-texel blits.
+
+use ash::vk;
+
+use super::resources::{aspect_of, Image};
+use super::Device;
+
+/// What recording an image's mip chain needs of it (kept by a pass between frames).
+#[derive(Clone, Copy, Debug)]
+pub struct MipChain {
+    raw: vk::Image,
+    aspect: vk::ImageAspectFlags,
+    layers: u32,
+    levels: u32,
+    extent: vk::Extent2D,
+}
+
+impl MipChain {
+    pub fn of(image: &Image) -> MipChain {
+        MipChain {
+            raw: image.raw,
+            aspect: aspect_of(image.desc.format),
+            layers: image.desc.layers,
+            levels: image.desc.mips,
+            extent: image.extent(),
+        }
+    }
+
+    fn level_extent(&self, level: u32) -> vk::Extent2D {
+        vk::Extent2D { width: (self.extent.width >> level).max(1), height: (self.extent.height >> level).max(1) }
+    }
+}
+
+fn level_range(image: &MipChain, base: u32, count: u32) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange {
+        aspect_mask: image.aspect,
+        base_mip_level: base,
+        level_count: count,
+        base_array_layer: 0,
+        layer_count: image.layers,
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn barrier(
+    image: &MipChain,
+    range: vk::ImageSubresourceRange,
+    (src_stage, src_access, old): (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout),
+    (dst_stage, dst_access, new): (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout),
+) -> vk::ImageMemoryBarrier2<'static> {
+    vk::ImageMemoryBarrier2::default()
+        .src_stage_mask(src_stage)
+        .src_access_mask(src_access)
+        .dst_stage_mask(dst_stage)
+        .dst_access_mask(dst_access)
+        .old_layout(old)
+        .new_layout(new)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(image.raw)
+        .subresource_range(range)
+}
+
+/// Makes levels 1.. of `image` from level 0, each from the one above by a blit with
+/// nearest filtering: every texel of level k is one texel of level k − 1, never a blend
+/// (an average of a near and a far depth would be a surface that is not there).
+///
+/// Before: level 0 written as a colour attachment, every level in
+/// `COLOR_ATTACHMENT_OPTIMAL`. After: the same, every level written, as if by a colour
+/// attachment write, so that whoever tracks the image as one colour-attachment-written
+/// whole (the frame graph's executor) stays right. Records nothing for one level.
+pub fn blit_chain(device: &Device, cmd: vk::CommandBuffer, image: &MipChain) {
+    let levels = image.levels;
+    if levels < 2 {
+        return;
+    }
+    let color = vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT;
+    let color_write = vk::AccessFlags2::COLOR_ATTACHMENT_WRITE;
+    let attachment = vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL;
+    let blit = vk::PipelineStageFlags2::BLIT;
+    let (src, dst) = (vk::ImageLayout::TRANSFER_SRC_OPTIMAL, vk::ImageLayout::TRANSFER_DST_OPTIMAL);
+    let (read, write) = (vk::AccessFlags2::TRANSFER_READ, vk::AccessFlags2::TRANSFER_WRITE);
+    let first = [
+        barrier(image, level_range(image, 0, 1), (color, color_write, attachment), (blit, read, src)),
+        // Levels 1.. hold nothing yet: their old contents are dropped.
+        barrier(
+            image,
+            level_range(image, 1, levels - 1),
+            (color, vk::AccessFlags2::NONE, vk::ImageLayout::UNDEFINED),
+            (blit, write, dst),
+        ),
+    ];
+    device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&first));
+    let aspect = image.aspect;
+    for level in 1..levels {
+        let (a, b) = (image.level_extent(level - 1), image.level_extent(level));
+        let layers = |mip_level| vk::ImageSubresourceLayers {
+            aspect_mask: aspect,
+            mip_level,
+            base_array_layer: 0,
+            layer_count: image.layers,
+        };
+        let corner = |e: vk::Extent2D| vk::Offset3D { x: e.width as i32, y: e.height as i32, z: 1 };
+        let region = vk::ImageBlit {
+            src_subresource: layers(level - 1),
+            src_offsets: [vk::Offset3D::default(), corner(a)],
+            dst_subresource: layers(level),
+            dst_offsets: [vk::Offset3D::default(), corner(b)],
+        };
+        unsafe { device.raw.cmd_blit_image(cmd, image.raw, src, image.raw, dst, &[region], vk::Filter::NEAREST) };
+        let next = [barrier(image, level_range(image, level, 1), (blit, write, dst), (blit, read, src))];
+        device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&next));
+    }
+    let last = [barrier(
+        image,
+        level_range(image, 0, levels),
+        (blit, write, src),
+        (color, color_write | vk::AccessFlags2::COLOR_ATTACHMENT_READ, attachment),
+    )];
+    device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&last));
+}
