@@ -93,7 +93,7 @@ void main() {
         while (bits != 0u) {
             int i = findLSB(bits) + 32 * word;
             bits &= bits - 1u;
-            vec4 s = texelFetch(sample_directions, ivec3(tile_px, i), 0);
+            vec4 s = kernel_sample(sample_directions, kernel, i);
             vec3 offset = frame_n * s.xyz;
             ivec2 sender_px;
             if (DIRECTION_STEPS > 1) {
@@ -118,7 +118,7 @@ void main() {
     }
     // Samples beyond the mask's 64 bits are tested here.
     for (int i = 64; i < count; ++i) {
-        vec4 s = texelFetch(sample_directions, ivec3(tile_px, i), 0);
+        vec4 s = kernel_sample(sample_directions, kernel, i);
         ivec2 sender_px;
         if (sample_occluded_far(depth_pyramid, px, p + frame_n * s.xyz * radius, sender_px)) {
             sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle);

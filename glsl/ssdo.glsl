@@ -111,7 +111,7 @@ void main() {
     uvec2 occluders = uvec2(0u);
 #endif
     for (int i = 0; i < count; ++i) {
-        vec4 s = texelFetch(sample_directions, ivec3(tile_px, i), 0);
+        vec4 s = kernel_sample(sample_directions, kernel, i);
         vec3 offset = frame_n * s.xyz;           // lambda_i * w_i in view space
         // s.w = lambda_i >= 0.05 (MIN_STEP in samples.rs): the division is safe.
         float inv_lambda = 1.0 / s.w;

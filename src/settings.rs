@@ -134,6 +134,10 @@ pub struct Settings {
     /// The G-buffer's margin beyond the visible image on each side, as a fraction of
     /// the image height: occluders just outside the view are found.
     pub guard_band: f32,
+    /// Temporal accumulation: frames blended per pixel at most (reprojected history of
+    /// the DO ratio and L_ind, the sample pattern turning every frame); 1 is off. A
+    /// headless render of N > 1 renders N frames of its static camera.
+    pub accumulate: u32,
     /// Scale of linear radiance before sRGB encoding.
     pub exposure: f32,
     /// Half-width in pixels of the geometry-aware blur.
@@ -187,6 +191,7 @@ impl Default for Settings {
             direction_steps: 8,
             far_field: true,
             guard_band: 0.1,
+            accumulate: 1,
             exposure: 1.0,
             blur_radius: 4,
             blur_depth_sigma: 0.05,
@@ -221,6 +226,7 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("tile", "side M of the interleaved MxM sample pattern (1..=16)"),
     ("backface", "on | off: depth peeling with back-face depth"),
     ("direction_steps", "points tested along each DO direction, multiple sampling of report 1.2.2 (1..=8)"),
+    ("accumulate", "temporal accumulation: frames blended per pixel at most, 1 off (1..=256); render/eval run that many frames"),
     ("guard_band", "G-buffer margin beyond the view on each side, fraction of the height (0..=0.5)"),
     ("far_field", "on | off: distant occluder taps read a depth mip pyramid (SAO); off: all at full resolution"),
     ("exposure", "scale of radiance before sRGB encoding (> 0)"),
@@ -376,6 +382,7 @@ impl Settings {
             "direction_steps" => self.direction_steps = parse_u32(key, value, 1, 8)?,
             "far_field" => self.far_field = parse_bool(key, value)?,
             "guard_band" => self.guard_band = parse_f32(key, value, 0.0, 0.5)?,
+            "accumulate" => self.accumulate = parse_u32(key, value, 1, 256)?,
             "exposure" => self.exposure = parse_f32(key, value, 1e-6, 1e6)?,
             "blur_radius" => self.blur_radius = parse_u32(key, value, 0, 16)?,
             "blur_depth_sigma" => self.blur_depth_sigma = parse_f32(key, value, 1e-6, 1e6)?,
@@ -457,6 +464,7 @@ impl Settings {
             "direction_steps" => self.direction_steps.to_string(),
             "far_field" => onoff(self.far_field),
             "guard_band" => self.guard_band.to_string(),
+            "accumulate" => self.accumulate.to_string(),
             "exposure" => self.exposure.to_string(),
             "blur_radius" => self.blur_radius.to_string(),
             "blur_depth_sigma" => self.blur_depth_sigma.to_string(),

@@ -50,14 +50,15 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     int shadowed_lights;
     int shadow_samples;      // K of the DO shadow correction
     int guard_band;          // pixels of guard band on each side of the visible image
-    int shadow_unused1;
+    int history_frames;      // frames since the history was last reset (0: it starts now)
     float shadow_normal_offset; // normal offset of the shadow lookup, in shadow-map texels
-    float receiver_unused0;
-    float receiver_unused1;
-    float receiver_unused2;
+    float history_cap;       // frames blended per pixel at most (1: no accumulation)
+    float pattern_rotation;  // this frame's turn of the sample pattern about the normal
+    float pattern_jitter;    // this frame's offset of the steps lambda_i, in [0, 1)
     vec4 shadow_light[MAX_SHADOWED_LIGHTS];               // world position of each shadow slot's light
     mat4 shadow_view_proj[MAX_SHADOWED_LIGHTS * 6];       // cube faces +X -X +Y -Y +Z -Z per slot
     PointLight lights[MAX_LIGHTS];
+    mat4 reproject;          // current view space to the previous frame's clip space
 } frame;
 
 layout(set = 0, binding = 1) uniform sampler2D sky_map;

@@ -46,13 +46,36 @@ struct Kernel {
     float radius;
 };
 
+// Temporal accumulation (src/render/passes/temporal.rs): the pattern turns about the
+// normal and its steps shift every frame, so that frames together cover more
+// directions. A constant: without it the pattern is the report's, to the bit.
+layout(constant_id = 11) const bool TEMPORAL = false;
+
 Kernel kernel_at(ivec2 px, vec3 n) {
     Kernel k;
     k.frame_n = tangent_frame(n);
-    k.tile_px = px % int(frame.tile);
+    if (TEMPORAL) {
+        float c = cos(frame.pattern_rotation), s = sin(frame.pattern_rotation);
+        k.frame_n = k.frame_n * mat3(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0);
+    }
+    // Counted from the visible image's corner: the pattern does not move with the guard
+    // band (the kernels run on visible pixels only, so the difference is never negative).
+    k.tile_px = (px - frame.guard_band) % int(frame.tile);
     k.count = int(frame.sample_count);
     k.radius = frame.r_max;
     return k;
+}
+
+// Sample i of the kernel's pattern: (lambda_i w_i, lambda_i) in the tangent frame. With
+// temporal accumulation lambda_i moves by this frame's jitter (modulo 1, kept at least
+// the pattern's smallest step, 0.05: a step of 0 would test P itself).
+vec4 kernel_sample(sampler2DArray directions, Kernel k, int i) {
+    vec4 s = texelFetch(directions, ivec3(k.tile_px, i), 0);
+    if (TEMPORAL) {
+        float lambda = max(fract(s.w + frame.pattern_jitter), 0.05);
+        s = vec4(s.xyz * (lambda / s.w), lambda);
+    }
+    return s;
 }
 
 #endif

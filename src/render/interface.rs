@@ -35,6 +35,8 @@ pub mod spec {
     pub const SENDER_BLURRED: u32 = 7;
     /// Points tested along each DO direction.
     pub const DIRECTION_STEPS: u32 = 8;
+    /// The sample pattern turns every frame (temporal accumulation).
+    pub const TEMPORAL: u32 = 11;
     /// The scene has more than four lights: the DO pass weighs a second group.
     pub const MORE_THAN_FOUR_LIGHTS: u32 = 9;
     /// Levels of the depth pyramid the occluder test reads (glsl/common/occlusion.glsl).
@@ -54,6 +56,7 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("DIRECTION_STEPS", spec::DIRECTION_STEPS),
     ("MORE_THAN_FOUR_LIGHTS", spec::MORE_THAN_FOUR_LIGHTS),
     ("PYRAMID_LEVELS", spec::PYRAMID_LEVELS),
+    ("TEMPORAL", spec::TEMPORAL),
 ];
 
 /// Set 0 of every pass: (binding, the name of its variable or block in GLSL).
@@ -134,17 +137,23 @@ pub struct FrameUniforms {
     pub shadow_samples: i32,
     /// Pixels of guard band on each side of the visible image.
     pub guard_band: i32,
-    pub shadow_unused1: i32,
+    /// Frames since the history was last reset (0: this frame starts it).
+    pub history_frames: i32,
     /// Normal offset of the shadow lookup in shadow-map texels at the receiver.
     pub shadow_normal_offset: f32,
-    pub receiver_unused0: f32,
-    pub receiver_unused1: f32,
-    pub receiver_unused2: f32,
+    /// Frames blended per pixel at most (temporal accumulation; 1: none).
+    pub history_cap: f32,
+    /// This frame's rotation of the sample pattern about the normal, radians.
+    pub pattern_rotation: f32,
+    /// This frame's offset of every step λ_i, in [0, 1).
+    pub pattern_jitter: f32,
     /// World position of each shadow slot's light.
     pub shadow_light: [[f32; 4]; MAX_SHADOWED_LIGHTS],
     /// View-projection of each cube face (+X −X +Y −Y +Z −Z) of each shadow slot.
     pub shadow_view_proj: [[f32; 16]; MAX_SHADOWED_LIGHTS * 6],
     pub lights: [GpuLight; MAX_LIGHTS],
+    /// The current view space to the previous frame's clip space (reprojection).
+    pub reproject: [f32; 16],
 }
 
 /// Per-draw push constants, mirrored by `glsl/common/draw.glsl`.
@@ -191,14 +200,15 @@ pub const FRAME_UNIFORMS_LAYOUT: &[(&str, usize)] = &[
     ("shadowed_lights", offset_of!(FrameUniforms, shadowed_lights)),
     ("shadow_samples", offset_of!(FrameUniforms, shadow_samples)),
     ("guard_band", offset_of!(FrameUniforms, guard_band)),
-    ("shadow_unused1", offset_of!(FrameUniforms, shadow_unused1)),
+    ("history_frames", offset_of!(FrameUniforms, history_frames)),
     ("shadow_normal_offset", offset_of!(FrameUniforms, shadow_normal_offset)),
-    ("receiver_unused0", offset_of!(FrameUniforms, receiver_unused0)),
-    ("receiver_unused1", offset_of!(FrameUniforms, receiver_unused1)),
-    ("receiver_unused2", offset_of!(FrameUniforms, receiver_unused2)),
+    ("history_cap", offset_of!(FrameUniforms, history_cap)),
+    ("pattern_rotation", offset_of!(FrameUniforms, pattern_rotation)),
+    ("pattern_jitter", offset_of!(FrameUniforms, pattern_jitter)),
     ("shadow_light", offset_of!(FrameUniforms, shadow_light)),
     ("shadow_view_proj", offset_of!(FrameUniforms, shadow_view_proj)),
     ("lights", offset_of!(FrameUniforms, lights)),
+    ("reproject", offset_of!(FrameUniforms, reproject)),
 ];
 
 /// Byte offset of every member of one light (`PointLight` in GLSL).

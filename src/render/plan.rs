@@ -15,7 +15,7 @@ use super::passes::bounce::{self, Sender};
 use super::passes::gbuffer::{self, Gbuffer};
 use super::passes::lighting::{self, LightingVariant};
 use super::passes::ssdo::{self, SsdoConfig};
-use super::passes::{backface, blur, depth_pyramid, display, present, shadow, shadow_map, ssao};
+use super::passes::{backface, blur, depth_pyramid, display, present, shadow, shadow_map, ssao, temporal};
 use super::samples::SamplePattern;
 use super::uniforms;
 use crate::error::{Error, Result};
@@ -142,31 +142,56 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                     None
                 }
             };
+            // The bounce first where its senders are raw L_dir: the temporal pass and one
+            // blur then take the ratio and L_ind together.
+            let temporal_on = settings.accumulate > 1;
+            let raw_lind = match do_images {
+                Some((d, samples, pyramid)) if settings.bounce && settings.bounce_source == BounceSource::Raw => {
+                    let mask = d.occluder_mask.expect("the DO pass writes the mask when the bounce runs");
+                    let sender = Sender::Raw(d.ldir.expect("the DO pass writes L_dir for the bounce"));
+                    Some(bounce::add(g, &gb, sender, mask, samples, pyramid))
+                }
+                _ => None,
+            };
+            // Temporal accumulation of what DO (and a raw-sender bounce) wrote this frame.
+            let (do_ratio, raw_lind) = match do_images {
+                Some((d, _, _)) if temporal_on => {
+                    let acc = temporal::add(g, &gb, d.do_ratio, raw_lind);
+                    (Some(acc.ratio), acc.lind)
+                }
+                _ => {
+                    let reason = if temporal_on { "no DO pass" } else { "accumulate=1" };
+                    g.leave_out("temporal", reason);
+                    g.leave_out("history_copy", reason);
+                    (do_images.map(|(d, _, _)| d.do_ratio), raw_lind)
+                }
+            };
             // The ratio the frame uses: blurred on its own, blurred with L_ind below, or raw.
-            let mut ratio = do_images.map(|(d, _, _)| d.do_ratio);
-            if let Some((d, _, _)) = do_images {
+            let mut ratio = do_ratio;
+            if let Some(r) = do_ratio {
                 if blur && !joint_blur {
-                    ratio = Some(blur::add(g, "blur_do", &[d.do_ratio], &[ImageName::DO_RATIO_BLURRED], gb.normal)[0]);
+                    ratio = Some(blur::add(g, "blur_do", &[r], &[ImageName::DO_RATIO_BLURRED], gb.normal)[0]);
                 } else if !blur {
                     g.leave_out("blur_do", "blur=off");
                 }
             }
-            let indirect = match do_images {
-                Some((d, samples, pyramid)) if settings.bounce => {
+            let lind = match (do_images, raw_lind) {
+                (_, Some(lind)) => Some(lind),
+                (Some((d, samples, pyramid)), None) if settings.bounce => {
                     let mask = d.occluder_mask.expect("the DO pass writes the mask when the bounce runs");
-                    let sender = match settings.bounce_source {
-                        // A blurred sender is its blurred ratio times its diffuse term.
-                        BounceSource::Blurred => {
-                            Sender::Blurred { ratio: ratio.unwrap_or(d.do_ratio), diffuse: ldiffuse }
-                        }
-                        BounceSource::Raw => Sender::Raw(d.ldir.expect("the DO pass writes L_dir for the bounce")),
-                    };
-                    let lind = bounce::add(g, &gb, sender, mask, samples, pyramid);
+                    // A blurred sender is its blurred ratio times its diffuse term.
+                    let sender = Sender::Blurred { ratio: ratio.unwrap_or(d.do_ratio), diffuse: ldiffuse };
+                    Some(bounce::add(g, &gb, sender, mask, samples, pyramid))
+                }
+                _ => None,
+            };
+            let indirect = match lind {
+                Some(lind) => {
                     if joint_blur {
                         let both = blur::add(
                             g,
                             "blur_do_bounce",
-                            &[d.do_ratio, lind],
+                            &[do_ratio.expect("the bounce runs with DO"), lind],
                             &[ImageName::DO_RATIO_BLURRED, ImageName::LIND_BLURRED],
                             gb.normal,
                         );
@@ -179,7 +204,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                         Some(lind)
                     }
                 }
-                _ => {
+                None => {
                     g.leave_out("bounce", "bounce=off");
                     g.leave_out("blur_bounce", "bounce=off");
                     None

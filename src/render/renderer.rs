@@ -9,6 +9,7 @@
 use std::sync::Arc;
 
 use ash::vk;
+use glam::Mat4;
 use gpu_allocator::MemoryLocation;
 
 use super::frame::{BuildBase, ExternalTarget, Frame, FrameStamps, FrameTimings, ImagePool};
@@ -19,7 +20,7 @@ use super::passes::{ExternalImage, RecordCtx};
 use super::pipelines::PipelineStore;
 use super::plan::{build_graph, FrameExtension, GraphOptions};
 use super::scene_gpu::{scene_depth_range, sky_sample_lod, upload_sky, SceneOnGpu};
-use super::uniforms::{self, FrameUniforms};
+use super::uniforms::{self, FrameUniforms, History};
 use crate::error::{Error, Result};
 use crate::scene::{Camera, Scene};
 use crate::settings::{Invalidation, Settings};
@@ -88,6 +89,8 @@ pub struct Renderer {
     width: u32,
     height: u32,
     last_timings: Option<FrameTimings>,
+    /// Frame count and last view-projection, for temporal accumulation.
+    history: History,
 }
 
 /// Bindings of set 0 (mirrored in `glsl/common/frame.glsl`).
@@ -209,6 +212,7 @@ impl Renderer {
             width,
             height,
             last_timings: None,
+            history: History::default(),
         };
         renderer.write_frame_sets();
         Ok(renderer)
@@ -303,6 +307,10 @@ impl Renderer {
     /// push constants take effect in the next frame and rebuild nothing; any other
     /// rebuilds the frame (its images reused where they still fit).
     pub fn set_settings(&mut self, settings: &Settings) -> Result<()> {
+        // Any change restarts the accumulated history: it holds the old settings' image.
+        if self.settings != *settings {
+            self.history.frames = 0;
+        }
         match self.settings.invalidation(settings) {
             Invalidation::Nothing => {
                 self.settings = settings.clone();
@@ -326,6 +334,7 @@ impl Renderer {
         }
         check_size(&self.device, width, height)?;
         let settings = self.settings.clone();
+        self.history.frames = 0;
         self.rebuild(&settings, width, height)?;
         self.width = width;
         self.height = height;
@@ -426,7 +435,13 @@ impl Renderer {
             self.frame.images.size(),
             sky_lod,
             &self.scene.sky_sh,
+            &self.history,
         );
+        self.history = History {
+            frame_index: self.history.frame_index + 1,
+            frames: self.history.frames + 1,
+            previous_view_proj: Some(Mat4::from_cols_array(&uniforms.proj) * Mat4::from_cols_array(&uniforms.view)),
+        };
         let c = &mut self.contexts[index];
         c.uniforms.write(0, std::slice::from_ref(&uniforms))?;
         commands::begin(&self.device, c.cmd)?;

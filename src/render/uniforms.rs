@@ -47,6 +47,17 @@ pub fn cube_face_matrices(light: Vec3, range: f32) -> [Mat4; 6] {
     faces.map(|(dir, up)| proj * Mat4::look_at_rh(light, light + dir, up))
 }
 
+/// What the frame uniforms need of the frames before (temporal accumulation).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct History {
+    /// Frames rendered so far (turns the sample pattern).
+    pub frame_index: u64,
+    /// Frames since the history was last reset: 0 ignores what the history holds.
+    pub frames: u64,
+    /// The previous frame's projection times view, if there was one.
+    pub previous_view_proj: Option<Mat4>,
+}
+
 impl FrameUniforms {
     /// Fills the uniforms for `camera` in a frame of `size` (the frustum widened to its
     /// guard band), with the scene lights that
@@ -61,6 +72,7 @@ impl FrameUniforms {
         size: FrameSize,
         sky_lod: f32,
         sky_sh: &[Vec3; 9],
+        history: &History,
     ) -> FrameUniforms {
         // The rendered frustum holds the visible one and the guard band: its tangents
         // grow with its pixel count, so that a visible pixel keeps its direction.
@@ -103,6 +115,17 @@ impl FrameUniforms {
         let (lo, hi) = bounds;
         let extent = (hi - lo).length().max(1e-6);
         let radius = settings.radius.unwrap_or_else(|| crate::scene::auto_radius(camera, bounds));
+        // With temporal accumulation the pattern turns and its steps shift every frame,
+        // along the R2 sequence (Roberts' 2D golden ratios): N frames together cover
+        // the directions N different patterns would. Without it, the report's fixed
+        // pattern.
+        let (pattern_rotation, pattern_jitter) = if settings.accumulate > 1 {
+            let i = (history.frame_index % (1 << 24)) as f64;
+            let r2 = |a: f64| (0.5 + i * a).fract() as f32;
+            (std::f32::consts::TAU * r2(0.754_877_666_246_692_7), r2(0.569_840_290_998_053_3))
+        } else {
+            (0.0, 0.0)
+        };
         FrameUniforms {
             view: view.to_cols_array(),
             proj: proj.to_cols_array(),
@@ -141,14 +164,15 @@ impl FrameUniforms {
             shadowed_lights: shadowed.len() as i32,
             shadow_samples: settings.shadow_samples as i32,
             guard_band: size.guard as i32,
-            shadow_unused1: 0,
+            history_frames: history.frames.min(i32::MAX as u64) as i32,
             shadow_normal_offset: settings.shadow_normal_offset,
-            receiver_unused0: 0.0,
-            receiver_unused1: 0.0,
-            receiver_unused2: 0.0,
+            history_cap: settings.accumulate as f32,
+            pattern_rotation,
+            pattern_jitter,
             shadow_light,
             shadow_view_proj,
             lights,
+            reproject: (history.previous_view_proj.unwrap_or(proj * view) * view.inverse()).to_cols_array(),
         }
     }
 }

@@ -234,11 +234,12 @@ mod tests {
     #[test]
     fn samples_and_radius_step() {
         let mut v = ViewerState::new(Settings::default(), 3, 2.0);
-        v.press(Key::MoreSamples, &all);
-        assert_eq!(v.settings.sample_count(), 32);
-        v.press(Key::FewerSamples, &all);
-        v.press(Key::FewerSamples, &all);
         assert_eq!(v.settings.sample_count(), 8);
+        v.press(Key::MoreSamples, &all);
+        assert_eq!(v.settings.sample_count(), 16);
+        v.press(Key::FewerSamples, &all);
+        v.press(Key::FewerSamples, &all);
+        assert_eq!(v.settings.sample_count(), 4);
         assert_eq!(v.radius(), 2.0, "the derived radius until a key changes it");
         v.press(Key::LargerRadius, &all);
         assert_eq!(v.settings.radius, Some(2.5));

@@ -18,6 +18,7 @@ pub mod shadow;
 pub mod shadow_map;
 pub mod ssao;
 pub mod ssdo;
+pub mod temporal;
 
 use std::sync::Arc;
 
@@ -69,14 +70,20 @@ impl BuildCtx<'_> {
         self.images.extent()
     }
 
-    /// Specialisation constants every screen-space shader may declare (ids 0 and 1 of
-    /// `glsl/common`): the sky kind and depth peeling.
+    /// Specialisation constants every screen-space shader may declare (ids 0, 1 and 11
+    /// of `glsl/common`): the sky kind, depth peeling and the turning pattern.
     pub fn common_constants(&self) -> Vec<(u32, u32)> {
         let sky_is_map = matches!(self.scene.sky, crate::scene::Sky::Map { .. });
         // Depth peeling where the frame has the back-face pass (the plan may leave it out
         // although `backface` is on, when nothing runs the occluder test).
         let backface = self.images.find(ImageName::BACKFACE_DEPTH).is_some();
-        vec![(spec::SKY_IS_MAP, sky_is_map as u32), (spec::USE_BACKFACE, backface as u32)]
+        // The sample pattern turns every frame where the frame accumulates over time.
+        let temporal = self.images.find(temporal::HISTORY_META).is_some();
+        vec![
+            (spec::SKY_IS_MAP, sky_is_map as u32),
+            (spec::USE_BACKFACE, backface as u32),
+            (spec::TEMPORAL, temporal as u32),
+        ]
     }
 }
 

@@ -1,0 +1,103 @@
+#version 450
+// Temporal accumulation (src/render/passes/temporal.rs): this frame's DO ratio and L_ind
+// blended with last frame's, reprojected. Each pixel's history is where its surface
+// point was in the previous frame's image (frame.reproject); it is dropped where that
+// pixel showed another surface (its depth or normal differ: disocclusion), clamped to
+// the range of this frame's 3x3 neighbourhood (a moving occluder leaves no ghost), and
+// weighted 1/(n + 1) for a history of n frames, at least 1/cap: the running mean of the
+// last frames while the view rests, an exponential average once n reaches the cap.
+#include "frame.glsl"
+#include "gbuffer.glsl"
+
+layout(set = 1, binding = 0) uniform sampler2D view_depth;
+layout(set = 1, binding = 1) uniform sampler2D normals;
+layout(set = 1, binding = 2) uniform sampler2D current_ratio;
+layout(set = 1, binding = 3) uniform sampler2D current_lind;
+layout(set = 1, binding = 4) uniform sampler2D history_ratio;
+layout(set = 1, binding = 5) uniform sampler2D history_lind;
+layout(set = 1, binding = 6) uniform sampler2D history_meta;
+
+// L_ind is accumulated too (the frame has the bounce).
+layout(constant_id = 4) const bool HAS_INDIRECT = false;
+
+layout(location = 0) out vec4 out_ratio;
+layout(location = 1) out vec4 out_lind;
+layout(location = 2) out vec4 out_meta; // view depth, history frames, world normal (octahedral)
+
+// Octahedral map of a unit vector to [-1, 1]^2 and back (Meyer et al. 2010).
+vec2 oct_encode(vec3 n) {
+    n /= abs(n.x) + abs(n.y) + abs(n.z);
+    vec2 e = n.xy;
+    if (n.z < 0.0) e = (1.0 - abs(n.yx)) * vec2(n.x >= 0.0 ? 1.0 : -1.0, n.y >= 0.0 ? 1.0 : -1.0);
+    return e;
+}
+
+vec3 oct_decode(vec2 e) {
+    vec3 n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
+    if (n.z < 0.0) n.xy = (1.0 - abs(n.yx)) * vec2(n.x >= 0.0 ? 1.0 : -1.0, n.y >= 0.0 ? 1.0 : -1.0);
+    // |n| >= 1/sqrt(3) for any input: the normalisation is safe.
+    return normalize(n);
+}
+
+void main() {
+    Pixel q = current_pixel(view_depth);
+    ivec2 px = q.px;
+    vec4 ratio = texelFetch(current_ratio, px, 0);
+    vec4 lind = HAS_INDIRECT ? texelFetch(current_lind, px, 0) : vec4(0.0);
+    if (is_empty_depth(q.depth)) {
+        out_ratio = ratio;
+        out_lind = lind;
+        out_meta = vec4(frame.camera_far, 0.0, 0.0, 0.0);
+        return;
+    }
+    vec3 n_world = normalize(mat3(frame.inv_view) * texelFetch(normals, px, 0).xyz);
+    vec3 p = view_position(q.uv, q.depth);
+    vec4 clip = frame.reproject * vec4(p, 1.0);
+    float frames = 0.0;
+    vec4 old_ratio = ratio;
+    vec4 old_lind = lind;
+    // Perspective: clip.w is the point's depth in the previous view (> 0 in front of it).
+    if (frame.history_frames > 0 && clip.w > frame.camera_near) {
+        vec2 uv = clip.xy / clip.w * 0.5 + 0.5;
+        ivec2 old_px = ivec2(floor(uv * frame.viewport_size));
+        if (is_visible_pixel(old_px)) {
+            vec4 meta = texelFetch(history_meta, old_px, 0);
+            // The same surface: its depth within 2 % (and one pixel's depth change),
+            // its normal within 25 degrees.
+            float slope = texelFetch(view_depth, px, 0).g;
+            bool same_depth = abs(meta.x - clip.w) <= 0.02 * clip.w + 2.0 * slope;
+            bool same_normal = dot(oct_decode(meta.zw), n_world) > 0.9;
+            if (meta.y > 0.0 && same_depth && same_normal) {
+                frames = meta.y;
+                old_ratio = texelFetch(history_ratio, old_px, 0);
+                old_lind = texelFetch(history_lind, old_px, 0);
+            }
+        }
+    }
+    // Neighbourhood clamp: the history may not leave the range of this frame's 3x3
+    // neighbourhood on the same surface.
+    vec4 lo_ratio = ratio, hi_ratio = ratio, lo_lind = lind, hi_lind = lind;
+    for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+            ivec2 o = px + ivec2(dx, dy);
+            if ((dx == 0 && dy == 0) || !is_visible_pixel(o)) continue;
+            float d = texelFetch(view_depth, o, 0).r;
+            if (abs(d - q.depth) > 0.05 * q.depth) continue;
+            vec4 r = texelFetch(current_ratio, o, 0);
+            lo_ratio = min(lo_ratio, r);
+            hi_ratio = max(hi_ratio, r);
+            if (HAS_INDIRECT) {
+                vec4 l = texelFetch(current_lind, o, 0);
+                lo_lind = min(lo_lind, l);
+                hi_lind = max(hi_lind, l);
+            }
+        }
+    }
+    old_ratio = clamp(old_ratio, lo_ratio, hi_ratio);
+    old_lind = clamp(old_lind, lo_lind, hi_lind);
+    // frames >= 0 and history_cap >= 1: the weight is in (0, 1].
+    float weight = max(1.0 / (frames + 1.0), 1.0 / max(frame.history_cap, 1.0));
+    out_ratio = mix(old_ratio, ratio, weight);
+    out_lind = mix(old_lind, lind, weight);
+    out_meta = vec4(q.depth, min(frames + 1.0, frame.history_cap), oct_encode(n_world));
+}

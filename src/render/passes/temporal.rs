@@ -1,0 +1,143 @@
+//! Temporal accumulation (issue 13): this frame's DO ratio and L_ind blended with the
+//! reprojected history, which a copy pass then keeps for the next frame.
+
+use ash::vk;
+
+use super::gbuffer::Gbuffer;
+use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
+use crate::error::Result;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, Use};
+use crate::render::interface::spec;
+use crate::render::names::ImageName;
+
+/// Blends the DO ratio (and L_ind) of this frame with the last frame's, reprojected
+/// through the previous view-projection: the history of a pixel is dropped where the
+/// previous frame showed another surface there (depth within 2 %, normal within 25°),
+/// clamped to this frame's 3×3 neighbourhood, and weighted 1/(n + 1) for n frames of
+/// history, at least 1/`accumulate`. With the pattern turning every frame
+/// (`glsl/common/gbuffer.glsl`), a resting view converges to the mean over `accumulate`
+/// patterns. See `glsl/temporal.frag`.
+///
+/// - Reads: `view_depth`, `normal`, `do_ratio`, `lind_raw` (with the bounce), the
+///   history (`history_ratio`, `history_lind`, `history_meta`: persistent).
+/// - Writes: `do_ratio_accumulated`, `lind_accumulated`, `history_meta_next` (view
+///   depth, history length, world normal).
+pub struct TemporalPass {
+    fullscreen: FullscreenPipeline,
+}
+
+/// The accumulated images (what the blur and accumulate read instead of the raw ones).
+#[derive(Clone, Copy, Debug)]
+pub struct Accumulated {
+    pub ratio: ImageHandle,
+    pub lind: Option<ImageHandle>,
+}
+
+const HISTORY_RATIO: ImageName = ImageName("history_ratio");
+const HISTORY_LIND: ImageName = ImageName("history_lind");
+/// The history's depth, length and normal; its presence makes the pattern turn.
+pub const HISTORY_META: ImageName = ImageName("history_meta");
+const RATIO_ACCUMULATED: ImageName = ImageName("do_ratio_accumulated");
+const LIND_ACCUMULATED: ImageName = ImageName("lind_accumulated");
+const META_NEXT: ImageName = ImageName("history_meta_next");
+
+/// Adds the temporal pass and the history copy; returns the accumulated images.
+pub fn add(graph: &mut FrameGraph, g: &Gbuffer, ratio: ImageHandle, lind: Option<ImageHandle>) -> Accumulated {
+    let radiance = || ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT);
+    // fp32: a view depth may exceed half precision's 65504.
+    let meta = || ImageInfo::screen(vk::Format::R32G32B32A32_SFLOAT);
+    let history_ratio = graph.persistent(HISTORY_RATIO, radiance());
+    let history_lind = graph.persistent(HISTORY_LIND, radiance());
+    let history_meta = graph.persistent(HISTORY_META, meta());
+    let ratio_out = graph.create(RATIO_ACCUMULATED, radiance());
+    let lind_out = graph.create(LIND_ACCUMULATED, radiance());
+    let meta_out = graph.create(META_NEXT, meta());
+    let inputs = [g.view_depth, g.normal, ratio, lind.unwrap_or(ratio), history_ratio, history_lind, history_meta];
+    let outputs = [ratio_out, lind_out, meta_out];
+    let mut pass = graph.pass("temporal");
+    for i in inputs {
+        pass = pass.read(i);
+    }
+    for o in outputs {
+        pass = pass.write(o);
+    }
+    let indirect = lind.is_some();
+    pass.build(move |ctx| Ok(Box::new(TemporalPass::new(ctx, &inputs, &outputs, indirect)?)));
+    let pairs = [(ratio_out, history_ratio), (lind_out, history_lind), (meta_out, history_meta)];
+    let mut copy = graph.pass("history_copy");
+    for (from, to) in pairs {
+        copy = copy.uses(from, Use::TransferSrc).uses(to, Use::TransferDst);
+    }
+    copy.build(move |ctx| {
+        let raw = |h: ImageHandle| ctx.image(h).raw;
+        Ok(Box::new(HistoryCopyPass {
+            pairs: pairs.map(|(a, b)| (raw(a), raw(b))),
+            area: ctx.images.visible_rect(),
+        }))
+    });
+    Accumulated { ratio: ratio_out, lind: indirect.then_some(lind_out) }
+}
+
+impl TemporalPass {
+    pub fn new(
+        ctx: &BuildCtx<'_>,
+        inputs: &[ImageHandle; 7],
+        outputs: &[ImageHandle; 3],
+        indirect: bool,
+    ) -> Result<TemporalPass> {
+        let fullscreen = FullscreenPipeline::new(
+            ctx,
+            "temporal",
+            crate::shaders::TEMPORAL_FRAG,
+            inputs,
+            outputs,
+            0,
+            &[(spec::HAS_INDIRECT, indirect as u32)],
+        )?;
+        Ok(TemporalPass { fullscreen })
+    }
+}
+
+impl Pass for TemporalPass {
+    fn record(&self, ctx: &RecordCtx<'_>) {
+        self.fullscreen.record(ctx, None);
+    }
+}
+
+/// Keeps this frame's accumulated images as the next frame's history: a copy of their
+/// visible part (the history is read there only).
+pub struct HistoryCopyPass {
+    pairs: [(vk::Image, vk::Image); 3],
+    area: vk::Rect2D,
+}
+
+impl Pass for HistoryCopyPass {
+    fn record(&self, ctx: &RecordCtx<'_>) {
+        let layers = vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        };
+        let offset = vk::Offset3D { x: self.area.offset.x, y: self.area.offset.y, z: 0 };
+        let region = vk::ImageCopy {
+            src_subresource: layers,
+            src_offset: offset,
+            dst_subresource: layers,
+            dst_offset: offset,
+            extent: vk::Extent3D { width: self.area.extent.width, height: self.area.extent.height, depth: 1 },
+        };
+        for (from, to) in self.pairs {
+            unsafe {
+                ctx.device.raw.cmd_copy_image(
+                    ctx.cmd,
+                    from,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    to,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    &[region],
+                )
+            };
+        }
+    }
+}
