@@ -116,7 +116,8 @@ pub struct EvalRow {
     pub point: Vec<(String, String)>,
     pub mode: String,
     pub samples: u32,
-    /// Median whole-frame GPU time (only the frame's two timestamps).
+    /// GPU time of the image: the median whole-frame time (only the frame's two
+    /// timestamps), times the frames accumulated (`accumulate`).
     pub frame_ms: f64,
     pub rmse: f64,
     pub psnr_db: f64,
@@ -161,6 +162,15 @@ pub fn evaluate(
             None => renderer.insert(Renderer::new(device.clone(), scene, &s, w, h, crate::RendererOptions::default())?),
         };
         let report = crate::bench::run(r, frames, warmup, false, &mut || progress(&label))?;
+        // Temporal accumulation: the image of `accumulate` frames from a fresh history,
+        // and their time together.
+        let accumulated = s.accumulate.max(1);
+        if accumulated > 1 {
+            r.restart_history();
+            for _ in 0..accumulated {
+                r.render()?;
+            }
+        }
         let radiance = r.read_target(crate::render::outputs::target_in(
             crate::render::outputs::find("final").expect("the frame is an output"),
             s.mode,
@@ -180,7 +190,7 @@ pub fn evaluate(
             point,
             mode: s.mode.name().to_string(),
             samples: s.sample_count(),
-            frame_ms: report.frame_ms.median,
+            frame_ms: report.frame_ms.median * accumulated as f64,
             rmse: e,
             psnr_db: psnr(e),
             flip: mean_flip,

@@ -346,8 +346,7 @@ impl Settings {
             // Radii below 1e-6 vanish against depth precision; above 1e6 every sample
             // leaves the frustum. Both ends still render (issue: extreme cases).
             "radius" => {
-                self.radius =
-                    if value.trim() == "auto" { None } else { Some(parse_f32(key, value, 1e-6, 1e6)?) }
+                self.radius = if value.trim() == "auto" { None } else { Some(parse_f32(key, value, 1e-6, 1e6)?) }
             }
             "blur" => self.blur = parse_bool(key, value)?,
             "directional_occlusion" => self.directional_occlusion = parse_bool(key, value)?,

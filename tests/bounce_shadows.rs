@@ -129,25 +129,31 @@ fn each_light_casts_a_hard_shadow_where_expected() {
     let scene = Scene::builtin().unwrap();
     let o = occluders(&scene);
     let (w, h) = (480, 270);
-    let mut none = rendered(&device, &scene, &settings(&scene, &["lights=none", "blur=off", "bounce=off"]), w, h);
-    let dark = none.read_target(ImageName::FINAL).unwrap();
+    // Without a shadow map a light is occluded by DO's lobe instead (§2.2.4): the
+    // unshadowed comparison has DO off, against a dark frame with DO off too.
+    let frame = |cfg: &[&str]| rendered(&device, &scene, &settings(&scene, cfg), w, h);
+    let dark = frame(&["lights=none", "blur=off", "bounce=off"]).read_target(ImageName::FINAL).unwrap();
+    let dark_open = frame(&["lights=none", "blur=off", "bounce=off", "directional_occlusion=off"])
+        .read_target(ImageName::FINAL)
+        .unwrap();
     for j in 0..scene.lights.len() {
         let lights = format!("lights={j}");
-        let mut on = rendered(&device, &scene, &settings(&scene, &[&lights, "blur=off", "bounce=off"]), w, h);
+        let mut on = frame(&[&lights, "blur=off", "bounce=off"]);
         let pos = world_positions(&mut on);
         let factors = on.read_target(ImageName::SHADOW_RAW).unwrap();
         let shadowed_img = on.read_target(ImageName::FINAL).unwrap();
-        let open = settings(&scene, &[&lights, "blur=off", "shadows=off", "bounce=off"]);
-        let mut off = rendered(&device, &scene, &open, w, h);
+        let mut off = frame(&[&lights, "blur=off", "shadows=off", "bounce=off", "directional_occlusion=off"]);
         let open_img = off.read_target(ImageName::FINAL).unwrap();
         let (shadow, lit) = expected_regions(&pos, &o, scene.lights[j].position);
         assert!(count(&shadow) >= 30 && count(&lit) >= 200, "light {j}: {} / {} pixels", count(&shadow), count(&lit));
         let in_shadow = mean_over(&factors, &shadow, |t| t[0]);
         let in_light = mean_over(&factors, &lit, |t| t[0]);
         // The light's own contribution, without and with its shadow.
-        let own = |img: &TargetPixels, m: &[bool]| mean_over(img, m, luminance) - mean_over(&dark, m, luminance);
-        let kept_in_shadow = own(&shadowed_img, &shadow) / own(&open_img, &shadow);
-        let kept_in_light = own(&shadowed_img, &lit) / own(&open_img, &lit);
+        let own = |img: &TargetPixels, base: &TargetPixels, m: &[bool]| {
+            mean_over(img, m, luminance) - mean_over(base, m, luminance)
+        };
+        let kept_in_shadow = own(&shadowed_img, &dark, &shadow) / own(&open_img, &dark_open, &shadow);
+        let kept_in_light = own(&shadowed_img, &dark, &lit) / own(&open_img, &dark_open, &lit);
         println!(
             "light {j}: shadow factor {in_shadow:.3} in its shadow ({} px), {in_light:.3} in its light ({} px); \
              light kept {kept_in_shadow:.3} / {kept_in_light:.3}",
@@ -159,7 +165,6 @@ fn each_light_casts_a_hard_shadow_where_expected() {
         assert!(kept_in_shadow < 0.1, "light {j}: {kept_in_shadow} of the light remains in its shadow");
         assert!((kept_in_light - 1.0).abs() < 0.02, "light {j}: lit floor keeps {kept_in_light} of its light");
     }
-    drop(none);
     assert_clean(&device);
 }
 

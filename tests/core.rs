@@ -291,13 +291,14 @@ fn the_guard_band_finds_an_occluder_just_outside_the_view() {
             .map(|i| {
                 let x = i as u32 % w;
                 let border = if left { x < 8 } else { x >= w - 8 };
-                // The floor near the wall's foot (z 0..1.5), away from the wall itself.
-                border && pos[i].is_some_and(|p| p.y < 0.01 && p.z > -0.5 && p.z < 1.5)
+                // The floor beside the wall's end (z 0..0.6), where the wall is within the
+                // band's reach.
+                border && pos[i].is_some_and(|p| p.y < 0.01 && p.z > 0.0 && p.z < 0.6)
             })
             .collect()
     };
     let (left, right) = (strip(true), strip(false));
-    assert!(count(&left) > 50 && count(&right) > 50, "{} {}", count(&left), count(&right));
+    assert!(count(&left) > 20 && count(&right) > 20, "{} {}", count(&left), count(&right));
     let mean = |px: &ssdo::render::readback::TargetPixels, m: &[bool]| mean_over(px, m, |t| t[3]);
     let (left_without, left_with) = (mean(&without, &left), mean(&with, &left));
     let (right_without, right_with) = (mean(&without, &right), mean(&with, &right));
@@ -305,7 +306,13 @@ fn the_guard_band_finds_an_occluder_just_outside_the_view() {
         "DO visibility at the left border {left_without:.3} -> {left_with:.3} with the band; \
          right border {right_without:.3} -> {right_with:.3}"
     );
-    assert!(left_with < left_without - 0.05, "the wall beyond the border should occlude: {left_without} -> {left_with}");
-    assert!((right_with - right_without).abs() < 0.02, "nothing beyond the right border: {right_without} -> {right_with}");
+    assert!(
+        left_with < left_without - 0.05,
+        "the wall beyond the border should occlude: {left_without} -> {left_with}"
+    );
+    assert!(
+        (right_with - right_without).abs() < 0.02,
+        "nothing beyond the right border: {right_without} -> {right_with}"
+    );
     assert_clean(&device);
 }

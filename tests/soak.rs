@@ -1,10 +1,11 @@
 //! A long run (issue: robustness): 10,000 frames headless at low resolution, toggling
-//! every feature and rotating the main model every frame, with steady memory: resident
+//! every feature (temporal accumulation too: its history images are kept across frames)
+//! and rotating the main model every frame, with steady memory: resident
 //! memory and GPU allocations at the end within 1 % of those after frame 100, both
 //! measured in the starting configuration.
 //!
 //! The toggles cycle through the features; two cycles bring every feature back, so the
-//! run visits 26 configurations over and over. The first 100 frames toggle every 3
+//! run visits 28 configurations over and over. The first 100 frames toggle every 3
 //! frames and so visit each once (the renderer keeps the pipelines of a configuration it
 //! has built: that memory is a cache, filled once); after that, one toggle every 100
 //! frames revisits them for the rest of the run.
@@ -39,6 +40,7 @@ fn ten_thousand_frames_with_steady_memory() {
         "samples",
         "size",
         "bounce_source",
+        "accumulate",
     ];
     let frames = std::env::var("SSDO_SOAK_FRAMES").ok().and_then(|v| v.parse().ok()).unwrap_or(10_000u32);
     let mut r = Renderer::new(device.clone(), &scene, &base, 32, 18, RendererOptions::default()).unwrap();
@@ -68,6 +70,10 @@ fn ten_thousand_frames_with_steady_memory() {
                 "size" => {
                     size = if size == (32, 18) { (40, 24) } else { (32, 18) };
                     r.resize(size.0, size.1).unwrap();
+                }
+                "accumulate" => {
+                    let next = if s.accumulate == 1 { "8" } else { "1" };
+                    s.set("accumulate", next).unwrap();
                 }
                 "bounce_source" => {
                     let next = if s.get("bounce_source").unwrap() == "raw" { "blurred" } else { "raw" };

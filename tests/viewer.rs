@@ -76,7 +76,7 @@ impl Viewer {
     fn start(x: &Xvfb, size: &str) -> Viewer {
         require("xdotool");
         let mut child = Command::new(env!("CARGO_BIN_EXE_ssdo"))
-            .args(["view", "--size", size, "--log-frames"])
+            .args(["view", "--size", size, "--log-frames", "--accumulate", "1"])
             .env("DISPLAY", &x.display)
             .env("SSDO_VALIDATION", "1")
             .stdout(Stdio::piped())
@@ -291,6 +291,11 @@ fn the_viewer_shows_what_the_headless_renderer_renders_and_follows_the_keys() {
     assert_matches(&dimmer, &headless(&["lights=1,2"], 320, 180), "light-0-off");
     let lum = |img: &image::RgbaImage| img.pixels().map(|p| p.0[0] as f64 + p.0[1] as f64 + p.0[2] as f64).sum::<f64>();
     assert!(lum(&dimmer) < lum(&first) * 0.97, "switching the key light off darkens the frame");
+
+    // T switches temporal accumulation on and off (off here: the window is compared
+    // with single headless frames).
+    v.press("t", "Temporal accumulation - enable status: true (16 frames) [Press key T to switch]");
+    v.press("t", "Temporal accumulation - enable status: false (16 frames) [Press key T to switch]");
 
     // Space prints the state again.
     let since = v.mark();

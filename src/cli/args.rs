@@ -19,9 +19,13 @@ pub struct FrameArgs {
     /// Sample directions as PHIxTHETA, e.g. 4x4.
     #[arg(long)]
     pub samples: Option<String>,
-    /// Sampling radius r_max in scene units.
+    /// Sampling radius r_max in scene units, or auto (from the scene and the camera).
     #[arg(long, allow_hyphen_values = true)]
     pub radius: Option<String>,
+    /// Temporal accumulation over N frames (the accumulate setting): render and eval
+    /// render N frames of the static camera and keep the accumulated image.
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    pub accumulate: Option<String>,
     /// Any setting as key=value (repeatable); see the README for the list.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
@@ -90,7 +94,8 @@ fn parse_vec3(flag: &str, text: &str) -> Result<glam::Vec3> {
 /// The scene's settings, then the flags, then each --set in order.
 pub fn settings_for(scene: &Scene, args: &FrameArgs, output: Option<&str>) -> Result<Settings> {
     let mut s = scene.settings.clone();
-    let flags = [("mode", &args.mode), ("samples", &args.samples), ("radius", &args.radius)];
+    let flags =
+        [("mode", &args.mode), ("samples", &args.samples), ("radius", &args.radius), ("accumulate", &args.accumulate)];
     for (key, value) in flags {
         if let Some(v) = value {
             s.set(key, v).map_err(|e| anyhow::anyhow!("--{key}: {e}"))?;

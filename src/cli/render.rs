@@ -63,6 +63,12 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     for _ in 0..args.warmup {
         renderer.render()?;
     }
+    // With temporal accumulation, N frames from a fresh history; the timings are the
+    // last frame's.
+    renderer.restart_history();
+    for _ in 1..settings.accumulate {
+        renderer.render()?;
+    }
     let timings = renderer.render()?;
     let picture = renderer.read_display()?;
     let exr_pixels = match &args.exr {

@@ -20,7 +20,15 @@ pub struct ViewArgs {
 pub fn view(args: &ViewArgs) -> Result<()> {
     let (width, height) = parse_size(&args.size)?;
     let scene = load_scene(&args.frame)?;
-    let settings = settings_for(&scene, &args.frame, None)?;
+    let mut settings = settings_for(&scene, &args.frame, None)?;
+    // The viewer accumulates over time while the view rests, unless the command line
+    // or the scene names `accumulate` (`--accumulate 1` switches it off; so does T).
+    let named = args.frame.accumulate.is_some()
+        || args.frame.set.iter().any(|a| a.trim_start().starts_with("accumulate"))
+        || scene.settings.accumulate != ssdo::Settings::default().accumulate;
+    if !named {
+        settings.accumulate = ssdo::viewer::VIEWER_HISTORY;
+    }
     ssdo::plan_for_scene(&scene, &settings)?;
     ssdo::viewer::run(scene, settings, ssdo::viewer::ViewerOptions { width, height, log_frames: args.log_frames })?;
     Ok(())

@@ -199,12 +199,7 @@ pub struct Frame {
 impl Frame {
     /// Allocates the graph's images (taking back from `pool` what fits) and builds its
     /// passes. What the pool held and this frame did not take is freed.
-    pub fn compile(
-        graph: FrameGraph,
-        base: &BuildBase<'_>,
-        pool: &mut ImagePool,
-        size: FrameSize,
-    ) -> Result<Frame> {
+    pub fn compile(graph: FrameGraph, base: &BuildBase<'_>, pool: &mut ImagePool, size: FrameSize) -> Result<Frame> {
         let plan = graph.plan();
         let FrameGraph { images: graph_images, passes, exports, .. } = graph;
         let mut usage = vec![vk::ImageUsageFlags::empty(); graph_images.len()];

@@ -327,6 +327,12 @@ impl Renderer {
         Ok(())
     }
 
+    /// Drops the accumulated history: the next frame starts it again (temporal
+    /// accumulation; the renderer does this itself on a change of settings or size).
+    pub fn restart_history(&mut self) {
+        self.history.frames = 0;
+    }
+
     /// Recreates every size-dependent image and the passes that use them.
     pub fn resize(&mut self, width: u32, height: u32) -> Result<()> {
         if (width, height) == (self.width, self.height) {

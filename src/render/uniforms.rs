@@ -121,7 +121,8 @@ impl FrameUniforms {
         // pattern.
         let (pattern_rotation, pattern_jitter) = if settings.accumulate > 1 {
             let i = (history.frame_index % (1 << 24)) as f64;
-            let r2 = |a: f64| (0.5 + i * a).fract() as f32;
+            // Frame 0 is the report's pattern itself (no turn, no shift).
+            let r2 = |a: f64| (i * a).fract() as f32;
             (std::f32::consts::TAU * r2(0.754_877_666_246_692_7), r2(0.569_840_290_998_053_3))
         } else {
             (0.0, 0.0)
@@ -184,8 +185,8 @@ mod tests {
     #[test]
     fn layout_matches_std140() {
         // 4 mat4, 3 vec4, 9 vec4 (SH), 3 vec4, 3 vec4 (shadow), 4 vec4 (shadow lights),
-        // 24 mat4 (faces), 8 lights of 4 vec4.
-        let expected = 4 * 64 + 3 * 16 + 9 * 16 + 3 * 16 + 3 * 16 + 4 * 16 + 24 * 64 + MAX_LIGHTS * 64;
+        // 24 mat4 (faces), 8 lights of 4 vec4, 1 mat4 (reprojection).
+        let expected = 4 * 64 + 3 * 16 + 9 * 16 + 3 * 16 + 3 * 16 + 4 * 16 + 24 * 64 + MAX_LIGHTS * 64 + 64;
         assert_eq!(std::mem::size_of::<FrameUniforms>(), expected);
         assert_eq!(std::mem::size_of::<GpuLight>(), 64);
     }

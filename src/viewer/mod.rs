@@ -4,6 +4,7 @@
 
 pub mod controls;
 pub mod state;
+pub use state::VIEWER_HISTORY;
 
 use std::ffi::CStr;
 use std::sync::Arc;
@@ -267,6 +268,7 @@ fn map_key(key: &WinitKey) -> Option<Key> {
             "x" => Key::X,
             "o" => Key::O,
             "r" => Key::R,
+            "t" => Key::T,
             "[" => Key::FewerSamples,
             "]" => Key::MoreSamples,
             "-" => Key::SmallerRadius,

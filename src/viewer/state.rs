@@ -19,6 +19,8 @@ pub enum Key {
     Digit(u8),
     /// R: rotate the main model.
     R,
+    /// T: temporal accumulation on or off.
+    T,
     /// Space: print the state again.
     Space,
     /// [ and ]: fewer or more sample directions.
@@ -44,7 +46,12 @@ pub struct ViewerState {
     occluding_mode: Mode,
     /// r_max the scene gets with `radius = auto` (where - and = start from).
     pub auto_radius: f32,
+    /// Frames of temporal accumulation that T switches back on.
+    history: u32,
 }
+
+/// Frames the viewer accumulates while the view rests, unless the settings name more.
+pub const VIEWER_HISTORY: u32 = 16;
 
 /// Whether `settings` can show output `index` (the frame produces its buffer).
 type Producible<'a> = &'a dyn Fn(&Settings) -> bool;
@@ -53,7 +60,8 @@ impl ViewerState {
     pub fn new(settings: Settings, light_count: usize, auto_radius: f32) -> Self {
         let occluding_mode = if settings.mode == Mode::Pbr { Mode::Ssdo } else { settings.mode };
         let test_output = OUTPUTS.iter().position(|o| o.name == settings.output).filter(|i| *i != 0);
-        ViewerState { settings, test_output, rotate: false, light_count, occluding_mode, auto_radius }
+        let history = settings.accumulate.max(VIEWER_HISTORY);
+        ViewerState { settings, test_output, rotate: false, light_count, occluding_mode, auto_radius, history }
     }
 
     /// The r_max rendered with.
@@ -102,6 +110,14 @@ impl ViewerState {
             Key::Digit(8) => s.blur = !s.blur,
             Key::Digit(_) => {}
             Key::R => self.rotate = !self.rotate,
+            Key::T => {
+                if s.accumulate > 1 {
+                    self.history = s.accumulate;
+                    s.accumulate = 1;
+                } else {
+                    s.accumulate = self.history.max(2);
+                }
+            }
             Key::Space => {}
             Key::FewerSamples | Key::MoreSamples => {
                 let now = (s.samples_phi, s.samples_theta);
@@ -154,6 +170,11 @@ impl ViewerState {
             format!("DO for Shadow Correction - enable status: {} [Press key 7 to switch]", st(s.shadow_correction)),
             format!("Blur - enable status: {} [Press key 8 to switch]", st(s.blur)),
             format!("Main model rotate - enable status: {} [Press key R to switch]", st(self.rotate)),
+            format!(
+                "Temporal accumulation - enable status: {} ({} frames) [Press key T to switch]",
+                st(s.accumulate > 1),
+                self.history.max(s.accumulate)
+            ),
             format!(
                 "Samples: {}x{} = {} [Press keys [ and ] to change]",
                 s.samples_phi,
@@ -229,6 +250,11 @@ mod tests {
             assert_ne!(before, get(&v.settings), "key {d}");
         }
         assert!(!v.press(Key::Space, &all), "space changes nothing");
+        assert_eq!(v.settings.accumulate, 1);
+        v.press(Key::T, &all);
+        assert_eq!(v.settings.accumulate, VIEWER_HISTORY, "T switches accumulation on");
+        v.press(Key::T, &all);
+        assert_eq!(v.settings.accumulate, 1);
     }
 
     #[test]

@@ -49,8 +49,7 @@ pub fn add(
         Sender::Raw(ldir) => (ldir, g.view_depth),
         Sender::Blurred { ratio, diffuse } => (ratio, diffuse),
     };
-    let inputs =
-        [g.view_depth, g.normal, g.albedo, radiance, occluder_mask, samples, pyramid, diffuse];
+    let inputs = [g.view_depth, g.normal, g.albedo, radiance, occluder_mask, samples, pyramid, diffuse];
     let blurred = matches!(sender, Sender::Blurred { .. });
     let mut pass = graph.pass("bounce");
     for i in inputs {

@@ -53,9 +53,16 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, backface: Option<ImageHandle>, l
 impl DepthPyramidPass {
     pub fn new(ctx: &BuildCtx<'_>, inputs: &[ImageHandle; 2], pyramid: ImageHandle) -> Result<DepthPyramidPass> {
         // The guard band too: the occluder test reads it.
-        let fullscreen =
-            FullscreenPipeline::new(ctx, "depth_pyramid", crate::shaders::DEPTH_PYRAMID_FRAG, inputs, &[pyramid], 0, &[])?
-                .whole_frame();
+        let fullscreen = FullscreenPipeline::new(
+            ctx,
+            "depth_pyramid",
+            crate::shaders::DEPTH_PYRAMID_FRAG,
+            inputs,
+            &[pyramid],
+            0,
+            &[],
+        )?
+        .whole_frame();
         Ok(DepthPyramidPass { fullscreen, chain: mips::MipChain::of(ctx.image(pyramid)) })
     }
 }

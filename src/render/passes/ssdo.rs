@@ -57,14 +57,7 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, c: SsdoCon
         c.occluder_mask.then(|| graph.create(ImageName::OCCLUDER_MASK, ImageInfo::screen(vk::Format::R32G32_UINT)));
     // Optional inputs absent from the frame are replaced by the view depth; the
     // shader's specialisation constants (USE_BACKFACE, HAS_SHADOWS) then never read them.
-    let inputs = [
-        g.view_depth,
-        g.normal,
-        g.albedo,
-        c.pyramid,
-        samples,
-        c.shadow.unwrap_or(g.view_depth),
-    ];
+    let inputs = [g.view_depth, g.normal, g.albedo, c.pyramid, samples, c.shadow.unwrap_or(g.view_depth)];
     let outputs: Vec<ImageHandle> = [Some(do_ratio), ldir, occluder_mask].into_iter().flatten().collect();
     let mut pass = graph.pass("ssdo");
     for i in inputs {

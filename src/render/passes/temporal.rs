@@ -70,10 +70,7 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, ratio: ImageHandle, lind: Option
     }
     copy.build(move |ctx| {
         let raw = |h: ImageHandle| ctx.image(h).raw;
-        Ok(Box::new(HistoryCopyPass {
-            pairs: pairs.map(|(a, b)| (raw(a), raw(b))),
-            area: ctx.images.visible_rect(),
-        }))
+        Ok(Box::new(HistoryCopyPass { pairs: pairs.map(|(a, b)| (raw(a), raw(b))), area: ctx.images.visible_rect() }))
     });
     Accumulated { ratio: ratio_out, lind: indirect.then_some(lind_out) }
 }

@@ -1,0 +1,132 @@
+//! Temporal accumulation (issue 13) on lavapipe, validation on: a resting view
+//! converges towards the image of many more samples, and a moving camera leaves no
+//! ghost where it uncovers a surface.
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use ssdo::render::names::ImageName;
+use ssdo::render::readback::TargetPixels;
+use ssdo::Scene;
+
+fn mean_abs_difference(a: &TargetPixels, b: &TargetPixels, mask: Option<&[bool]>) -> f64 {
+    let mut sum = 0.0f64;
+    let mut n = 0usize;
+    for i in 0..(a.width * a.height) as usize {
+        if mask.is_some_and(|m| !m[i]) {
+            continue;
+        }
+        let c = a.channels as usize;
+        sum += (luminance(&a.data[i * c..i * c + 3]) - luminance(&b.data[i * c..i * c + 3])).abs() as f64;
+        n += 1;
+    }
+    sum / n.max(1) as f64
+}
+
+/// A resting view: the change between successive accumulated frames falls as the
+/// history grows (to under a quarter of the second frame's by the 16th, the cap; measured
+/// 0.08), and 16 frames of 2x4 directions come closer to the image of 16x16 directions
+/// than one frame of 2x4 does (measured 0.71 of its difference: the neighbourhood clamp
+/// holds some noise, and the 16x16 image has its own). The blur is off so that what is
+/// measured is the sampling.
+#[test]
+fn a_resting_view_converges_within_the_history_cap() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let (w, h) = (240, 135);
+    let target = ImageName::FINAL;
+    let base = ["blur=off", "samples=2x4"];
+    let mut many = rendered(&device, &scene, &settings(&scene, &["blur=off", "samples=16x16"]), w, h);
+    let reference = many.read_target(target).unwrap();
+    drop(many);
+    let mut single = rendered(&device, &scene, &settings(&scene, &base), w, h);
+    let one = single.read_target(target).unwrap();
+    drop(single);
+
+    let mut r = rendered(&device, &scene, &settings(&scene, &[base[0], base[1], "accumulate=16"]), w, h);
+    r.restart_history();
+    let mut frames = Vec::new();
+    for _ in 0..16 {
+        r.render().unwrap();
+        let px = r.read_target(target).unwrap();
+        assert!(px.all_finite());
+        frames.push(px);
+    }
+    let change = |k: usize| mean_abs_difference(&frames[k], &frames[k - 1], None);
+    let (early, late) = (change(1), change(15));
+    let error_one = mean_abs_difference(&one, &reference, None);
+    let error_accumulated = mean_abs_difference(&frames[15], &reference, None);
+    println!(
+        "change between frames 1-2 {early:.5}, 15-16 {late:.5}; against 16x16: one frame {error_one:.5}, \
+         16 accumulated {error_accumulated:.5}"
+    );
+    assert!(late < 0.25 * early, "the accumulated image should settle: {early} -> {late}");
+    assert!(
+        error_accumulated < 0.8 * error_one,
+        "16 frames of 2x4 should be closer to 16x16 than one: {error_one} -> {error_accumulated}"
+    );
+    assert_clean(&device);
+}
+
+/// A camera moving past an occluder for 30 frames (the default scene: the camera slides
+/// 4 units sideways past the blue sphere) leaves no ghost: where the floor and the wall
+/// were hidden by the sphere in an earlier frame and are seen in the last, the
+/// accumulated frame is within 0.02 (mean luminance difference; the surfaces there are
+/// about 0.1) of a single frame of the same view, and within 0.005 on average in sign
+/// (no dark or bright trail).
+#[test]
+fn a_moving_camera_leaves_no_ghost() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let (w, h) = (320, 180);
+    let (centre, radius) = (Vec3::new(1.15, 0.9, 1.9), 0.9);
+    let start = scene.camera.eye;
+    let eye_at = |k: u32| start + Vec3::new(-2.0 + 4.0 * k as f32 / 29.0, 0.0, 0.0);
+    let mut r = rendered(&device, &scene, &settings(&scene, &["accumulate=16"]), w, h);
+    r.restart_history();
+    for k in 0..30 {
+        let mut camera = scene.camera;
+        camera.eye = eye_at(k);
+        r.set_camera(camera);
+        r.render().unwrap();
+    }
+    let accumulated = r.read_target(ImageName::FINAL).unwrap();
+    assert!(accumulated.all_finite());
+    let pos = world_positions(&mut r);
+    let last = *r.camera();
+    drop(r);
+    let mut single = rendered(&device, &scene, &settings(&scene, &[]), w, h);
+    single.set_camera(last);
+    single.render().unwrap();
+    let one = single.read_target(ImageName::FINAL).unwrap();
+
+    // Points the sphere hid from an earlier eye (with a margin) and no longer hides.
+    let hidden_from = |e: Vec3, p: Vec3, margin: f32| {
+        let d = p - e;
+        let t = ((centre - e).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+        (e + d * t - centre).length() < radius + margin
+    };
+    let uncovered: Vec<bool> = pos
+        .iter()
+        .map(|p| {
+            p.is_some_and(|p| {
+                (p - centre).length() > radius + 0.05
+                    && !hidden_from(last.eye, p, 0.1)
+                    && (0..20).any(|k| hidden_from(eye_at(k), p, -0.05))
+            })
+        })
+        .collect();
+    assert!(count(&uncovered) > 200, "{} uncovered pixels", count(&uncovered));
+    let difference = mean_abs_difference(&accumulated, &one, Some(&uncovered));
+    let signed = mean_over(&accumulated, &uncovered, luminance) - mean_over(&one, &uncovered, luminance);
+    let level = mean_over(&one, &uncovered, luminance);
+    println!(
+        "uncovered: {} px at mean luminance {level:.4}; mean |difference| {difference:.4}, mean difference {signed:.4}",
+        count(&uncovered)
+    );
+    assert!(difference < 0.02, "a ghost where the sphere was: mean difference {difference}");
+    assert!(signed.abs() < 0.005, "a trail where the sphere was: mean signed difference {signed}");
+    drop(single);
+    assert_clean(&device);
+}
