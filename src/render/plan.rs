@@ -221,7 +221,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
         }
         Mode::Ssao => {
             g.leave_out("backface", "mode=ssao: the SSAO occluder test uses no back-face depth");
-            for name in ["shadow_map", "shadow", "ssdo", "bounce"] {
+            for name in ["shadow_map", "shadow", "depth_pyramid", "ssdo", "bounce", "temporal"] {
                 g.leave_out(name, "mode=ssao: equation 1 has no shadow, DO or bounce term");
             }
             let occlusion = ambient_occlusion(g, &gb, settings);
@@ -231,7 +231,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
         }
         Mode::Ao => {
             g.leave_out("backface", "mode=ao: the SSAO occluder test uses no back-face depth");
-            for name in ["ssdo", "bounce"] {
+            for name in ["depth_pyramid", "ssdo", "bounce", "temporal"] {
                 g.leave_out(name, "mode=ao: ambient occlusion has no DO or bounce term");
             }
             // The same shadow maps as SSDO mode (their DO correction without depth peeling).
@@ -247,7 +247,18 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             accumulate::add(g, inputs, gb.view_depth)
         }
         Mode::Pbr => {
-            for name in ["backface", "shadow_map", "shadow", "ssdo", "ssao", "bounce", "blur", "accumulate"] {
+            for name in [
+                "backface",
+                "shadow_map",
+                "shadow",
+                "depth_pyramid",
+                "ssdo",
+                "ssao",
+                "bounce",
+                "temporal",
+                "blur",
+                "accumulate",
+            ] {
                 g.leave_out(name, "mode=pbr: no occlusion; L_pbr is the frame");
             }
             lighting::add(g, &gb, LightingVariant::PbrOnly).lpbr.expect("the PBR lighting pass writes lpbr")
