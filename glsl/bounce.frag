@@ -22,8 +22,6 @@ layout(set = 1, binding = 2) uniform sampler2D albedo;
 // The senders' L_dir: raw (binding 3), or, when SENDER_BLURRED, the blurred DO ratio
 // (binding 3) times the unoccluded diffuse term (binding 7).
 layout(constant_id = 7) const bool SENDER_BLURRED = false;
-// Points tested along each DO direction (as in glsl/ssdo.glsl).
-layout(constant_id = 8) const int DIRECTION_STEPS = 1;
 layout(set = 1, binding = 3) uniform sampler2D sender_radiance;
 layout(set = 1, binding = 4) uniform usampler2D occluder_mask;
 layout(set = 1, binding = 5) uniform sampler2DArray sample_directions;
@@ -98,14 +96,10 @@ void main() {
             ivec2 sender_px;
             if (DIRECTION_STEPS > 1) {
                 // The sender is the nearest of the direction's K points that is
-                // occluded (the DO pass's points, glsl/ssdo.glsl): the first surface
-                // along the direction. The occluder test gives its pixel (on screen by
-                // construction); the last point's pixel stands in should the test,
-                // repeated, disagree with the mask.
-                vec3 w = offset / s.w;
-                    for (int k = 0; k < DIRECTION_STEPS; ++k) {
-                    if (sample_occluded_far(depth_pyramid, px, p + w * (radius * direction_point(k, DIRECTION_STEPS, s.w)), sender_px)) break;
-                }
+                // occluded, as DO tested them (direction_occluded): the first surface
+                // along the direction, on screen by construction. The last point's
+                // pixel stands in should the test, repeated, disagree with the mask.
+                direction_occluded(depth_pyramid, px, p, offset, s.w, radius, sender_px);
             } else {
                 // One point per direction: DO found the occluder at the sample point,
                 // which is then on screen (samples outside the frustum are visible).
@@ -120,7 +114,7 @@ void main() {
     for (int i = 64; i < count; ++i) {
         vec4 s = kernel_sample(sample_directions, kernel, i);
         ivec2 sender_px;
-        if (sample_occluded_far(depth_pyramid, px, p + frame_n * s.xyz * radius, sender_px)) {
+        if (direction_occluded(depth_pyramid, px, p, frame_n * s.xyz, s.w, radius, sender_px)) {
             sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle);
         }
     }

@@ -22,9 +22,6 @@
 // ssdo_ldir.frag the first, ssdo_bounce.frag both. Without them the pass writes the
 // ratio alone, one attachment.
 
-// Points tested along each direction (direction_steps): a constant, so that the usual
-// single test compiles without a loop around it.
-layout(constant_id = 8) const int DIRECTION_STEPS = 1;
 // Whether the scene has more than four point lights: the second group of four absorb
 // weights is then accumulated. A constant, not a test on the frame's light count: on
 // lavapipe even a uniform branch in the sample loop costs a tenth of the pass.
@@ -117,27 +114,9 @@ void main() {
         float inv_lambda = 1.0 / s.w;
         vec3 w = offset * inv_lambda;
         float cos_theta = max(s.z * inv_lambda, 0.0);
+        // Blocked within r_max (one point, or K along the direction: occlusion.glsl).
         ivec2 hit;
-        // One point per direction (the report): the sample point at lambda_i r_max. The
-        // loop is absent when K = 1: on lavapipe even a one-pass loop with a break costs
-        // a quarter of the pass.
-        // Multiple sampling along the direction (report 1.2.2, fig. 5 right), K > 1:
-        // the direction is blocked if any of K points stratified over [0, r_max] along
-        // it is, at (k + lambda_i) r_max / K (lambda_i jitters them per sample and
-        // pixel). The report's K points between P and the sample point cover only
-        // lambda_i r_max of the direction: with a room-scale r_max, a direction blocked
-        // beyond its sample point (a ceiling above the floor) looked open.
-        float v = 1.0;
-        if (DIRECTION_STEPS == 1) {
-            if (sample_occluded_far(depth_pyramid, px, p + offset * radius, hit)) v = 0.0;
-        } else {
-            for (int k = 0; k < DIRECTION_STEPS; ++k) {
-                if (sample_occluded_far(depth_pyramid, px, p + w * (radius * direction_point(k, DIRECTION_STEPS, s.w)), hit)) {
-                    v = 0.0;
-                    break;
-                }
-            }
-        }
+        float v = direction_occluded(depth_pyramid, px, p, offset, s.w, radius, hit) ? 0.0 : 1.0;
         visible += v;
 #if WRITE_OCCLUDER_MASK
         // i is the same in every lane: only the bit itself depends on the pixel.

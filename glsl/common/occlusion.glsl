@@ -43,11 +43,10 @@ bool sample_occluded(sampler2D front_depth, sampler2D back_depth, vec3 s, out iv
 }
 
 // Distance from P, as a fraction of r_max, of point k of K along a direction whose
-// sample has step lambda (multiple sampling, glsl/ssdo.glsl): the K points stratify
-// [0, 1], jittered by lambda, and are spaced quadratically, densest near P.
+// sample has step lambda: the K points stratify [0, 1], jittered by lambda. (Spaced
+// quadratically, densest near P, they did worse: README, "Error against run time".)
 float direction_point(int k, int count, float lambda) {
-    float t = (float(k) + lambda) / float(count);
-    return t;
+    return (float(k) + lambda) / float(count);
 }
 
 // The far field (src/render/passes/depth_pyramid.rs): levels of the depth pyramid the
@@ -91,6 +90,32 @@ bool sample_occluded_far(sampler2D pyramid, ivec2 p_px, vec3 s, out ivec2 px) {
     // Behind the back face: the direction passes behind a thin object.
     if (USE_BACKFACE && ds > depths.z + bias) return false;
     return true;
+}
+
+// Points tested along each DO direction (direction_steps): a constant, so that the usual
+// single test compiles without a loop around it.
+layout(constant_id = 8) const int DIRECTION_STEPS = 1;
+
+// Whether the direction of a sample is blocked, for DO and the bounce alike: `offset`
+// is lambda_i w_i in view space, `lambda` its step. One point (the report): the sample
+// point at lambda_i r_max; the loop is absent, since on lavapipe even a one-pass loop
+// with a break costs a quarter of the DO pass. K > 1 points (multiple sampling, report
+// 1.2.2, fig. 5 right): blocked if any of K points stratified over [0, r_max] along the
+// direction is, at (k + lambda_i) r_max / K. The report's K points between P and the
+// sample point cover only lambda_i r_max of the direction: with a room-scale r_max, a
+// direction blocked beyond its sample point (a ceiling above the floor) looked open.
+// `hit` receives the pixel of the nearest occluded point: the first surface along the
+// direction, the bounce's sender.
+bool direction_occluded(sampler2D pyramid, ivec2 p_px, vec3 p, vec3 offset, float lambda, float radius, out ivec2 hit) {
+    if (DIRECTION_STEPS == 1) return sample_occluded_far(pyramid, p_px, p + offset * radius, hit);
+    // lambda >= 0.05 (MIN_STEP in samples.rs): the division is safe.
+    vec3 w = offset * (1.0 / lambda);
+    for (int k = 0; k < DIRECTION_STEPS; ++k) {
+        if (sample_occluded_far(pyramid, p_px, p + w * (radius * direction_point(k, DIRECTION_STEPS, lambda)), hit)) {
+            return true;
+        }
+    }
+    return false;
 }
 
 #endif
