@@ -211,7 +211,7 @@ impl Frame {
         for (GraphImage { name, info, lifetime }, mut usage) in graph_images.into_iter().zip(usage) {
             // Every image can be read back (tests, --output, eval).
             usage |= vk::ImageUsageFlags::TRANSFER_SRC;
-            // Levels below 0 are blitted from level 0 (vk::mips).
+            // Levels 1 and up are blitted from level 0 (vk::mips).
             if info.mips > 1 {
                 usage |= vk::ImageUsageFlags::TRANSFER_DST;
             }
