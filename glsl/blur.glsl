@@ -4,7 +4,9 @@
 // exp(-|dz| / (sigma z)) on the relative depth difference; max(0, n.n')^p on normals.
 // Used for L_dir, SSAO, L_ind and shadows, once per direction. The wrappers blur.frag
 // and blur2.frag set SOURCES: with 2, two buffers share one set of weights (L_dir and
-// L_ind together), so the depth and normal taps are fetched once for both.
+// L_ind together), so the depth and normal taps are fetched once for both. At half
+// resolution (HALF_RESOLUTION, gbuffer.glsl) the taps step over half-sized texels and
+// their weights come from the pixels the texels stand for.
 #include "frame.glsl"
 #include "gbuffer.glsl"
 
@@ -33,7 +35,7 @@ void main() {
 #if SOURCES == 2
     vec4 centre2 = texelFetch(source2, px, 0);
 #endif
-    vec4 g0 = texelFetch(normals, px, 0);
+    vec4 g0 = texelFetch(normals, geometry_pixel(px), 0);
     float d0 = depth_of(g0);
     if (d0 <= 0.0) {
         out_value = centre;
@@ -57,8 +59,8 @@ void main() {
         if (k == 0) continue;
         ivec2 q = px + step * k;
         // Only the visible part holds the blurred buffer (the guard band is G-buffer only).
-        if (!is_visible_pixel(q)) continue;
-        vec4 g = texelFetch(normals, q, 0);
+        if (!is_written_texel(q)) continue;
+        vec4 g = texelFetch(normals, geometry_pixel(q), 0);
         float d = depth_of(g);
         if (d <= 0.0) continue;
         vec3 n = g.xyz;

@@ -4,8 +4,9 @@
 // where the sender S_i is the surface at the pixel that sample i's point projects to, and
 // L_pixel is the sender's L_dir (raw or blurred). Only samples the DO pass marked as
 // occluded are visited (its occluder mask), so the occluder test is not repeated: a
-// sample's pixel is recomputed from the sample array (arithmetic only), and only senders
-// are fetched. Samples beyond the mask's 64 bits are tested here.
+// sample's pixel is recomputed from the sample array and the step DO recorded
+// (arithmetic only), and only senders are fetched. Samples past the record (64 with one
+// point per direction, 16 with several) are tested here.
 //
 // Clamps: d is clamped to at most r_max (the report's d in [0, 1], in units of r_max),
 // and the patch's solid angle A_s cos(theta_s) / d^2 to at most the solid angle one
@@ -58,7 +59,10 @@ vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float rad
     // (lavapipe may recompile a shader for each value of a uniform in its control flow).
     float facing = cos_s > 0.0 ? 1.0 : 0.0;
     float solid_angle = mix(min(area * cos_s / d2_clamped, max_solid_angle), max_solid_angle * facing, frame.bounce_solid_angle);
-    vec3 l_pixel = texelFetch(sender_radiance, sender_px, 0).rgb;
+    // A raw sender's L_dir is the DO pass's: at half resolution, the texel of the
+    // sender's 2 x 2 block (the blurred ratio is always full-sized).
+    ivec2 sender_texel = HALF_RESOLUTION && !SENDER_BLURRED ? sender_px >> 1 : sender_px;
+    vec3 l_pixel = texelFetch(sender_radiance, sender_texel, 0).rgb;
     if (SENDER_BLURRED) l_pixel *= texelFetch(sender_diffuse, sender_px, 0).rgb;
     return l_pixel * (solid_angle * cos_r);
 }
@@ -82,39 +86,43 @@ void main() {
     float radius = kernel.radius;
     float area = frame.bounce_area;
     float max_solid_angle = frame.delta_omega;
-    uvec2 mask = texelFetch(occluder_mask, px, 0).xy;
+    uvec2 record = texelFetch(occluder_mask, q.out_px, 0).xy;
     vec3 sum = vec3(0.0);
-    // Visit only the samples DO marked as occluded: their pixels are known to hold the
-    // occluder, so no depth test is needed (findLSB walks the set bits).
+    // Visit only the samples DO recorded as occluded: their pixels are known to hold the
+    // occluder, so no depth test is needed (findLSB walks the set bits or nibbles).
     for (int word = 0; word < 2; ++word) {
-        uint bits = mask[word];
+        uint bits = record[word];
         while (bits != 0u) {
-            int i = findLSB(bits) + 32 * word;
-            bits &= bits - 1u;
+            int low = findLSB(bits);
+            int i;
+            int step = 0;
+            if (DIRECTION_STEPS == 1) {
+                i = low + 32 * word;
+                bits &= bits - 1u;
+            } else {
+                int nibble = low >> 2;
+                i = nibble + 8 * word;
+                step = int((bits >> uint(4 * nibble)) & 15u) - 1;
+                bits &= ~(15u << uint(4 * nibble));
+            }
             vec4 s = kernel_sample(sample_directions, kernel, i);
             vec3 offset = frame_n * s.xyz;
-            ivec2 sender_px;
-            if (DIRECTION_STEPS > 1) {
-                // The sender is the nearest of the direction's K points that is
-                // occluded, as DO tested them (direction_occluded): the first surface
-                // along the direction, on screen by construction. The last point's
-                // pixel stands in should the test, repeated, disagree with the mask.
-                direction_occluded(depth_pyramid, px, p, offset, s.w, radius, sender_px);
-            } else {
-                // One point per direction: DO found the occluder at the sample point,
-                // which is then on screen (samples outside the frustum are visible).
-                vec2 suv;
-                project_to_screen(p + offset * radius, suv);
-                sender_px = uv_to_pixel(suv);
-            }
+            // The point DO found occluded: the nearest along the direction (the first
+            // surface it meets), on screen by construction (points outside the frustum
+            // are visible), so its pixel holds the sender.
+            vec3 sender_point = DIRECTION_STEPS == 1 ? p + offset * radius : direction_position(p, offset * (1.0 / s.w), s.w, radius, step);
+            vec2 suv;
+            project_to_screen(sender_point, suv);
+            ivec2 sender_px = uv_to_pixel(suv);
             sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle);
         }
     }
-    // Samples beyond the mask's 64 bits are tested here.
-    for (int i = 64; i < count; ++i) {
+    // Samples past the record are tested here.
+    for (int i = RECORDED_SAMPLES; i < count; ++i) {
         vec4 s = kernel_sample(sample_directions, kernel, i);
         ivec2 sender_px;
-        if (direction_occluded(depth_pyramid, px, p, frame_n * s.xyz, s.w, radius, sender_px)) {
+        int step;
+        if (direction_occluded(depth_pyramid, px, p, frame_n * s.xyz, s.w, radius, sender_px, step)) {
             sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle);
         }
     }

@@ -46,8 +46,9 @@ layout(location = 1) out vec4 out_ldir; // rgb: L_dir, a: visibility
 // unoccluded diffuse term.
 layout(location = 0) out vec4 out_ratio;
 #if WRITE_OCCLUDER_MASK
-// Bit i of the 64-bit mask: sample i found an occluder. The bounce pass reads it instead
-// of repeating the occluder test (the report's second deficiency).
+// Which samples found an occluder, and with K points per direction at which step
+// (record_occluder in occlusion.glsl). The bounce pass reads it instead of repeating the
+// occluder test (the report's second deficiency).
 layout(location = 2) out uvec2 out_occluders;
 #endif
 
@@ -116,13 +117,12 @@ void main() {
         float cos_theta = max(s.z * inv_lambda, 0.0);
         // Blocked within r_max (one point, or K along the direction: occlusion.glsl).
         ivec2 hit;
-        float v = direction_occluded(depth_pyramid, px, p, offset, s.w, radius, hit) ? 0.0 : 1.0;
+        int step;
+        bool occluded = direction_occluded(depth_pyramid, px, p, offset, s.w, radius, hit, step);
+        float v = occluded ? 0.0 : 1.0;
         visible += v;
 #if WRITE_OCCLUDER_MASK
-        // i is the same in every lane: only the bit itself depends on the pixel.
-        uint bit = v == 0.0 ? 1u : 0u;
-        if (i < 32) occluders.x |= bit << uint(i);
-        else if (i < 64) occluders.y |= bit << uint(i - 32);
+        record_occluder(occluders, i, occluded, step);
 #endif
         if (SKY_IS_MAP) {
             vec3 sky_in = sky_radiance_sample(to_world_dir(w)) * cos_theta;
@@ -163,7 +163,8 @@ void main() {
         // (light_unshadowed): the lobe would occlude it a second time. DO's lobe stands
         // in for the visibility of lights without one.
         if (HAS_SHADOWS && frame.lights[j].info.y >= 0) lobe_v = 1.0;
-        vec3 e_lit = e * (cos_l * light_unshadowed(shadow_factors, px, j));
+        // The shadow factors are at the pass's own size (half-sized at half resolution).
+        vec3 e_lit = e * (cos_l * light_unshadowed(shadow_factors, q.out_px, j));
         irradiance += e_lit * lobe_v;
         irradiance_open += e_lit;
     }

@@ -131,6 +131,11 @@ pub struct Settings {
     /// Distant taps of the occluder test read coarse levels of a depth pyramid
     /// (Scalable Ambient Obscurance); off: every tap at full resolution.
     pub far_field: bool,
+    /// The screen-space kernels (DO, the bounce, the shadow result, SSAO) and their blurs
+    /// run at half the width and height (a quarter of the pixels, each the top-left pixel
+    /// of its 2×2 block), brought back to full resolution by a depth- and normal-aware
+    /// upsample.
+    pub half_resolution: bool,
     /// The G-buffer's margin beyond the visible image on each side, as a fraction of
     /// the image height: occluders just outside the view are found.
     pub guard_band: f32,
@@ -190,6 +195,7 @@ impl Default for Settings {
             backface: true,
             direction_steps: 8,
             far_field: true,
+            half_resolution: true,
             guard_band: 0.1,
             accumulate: 1,
             exposure: 1.0,
@@ -229,6 +235,7 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("accumulate", "temporal accumulation: frames blended per pixel at most, 1 off (1..=256); render/eval run that many frames"),
     ("guard_band", "G-buffer margin beyond the view on each side, fraction of the height (0..=0.5)"),
     ("far_field", "on | off: distant occluder taps read a depth mip pyramid (SAO); off: all at full resolution"),
+    ("half_resolution", "on | off: DO, bounce, shadow result and SSAO (and their blurs) at half width and height, upsampled by depth and normal"),
     ("exposure", "scale of radiance before sRGB encoding (> 0)"),
     ("blur_radius", "blur half-width in pixels (0..=16)"),
     ("blur_depth_sigma", "relative depth tolerance of the blur (> 0)"),
@@ -380,6 +387,7 @@ impl Settings {
             "backface" => self.backface = parse_bool(key, value)?,
             "direction_steps" => self.direction_steps = parse_u32(key, value, 1, 8)?,
             "far_field" => self.far_field = parse_bool(key, value)?,
+            "half_resolution" => self.half_resolution = parse_bool(key, value)?,
             "guard_band" => self.guard_band = parse_f32(key, value, 0.0, 0.5)?,
             "accumulate" => self.accumulate = parse_u32(key, value, 1, 256)?,
             "exposure" => self.exposure = parse_f32(key, value, 1e-6, 1e6)?,
@@ -462,6 +470,7 @@ impl Settings {
             "backface" => onoff(self.backface),
             "direction_steps" => self.direction_steps.to_string(),
             "far_field" => onoff(self.far_field),
+            "half_resolution" => onoff(self.half_resolution),
             "guard_band" => self.guard_band.to_string(),
             "accumulate" => self.accumulate.to_string(),
             "exposure" => self.exposure.to_string(),

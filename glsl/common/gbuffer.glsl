@@ -6,16 +6,38 @@
 #include "frame.glsl"
 #include "tangent.glsl"
 
-// The pixel under gl_FragCoord, its texel centre and its linear view depth.
+// A pass writing a half-sized image (half_resolution: DO and the bounce): its texel
+// (x, y) stands for the frame's pixel (2x, 2y), whose G-buffer data it reads.
+layout(constant_id = 12) const bool HALF_RESOLUTION = false;
+
+// The frame's pixel whose G-buffer data texel t of the pass's images stands for.
+ivec2 geometry_pixel(ivec2 t) {
+    return HALF_RESOLUTION ? t * 2 : t;
+}
+
+// Whether texel t of the pass's images was written: the visible pixels, or at half
+// resolution the texels standing for them and the one before the first
+// (FrameImages::half_visible_rect).
+bool is_written_texel(ivec2 t) {
+    if (!HALF_RESOLUTION) return is_visible_pixel(t);
+    ivec2 lo = ivec2(frame.guard_band >> 1);
+    ivec2 hi = (ivec2(frame.viewport_size) - frame.guard_band - 1) >> 1;
+    return all(greaterThanEqual(t, lo)) && all(lessThanEqual(t, hi));
+}
+
+// The pixel a fragment stands for (under gl_FragCoord, or its block's first at half
+// resolution), its texel centre and its linear view depth; `out_px` is the texel written.
 struct Pixel {
     ivec2 px;
+    ivec2 out_px;
     vec2 uv;
     float depth;
 };
 
 Pixel current_pixel(sampler2D view_depth) {
     Pixel q;
-    q.px = ivec2(gl_FragCoord.xy);
+    q.out_px = ivec2(gl_FragCoord.xy);
+    q.px = geometry_pixel(q.out_px);
     q.uv = pixel_uv(q.px);
     q.depth = texelFetch(view_depth, q.px, 0).r;
     return q;
@@ -60,7 +82,12 @@ Kernel kernel_at(ivec2 px, vec3 n) {
     }
     // Counted from the visible image's corner: the pattern does not move with the guard
     // band (the kernels run on visible pixels only, so the difference is never negative).
-    k.tile_px = (px - frame.guard_band) % int(frame.tile);
+    // At half resolution the pattern is laid over the half-sized texels, so that
+    // neighbouring texels still take different directions (over the full-resolution
+    // pixels, whose rows and columns are even, a 2 x 2 or 4 x 4 tile would repeat one
+    // direction set); its first texel holds the first visible pixel or the one before.
+    if (HALF_RESOLUTION) k.tile_px = ((px >> 1) - (frame.guard_band >> 1)) % int(frame.tile);
+    else k.tile_px = (px - frame.guard_band) % int(frame.tile);
     k.count = int(frame.sample_count);
     k.radius = frame.r_max;
     return k;

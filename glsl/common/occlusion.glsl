@@ -96,6 +96,13 @@ bool sample_occluded_far(sampler2D pyramid, ivec2 p_px, vec3 s, out ivec2 px) {
 // single test compiles without a loop around it.
 layout(constant_id = 8) const int DIRECTION_STEPS = 1;
 
+// Point k of the K along unit direction w from P, in view space, for DO and the bounce
+// alike (the bounce computes the sender's pixel from the step DO found: the same
+// expression gives the same pixel).
+vec3 direction_position(vec3 p, vec3 w, float lambda, float radius, int k) {
+    return p + w * (radius * direction_point(k, DIRECTION_STEPS, lambda));
+}
+
 // Whether the direction of a sample is blocked, for DO and the bounce alike: `offset`
 // is lambda_i w_i in view space, `lambda` its step. One point (the report): the sample
 // point at lambda_i r_max; the loop is absent, since on lavapipe even a one-pass loop
@@ -105,17 +112,35 @@ layout(constant_id = 8) const int DIRECTION_STEPS = 1;
 // sample point cover only lambda_i r_max of the direction: with a room-scale r_max, a
 // direction blocked beyond its sample point (a ceiling above the floor) looked open.
 // `hit` receives the pixel of the nearest occluded point: the first surface along the
-// direction, the bounce's sender.
-bool direction_occluded(sampler2D pyramid, ivec2 p_px, vec3 p, vec3 offset, float lambda, float radius, out ivec2 hit) {
+// direction, the bounce's sender; `step` its index k (0 with one point).
+bool direction_occluded(sampler2D pyramid, ivec2 p_px, vec3 p, vec3 offset, float lambda, float radius, out ivec2 hit, out int step) {
+    step = 0;
     if (DIRECTION_STEPS == 1) return sample_occluded_far(pyramid, p_px, p + offset * radius, hit);
     // lambda >= 0.05 (MIN_STEP in samples.rs): the division is safe.
     vec3 w = offset * (1.0 / lambda);
     for (int k = 0; k < DIRECTION_STEPS; ++k) {
-        if (sample_occluded_far(pyramid, p_px, p + w * (radius * direction_point(k, DIRECTION_STEPS, lambda)), hit)) {
+        if (sample_occluded_far(pyramid, p_px, direction_position(p, w, lambda, radius, k), hit)) {
+            step = k;
             return true;
         }
     }
     return false;
+}
+
+// The occluder record DO leaves for the bounce (a 64-bit RG32UI texel). With one point
+// per direction, bit i says sample i is occluded (64 samples). With K > 1 points, nibble
+// i holds 1 + the step that found the occluder, 0 for an open direction (16 samples,
+// K <= 8 < 16): the bounce then computes the sender's pixel instead of marching again.
+// Samples past the record are tested by the bounce itself.
+const int RECORDED_SAMPLES = DIRECTION_STEPS == 1 ? 64 : 16;
+
+void record_occluder(inout uvec2 record, int i, bool occluded, int step) {
+    if (!occluded || i >= RECORDED_SAMPLES) return;
+    if (DIRECTION_STEPS == 1) {
+        record[i >> 5] |= 1u << uint(i & 31);
+    } else {
+        record[i >> 3] |= uint(step + 1) << uint(4 * (i & 7));
+    }
 }
 
 #endif

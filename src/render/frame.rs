@@ -111,6 +111,21 @@ impl FrameImages {
         }
     }
 
+    /// The part of a half-sized image whose texels stand for visible pixels: texel
+    /// (x, y) stands for pixel (2x, 2y), so the first texel column is the one holding
+    /// the first visible column or the one just before it, and the last the one holding
+    /// the last visible column.
+    pub fn half_visible_rect(&self) -> vk::Rect2D {
+        let g = self.size.guard;
+        let lo = g / 2;
+        let hi_x = (g + self.size.width).div_ceil(2);
+        let hi_y = (g + self.size.height).div_ceil(2);
+        vk::Rect2D {
+            offset: vk::Offset2D { x: lo as i32, y: lo as i32 },
+            extent: vk::Extent2D { width: hi_x - lo, height: hi_y - lo },
+        }
+    }
+
     /// Every image with a GPU allocation, with its bytes.
     pub fn memory(&self) -> Vec<(ImageName, u64)> {
         self.images.iter().filter_map(|i| i.image.as_ref().map(|im| (i.name, im.bytes))).collect()

@@ -54,6 +54,9 @@ pub enum ImageSize {
     Screen,
     /// The visible part of the frame (what is shown and presented).
     Visible,
+    /// Half the width and height of `Screen`, rounded up: texel (x, y) stands for the
+    /// frame's pixel (2x, 2y). Passes write the half of the visible part.
+    HalfScreen,
     /// A size of its own (shadow maps, the sample tile).
     Fixed { width: u32, height: u32 },
 }
@@ -109,6 +112,11 @@ impl ImageInfo {
         self
     }
 
+    /// A 2D image of half the frame's width and height.
+    pub fn half_screen(format: vk::Format) -> ImageInfo {
+        ImageInfo { size: ImageSize::HalfScreen, ..ImageInfo::screen(format) }
+    }
+
     /// A 2D image of the visible part of the frame.
     pub fn visible(format: vk::Format) -> ImageInfo {
         ImageInfo { size: ImageSize::Visible, ..ImageInfo::screen(format) }
@@ -119,6 +127,10 @@ impl ImageInfo {
         match self.size {
             ImageSize::Screen => frame.render(),
             ImageSize::Visible => (frame.width, frame.height),
+            ImageSize::HalfScreen => {
+                let (w, h) = frame.render();
+                (w.div_ceil(2), h.div_ceil(2))
+            }
             ImageSize::Fixed { width, height } => (width, height),
         }
     }

@@ -41,6 +41,9 @@ pub mod spec {
     pub const MORE_THAN_FOUR_LIGHTS: u32 = 9;
     /// Levels of the depth pyramid the occluder test reads (glsl/common/occlusion.glsl).
     pub const PYRAMID_LEVELS: u32 = 10;
+    /// The pass writes a half-sized image: its texel (x, y) is pixel (2x, 2y)
+    /// (glsl/common/gbuffer.glsl).
+    pub const HALF_RESOLUTION: u32 = 12;
 }
 
 /// Every specialisation constant by name, as build.rs checks them.
@@ -57,6 +60,7 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("MORE_THAN_FOUR_LIGHTS", spec::MORE_THAN_FOUR_LIGHTS),
     ("PYRAMID_LEVELS", spec::PYRAMID_LEVELS),
     ("TEMPORAL", spec::TEMPORAL),
+    ("HALF_RESOLUTION", spec::HALF_RESOLUTION),
 ];
 
 /// Set 0 of every pass: (binding, the name of its variable or block in GLSL).

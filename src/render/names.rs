@@ -40,7 +40,17 @@ impl ImageName {
     /// Lambertian radiance of the lights (each with its shadow factor) and the whole
     /// sky, no occlusion: the blurred ratio times this is the frame's L_dir.
     pub const LDIFFUSE: ImageName = ImageName("ldiffuse");
-    /// Bit i set where DO found sample i occluded (samples 0..64), for the bounce.
+    /// The DO ratio, L_dir and L_ind at half resolution (half_resolution; texel (x, y)
+    /// is pixel (2x, 2y)), before the upsample makes `do_ratio` and `lind_raw` of them.
+    pub const DO_RATIO_HALF: ImageName = ImageName("do_ratio_half");
+    pub const LDIR_HALF: ImageName = ImageName("ldir_half");
+    pub const LIND_HALF: ImageName = ImageName("lind_half");
+    /// The half-sized DO ratio and L_ind after the blur (half_resolution without temporal
+    /// accumulation: the blur runs before the upsample).
+    pub const DO_RATIO_BLURRED_HALF: ImageName = ImageName("do_ratio_blurred_half");
+    pub const LIND_BLURRED_HALF: ImageName = ImageName("lind_blurred_half");
+    /// Which samples DO found occluded, for the bounce: bit i for sample i < 64 with one
+    /// point per direction, else nibble i (i < 16) holding 1 + the occluding step.
     pub const OCCLUDER_MASK: ImageName = ImageName("occluder_mask");
     /// L_ind of equation 3.
     pub const LIND_RAW: ImageName = ImageName("lind_raw");
@@ -50,14 +60,23 @@ impl ImageName {
     /// Per-light shadow factor (channel = shadow slot; 1 = in shadow).
     pub const SHADOW_RAW: ImageName = ImageName("shadow_raw");
     pub const SHADOW_BLURRED: ImageName = ImageName("shadow_blurred");
+    /// The same at half resolution (half_resolution), before the upsample.
+    pub const SHADOW_RAW_HALF: ImageName = ImageName("shadow_raw_half");
+    pub const SHADOW_BLURRED_HALF: ImageName = ImageName("shadow_blurred_half");
     /// SSAO occlusion of equation 1.
     pub const SSAO_RAW: ImageName = ImageName("ssao_raw");
     pub const SSAO_BLURRED: ImageName = ImageName("ssao_blurred");
+    /// The same at half resolution (half_resolution), before the upsample.
+    pub const SSAO_RAW_HALF: ImageName = ImageName("ssao_raw_half");
+    pub const SSAO_BLURRED_HALF: ImageName = ImageName("ssao_blurred_half");
     /// The half-way result of every separable blur (after the horizontal pass), shared:
     /// the blurs run one after another.
     pub const BLUR_SCRATCH: ImageName = ImageName("blur_scratch");
     /// The second buffer's half-way result in a blur of two buffers.
     pub const BLUR_SCRATCH2: ImageName = ImageName("blur_scratch_2");
+    /// The same for the blurs of half-sized images (half_resolution).
+    pub const BLUR_SCRATCH_HALF: ImageName = ImageName("blur_scratch_half");
+    pub const BLUR_SCRATCH_HALF2: ImageName = ImageName("blur_scratch_half_2");
     /// GGX specular radiance of the point lights and the sky.
     pub const LSPECULAR: ImageName = ImageName("lspecular");
     /// PBR reference radiance, no occlusion.

@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::graph::{FrameGraph, FramePlan, ImageHandle, ImageInfo};
+use super::graph::{FrameGraph, FramePlan, ImageHandle, ImageInfo, ImageSize};
 use super::names::ImageName;
 use super::outputs;
 use super::passes::accumulate::{self, AccumulateInputs, DirectTerm};
@@ -15,7 +15,7 @@ use super::passes::bounce::{self, Sender};
 use super::passes::gbuffer::{self, Gbuffer};
 use super::passes::lighting::{self, LightingVariant};
 use super::passes::ssdo::{self, SsdoConfig};
-use super::passes::{backface, blur, depth_pyramid, display, present, shadow, shadow_map, ssao, temporal};
+use super::passes::{backface, blur, depth_pyramid, display, present, shadow, shadow_map, ssao, temporal, upsample};
 use super::samples::SamplePattern;
 use super::uniforms;
 use crate::error::{Error, Result};
@@ -52,47 +52,94 @@ fn sample_directions(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle
 
 /// The SSAO kernel's occlusion (equation 1's), blurred unless the blur is off (SSAO and
 /// AO modes).
-fn ambient_occlusion(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings) -> ImageHandle {
+fn ambient_occlusion(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings, views: &mut HalfViews) -> ImageHandle {
     let samples = sample_directions(g, settings);
-    let raw = ssao::add(g, gb, samples);
-    if settings.blur {
-        blur::add(g, "blur_ssao", &[raw], &[ImageName::SSAO_BLURRED], gb.normal)[0]
-    } else {
-        g.leave_out("blur_ssao", "blur=off");
-        raw
-    }
+    let half = settings.half_resolution;
+    let raw = ssao::add(g, gb, samples, half);
+    let names = [ImageName::SSAO_RAW, ImageName::SSAO_BLURRED, ImageName::SSAO_BLURRED_HALF];
+    blur_to_full(g, gb, settings.blur, "ssao", raw, names, views)
 }
 
-/// The shadow maps, the per-light shadow result and its blur; returns the shadow factors
-/// the lighting reads, or None (and the passes left out) without a shadow-casting light.
+/// Half-sized images a view may show, with the name of their full-sized view.
+type HalfViews = Vec<(ImageName, ImageHandle)>;
+
+/// The blur of `raw` (pass `blur_{name}`), at full size: `raw` blurred at its own size,
+/// and, where it is half-sized, upsampled after the blur (pass `upsample_{name}`).
+/// `names`: the full-sized raw image, the full-sized blurred one, the half-sized blurred
+/// one. A half-sized raw image goes into `views`, for a view that shows it.
+fn blur_to_full(
+    g: &mut FrameGraph,
+    gb: &Gbuffer,
+    blur: bool,
+    name: &str,
+    raw: ImageHandle,
+    [raw_name, blurred_name, blurred_half_name]: [ImageName; 3],
+    views: &mut HalfViews,
+) -> ImageHandle {
+    let half = g.image(raw).info.size == ImageSize::HalfScreen;
+    let blur_pass = format!("blur_{name}");
+    let upsample_pass = format!("upsample_{name}");
+    let blurred = if blur {
+        let dest = if half { blurred_half_name } else { blurred_name };
+        blur::add(g, &blur_pass, &[raw], &[dest], gb.normal)[0]
+    } else {
+        g.leave_out(&blur_pass, "blur=off");
+        raw
+    };
+    if !half {
+        g.leave_out(&upsample_pass, "half_resolution=off");
+        return blurred;
+    }
+    views.push((raw_name, raw));
+    let dest = if blur { blurred_name } else { raw_name };
+    upsample::add(g, &upsample_pass, &[blurred], &[dest], gb.normal)[0]
+}
+
+/// The shadow factors of a frame: full-sized for the lighting, and at the DO pass's size
+/// for it (half-sized at half resolution, before the upsample).
+#[derive(Clone, Copy, Debug)]
+struct ShadowFactors {
+    full: ImageHandle,
+    at_do_size: ImageHandle,
+}
+
+/// The shadow maps, the per-light shadow result and its blur (at half resolution on the
+/// half-sized texels, then upsampled); returns the shadow factors, or None (and the
+/// passes left out) without a shadow-casting light.
 fn shadows(
     g: &mut FrameGraph,
     gb: &Gbuffer,
     settings: &Settings,
     shadowed_lights: usize,
     backface: Option<ImageHandle>,
-) -> Option<ImageHandle> {
+    views: &mut HalfViews,
+) -> Option<ShadowFactors> {
     if shadowed_lights == 0 {
         let reason = if settings.shadows { "no shadow-casting light is on" } else { "shadows=off" };
-        for name in ["shadow_map", "shadow", "blur_shadow"] {
+        for name in ["shadow_map", "shadow", "blur_shadow", "upsample_shadow"] {
             g.leave_out(name, reason);
         }
         return None;
     }
     let map = shadow_map::add(g, settings.shadow_map_size, shadowed_lights as u32);
-    let raw = shadow::add(g, gb, backface, map);
-    if settings.blur {
-        Some(blur::add(g, "blur_shadow", &[raw], &[ImageName::SHADOW_BLURRED], gb.normal)[0])
+    let raw = shadow::add(g, gb, backface, map, settings.half_resolution);
+    let names = [ImageName::SHADOW_RAW, ImageName::SHADOW_BLURRED, ImageName::SHADOW_BLURRED_HALF];
+    let full = blur_to_full(g, gb, settings.blur, "shadow", raw, names, views);
+    // What the full-sized factors were upsampled from: the blurred half-sized image.
+    let at_do_size = if settings.half_resolution {
+        g.find(if settings.blur { ImageName::SHADOW_BLURRED_HALF } else { ImageName::SHADOW_RAW_HALF })
+            .expect("the half-sized shadow factors exist at half resolution")
     } else {
-        g.leave_out("blur_shadow", "blur=off");
-        Some(raw)
-    }
+        full
+    };
+    Some(ShadowFactors { full, at_do_size })
 }
 
 /// Builds the frame graph of `settings` with `shadowed_lights` shadow-casting lights.
 pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphOptions) -> Result<FrameGraph> {
     let mut graph = FrameGraph::new();
     let g = &mut graph;
+    let mut views = HalfViews::new();
     let gb = gbuffer::add(g);
     let mode = settings.mode;
     let blur = settings.blur;
@@ -117,22 +164,21 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // Shadows come before DO: each light's shadow factor scales that light's own
             // term inside L_dir and L_specular (equation 4 per light), and the bounce
             // then sends shadowed light only.
-            let shadow = shadows(g, &gb, settings, shadowed_lights, backface);
+            let shadow = shadows(g, &gb, settings, shadowed_lights, backface, &mut views);
             // The lighting pass needs only the G-buffer and the shadows: it runs before DO
             // so that a bounce reading blurred L_dir can use its diffuse term.
             let pbr = settings.output == "lpbr";
-            let light = lighting::add(g, &gb, LightingVariant::Full { shadow, pbr });
+            let light = lighting::add(g, &gb, LightingVariant::Full { shadow: shadow.map(|s| s.full), pbr });
             let ldiffuse = light.ldiffuse.expect("the full lighting pass writes ldiffuse");
             let lspecular = light.lspecular.expect("the full lighting pass writes lspecular");
-            // With the bounce reading raw L_dir, the bounce runs first and one blur (of the
-            // DO ratio and L_ind together, sharing its weights) serves both.
-            let joint_blur = blur && settings.bounce && settings.bounce_source == BounceSource::Raw;
             let do_images = match samples {
                 Some(samples) => {
                     let ldir = settings.bounce || settings.output == "ldir_raw";
                     let levels = if settings.far_field { depth_pyramid::MAX_LEVELS } else { 1 };
                     let pyramid = depth_pyramid::add(g, &gb, backface, levels);
-                    let c = SsdoConfig { pyramid, shadow, occluder_mask: settings.bounce, ldir };
+                    let half_resolution = settings.half_resolution;
+                    let shadow = shadow.map(|s| s.at_do_size);
+                    let c = SsdoConfig { pyramid, shadow, occluder_mask: settings.bounce, ldir, half_resolution };
                     Some((ssdo::add(g, &gb, samples, c), samples, pyramid))
                 }
                 None => {
@@ -145,13 +191,47 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // The bounce first where its senders are raw L_dir: the temporal pass and one
             // blur then take the ratio and L_ind together.
             let temporal_on = settings.accumulate > 1;
+            let raw_sender = settings.bounce && settings.bounce_source == BounceSource::Raw;
             let raw_lind = match do_images {
-                Some((d, samples, pyramid)) if settings.bounce && settings.bounce_source == BounceSource::Raw => {
+                Some((d, samples, pyramid)) if raw_sender => {
                     let mask = d.occluder_mask.expect("the DO pass writes the mask when the bounce runs");
                     let sender = Sender::Raw(d.ldir.expect("the DO pass writes L_dir for the bounce"));
                     Some(bounce::add(g, &gb, sender, mask, samples, pyramid))
                 }
                 _ => None,
+            };
+            // At half resolution the blur runs on the half-sized images and the upsample
+            // after it (a quarter of the blur's taps), unless the temporal pass (full-sized
+            // history) or a bounce reading the blurred ratio at its senders' pixels needs
+            // full-sized images first: then the upsample comes before them.
+            let half = settings.half_resolution && do_images.is_some();
+            let blur_at_half = half && blur && !temporal_on && !(settings.bounce && !raw_sender);
+            let upsample_first = half && !blur_at_half;
+            if let Some((d, _, _)) = do_images.filter(|_| half) {
+                // Half-sized buffers a view may show (upsample_view).
+                views.push((ImageName::DO_RATIO, d.do_ratio));
+                views.extend(d.ldir.map(|l| (ImageName::LDIR_RAW, l)));
+                views.extend(raw_lind.map(|l| (ImageName::LIND_RAW, l)));
+            }
+            let (do_images, raw_lind) = match do_images {
+                Some((mut d, samples, pyramid)) if upsample_first => {
+                    let full = match raw_lind {
+                        Some(lind) => {
+                            let names = [ImageName::DO_RATIO, ImageName::LIND_RAW];
+                            upsample::add(g, "upsample", &[d.do_ratio, lind], &names, gb.normal)
+                        }
+                        None => upsample::add(g, "upsample", &[d.do_ratio], &[ImageName::DO_RATIO], gb.normal),
+                    };
+                    d.do_ratio = full[0];
+                    (Some((d, samples, pyramid)), full.get(1).copied())
+                }
+                _ => {
+                    if !upsample_first {
+                        let reason = if blur_at_half { "after the blur" } else { "half_resolution=off" };
+                        g.leave_out("upsample", reason);
+                    }
+                    (do_images, raw_lind)
+                }
             };
             // Temporal accumulation of what DO (and a raw-sender bounce) wrote this frame.
             let (do_ratio, raw_lind) = match do_images {
@@ -166,11 +246,25 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                     (do_images.map(|(d, _, _)| d.do_ratio), raw_lind)
                 }
             };
+            // The blurs' outputs: full-sized, or half-sized and upsampled after.
+            let (ratio_blurred, lind_blurred) = if blur_at_half {
+                (ImageName::DO_RATIO_BLURRED_HALF, ImageName::LIND_BLURRED_HALF)
+            } else {
+                (ImageName::DO_RATIO_BLURRED, ImageName::LIND_BLURRED)
+            };
             // The ratio the frame uses: blurred on its own, blurred with L_ind below, or raw.
             let mut ratio = do_ratio;
             if let Some(r) = do_ratio {
-                if blur && !joint_blur {
-                    ratio = Some(blur::add(g, "blur_do", &[r], &[ImageName::DO_RATIO_BLURRED], gb.normal)[0]);
+                if blur && !settings.bounce {
+                    let blurred = blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal);
+                    ratio = Some(if blur_at_half {
+                        upsample::add(g, "upsample", &blurred, &[ImageName::DO_RATIO_BLURRED], gb.normal)[0]
+                    } else {
+                        blurred[0]
+                    });
+                } else if blur && !raw_sender {
+                    // The blurred-sender bounce reads this blur: it runs before the bounce.
+                    ratio = Some(blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal)[0]);
                 } else if !blur {
                     g.leave_out("blur_do", "blur=off");
                 }
@@ -181,22 +275,37 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                     let mask = d.occluder_mask.expect("the DO pass writes the mask when the bounce runs");
                     // A blurred sender is its blurred ratio times its diffuse term.
                     let sender = Sender::Blurred { ratio: ratio.unwrap_or(d.do_ratio), diffuse: ldiffuse };
-                    Some(bounce::add(g, &gb, sender, mask, samples, pyramid))
+                    let lind = bounce::add(g, &gb, sender, mask, samples, pyramid);
+                    if half {
+                        Some(upsample::add(g, "upsample_bounce", &[lind], &[ImageName::LIND_RAW], gb.normal)[0])
+                    } else {
+                        Some(lind)
+                    }
                 }
                 _ => None,
             };
+            if !(half && settings.bounce && !raw_sender) {
+                g.leave_out("upsample_bounce", "no half-sized bounce with blurred senders");
+            }
             let indirect = match lind {
                 Some(lind) => {
-                    if joint_blur {
+                    if blur && raw_sender {
                         let both = blur::add(
                             g,
                             "blur_do_bounce",
                             &[do_ratio.expect("the bounce runs with DO"), lind],
-                            &[ImageName::DO_RATIO_BLURRED, ImageName::LIND_BLURRED],
+                            &[ratio_blurred, lind_blurred],
                             gb.normal,
                         );
-                        ratio = Some(both[0]);
-                        Some(both[1])
+                        if blur_at_half {
+                            let names = [ImageName::DO_RATIO_BLURRED, ImageName::LIND_BLURRED];
+                            let full = upsample::add(g, "upsample", &both, &names, gb.normal);
+                            ratio = Some(full[0]);
+                            Some(full[1])
+                        } else {
+                            ratio = Some(both[0]);
+                            Some(both[1])
+                        }
                     } else if blur {
                         Some(blur::add(g, "blur_bounce", &[lind], &[ImageName::LIND_BLURRED], gb.normal)[0])
                     } else {
@@ -221,22 +330,22 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
         }
         Mode::Ssao => {
             g.leave_out("backface", "mode=ssao: the SSAO occluder test uses no back-face depth");
-            for name in ["shadow_map", "shadow", "depth_pyramid", "ssdo", "bounce", "temporal"] {
+            for name in ["shadow_map", "shadow", "depth_pyramid", "ssdo", "bounce", "upsample", "temporal"] {
                 g.leave_out(name, "mode=ssao: equation 1 has no shadow, DO or bounce term");
             }
-            let occlusion = ambient_occlusion(g, &gb, settings);
+            let occlusion = ambient_occlusion(g, &gb, settings, &mut views);
             let light = lighting::add(g, &gb, LightingVariant::PbrOnly);
             let lpbr = light.lpbr.expect("the PBR lighting pass writes lpbr");
             accumulate::add(g, AccumulateInputs::Ssao { occlusion, lpbr }, gb.view_depth)
         }
         Mode::Ao => {
             g.leave_out("backface", "mode=ao: the SSAO occluder test uses no back-face depth");
-            for name in ["depth_pyramid", "ssdo", "bounce", "temporal"] {
+            for name in ["depth_pyramid", "ssdo", "bounce", "upsample", "temporal"] {
                 g.leave_out(name, "mode=ao: ambient occlusion has no DO or bounce term");
             }
             // The same shadow maps as SSDO mode (their DO correction without depth peeling).
-            let shadow = shadows(g, &gb, settings, shadowed_lights, None);
-            let occlusion = ambient_occlusion(g, &gb, settings);
+            let shadow = shadows(g, &gb, settings, shadowed_lights, None, &mut views).map(|s| s.full);
+            let occlusion = ambient_occlusion(g, &gb, settings, &mut views);
             let light = lighting::add(g, &gb, LightingVariant::SkyApart { shadow });
             let inputs = AccumulateInputs::Ao {
                 occlusion,
@@ -255,6 +364,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 "ssdo",
                 "ssao",
                 "bounce",
+                "upsample",
                 "temporal",
                 "blur",
                 "accumulate",
@@ -273,6 +383,15 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
         Error::Settings(format!("unknown output \"{}\"; outputs: {}", settings.output, names.join(", ")))
     })?;
     let shown_name = outputs::target_in(output, mode);
+    // A buffer made at half resolution that the frame uses only after the blur and the
+    // upsample: the view upsamples it on its own.
+    let produced = g.find(shown_name).is_some_and(|h| g.written(h));
+    match views.iter().find(|(name, _)| *name == shown_name) {
+        Some(&(name, half)) if !produced => {
+            upsample::add(g, "upsample_view", &[half], &[name], gb.normal);
+        }
+        _ => g.leave_out("upsample_view", "the view shows a buffer the frame makes at full size"),
+    }
     let shown = match g.find(shown_name) {
         Some(h) if g.written(h) => h,
         _ => {
@@ -313,7 +432,9 @@ mod tests {
 
     #[test]
     fn ssdo_frame_runs_the_report_passes_in_order() {
-        let plan = plan_frame(&Settings::default(), 3).unwrap();
+        let mut s = Settings::default();
+        s.half_resolution = false;
+        let plan = plan_frame(&s, 3).unwrap();
         assert_eq!(
             names(&plan),
             [
@@ -337,10 +458,57 @@ mod tests {
     }
 
     #[test]
+    fn at_half_resolution_the_blurs_run_on_half_sized_images_and_an_upsample_follows_each() {
+        let plan = plan_frame(&Settings::default(), 3).unwrap();
+        assert_eq!(
+            names(&plan),
+            [
+                "gbuffer",
+                "backface",
+                "shadow_map",
+                "shadow",
+                "blur_shadow_h",
+                "blur_shadow_v",
+                "upsample_shadow",
+                "lighting",
+                "depth_pyramid",
+                "ssdo",
+                "bounce",
+                "blur_do_bounce_h",
+                "blur_do_bounce_v",
+                "upsample",
+                "accumulate",
+                "display"
+            ]
+        );
+        let info = |n: ImageName| plan.images.iter().find(|i| i.name == n).unwrap_or_else(|| panic!("{n}")).info;
+        for n in [ImageName::DO_RATIO_HALF, ImageName::LIND_HALF, ImageName::OCCLUDER_MASK, ImageName::SHADOW_RAW_HALF]
+        {
+            assert_eq!(info(n).size, ImageSize::HalfScreen, "{n}");
+        }
+        for n in [ImageName::DO_RATIO_BLURRED, ImageName::LIND_BLURRED, ImageName::SHADOW_BLURRED] {
+            assert_eq!(info(n).size, ImageSize::Screen, "{n}");
+        }
+        // The raw DO ratio is not needed at full size: its view upsamples it on its own.
+        assert!(!plan.images.iter().any(|i| i.name == ImageName::DO_RATIO));
+        let mut s = Settings::default();
+        s.output = "do_ratio_raw".into();
+        let plan = plan_frame(&s, 3).unwrap();
+        let view = plan.passes.iter().find(|p| p.name == "upsample_view").expect("the view's upsample");
+        assert_eq!(view.io.writes, [ImageName::DO_RATIO]);
+        // With temporal accumulation the history is full-sized: the upsample comes first.
+        let mut s = Settings::default();
+        s.accumulate = 8;
+        let passes = names(&plan_frame(&s, 3).unwrap()).join(" ");
+        assert!(passes.contains("bounce upsample temporal"), "{passes}");
+    }
+
+    #[test]
     fn switches_leave_passes_and_images_out() {
         let mut s = Settings::default();
         s.blur = false;
         s.backface = false;
+        s.half_resolution = false;
         let plan = plan_frame(&s, 3).unwrap();
         assert_eq!(
             names(&plan),
@@ -375,12 +543,17 @@ mod tests {
         let mut s = Settings::default();
         s.mode = Mode::Ssao;
         let plan = plan_frame(&s, 3).unwrap();
-        assert_eq!(names(&plan), ["gbuffer", "ssao", "blur_ssao_h", "blur_ssao_v", "pbr", "accumulate", "display"]);
+        assert_eq!(
+            names(&plan),
+            ["gbuffer", "ssao", "blur_ssao_h", "blur_ssao_v", "upsample_ssao", "pbr", "accumulate", "display"]
+        );
     }
 
     #[test]
     fn the_blurs_share_one_scratch_image_and_blurred_images_keep_their_source_format() {
-        let plan = plan_frame(&Settings::default(), 3).unwrap();
+        let mut s = Settings::default();
+        s.half_resolution = false;
+        let plan = plan_frame(&s, 3).unwrap();
         let count = |n: ImageName| plan.images.iter().filter(|i| i.name == n).count();
         assert_eq!(count(ImageName::BLUR_SCRATCH), 1);
         let format = |n: ImageName| plan.images.iter().find(|i| i.name == n).unwrap().info.format;
@@ -400,18 +573,27 @@ mod tests {
 
     #[test]
     fn every_pass_reads_only_what_an_earlier_pass_wrote() {
-        for mode in [Mode::Ssdo, Mode::Ssao, Mode::Pbr] {
-            for blur in [false, true] {
+        for (mode, blur, half, accumulate) in every_configuration() {
+            {
                 let mut s = Settings::default();
                 s.mode = mode;
                 s.blur = blur;
+                s.half_resolution = half;
+                s.accumulate = accumulate;
                 let plan = plan_frame(&s, 3).unwrap();
-                let mut written = vec![ImageName::SAMPLE_DIRECTIONS];
+                // Uploaded images and the history (kept from the frame before) hold data
+                // before the first pass.
+                let mut written: Vec<ImageName> = plan
+                    .images
+                    .iter()
+                    .filter(|i| matches!(i.lifetime, "uploaded" | "persistent"))
+                    .map(|i| i.name)
+                    .collect();
                 for p in &plan.passes {
                     for r in &p.io.reads {
                         assert!(
                             written.contains(r),
-                            "{mode:?} blur={blur}: {} reads {} before it is written",
+                            "{mode:?} blur={blur} half={half} accumulate={accumulate}: {} reads {} before it is written",
                             p.name,
                             r.name()
                         );
@@ -420,5 +602,20 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Every mode with the blur, half resolution and temporal accumulation on and off.
+    fn every_configuration() -> Vec<(Mode, bool, bool, u32)> {
+        let mut all = Vec::new();
+        for mode in [Mode::Ssdo, Mode::Ssao, Mode::Ao, Mode::Pbr] {
+            for blur in [false, true] {
+                for half in [false, true] {
+                    for accumulate in [1, 8] {
+                        all.push((mode, blur, half, accumulate));
+                    }
+                }
+            }
+        }
+        all
     }
 }

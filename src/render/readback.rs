@@ -45,12 +45,15 @@ impl Renderer {
         };
         let device = self.device.clone();
         // A screen-sized image is read in its visible part (the guard band is the
-        // G-buffer's margin, not part of the picture).
-        let (offset, (w, h)) = if info.size == ImageSize::Screen {
-            let r = self.frame.images.visible_rect();
-            (vk::Offset3D { x: r.offset.x, y: r.offset.y, z: 0 }, (r.extent.width, r.extent.height))
-        } else {
-            (vk::Offset3D::default(), (img.desc.width, img.desc.height))
+        // G-buffer's margin, not part of the picture), a half-sized one in its half.
+        let visible = match info.size {
+            ImageSize::Screen => Some(self.frame.images.visible_rect()),
+            ImageSize::HalfScreen => Some(self.frame.images.half_visible_rect()),
+            _ => None,
+        };
+        let (offset, (w, h)) = match visible {
+            Some(r) => (vk::Offset3D { x: r.offset.x, y: r.offset.y, z: 0 }, (r.extent.width, r.extent.height)),
+            None => (vk::Offset3D::default(), (img.desc.width, img.desc.height)),
         };
         let layers = img.desc.layers;
         let format = info.format;

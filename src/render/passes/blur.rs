@@ -4,7 +4,8 @@ use ash::vk;
 
 use super::{push_bytes, BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
+use crate::render::interface::spec;
 use crate::render::names::ImageName;
 
 /// Which way a blur pass runs.
@@ -25,6 +26,7 @@ pub enum Direction {
 pub struct BlurPass {
     fullscreen: FullscreenPipeline,
     direction: Direction,
+    half_resolution: bool,
 }
 
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -38,6 +40,7 @@ struct BlurPush {
 /// shared by every blur of the frame (they run one after another). RGBA16F whatever the
 /// source, so that every blur rounds its half-way result alike.
 const SCRATCH: [ImageName; 2] = [ImageName::BLUR_SCRATCH, ImageName::BLUR_SCRATCH2];
+const SCRATCH_HALF: [ImageName; 2] = [ImageName::BLUR_SCRATCH_HALF, ImageName::BLUR_SCRATCH_HALF2];
 
 /// Adds both directions of a blur named `name` (passes `name_h`, `name_v`) of one or
 /// two `sources` (sharing the weights) into new images named `dests`, each like its
@@ -50,9 +53,14 @@ pub fn add(
     normal: ImageHandle,
 ) -> Vec<ImageHandle> {
     assert!(matches!(sources.len(), 1 | 2) && sources.len() == dests.len(), "a blur takes one or two buffers");
-    let scratch: Vec<ImageHandle> = (0..sources.len())
-        .map(|k| graph.scratch(SCRATCH[k], ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT)))
-        .collect();
+    // Half-sized sources (half_resolution) blur over half-sized texels.
+    let half = graph.image(sources[0]).info.size == ImageSize::HalfScreen;
+    let (scratch_names, scratch_info) = if half {
+        (SCRATCH_HALF, ImageInfo::half_screen(vk::Format::R16G16B16A16_SFLOAT))
+    } else {
+        (SCRATCH, ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT))
+    };
+    let scratch: Vec<ImageHandle> = (0..sources.len()).map(|k| graph.scratch(scratch_names[k], scratch_info)).collect();
     let outputs: Vec<ImageHandle> =
         sources.iter().zip(dests).map(|(s, d)| graph.create(*d, graph.image(*s).info)).collect();
     for (suffix, from, to, direction) in
@@ -71,7 +79,7 @@ pub fn add(
         for o in &to {
             pass = pass.write(*o);
         }
-        pass.build(move |ctx| Ok(Box::new(BlurPass::new(ctx, &pass_name, &inputs, &to, direction)?)));
+        pass.build(move |ctx| Ok(Box::new(BlurPass::new(ctx, &pass_name, &inputs, &to, direction, half)?)));
     }
     outputs
 }
@@ -85,12 +93,14 @@ impl BlurPass {
         inputs: &[ImageHandle],
         outputs: &[ImageHandle],
         direction: Direction,
+        half_resolution: bool,
     ) -> Result<BlurPass> {
         let sources = outputs.len();
         let spirv = if sources == 2 { crate::shaders::BLUR2_FRAG } else { crate::shaders::BLUR_FRAG };
-        let fullscreen =
-            FullscreenPipeline::new(ctx, name, spirv, inputs, outputs, std::mem::size_of::<BlurPush>() as u32, &[])?;
-        Ok(BlurPass { fullscreen, direction })
+        let push = std::mem::size_of::<BlurPush>() as u32;
+        let constants = [(spec::HALF_RESOLUTION, half_resolution as u32)];
+        let fullscreen = FullscreenPipeline::new(ctx, name, spirv, inputs, outputs, push, &constants)?;
+        Ok(BlurPass { fullscreen, direction, half_resolution })
     }
 }
 
@@ -99,10 +109,14 @@ impl Pass for BlurPass {
         // The weights are push constants read when recording: changing them rebuilds
         // nothing.
         let s = ctx.settings;
+        // blur_radius is in pixels: over half-sized texels the same reach is half as many
+        // taps, rounded up (R = 4 gives 2, whose box of 4 texels still cancels the 4 x 4
+        // pattern laid over the texels).
+        let radius = if self.half_resolution { s.blur_radius.div_ceil(2) } else { s.blur_radius } as i32;
         let push = BlurPush {
             step_radius: match self.direction {
-                Direction::Horizontal => [1, 0, s.blur_radius as i32, 0],
-                Direction::Vertical => [0, 1, s.blur_radius as i32, 0],
+                Direction::Horizontal => [1, 0, radius, 0],
+                Direction::Vertical => [0, 1, radius, 0],
             },
             weights: [s.blur_depth_sigma, s.blur_normal_power, 0.0, 0.0],
         };

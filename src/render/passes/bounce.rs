@@ -5,21 +5,21 @@ use ash::vk;
 use super::gbuffer::Gbuffer;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
 use crate::render::interface::spec;
 use crate::render::names::ImageName;
 
 /// Indirect radiance by equation 3,
 /// L_ind(P) = Σ_i ρ/π · L_pixel · (1 − V(ω_i)) · A_s cos θ_s cos θ_r / d_i²,
-/// over the samples the DO pass found occluded (its occluder mask: the occluder test is
-/// not repeated), with senders limited to surfaces whose object has the bounce flag and
+/// over the samples the DO pass found occluded (its occluder record, with the step along
+/// the direction that found the occluder: the occluder test is not repeated), with senders limited to surfaces whose object has the bounce flag and
 /// that face P. See `glsl/bounce.frag` for the clamps.
 ///
 /// - Reads: `view_depth`, `normal`, `albedo`, the sender radiance (`ldir_raw`, or the
 ///   blurred DO ratio and `ldiffuse`), `occluder_mask`, `sample_directions`,
-///   `depth_pyramid` (the occluder test's depths, to find the step that found the
-///   occluder and for samples beyond the mask's 64).
-/// - Writes: `lind_raw`.
+///   `depth_pyramid` (the occluder test's depths, for samples past the record: 64 with
+///   one point per direction, 16 with several).
+/// - Writes: `lind_raw`, or `lind_half` where the record is half-sized (half_resolution).
 pub struct BouncePass {
     fullscreen: FullscreenPipeline,
 }
@@ -42,7 +42,13 @@ pub fn add(
     samples: ImageHandle,
     pyramid: ImageHandle,
 ) -> ImageHandle {
-    let lind = graph.create(ImageName::LIND_RAW, ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT));
+    // At the size of the occluder record it reads: half-sized at half resolution.
+    let half = graph.image(occluder_mask).info.size == ImageSize::HalfScreen;
+    let lind = if half {
+        graph.create(ImageName::LIND_HALF, ImageInfo::half_screen(vk::Format::R16G16B16A16_SFLOAT))
+    } else {
+        graph.create(ImageName::LIND_RAW, ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT))
+    };
     // The diffuse term is absent for a raw sender: the view depth stands in and a
     // specialisation constant makes the shader skip it.
     let (radiance, diffuse) = match sender {
@@ -55,7 +61,7 @@ pub fn add(
     for i in inputs {
         pass = pass.read(i);
     }
-    pass.write(lind).build(move |ctx| Ok(Box::new(BouncePass::new(ctx, &inputs, lind, blurred)?)));
+    pass.write(lind).build(move |ctx| Ok(Box::new(BouncePass::new(ctx, &inputs, lind, blurred, half)?)));
     lind
 }
 
@@ -65,6 +71,7 @@ impl BouncePass {
         inputs: &[ImageHandle; 8],
         output: ImageHandle,
         blurred: bool,
+        half_resolution: bool,
     ) -> Result<BouncePass> {
         let fullscreen = FullscreenPipeline::new(
             ctx,
@@ -77,6 +84,7 @@ impl BouncePass {
                 (spec::SENDER_BLURRED, blurred as u32),
                 (spec::DIRECTION_STEPS, ctx.settings.direction_steps),
                 (spec::PYRAMID_LEVELS, ctx.image(inputs[6]).desc.mips),
+                (spec::HALF_RESOLUTION, half_resolution as u32),
             ],
         )?;
         Ok(BouncePass { fullscreen })

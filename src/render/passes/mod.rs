@@ -19,6 +19,7 @@ pub mod shadow_map;
 pub mod ssao;
 pub mod ssdo;
 pub mod temporal;
+pub mod upsample;
 
 use std::sync::Arc;
 
@@ -286,12 +287,13 @@ impl FullscreenPipeline {
         })?;
         let views: Vec<vk::ImageView> = outputs.iter().map(|t| ctx.image(*t).attachment_view()).collect();
         let extent = ctx.image(outputs[0]).extent();
-        // Screen-sized outputs are drawn in their visible part; a visible-sized output
+        // Screen-sized outputs are drawn in their visible part (half-sized ones in its
+        // half); a visible-sized output
         // (the display) and images of their own size are drawn whole.
-        let area = if ctx.images.info(outputs[0]).size == ImageSize::Screen {
-            ctx.images.visible_rect()
-        } else {
-            vk::Rect2D { offset: vk::Offset2D::default(), extent }
+        let area = match ctx.images.info(outputs[0]).size {
+            ImageSize::Screen => ctx.images.visible_rect(),
+            ImageSize::HalfScreen => ctx.images.half_visible_rect(),
+            _ => vk::Rect2D { offset: vk::Offset2D::default(), extent },
         };
         // Render passes that differ only in load operations (with the same dependency)
         // are compatible: one framebuffer and one set of pipelines serve both.

@@ -16,15 +16,27 @@ use crate::render::names::ImageName;
 ///
 /// - Reads: `view_depth`, `normal`, `backface_depth` (the occluder test's depth
 ///   peeling; `view_depth` stands in when it is off), `shadow_map`.
-/// - Writes: `shadow_raw` (channel k = shadow slot k; 1 = in shadow).
+/// - Writes: `shadow_raw` (channel k = shadow slot k; 1 = in shadow), or at half
+///   resolution `shadow_raw_half` (texel (x, y) for pixel (2x, 2y)).
 pub struct ShadowPass {
     fullscreen: FullscreenPipeline,
 }
 
 /// Adds the shadow result pass; returns the per-light shadow factors.
-pub fn add(graph: &mut FrameGraph, g: &Gbuffer, backface: Option<ImageHandle>, map: ImageHandle) -> ImageHandle {
+pub fn add(
+    graph: &mut FrameGraph,
+    g: &Gbuffer,
+    backface: Option<ImageHandle>,
+    map: ImageHandle,
+    half_resolution: bool,
+) -> ImageHandle {
     // Shadow factors in [0, 1]: 8 bits resolve the blur's soft edges well enough.
-    let raw = graph.create(ImageName::SHADOW_RAW, ImageInfo::screen(vk::Format::R8G8B8A8_UNORM));
+    let format = vk::Format::R8G8B8A8_UNORM;
+    let raw = if half_resolution {
+        graph.create(ImageName::SHADOW_RAW_HALF, ImageInfo::half_screen(format))
+    } else {
+        graph.create(ImageName::SHADOW_RAW, ImageInfo::screen(format))
+    };
     // An absent back-face depth is replaced by the view depth, which the shader's
     // USE_BACKFACE constant then never reads.
     let inputs = [g.view_depth, g.normal, backface.unwrap_or(g.view_depth), map];
@@ -32,12 +44,17 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, backface: Option<ImageHandle>, m
     for i in inputs {
         pass = pass.read(i);
     }
-    pass.write(raw).build(move |ctx| Ok(Box::new(ShadowPass::new(ctx, &inputs, raw)?)));
+    pass.write(raw).build(move |ctx| Ok(Box::new(ShadowPass::new(ctx, &inputs, raw, half_resolution)?)));
     raw
 }
 
 impl ShadowPass {
-    pub fn new(ctx: &BuildCtx<'_>, inputs: &[ImageHandle; 4], output: ImageHandle) -> Result<ShadowPass> {
+    pub fn new(
+        ctx: &BuildCtx<'_>,
+        inputs: &[ImageHandle; 4],
+        output: ImageHandle,
+        half_resolution: bool,
+    ) -> Result<ShadowPass> {
         let slots = crate::render::uniforms::shadowed_lights(ctx.scene, ctx.settings).len() as u32;
         // One variant per shadow slot, each writing its own channel (glsl/shadow.frag).
         let fullscreen = FullscreenPipeline::per_channel(
@@ -48,7 +65,10 @@ impl ShadowPass {
             output,
             slots,
             spec::SLOT,
-            &[(spec::SHADOW_CORRECTION, ctx.settings.shadow_correction as u32)],
+            &[
+                (spec::SHADOW_CORRECTION, ctx.settings.shadow_correction as u32),
+                (spec::HALF_RESOLUTION, half_resolution as u32),
+            ],
         )?;
         Ok(ShadowPass { fullscreen })
     }

@@ -6,6 +6,7 @@ use super::gbuffer::Gbuffer;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::interface::spec;
 use crate::render::names::ImageName;
 
 /// Screen-space ambient occlusion after Shanmugam & Arikan: neighbours within r_far are
@@ -21,8 +22,13 @@ pub struct SsaoPass {
 }
 
 /// Adds the SSAO pass; returns the occlusion.
-pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle) -> ImageHandle {
-    let raw = graph.create(ImageName::SSAO_RAW, ImageInfo::screen(vk::Format::R16_SFLOAT));
+pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, half_resolution: bool) -> ImageHandle {
+    let format = vk::Format::R16_SFLOAT;
+    let raw = if half_resolution {
+        graph.create(ImageName::SSAO_RAW_HALF, ImageInfo::half_screen(format))
+    } else {
+        graph.create(ImageName::SSAO_RAW, ImageInfo::screen(format))
+    };
     let inputs = [g.view_depth, g.normal, samples];
     graph
         .pass("ssao")
@@ -30,13 +36,20 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle) -> ImageHa
         .read(inputs[1])
         .read(inputs[2])
         .write(raw)
-        .build(move |ctx| Ok(Box::new(SsaoPass::new(ctx, &inputs, raw)?)));
+        .build(move |ctx| Ok(Box::new(SsaoPass::new(ctx, &inputs, raw, half_resolution)?)));
     raw
 }
 
 impl SsaoPass {
-    pub fn new(ctx: &BuildCtx<'_>, inputs: &[ImageHandle; 3], output: ImageHandle) -> Result<SsaoPass> {
-        let fullscreen = FullscreenPipeline::new(ctx, "ssao", crate::shaders::SSAO_FRAG, inputs, &[output], 0, &[])?;
+    pub fn new(
+        ctx: &BuildCtx<'_>,
+        inputs: &[ImageHandle; 3],
+        output: ImageHandle,
+        half_resolution: bool,
+    ) -> Result<SsaoPass> {
+        let constants = [(spec::HALF_RESOLUTION, half_resolution as u32)];
+        let fullscreen =
+            FullscreenPipeline::new(ctx, "ssao", crate::shaders::SSAO_FRAG, inputs, &[output], 0, &constants)?;
         Ok(SsaoPass { fullscreen })
     }
 }

@@ -21,7 +21,8 @@ use crate::render::names::ImageName;
 ///   shadow factors (when there are shadow maps).
 /// - Writes: `do_ratio` (L_dir over its unoccluded value, per channel: what the blur
 ///   smooths; a: plain DO visibility), `ldir_raw` (rgb: L_dir) when the bounce or the
-///   view needs it, and `occluder_mask` when the bounce runs.
+///   view needs it, and `occluder_mask` when the bounce runs; at half resolution
+///   `do_ratio_half` and `ldir_half` instead, and the mask half-sized.
 pub struct SsdoPass {
     fullscreen: FullscreenPipeline,
 }
@@ -37,6 +38,8 @@ pub struct SsdoConfig {
     pub occluder_mask: bool,
     /// Write L_dir itself (the ratio alone suffices for the frame).
     pub ldir: bool,
+    /// Run on the half-sized texels (`do_ratio_half`, `ldir_half`, a half-sized mask).
+    pub half_resolution: bool,
 }
 
 /// The DO pass's images.
@@ -49,12 +52,18 @@ pub struct SsdoImages {
 
 /// Adds the DO pass; returns its images.
 pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, c: SsdoConfig) -> SsdoImages {
-    let radiance = || ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT);
-    let do_ratio = graph.create(ImageName::DO_RATIO, radiance());
-    let ldir = (c.ldir || c.occluder_mask).then(|| graph.create(ImageName::LDIR_RAW, radiance()));
-    // 64 bits: one per sample for N <= 64; the bounce re-tests samples beyond.
-    let occluder_mask =
-        c.occluder_mask.then(|| graph.create(ImageName::OCCLUDER_MASK, ImageInfo::screen(vk::Format::R32G32_UINT)));
+    // Half-sized images under names of their own: the upsample makes the full-sized ones.
+    let (info, ratio_name, ldir_name): (fn(vk::Format) -> ImageInfo, _, _) = if c.half_resolution {
+        (ImageInfo::half_screen, ImageName::DO_RATIO_HALF, ImageName::LDIR_HALF)
+    } else {
+        (ImageInfo::screen, ImageName::DO_RATIO, ImageName::LDIR_RAW)
+    };
+    let radiance = || info(vk::Format::R16G16B16A16_SFLOAT);
+    let do_ratio = graph.create(ratio_name, radiance());
+    let ldir = (c.ldir || c.occluder_mask).then(|| graph.create(ldir_name, radiance()));
+    // 64 bits: one per sample for N <= 64 with one point per direction, else 4 per sample
+    // (the occluding step) for N <= 16; the bounce re-tests samples beyond.
+    let occluder_mask = c.occluder_mask.then(|| graph.create(ImageName::OCCLUDER_MASK, info(vk::Format::R32G32_UINT)));
     // Optional inputs absent from the frame are replaced by the view depth; the
     // shader's specialisation constants (USE_BACKFACE, HAS_SHADOWS) then never read them.
     let inputs = [g.view_depth, g.normal, g.albedo, c.pyramid, samples, c.shadow.unwrap_or(g.view_depth)];
@@ -95,6 +104,7 @@ impl SsdoPass {
                 (spec::HAS_SHADOWS, c.shadow.is_some() as u32),
                 (spec::DIRECTION_STEPS, ctx.settings.direction_steps),
                 (spec::PYRAMID_LEVELS, ctx.image(inputs[3]).desc.mips),
+                (spec::HALF_RESOLUTION, c.half_resolution as u32),
                 // The scene's lights, on or off: toggling one needs no new pipeline.
                 (spec::MORE_THAN_FOUR_LIGHTS, (ctx.scene.lights.len() > 4) as u32),
             ],
