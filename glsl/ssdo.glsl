@@ -150,6 +150,10 @@ void main() {
     }
     vec3 irradiance = sky_sum * frame.delta_omega;
     vec3 irradiance_open = sky_open * frame.delta_omega;
+    // The same with every light's shadow factor and cosine lifted: the ratio's stand-in
+    // where nothing lights the surface (below).
+    vec3 irradiance_unshadowed = irradiance;
+    vec3 irradiance_open_unshadowed = irradiance_open;
     for (int j = 0; j < light_count; ++j) {
         vec3 e;
         vec3 l = light_direction(j, p, e);
@@ -164,19 +168,32 @@ void main() {
         // in for the visibility of lights without one.
         if (HAS_SHADOWS && frame.lights[j].info.y >= 0) lobe_v = 1.0;
         // The shadow factors are at the pass's own size (half-sized at half resolution).
-        vec3 e_lit = e * (cos_l * light_unshadowed(shadow_factors, q.out_px, j));
+        vec3 e_cos = e * cos_l;
+        vec3 e_lit = e_cos * light_unshadowed(shadow_factors, q.out_px, j);
         irradiance += e_lit * lobe_v;
         irradiance_open += e_lit;
+        irradiance_unshadowed += e * lobe_v;
+        irradiance_open_unshadowed += e;
     }
 #if WRITE_LDIR
     out_ldir = vec4(safe_radiance(rho / PI * irradiance), safe_unit(visibility));
 #endif
-    // Where nothing lights the surface at all the ratio is moot; the visibility stands in.
     // Both sums come from the same samples, so the ratio is 1 exactly where no direction
-    // is occluded, and at most 1 (visible terms are a subset of all terms).
+    // is occluded, and at most 1 (visible terms are a subset of all terms). Where shadows
+    // or the light's side leave nothing lighting the surface, the ratio multiplies zero
+    // here, but the blur and the upsample carry it to lit neighbours (at half resolution
+    // a whole texel may be in shadow while some of its pixels are lit): it is then the
+    // ratio with the shadows and cosines lifted, what the neighbours just outside the
+    // shadow or the terminator have (the plain visibility stood in before, and darkened
+    // shadow-mapped lights at shadow edges by up to half at half resolution:
+    // tests/bounce_shadows.rs). With no light and no sky at all, the visibility.
     vec3 ratio = vec3(visibility);
     for (int c = 0; c < 3; ++c) {
-        if (irradiance_open[c] > 1e-12) ratio[c] = clamp(irradiance[c] / irradiance_open[c], 0.0, 1.0);
+        if (irradiance_open[c] > 1e-12) {
+            ratio[c] = clamp(irradiance[c] / irradiance_open[c], 0.0, 1.0);
+        } else if (irradiance_open_unshadowed[c] > 1e-12) {
+            ratio[c] = clamp(irradiance_unshadowed[c] / irradiance_open_unshadowed[c], 0.0, 1.0);
+        }
     }
     out_ratio = vec4(ratio, safe_unit(visibility));
 #if WRITE_OCCLUDER_MASK

@@ -131,7 +131,10 @@ fn each_light_casts_a_hard_shadow_where_expected() {
     let (w, h) = (480, 270);
     // Without a shadow map a light is occluded by DO's lobe instead (§2.2.4): the
     // unshadowed comparison has DO off, against a dark frame with DO off too.
-    let frame = |cfg: &[&str]| rendered(&device, &scene, &settings(&scene, cfg), w, h);
+    // The shadow result per pixel, at full resolution (half_resolution runs the same test
+    // on the half-sized texels; the frame at the defaults is tested below and in eval.rs).
+    let frame =
+        |cfg: &[&str]| rendered(&device, &scene, &settings(&scene, &[cfg, &["half_resolution=off"]].concat()), w, h);
     let dark = frame(&["lights=none", "blur=off", "bounce=off"]).read_target(ImageName::FINAL).unwrap();
     let dark_open = frame(&["lights=none", "blur=off", "bounce=off", "directional_occlusion=off"])
         .read_target(ImageName::FINAL)
@@ -178,10 +181,11 @@ fn three_lights_give_three_shadows_and_nothing_darker_than_all_shadowed() {
     let (w, h) = (480, 270);
     for blur in ["off", "on"] {
         let blur_setting = format!("blur={blur}");
-        let mut all = rendered(&device, &scene, &settings(&scene, &[&blur_setting]), w, h);
+        // The shadow result per pixel, at full resolution.
+        let cfg = [blur_setting.as_str(), "half_resolution=off"];
+        let mut all = rendered(&device, &scene, &settings(&scene, &cfg), w, h);
         let pos = world_positions(&mut all);
         let factors = all.read_target(ImageName::SHADOW_RAW).unwrap();
-        let image = all.read_target(ImageName::FINAL).unwrap();
         for j in 0..3 {
             let (shadow, lit) = expected_regions(&pos, &o, scene.lights[j].position);
             let in_shadow = mean_over(&factors, &shadow, |t| t[j]);
@@ -189,21 +193,29 @@ fn three_lights_give_three_shadows_and_nothing_darker_than_all_shadowed() {
             println!("blur={blur} light {j}: channel {j} is {in_shadow:.3} in its shadow, {in_light:.3} in its light");
             assert!(in_shadow > 0.95 && in_light < 0.02, "light {j}'s shadow is not where expected");
         }
-        let mut none = rendered(&device, &scene, &settings(&scene, &["lights=none", &blur_setting]), w, h);
-        let limit = none.read_target(ImageName::FINAL).unwrap();
-        let mut darker = 0;
-        // Half-float storage rounds to 1/1024 relative. With the blur on, the blurred DO
-        // ratio also mixes in neighbours' ratios, which with the lights on weight the
-        // lights' lobes: under a sphere's contact, where every light is shadowed, that
-        // moves a pixel by up to 0.6 % (seen with the normal-offset shadow test, whose
-        // shadow edges differ from the slope bias's by a texel). 1 % bounds it.
-        let tolerance = if blur == "on" { 1e-2 } else { 2e-3 };
-        for (a, b) in image.data.chunks(4).zip(limit.data.chunks(4)) {
-            if luminance(a) < luminance(b) * (1.0 - tolerance) - 1e-4 {
-                darker += 1;
+        // Nothing darker than every light shadowed: at full resolution, and at the
+        // defaults' half resolution.
+        for half in ["off", "on"] {
+            let half_setting = format!("half_resolution={half}");
+            let frame = |lights: &str| {
+                let cfg = [lights, blur_setting.as_str(), half_setting.as_str()];
+                rendered(&device, &scene, &settings(&scene, &cfg), w, h).read_target(ImageName::FINAL).unwrap()
+            };
+            let (image, limit) = (frame("lights=all"), frame("lights=none"));
+            let mut darker = 0;
+            // Half-float storage rounds to 1/1024 relative. With the blur on, the blurred DO
+            // ratio also mixes in neighbours' ratios, which with the lights on weight the
+            // lights' lobes: under a sphere's contact, where every light is shadowed, that
+            // moves a pixel by up to 0.6 % (seen with the normal-offset shadow test, whose
+            // shadow edges differ from the slope bias's by a texel). 1 % bounds it.
+            let tolerance = if blur == "on" { 1e-2 } else { 2e-3 };
+            for (a, b) in image.data.chunks(4).zip(limit.data.chunks(4)) {
+                if luminance(a) < luminance(b) * (1.0 - tolerance) - 1e-4 {
+                    darker += 1;
+                }
             }
+            assert_eq!(darker, 0, "blur={blur} {half_setting}: {darker} pixels darker than with every light shadowed");
         }
-        assert_eq!(darker, 0, "blur={blur}: {darker} pixels darker than with every light shadowed");
     }
     assert_clean(&device);
 }
@@ -218,8 +230,10 @@ fn the_do_correction_closes_the_peter_panning_gap() {
     let device = device();
     let scene = Scene::load(&asset("tests/scenes/peter_panning.toml")).unwrap();
     let (w, h) = (320, 180);
+    // The shadow result per pixel, at full resolution.
     let measure = |cfg: &[&str]| {
-        let mut r = rendered(&device, &scene, &settings(&scene, cfg), w, h);
+        let cfg = [cfg, &["half_resolution=off"]].concat();
+        let mut r = rendered(&device, &scene, &settings(&scene, &cfg), w, h);
         let pos = world_positions(&mut r);
         let s = r.read_target(ImageName::SHADOW_RAW).unwrap();
         let plane = |p: Vec3| p.y.abs() < 0.005;
@@ -265,8 +279,11 @@ fn grazing_light_on_a_wall_shows_no_acne_and_keeps_the_contact_shadow() {
     let light = scene.lights[0].position;
     let (centre, radius) = (Vec3::new(4.0, 0.8, 3.0), 0.8);
     let (w, h) = (640, 360);
+    // The shadow result per pixel, at full resolution (at half resolution the bilateral
+    // upsample of the raw factors blends neighbouring texels).
     let measure = |cfg: &[&str]| {
-        let mut r = rendered(&device, &scene, &settings(&scene, cfg), w, h);
+        let cfg = [cfg, &["half_resolution=off"]].concat();
+        let mut r = rendered(&device, &scene, &settings(&scene, &cfg), w, h);
         let pos = world_positions(&mut r);
         let s = r.read_target(ImageName::SHADOW_RAW).unwrap();
         let wall = |p: Vec3| p.z.abs() < 0.01 && p.y > 0.05;
@@ -352,18 +369,22 @@ fn a_shadow_mapped_light_is_not_darkened_by_do() {
     let (w, h) = (240, 135);
     let frame =
         |cfg: &[&str]| rendered(&device, &scene, &settings(&scene, cfg), w, h).read_target(ImageName::FINAL).unwrap();
-    // Blur off: the blur of the ratio would carry shadowed neighbours' plain visibility
-    // (the ratio where no light arrives) onto lit pixels at shadow edges.
-    let with_do = frame(&["radius=2", "bounce=off", "blur=off"]);
-    let without = frame(&["radius=2", "bounce=off", "blur=off", "directional_occlusion=off"]);
-    let worst = with_do
-        .data
-        .chunks(4)
-        .zip(without.data.chunks(4))
-        .map(|(a, b)| (luminance(a) - luminance(b)).abs() / luminance(b).max(1e-3))
-        .fold(0.0f32, f32::max);
-    println!("mapped light: largest relative change from DO {worst:.5}");
-    assert!(worst < 2e-3, "DO changed a shadow-mapped light's frame by {worst}");
+    // With the blur and at half resolution too: where the shadow leaves no light, the
+    // ratio is the one with the shadow lifted (1 for a mapped light), so that the blur and
+    // the upsample carry no darkening onto lit pixels at shadow edges.
+    for extra in [&["blur=off", "half_resolution=off"][..], &["blur=off"], &[]] {
+        let cfg = |more: &[&'static str]| [&["radius=2", "bounce=off"][..], extra, more].concat();
+        let with_do = frame(&cfg(&[]));
+        let without = frame(&cfg(&["directional_occlusion=off"]));
+        let worst = with_do
+            .data
+            .chunks(4)
+            .zip(without.data.chunks(4))
+            .map(|(a, b)| (luminance(a) - luminance(b)).abs() / luminance(b).max(1e-3))
+            .fold(0.0f32, f32::max);
+        println!("mapped light, {extra:?}: largest relative change from DO {worst:.5}");
+        assert!(worst < 2e-3, "{extra:?}: DO changed a shadow-mapped light's frame by {worst}");
+    }
     // Without its shadow map, DO is the light's only visibility: it darkens the frame.
     let unmapped = frame(&["radius=2", "bounce=off", "blur=off", "shadows=off"]);
     let open = frame(&["radius=2", "bounce=off", "blur=off", "shadows=off", "directional_occlusion=off"]);
@@ -388,8 +409,10 @@ fn the_bounce_grows_with_the_radius_towards_the_path_tracers() {
     let scene = Scene::load(&asset("tests/scenes/cornell.toml")).unwrap();
     let reference = 0.0665;
     let (w, h) = (240, 135);
+    // The lind_raw view: at half resolution, the raw L_ind upsampled.
     let mean_lind = |cfg: &[&str]| {
-        let px = rendered(&device, &scene, &settings(&scene, cfg), w, h).read_target(ImageName::LIND_RAW).unwrap();
+        let cfg = [cfg, &["output=lind_raw"]].concat();
+        let px = rendered(&device, &scene, &settings(&scene, &cfg), w, h).read_target(ImageName::LIND_RAW).unwrap();
         px.data.chunks(4).map(luminance).sum::<f32>() / (w * h) as f32
     };
     let mut last = 0.0;

@@ -269,50 +269,58 @@ fn the_guard_band_finds_an_occluder_just_outside_the_view() {
     let device = device();
     let scene = Scene::load(&asset("tests/scenes/guard_band.toml")).unwrap();
     let (w, h) = (320, 180);
-    let visibility = |guard: &str| {
-        let s = settings(&scene, &["blur=off", &format!("guard_band={guard}")]);
+    let visibility = |guard: &str, half: &str| {
+        // The do_ratio_raw view: at half resolution the raw ratio upsampled on its own.
+        let guard = format!("guard_band={guard}");
+        let half = format!("half_resolution={half}");
+        let s = settings(&scene, &["blur=off", "output=do_ratio_raw", &guard, &half]);
         let mut r = rendered(&device, &scene, &s, w, h);
         let pos = world_positions(&mut r);
         let ratio = r.read_target(ImageName::DO_RATIO).unwrap();
         assert!(ratio.all_finite());
         (pos, ratio)
     };
-    let (pos, without) = visibility("0");
-    let (pos_with, with) = visibility("0.1");
-    // The widened frustum rasterises the same surfaces (to rounding).
-    let moved = pos.iter().zip(&pos_with).filter(|(a, b)| match (a, b) {
-        (Some(a), Some(b)) => (*a - *b).length() > 1e-3 * (1.0 + a.length()),
-        (None, None) => false,
-        _ => true,
-    });
-    assert!(moved.count() < 10, "the band should leave the visible G-buffer as it was");
-    let strip = |left: bool| -> Vec<bool> {
-        (0..(w * h) as usize)
-            .map(|i| {
-                let x = i as u32 % w;
-                let border = if left { x < 8 } else { x >= w - 8 };
-                // The floor beside the wall's end (z 0..0.6), where the wall is within the
-                // band's reach.
-                border && pos[i].is_some_and(|p| p.y < 0.01 && p.z > 0.0 && p.z < 0.6)
-            })
-            .collect()
-    };
-    let (left, right) = (strip(true), strip(false));
-    assert!(count(&left) > 20 && count(&right) > 20, "{} {}", count(&left), count(&right));
-    let mean = |px: &ssdo::render::readback::TargetPixels, m: &[bool]| mean_over(px, m, |t| t[3]);
-    let (left_without, left_with) = (mean(&without, &left), mean(&with, &left));
-    let (right_without, right_with) = (mean(&without, &right), mean(&with, &right));
-    println!(
-        "DO visibility at the left border {left_without:.3} -> {left_with:.3} with the band; \
-         right border {right_without:.3} -> {right_with:.3}"
-    );
-    assert!(
-        left_with < left_without - 0.05,
-        "the wall beyond the border should occlude: {left_without} -> {left_with}"
-    );
-    assert!(
-        (right_with - right_without).abs() < 0.02,
-        "nothing beyond the right border: {right_without} -> {right_with}"
-    );
+    // Full resolution, where the test is per pixel, and the defaults' half resolution,
+    // where a quarter of the pixels run it (fewer distinct sample sets along the strip:
+    // the band's effect measured 0.042 there against 0.055).
+    for (half, least) in [("off", 0.05), ("on", 0.03)] {
+        let (pos, without) = visibility("0", half);
+        let (pos_with, with) = visibility("0.1", half);
+        // The widened frustum rasterises the same surfaces (to rounding).
+        let moved = pos.iter().zip(&pos_with).filter(|(a, b)| match (a, b) {
+            (Some(a), Some(b)) => (*a - *b).length() > 1e-3 * (1.0 + a.length()),
+            (None, None) => false,
+            _ => true,
+        });
+        assert!(moved.count() < 10, "the band should leave the visible G-buffer as it was");
+        let strip = |left: bool| -> Vec<bool> {
+            (0..(w * h) as usize)
+                .map(|i| {
+                    let x = i as u32 % w;
+                    let border = if left { x < 8 } else { x >= w - 8 };
+                    // The floor beside the wall's end (z 0..0.6), where the wall is within the
+                    // band's reach.
+                    border && pos[i].is_some_and(|p| p.y < 0.01 && p.z > 0.0 && p.z < 0.6)
+                })
+                .collect()
+        };
+        let (left, right) = (strip(true), strip(false));
+        assert!(count(&left) > 20 && count(&right) > 20, "{} {}", count(&left), count(&right));
+        let mean = |px: &ssdo::render::readback::TargetPixels, m: &[bool]| mean_over(px, m, |t| t[3]);
+        let (left_without, left_with) = (mean(&without, &left), mean(&with, &left));
+        let (right_without, right_with) = (mean(&without, &right), mean(&with, &right));
+        println!(
+            "half_resolution={half}: DO visibility at the left border {left_without:.3} -> {left_with:.3} \
+             with the band; right border {right_without:.3} -> {right_with:.3}"
+        );
+        assert!(
+            left_with < left_without - least,
+            "the wall beyond the border should occlude: {left_without} -> {left_with}"
+        );
+        assert!(
+            (right_with - right_without).abs() < 0.02,
+            "nothing beyond the right border: {right_without} -> {right_with}"
+        );
+    }
     assert_clean(&device);
 }

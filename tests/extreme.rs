@@ -138,7 +138,8 @@ fn window_sizes_from_one_pixel_to_4096() {
     let side = 4096.min(device.max_image_dimension_2d());
     let mut r = Renderer::new(device.clone(), &sc, &s, side, side, RendererOptions::default()).unwrap();
     r.render().unwrap();
-    for t in [ImageName::LDIR_RAW, ImageName::FINAL] {
+    // The DO pass's L_dir (half-sized at the defaults) and the frame.
+    for t in [ImageName::LDIR_HALF, ImageName::FINAL] {
         let px = r.read_target(t).unwrap();
         assert!(px.all_finite(), "{side}x{side}: {} has NaN or Inf", t.name());
     }

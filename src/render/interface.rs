@@ -44,6 +44,10 @@ pub mod spec {
     /// The pass writes a half-sized image: its texel (x, y) is pixel (2x, 2y)
     /// (glsl/common/gbuffer.glsl).
     pub const HALF_RESOLUTION: u32 = 12;
+    /// The accumulate pass's ratio or occlusion is half-sized: it upsamples it.
+    pub const HALF_RATIO: u32 = 13;
+    /// The accumulate pass's L_ind is half-sized: it upsamples it.
+    pub const HALF_INDIRECT: u32 = 14;
 }
 
 /// Every specialisation constant by name, as build.rs checks them.
@@ -61,6 +65,8 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("PYRAMID_LEVELS", spec::PYRAMID_LEVELS),
     ("TEMPORAL", spec::TEMPORAL),
     ("HALF_RESOLUTION", spec::HALF_RESOLUTION),
+    ("HALF_RATIO", spec::HALF_RATIO),
+    ("HALF_INDIRECT", spec::HALF_INDIRECT),
 ];
 
 /// Set 0 of every pass: (binding, the name of its variable or block in GLSL).

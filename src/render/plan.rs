@@ -57,17 +57,28 @@ fn ambient_occlusion(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings, view
     let half = settings.half_resolution;
     let raw = ssao::add(g, gb, samples, half);
     let names = [ImageName::SSAO_RAW, ImageName::SSAO_BLURRED, ImageName::SSAO_BLURRED_HALF];
-    blur_to_full(g, gb, settings.blur, "ssao", raw, names, views)
+    // Half-sized, the accumulate pass upsamples it.
+    blurred(g, gb, settings.blur, "ssao", raw, names, views, Upsample::InAccumulate)
+}
+
+/// Where a half-sized image is brought to full size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Upsample {
+    /// In a pass of its own (its full-sized image is read by several passes).
+    Pass,
+    /// In the accumulate pass, its only reader.
+    InAccumulate,
 }
 
 /// Half-sized images a view may show, with the name of their full-sized view.
 type HalfViews = Vec<(ImageName, ImageHandle)>;
 
-/// The blur of `raw` (pass `blur_{name}`), at full size: `raw` blurred at its own size,
-/// and, where it is half-sized, upsampled after the blur (pass `upsample_{name}`).
+/// The blur of `raw` (pass `blur_{name}`), at its own size; where it is half-sized,
+/// upsampled after the blur (pass `upsample_{name}`) or left to the accumulate pass.
 /// `names`: the full-sized raw image, the full-sized blurred one, the half-sized blurred
-/// one. A half-sized raw image goes into `views`, for a view that shows it.
-fn blur_to_full(
+/// one. Half-sized images go into `views`, for a view that shows them.
+#[allow(clippy::too_many_arguments)]
+fn blurred(
     g: &mut FrameGraph,
     gb: &Gbuffer,
     blur: bool,
@@ -75,6 +86,7 @@ fn blur_to_full(
     raw: ImageHandle,
     [raw_name, blurred_name, blurred_half_name]: [ImageName; 3],
     views: &mut HalfViews,
+    upsample: Upsample,
 ) -> ImageHandle {
     let half = g.image(raw).info.size == ImageSize::HalfScreen;
     let blur_pass = format!("blur_{name}");
@@ -92,6 +104,11 @@ fn blur_to_full(
     }
     views.push((raw_name, raw));
     let dest = if blur { blurred_name } else { raw_name };
+    if upsample == Upsample::InAccumulate {
+        views.push((dest, blurred));
+        g.leave_out(&upsample_pass, "the accumulate pass upsamples it");
+        return blurred;
+    }
     upsample::add(g, &upsample_pass, &[blurred], &[dest], gb.normal)[0]
 }
 
@@ -124,7 +141,7 @@ fn shadows(
     let map = shadow_map::add(g, settings.shadow_map_size, shadowed_lights as u32);
     let raw = shadow::add(g, gb, backface, map, settings.half_resolution);
     let names = [ImageName::SHADOW_RAW, ImageName::SHADOW_BLURRED, ImageName::SHADOW_BLURRED_HALF];
-    let full = blur_to_full(g, gb, settings.blur, "shadow", raw, names, views);
+    let full = blurred(g, gb, settings.blur, "shadow", raw, names, views, Upsample::Pass);
     // What the full-sized factors were upsampled from: the blurred half-sized image.
     let at_do_size = if settings.half_resolution {
         g.find(if settings.blur { ImageName::SHADOW_BLURRED_HALF } else { ImageName::SHADOW_RAW_HALF })
@@ -200,13 +217,15 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 }
                 _ => None,
             };
-            // At half resolution the blur runs on the half-sized images and the upsample
-            // after it (a quarter of the blur's taps), unless the temporal pass (full-sized
-            // history) or a bounce reading the blurred ratio at its senders' pixels needs
-            // full-sized images first: then the upsample comes before them.
+            // At half resolution the blur runs on the half-sized images (a quarter of its
+            // taps) and the accumulate pass upsamples what it sums, unless the temporal
+            // pass (full-sized history) or a bounce reading the blurred ratio at its
+            // senders' pixels needs full-sized images first: then an upsample pass comes
+            // before them.
             let half = settings.half_resolution && do_images.is_some();
-            let blur_at_half = half && blur && !temporal_on && !(settings.bounce && !raw_sender);
-            let upsample_first = half && !blur_at_half;
+            let blurred_sender = settings.bounce && !raw_sender;
+            let upsample_late = half && !temporal_on && !blurred_sender;
+            let upsample_first = half && !upsample_late;
             if let Some((d, _, _)) = do_images.filter(|_| half) {
                 // Half-sized buffers a view may show (upsample_view).
                 views.push((ImageName::DO_RATIO, d.do_ratio));
@@ -227,7 +246,11 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 }
                 _ => {
                     if !upsample_first {
-                        let reason = if blur_at_half { "after the blur" } else { "half_resolution=off" };
+                        let reason = if upsample_late {
+                            "the accumulate pass upsamples the blurred images"
+                        } else {
+                            "half_resolution=off"
+                        };
                         g.leave_out("upsample", reason);
                     }
                     (do_images, raw_lind)
@@ -247,7 +270,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 }
             };
             // The blurs' outputs: full-sized, or half-sized and upsampled after.
-            let (ratio_blurred, lind_blurred) = if blur_at_half {
+            let (ratio_blurred, lind_blurred) = if upsample_late {
                 (ImageName::DO_RATIO_BLURRED_HALF, ImageName::LIND_BLURRED_HALF)
             } else {
                 (ImageName::DO_RATIO_BLURRED, ImageName::LIND_BLURRED)
@@ -256,12 +279,12 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             let mut ratio = do_ratio;
             if let Some(r) = do_ratio {
                 if blur && !settings.bounce {
-                    let blurred = blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal);
-                    ratio = Some(if blur_at_half {
-                        upsample::add(g, "upsample", &blurred, &[ImageName::DO_RATIO_BLURRED], gb.normal)[0]
-                    } else {
-                        blurred[0]
-                    });
+                    // Half-sized, the accumulate pass upsamples it.
+                    let blurred = blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal)[0];
+                    if upsample_late {
+                        views.push((ImageName::DO_RATIO_BLURRED, blurred));
+                    }
+                    ratio = Some(blurred);
                 } else if blur && !raw_sender {
                     // The blurred-sender bounce reads this blur: it runs before the bounce.
                     ratio = Some(blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal)[0]);
@@ -297,15 +320,13 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                             &[ratio_blurred, lind_blurred],
                             gb.normal,
                         );
-                        if blur_at_half {
-                            let names = [ImageName::DO_RATIO_BLURRED, ImageName::LIND_BLURRED];
-                            let full = upsample::add(g, "upsample", &both, &names, gb.normal);
-                            ratio = Some(full[0]);
-                            Some(full[1])
-                        } else {
-                            ratio = Some(both[0]);
-                            Some(both[1])
+                        // Half-sized, the accumulate pass upsamples them.
+                        if upsample_late {
+                            views.push((ImageName::DO_RATIO_BLURRED, both[0]));
+                            views.push((ImageName::LIND_BLURRED, both[1]));
                         }
+                        ratio = Some(both[0]);
+                        Some(both[1])
                     } else if blur {
                         Some(blur::add(g, "blur_bounce", &[lind], &[ImageName::LIND_BLURRED], gb.normal)[0])
                     } else {
@@ -326,7 +347,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             };
             let acc = AccumulateInputs::Ssdo { direct, indirect, ldiffuse, lspecular };
             g.leave_out("ssao", "mode=ssdo");
-            accumulate::add(g, acc, gb.view_depth)
+            accumulate::add(g, acc, gb.view_depth, gb.normal)
         }
         Mode::Ssao => {
             g.leave_out("backface", "mode=ssao: the SSAO occluder test uses no back-face depth");
@@ -336,7 +357,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             let occlusion = ambient_occlusion(g, &gb, settings, &mut views);
             let light = lighting::add(g, &gb, LightingVariant::PbrOnly);
             let lpbr = light.lpbr.expect("the PBR lighting pass writes lpbr");
-            accumulate::add(g, AccumulateInputs::Ssao { occlusion, lpbr }, gb.view_depth)
+            accumulate::add(g, AccumulateInputs::Ssao { occlusion, lpbr }, gb.view_depth, gb.normal)
         }
         Mode::Ao => {
             g.leave_out("backface", "mode=ao: the SSAO occluder test uses no back-face depth");
@@ -353,7 +374,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 lspecular: light.lspecular.expect("the AO lighting pass writes lspecular"),
                 lsky: light.lsky.expect("the AO lighting pass writes lsky"),
             };
-            accumulate::add(g, inputs, gb.view_depth)
+            accumulate::add(g, inputs, gb.view_depth, gb.normal)
         }
         Mode::Pbr => {
             for name in [
@@ -458,7 +479,7 @@ mod tests {
     }
 
     #[test]
-    fn at_half_resolution_the_blurs_run_on_half_sized_images_and_an_upsample_follows_each() {
+    fn at_half_resolution_the_blurs_run_on_half_sized_images_and_the_upsample_follows() {
         let plan = plan_frame(&Settings::default(), 3).unwrap();
         assert_eq!(
             names(&plan),
@@ -476,7 +497,6 @@ mod tests {
                 "bounce",
                 "blur_do_bounce_h",
                 "blur_do_bounce_v",
-                "upsample",
                 "accumulate",
                 "display"
             ]
@@ -486,9 +506,13 @@ mod tests {
         {
             assert_eq!(info(n).size, ImageSize::HalfScreen, "{n}");
         }
-        for n in [ImageName::DO_RATIO_BLURRED, ImageName::LIND_BLURRED, ImageName::SHADOW_BLURRED] {
-            assert_eq!(info(n).size, ImageSize::Screen, "{n}");
+        for n in [ImageName::DO_RATIO_BLURRED_HALF, ImageName::LIND_BLURRED_HALF] {
+            assert_eq!(info(n).size, ImageSize::HalfScreen, "{n}");
         }
+        // The lighting reads the shadow factors at full size; the accumulate pass
+        // upsamples the DO ratio and L_ind as it sums.
+        assert_eq!(info(ImageName::SHADOW_BLURRED).size, ImageSize::Screen);
+        assert!(!plan.images.iter().any(|i| i.name == ImageName::DO_RATIO_BLURRED));
         // The raw DO ratio is not needed at full size: its view upsamples it on its own.
         assert!(!plan.images.iter().any(|i| i.name == ImageName::DO_RATIO));
         let mut s = Settings::default();
@@ -543,10 +567,7 @@ mod tests {
         let mut s = Settings::default();
         s.mode = Mode::Ssao;
         let plan = plan_frame(&s, 3).unwrap();
-        assert_eq!(
-            names(&plan),
-            ["gbuffer", "ssao", "blur_ssao_h", "blur_ssao_v", "upsample_ssao", "pbr", "accumulate", "display"]
-        );
+        assert_eq!(names(&plan), ["gbuffer", "ssao", "blur_ssao_h", "blur_ssao_v", "pbr", "accumulate", "display"]);
     }
 
     #[test]

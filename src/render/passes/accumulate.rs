@@ -4,7 +4,7 @@ use ash::vk;
 
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
 use crate::render::interface::spec;
 use crate::render::names::ImageName;
 
@@ -16,6 +16,9 @@ use crate::render::names::ImageName;
 ///   `ldiffuse`, `lspecular`, and L_ind (blurred or raw) when the bounce runs.
 /// - SSAO, equation 1: fColor = (1 − occlusion)·L_pbr; reads the occlusion (blurred or
 ///   raw) and `lpbr`.
+///
+/// At half resolution the ratio (or occlusion) and L_ind may be half-sized: the pass
+/// then upsamples them by depth and normal (`normal`) as it sums.
 ///
 /// - Writes: `final`.
 pub struct AccumulatePass {
@@ -44,9 +47,9 @@ pub enum AccumulateInputs {
 
 /// Adds the accumulate pass; returns the frame's radiance. `stand_in` fills the
 /// bindings a configuration leaves unread (the view depth).
-pub fn add(graph: &mut FrameGraph, a: AccumulateInputs, stand_in: ImageHandle) -> ImageHandle {
+pub fn add(graph: &mut FrameGraph, a: AccumulateInputs, stand_in: ImageHandle, normal: ImageHandle) -> ImageHandle {
     let final_image = graph.create(ImageName::FINAL, ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT));
-    let inputs = match a {
+    let [ratio, diffuse, specular, indirect] = match a {
         AccumulateInputs::Ssdo { direct, indirect, ldiffuse, lspecular } => [
             match direct {
                 DirectTerm::Occluded(ratio) => ratio,
@@ -59,11 +62,14 @@ pub fn add(graph: &mut FrameGraph, a: AccumulateInputs, stand_in: ImageHandle) -
         AccumulateInputs::Ssao { occlusion, lpbr } => [occlusion, lpbr, stand_in, stand_in],
         AccumulateInputs::Ao { occlusion, ldiffuse, lspecular, lsky } => [occlusion, ldiffuse, lspecular, lsky],
     };
+    let inputs = [ratio, diffuse, specular, indirect, normal];
+    let half = |image: ImageHandle| graph.image(image).info.size == ImageSize::HalfScreen;
+    let halves = (half(ratio), half(indirect));
     let mut pass = graph.pass("accumulate");
     for i in inputs {
         pass = pass.read(i);
     }
-    pass.write(final_image).build(move |ctx| Ok(Box::new(AccumulatePass::new(ctx, a, &inputs, final_image)?)));
+    pass.write(final_image).build(move |ctx| Ok(Box::new(AccumulatePass::new(ctx, a, &inputs, final_image, halves)?)));
     final_image
 }
 
@@ -71,8 +77,9 @@ impl AccumulatePass {
     pub fn new(
         ctx: &BuildCtx<'_>,
         a: AccumulateInputs,
-        inputs: &[ImageHandle; 4],
+        inputs: &[ImageHandle; 5],
         output: ImageHandle,
+        (half_ratio, half_indirect): (bool, bool),
     ) -> Result<AccumulatePass> {
         let (mode, indirect) = match a {
             AccumulateInputs::Ssdo { direct: DirectTerm::Occluded(_), indirect, .. } => (0, indirect.is_some()),
@@ -87,7 +94,12 @@ impl AccumulatePass {
             inputs,
             &[output],
             0,
-            &[(spec::MODE, mode), (spec::HAS_INDIRECT, indirect as u32)],
+            &[
+                (spec::MODE, mode),
+                (spec::HAS_INDIRECT, indirect as u32),
+                (spec::HALF_RATIO, half_ratio as u32),
+                (spec::HALF_INDIRECT, half_indirect as u32),
+            ],
         )?;
         Ok(AccumulatePass { fullscreen })
     }
