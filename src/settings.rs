@@ -169,6 +169,10 @@ pub struct Settings {
     pub shadow_normal_offset: f32,
     /// Side in texels of each cube-map face.
     pub shadow_map_size: u32,
+    /// Keep the shadow maps across frames and draw them again only when what they show
+    /// may have changed (a rebuild, a turn of the main model): a static scene's lights
+    /// cost their maps once.
+    pub shadow_cache: bool,
     /// K: samples of the DO shadow correction between P and P + b·l.
     pub shadow_samples: u32,
     /// The buffer shown (the report's test rendering); `final` is the frame.
@@ -210,6 +214,7 @@ impl Default for Settings {
             shadow_slope_bias: 1.0,
             shadow_normal_offset: 1.5,
             shadow_map_size: 512,
+            shadow_cache: true,
             shadow_samples: 4,
             output: "final".into(),
             main_rotation: 0.0,
@@ -248,6 +253,7 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("shadow_slope_bias", "scale of the slope-scaled bias term (0 = off)"),
     ("shadow_normal_offset", "normal offset of the shadow lookup in shadow-map texels (0..=8; 0 = slope bias alone)"),
     ("shadow_map_size", "cube face side in texels (16..=4096)"),
+    ("shadow_cache", "on | off: keep the shadow maps across frames, drawn again only after a rebuild or a turn of the main model"),
     ("shadow_samples", "K samples of the DO shadow correction (1..=32)"),
     ("output", "buffer to show (see --list-outputs)"),
     ("main_rotation", "rotation of the main model in degrees"),
@@ -415,6 +421,7 @@ impl Settings {
             "shadow_slope_bias" => self.shadow_slope_bias = parse_f32(key, value, 0.0, 100.0)?,
             "shadow_normal_offset" => self.shadow_normal_offset = parse_f32(key, value, 0.0, 8.0)?,
             "shadow_map_size" => self.shadow_map_size = parse_u32(key, value, 16, 4096)?,
+            "shadow_cache" => self.shadow_cache = parse_bool(key, value)?,
             "shadow_samples" => self.shadow_samples = parse_u32(key, value, 1, 32)?,
             "output" => self.output = value.trim().to_string(),
             "main_rotation" => self.main_rotation = parse_f32(key, value, -1e6, 1e6)?,
@@ -492,6 +499,7 @@ impl Settings {
             "shadow_slope_bias" => self.shadow_slope_bias.to_string(),
             "shadow_normal_offset" => self.shadow_normal_offset.to_string(),
             "shadow_map_size" => self.shadow_map_size.to_string(),
+            "shadow_cache" => onoff(self.shadow_cache),
             "shadow_samples" => self.shadow_samples.to_string(),
             "output" => self.output.clone(),
             "main_rotation" => self.main_rotation.to_string(),

@@ -434,3 +434,30 @@ fn the_bounce_grows_with_the_radius_towards_the_path_tracers() {
     assert!(last > 0.5 * reference, "at room scale the bounce reaches half the path tracer's ({last})");
     assert_clean(&device);
 }
+
+/// The kept shadow maps (shadow_cache, on by default) are drawn again when the main
+/// model turns: a renderer that turns it after its first frame shows what one built at
+/// the new rotation without the cache shows, to the bit; and the turn does move the
+/// shadows (the frames before and after differ).
+#[test]
+fn kept_shadow_maps_follow_a_turn_of_the_main_model() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let (w, h) = (160, 90);
+    let mut turned = rendered(&device, &scene, &settings(&scene, &[]), w, h);
+    let before = turned.read_target(ImageName::FINAL).unwrap();
+    turned.set_main_rotation(90.0);
+    turned.render().unwrap();
+    turned.render().unwrap();
+    let after = turned.read_target(ImageName::FINAL).unwrap();
+    let uncached = settings(&scene, &["main_rotation=90", "shadow_cache=off"]);
+    let fresh = rendered(&device, &scene, &uncached, w, h).read_target(ImageName::FINAL).unwrap();
+    let largest = |a: &TargetPixels, b: &TargetPixels| {
+        a.data.iter().zip(&b.data).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max)
+    };
+    println!("turned vs built turned: {}; before vs after: {}", largest(&after, &fresh), largest(&before, &after));
+    assert_eq!(largest(&after, &fresh), 0.0, "the kept maps were not drawn again after the turn");
+    assert!(largest(&before, &after) > 0.05, "the turn should move the bunny and its shadows");
+    drop(turned);
+    assert_clean(&device);
+}

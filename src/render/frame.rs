@@ -411,7 +411,8 @@ fn color_range() -> vk::ImageSubresourceRange {
     }
 }
 
-/// Clears a new persistent image to zero; returns its state after.
+/// Clears a new persistent image to zero (a depth image to 1: nothing nearer than the
+/// far end); returns its state after.
 fn clear(device: &Arc<Device>, image: &Image) -> Result<ImageState> {
     let mut state = ImageState::default();
     commands::one_shot(device, &format!("clear {}", image.desc.name), |cmd| {
@@ -419,15 +420,16 @@ fn clear(device: &Arc<Device>, image: &Image) -> Result<ImageState> {
             let b = [image_barrier(image.raw, image.full_range(), &t)];
             device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&b));
         }
-        let zero = vk::ClearColorValue { float32: [0.0; 4] };
+        let layout = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
+        let range = [image.full_range()];
         unsafe {
-            device.raw.cmd_clear_color_image(
-                cmd,
-                image.raw,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &zero,
-                &[image.full_range()],
-            )
+            if crate::vk::resources::is_depth_format(image.desc.format) {
+                let far = vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 };
+                device.raw.cmd_clear_depth_stencil_image(cmd, image.raw, layout, &far, &range);
+            } else {
+                let zero = vk::ClearColorValue { float32: [0.0; 4] };
+                device.raw.cmd_clear_color_image(cmd, image.raw, layout, &zero, &range);
+            }
         };
         Ok(())
     })?;

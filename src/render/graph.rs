@@ -183,6 +183,9 @@ pub enum Use {
     ColorWrite,
     /// Written and tested as a depth attachment, cleared first.
     DepthWrite,
+    /// The same by a pass that may draw nothing in a frame: the old contents are kept
+    /// until it draws (a cache such as the shadow maps of a static scene).
+    DepthKeep,
     /// Read-modify-write as a colour attachment: the old contents are kept (loaded).
     ColorReadWrite,
     /// Source of a copy or blit.
@@ -199,7 +202,7 @@ impl Use {
         match self {
             Use::Sampled => Access::FragmentSampled,
             Use::ColorWrite | Use::ColorReadWrite => Access::ColorWrite,
-            Use::DepthWrite => Access::DepthWrite,
+            Use::DepthWrite | Use::DepthKeep => Access::DepthWrite,
             Use::TransferSrc => Access::TransferSrc,
             Use::TransferDst => Access::TransferDst,
             Use::Present => Access::Present,
@@ -213,7 +216,7 @@ impl Use {
 
     /// Whether the use writes the image.
     pub fn writes(self) -> bool {
-        matches!(self, Use::ColorWrite | Use::DepthWrite | Use::ColorReadWrite | Use::TransferDst)
+        matches!(self, Use::ColorWrite | Use::DepthWrite | Use::DepthKeep | Use::ColorReadWrite | Use::TransferDst)
     }
 
     /// Whether the use reads the image.
@@ -226,7 +229,7 @@ impl Use {
         match self {
             Use::Sampled => vk::ImageUsageFlags::SAMPLED,
             Use::ColorWrite | Use::ColorReadWrite => vk::ImageUsageFlags::COLOR_ATTACHMENT,
-            Use::DepthWrite => vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            Use::DepthWrite | Use::DepthKeep => vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             Use::TransferSrc => vk::ImageUsageFlags::TRANSFER_SRC,
             Use::TransferDst => vk::ImageUsageFlags::TRANSFER_DST,
             Use::Present => vk::ImageUsageFlags::empty(),
@@ -302,12 +305,8 @@ impl FrameGraph {
     }
 
     /// The persistent image `name`: its contents survive frames and rebuilds that keep
-    /// its description.
+    /// its description. A new one is cleared to zero (a depth image to 1, the far end).
     pub fn persistent(&mut self, name: ImageName, info: ImageInfo) -> ImageHandle {
-        assert!(
-            !crate::vk::resources::is_depth_format(info.format),
-            "persistent images are colour images (they are cleared with a colour)"
-        );
         self.add_image(name, info, Lifetime::Persistent)
     }
 

@@ -138,7 +138,7 @@ fn shadows(
         }
         return None;
     }
-    let map = shadow_map::add(g, settings.shadow_map_size, shadowed_lights as u32);
+    let map = shadow_map::add(g, settings.shadow_map_size, shadowed_lights as u32, settings.shadow_cache);
     let raw = shadow::add(g, gb, backface, map, settings.half_resolution);
     let names = [ImageName::SHADOW_RAW, ImageName::SHADOW_BLURRED, ImageName::SHADOW_BLURRED_HALF];
     let full = blurred(g, gb, settings.blur, "shadow", raw, names, views, Upsample::Pass);
@@ -307,7 +307,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 }
                 _ => None,
             };
-            if !(half && settings.bounce && !raw_sender) {
+            if !(half && blurred_sender) {
                 g.leave_out("upsample_bounce", "no half-sized bounce with blurred senders");
             }
             let indirect = match lind {

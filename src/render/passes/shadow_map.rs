@@ -1,11 +1,13 @@
 //! Shadow-map pass (report §2.1 step 9): omnidirectional, six views per light.
 
 use ash::vk;
+use std::cell::Cell;
+
 use glam::Vec3;
 
 use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, Use};
 use crate::render::names::ImageName;
 
 /// Renders the scene into six 90° views (a cube, as six layers of a layered depth image)
@@ -13,11 +15,16 @@ use crate::render::names::ImageName;
 /// that are off or cast no shadow get no layers.
 ///
 /// - Reads: nothing but the scene.
-/// - Writes: `shadow_map` (6 layers per shadowed light).
+/// - Writes: `shadow_map` (6 layers per shadowed light); with `shadow_cache` only when
+///   the main model has turned since it last drew (a persistent image).
 pub struct ShadowMapPass {
     meshes: MeshPipeline,
     /// World position of each shadow slot's light.
     lights: Vec<Vec3>,
+    /// Keep the maps while nothing they show changes.
+    cache: bool,
+    /// The main model's rotation (its bits) the kept maps were drawn with.
+    drawn_for: Cell<Option<u32>>,
 }
 
 /// Whether a sphere reaches into cube face `face` (+X −X +Y −Y +Z −Z) of a light at
@@ -37,15 +44,28 @@ pub fn sphere_meets_face(light: Vec3, face: usize, centre: Vec3, radius: f32) ->
 
 /// Adds the shadow-map pass: cube faces of `size`² texels for `lights` shadow-casting
 /// lights; returns the layered depth image.
-pub fn add(graph: &mut FrameGraph, size: u32, lights: u32) -> ImageHandle {
+/// With `cache`, the maps are kept across frames (a persistent image) and drawn again
+/// only when what they show may have changed: the first frame after a build, or a turn
+/// of the main model (the lights, the other meshes and the maps' settings rebuild the
+/// frame).
+pub fn add(graph: &mut FrameGraph, size: u32, lights: u32, cache: bool) -> ImageHandle {
     let info = ImageInfo::fixed_array(vk::Format::D32_SFLOAT, size, size, 6 * lights).with_layer_views();
-    let map = graph.create(ImageName::SHADOW_MAP, info);
-    graph.pass("shadow_map").depth(map).build(move |ctx| Ok(Box::new(ShadowMapPass::new(ctx, map)?)));
-    map
+    if cache {
+        let map = graph.persistent(ImageName::SHADOW_MAP, info);
+        graph
+            .pass("shadow_map")
+            .uses(map, Use::DepthKeep)
+            .build(move |ctx| Ok(Box::new(ShadowMapPass::new(ctx, map, true)?)));
+        map
+    } else {
+        let map = graph.create(ImageName::SHADOW_MAP, info);
+        graph.pass("shadow_map").depth(map).build(move |ctx| Ok(Box::new(ShadowMapPass::new(ctx, map, false)?)));
+        map
+    }
 }
 
 impl ShadowMapPass {
-    pub fn new(ctx: &BuildCtx<'_>, map: ImageHandle) -> Result<ShadowMapPass> {
+    pub fn new(ctx: &BuildCtx<'_>, map: ImageHandle, cache: bool) -> Result<ShadowMapPass> {
         let image = ctx.image(map);
         let framebuffers: Vec<Vec<vk::ImageView>> = image.layer_views.iter().map(|v| vec![*v]).collect();
         let meshes = MeshPipeline::new(
@@ -69,12 +89,19 @@ impl ShadowMapPass {
             .iter()
             .map(|i| ctx.scene.lights[*i].position)
             .collect();
-        Ok(ShadowMapPass { meshes, lights })
+        Ok(ShadowMapPass { meshes, lights, cache, drawn_for: Cell::new(None) })
     }
 }
 
 impl Pass for ShadowMapPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
+        // Kept maps of the same main-model rotation: nothing to draw (the executor's
+        // barrier keeps their contents).
+        let key = ctx.settings.main_rotation.to_bits();
+        if self.cache && self.drawn_for.get() == Some(key) {
+            return;
+        }
+        self.drawn_for.set(Some(key));
         // One render pass per layer; each writes its own layer, so they need no
         // barriers between them. Meshes outside a face's frustum are not drawn into it.
         for view in 0..self.meshes.views() {
