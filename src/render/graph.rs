@@ -402,9 +402,19 @@ impl PassBuilder<'_> {
         self.uses(image, Use::Sampled)
     }
 
+    /// Each of `images` sampled in the fragment shader.
+    pub fn reads(self, images: &[ImageHandle]) -> Self {
+        images.iter().fold(self, |pass, i| pass.read(*i))
+    }
+
     /// Written whole as a colour attachment.
     pub fn write(self, image: ImageHandle) -> Self {
         self.uses(image, Use::ColorWrite)
+    }
+
+    /// Each of `images` written whole as a colour attachment, in attachment order.
+    pub fn writes(self, images: &[ImageHandle]) -> Self {
+        images.iter().fold(self, |pass, o| pass.write(*o))
     }
 
     /// Written and tested as the depth attachment.

@@ -65,11 +65,11 @@ pub fn add(graph: &mut FrameGraph, a: AccumulateInputs, stand_in: ImageHandle, n
     let inputs = [ratio, diffuse, specular, indirect, normal];
     let half = |image: ImageHandle| graph.image(image).info.size == ImageSize::HalfScreen;
     let halves = (half(ratio), half(indirect));
-    let mut pass = graph.pass("accumulate");
-    for i in inputs {
-        pass = pass.read(i);
-    }
-    pass.write(final_image).build(move |ctx| Ok(Box::new(AccumulatePass::new(ctx, a, &inputs, final_image, halves)?)));
+    graph
+        .pass("accumulate")
+        .reads(&inputs)
+        .write(final_image)
+        .build(move |ctx| Ok(Box::new(AccumulatePass::new(ctx, a, &inputs, final_image, halves)?)));
     final_image
 }
 

@@ -72,14 +72,11 @@ pub fn add(
         inputs.extend_from_slice(&from[1..]);
         let to = to.clone();
         let pass_name = format!("{name}_{suffix}");
-        let mut pass = graph.pass(pass_name.clone());
-        for i in &inputs {
-            pass = pass.read(*i);
-        }
-        for o in &to {
-            pass = pass.write(*o);
-        }
-        pass.build(move |ctx| Ok(Box::new(BlurPass::new(ctx, &pass_name, &inputs, &to, direction, half)?)));
+        graph
+            .pass(pass_name.clone())
+            .reads(&inputs)
+            .writes(&to)
+            .build(move |ctx| Ok(Box::new(BlurPass::new(ctx, &pass_name, &inputs, &to, direction, half)?)));
     }
     outputs
 }

@@ -57,11 +57,11 @@ pub fn add(
     };
     let inputs = [g.view_depth, g.normal, g.albedo, radiance, occluder_mask, samples, pyramid, diffuse];
     let blurred = matches!(sender, Sender::Blurred { .. });
-    let mut pass = graph.pass("bounce");
-    for i in inputs {
-        pass = pass.read(i);
-    }
-    pass.write(lind).build(move |ctx| Ok(Box::new(BouncePass::new(ctx, &inputs, lind, blurred, half)?)));
+    graph
+        .pass("bounce")
+        .reads(&inputs)
+        .write(lind)
+        .build(move |ctx| Ok(Box::new(BouncePass::new(ctx, &inputs, lind, blurred, half)?)));
     lind
 }
 

@@ -80,14 +80,11 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, variant: LightingVariant) -> Lig
     }
     let outputs: Vec<ImageHandle> =
         [lighting.lspecular, lighting.ldiffuse, lighting.lpbr, lighting.lsky].into_iter().flatten().collect();
-    let mut pass = graph.pass(name);
-    for i in &inputs {
-        pass = pass.read(*i);
-    }
-    for o in &outputs {
-        pass = pass.write(*o);
-    }
-    pass.build(move |ctx| Ok(Box::new(LightingPass::new(ctx, variant, &inputs, &outputs)?)));
+    graph
+        .pass(name)
+        .reads(&inputs)
+        .writes(&outputs)
+        .build(move |ctx| Ok(Box::new(LightingPass::new(ctx, variant, &inputs, &outputs)?)));
     lighting
 }
 

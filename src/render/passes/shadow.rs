@@ -40,11 +40,11 @@ pub fn add(
     // An absent back-face depth is replaced by the view depth, which the shader's
     // USE_BACKFACE constant then never reads.
     let inputs = [g.view_depth, g.normal, backface.unwrap_or(g.view_depth), map];
-    let mut pass = graph.pass("shadow");
-    for i in inputs {
-        pass = pass.read(i);
-    }
-    pass.write(raw).build(move |ctx| Ok(Box::new(ShadowPass::new(ctx, &inputs, raw, half_resolution)?)));
+    graph
+        .pass("shadow")
+        .reads(&inputs)
+        .write(raw)
+        .build(move |ctx| Ok(Box::new(ShadowPass::new(ctx, &inputs, raw, half_resolution)?)));
     raw
 }
 

@@ -68,14 +68,11 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, c: SsdoCon
     // shader's specialisation constants (USE_BACKFACE, HAS_SHADOWS) then never read them.
     let inputs = [g.view_depth, g.normal, g.albedo, c.pyramid, samples, c.shadow.unwrap_or(g.view_depth)];
     let outputs: Vec<ImageHandle> = [Some(do_ratio), ldir, occluder_mask].into_iter().flatten().collect();
-    let mut pass = graph.pass("ssdo");
-    for i in inputs {
-        pass = pass.read(i);
-    }
-    for o in &outputs {
-        pass = pass.write(*o);
-    }
-    pass.build(move |ctx| Ok(Box::new(SsdoPass::new(ctx, c, &inputs, &outputs)?)));
+    graph
+        .pass("ssdo")
+        .reads(&inputs)
+        .writes(&outputs)
+        .build(move |ctx| Ok(Box::new(SsdoPass::new(ctx, c, &inputs, &outputs)?)));
     SsdoImages { do_ratio, ldir, occluder_mask }
 }
 

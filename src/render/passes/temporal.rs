@@ -54,15 +54,12 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, ratio: ImageHandle, lind: Option
     let meta_out = graph.create(META_NEXT, meta());
     let inputs = [g.view_depth, g.normal, ratio, lind.unwrap_or(ratio), history_ratio, history_lind, history_meta];
     let outputs = [ratio_out, lind_out, meta_out];
-    let mut pass = graph.pass("temporal");
-    for i in inputs {
-        pass = pass.read(i);
-    }
-    for o in outputs {
-        pass = pass.write(o);
-    }
     let indirect = lind.is_some();
-    pass.build(move |ctx| Ok(Box::new(TemporalPass::new(ctx, &inputs, &outputs, indirect)?)));
+    graph
+        .pass("temporal")
+        .reads(&inputs)
+        .writes(&outputs)
+        .build(move |ctx| Ok(Box::new(TemporalPass::new(ctx, &inputs, &outputs, indirect)?)));
     let pairs = [(ratio_out, history_ratio), (lind_out, history_lind), (meta_out, history_meta)];
     let mut copy = graph.pass("history_copy");
     for (from, to) in pairs {

@@ -35,16 +35,12 @@ pub fn add(
         .collect();
     let mut inputs = vec![normal];
     inputs.extend_from_slice(sources);
-    let mut pass = graph.pass(name);
-    for i in &inputs {
-        pass = pass.read(*i);
-    }
-    for o in &outputs {
-        pass = pass.write(*o);
-    }
-    let name = name.to_string();
-    let to = outputs.clone();
-    pass.build(move |ctx| Ok(Box::new(UpsamplePass::new(ctx, &name, &inputs, &to)?)));
+    let (pass_name, to) = (name.to_string(), outputs.clone());
+    graph
+        .pass(name)
+        .reads(&inputs)
+        .writes(&outputs)
+        .build(move |ctx| Ok(Box::new(UpsamplePass::new(ctx, &pass_name, &inputs, &to)?)));
     outputs
 }
 
