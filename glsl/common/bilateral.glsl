@@ -24,10 +24,9 @@ struct UpsampleTaps {
 UpsampleTaps upsample_taps(sampler2D normals, ivec2 px) {
     vec4 here = texelFetch(normals, px, 0);
     float depth = depth_of(here);
-    // The texels written at half resolution: those standing for the visible pixels and
-    // the one before the first (FrameImages::half_visible_rect; is_written_texel).
-    ivec2 lo = ivec2(frame.guard_band >> 1);
-    ivec2 hi = (ivec2(frame.viewport_size) - frame.guard_band - 1) >> 1;
+    // The texels written at half resolution (gbuffer.glsl).
+    ivec2 lo = first_half_texel();
+    ivec2 hi = last_half_texel();
     // Texels whose pixels bracket px: one texel where px is even, two where it is odd.
     // Each of the four corners carries a quarter of the bilinear weight (a corner
     // repeated where px is even counts again, as in a bilinear fetch).

@@ -15,14 +15,16 @@ ivec2 geometry_pixel(ivec2 t) {
     return HALF_RESOLUTION ? t * 2 : t;
 }
 
+// The first and last texel of a half-sized image that passes write: those standing for
+// the visible pixels and the one before the first (FrameImages::half_visible_rect).
+ivec2 first_half_texel() { return ivec2(frame.guard_band >> 1); }
+ivec2 last_half_texel() { return (ivec2(frame.viewport_size) - frame.guard_band - 1) >> 1; }
+
 // Whether texel t of the pass's images was written: the visible pixels, or at half
-// resolution the texels standing for them and the one before the first
-// (FrameImages::half_visible_rect).
+// resolution the texels between first_half_texel and last_half_texel.
 bool is_written_texel(ivec2 t) {
     if (!HALF_RESOLUTION) return is_visible_pixel(t);
-    ivec2 lo = ivec2(frame.guard_band >> 1);
-    ivec2 hi = (ivec2(frame.viewport_size) - frame.guard_band - 1) >> 1;
-    return all(greaterThanEqual(t, lo)) && all(lessThanEqual(t, hi));
+    return all(greaterThanEqual(t, first_half_texel())) && all(lessThanEqual(t, last_half_texel()));
 }
 
 // The pixel a fragment stands for (under gl_FragCoord, or its block's first at half

@@ -87,6 +87,23 @@ impl ImageName {
     pub const DISPLAY: ImageName = ImageName("display");
 
     /// The name as text.
+    /// The half-sized image (half_resolution) that stands for this full-sized one, which
+    /// a view of it upsamples: `do_ratio_half` for `do_ratio`, and so on.
+    pub fn half_sized(self) -> Option<ImageName> {
+        const PAIRS: [(ImageName, ImageName); 9] = [
+            (ImageName::DO_RATIO_HALF, ImageName::DO_RATIO),
+            (ImageName::LDIR_HALF, ImageName::LDIR_RAW),
+            (ImageName::LIND_HALF, ImageName::LIND_RAW),
+            (ImageName::DO_RATIO_BLURRED_HALF, ImageName::DO_RATIO_BLURRED),
+            (ImageName::LIND_BLURRED_HALF, ImageName::LIND_BLURRED),
+            (ImageName::SHADOW_RAW_HALF, ImageName::SHADOW_RAW),
+            (ImageName::SHADOW_BLURRED_HALF, ImageName::SHADOW_BLURRED),
+            (ImageName::SSAO_RAW_HALF, ImageName::SSAO_RAW),
+            (ImageName::SSAO_BLURRED_HALF, ImageName::SSAO_BLURRED),
+        ];
+        PAIRS.iter().find(|(_, full)| *full == self).map(|(half, _)| *half)
+    }
+
     pub fn name(self) -> &'static str {
         self.0
     }

@@ -52,13 +52,13 @@ fn sample_directions(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle
 
 /// The SSAO kernel's occlusion (equation 1's), blurred unless the blur is off (SSAO and
 /// AO modes).
-fn ambient_occlusion(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings, views: &mut HalfViews) -> ImageHandle {
+fn ambient_occlusion(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings) -> ImageHandle {
     let samples = sample_directions(g, settings);
     let half = settings.half_resolution;
     let raw = ssao::add(g, gb, samples, half);
     let names = [ImageName::SSAO_RAW, ImageName::SSAO_BLURRED, ImageName::SSAO_BLURRED_HALF];
     // Half-sized, the accumulate pass upsamples it.
-    blurred(g, gb, settings.blur, "ssao", raw, names, views, Upsample::InAccumulate)
+    blurred(g, gb, settings.blur, "ssao", raw, names, Upsample::InAccumulate).1
 }
 
 /// Where a half-sized image is brought to full size.
@@ -70,14 +70,11 @@ enum Upsample {
     InAccumulate,
 }
 
-/// Half-sized images a view may show, with the name of their full-sized view.
-type HalfViews = Vec<(ImageName, ImageHandle)>;
-
 /// The blur of `raw` (pass `blur_{name}`), at its own size; where it is half-sized,
 /// upsampled after the blur (pass `upsample_{name}`) or left to the accumulate pass.
 /// `names`: the full-sized raw image, the full-sized blurred one, the half-sized blurred
-/// one. Half-sized images go into `views`, for a view that shows them.
-#[allow(clippy::too_many_arguments)]
+/// one. Returns the blurred image at `raw`'s size and what the frame reads (the same, or
+/// its upsample).
 fn blurred(
     g: &mut FrameGraph,
     gb: &Gbuffer,
@@ -85,9 +82,8 @@ fn blurred(
     name: &str,
     raw: ImageHandle,
     [raw_name, blurred_name, blurred_half_name]: [ImageName; 3],
-    views: &mut HalfViews,
     upsample: Upsample,
-) -> ImageHandle {
+) -> (ImageHandle, ImageHandle) {
     let half = g.image(raw).info.size == ImageSize::HalfScreen;
     let blur_pass = format!("blur_{name}");
     let upsample_pass = format!("upsample_{name}");
@@ -100,16 +96,14 @@ fn blurred(
     };
     if !half {
         g.leave_out(&upsample_pass, "half_resolution=off");
-        return blurred;
+        return (blurred, blurred);
     }
-    views.push((raw_name, raw));
-    let dest = if blur { blurred_name } else { raw_name };
     if upsample == Upsample::InAccumulate {
-        views.push((dest, blurred));
         g.leave_out(&upsample_pass, "the accumulate pass upsamples it");
-        return blurred;
+        return (blurred, blurred);
     }
-    upsample::add(g, &upsample_pass, &[blurred], &[dest], gb.normal)[0]
+    let dest = if blur { blurred_name } else { raw_name };
+    (blurred, upsample::add(g, &upsample_pass, &[blurred], &[dest], gb.normal)[0])
 }
 
 /// The shadow factors of a frame: full-sized for the lighting, and at the DO pass's size
@@ -129,7 +123,6 @@ fn shadows(
     settings: &Settings,
     shadowed_lights: usize,
     backface: Option<ImageHandle>,
-    views: &mut HalfViews,
 ) -> Option<ShadowFactors> {
     if shadowed_lights == 0 {
         let reason = if settings.shadows { "no shadow-casting light is on" } else { "shadows=off" };
@@ -141,14 +134,8 @@ fn shadows(
     let map = shadow_map::add(g, settings.shadow_map_size, shadowed_lights as u32, settings.shadow_cache);
     let raw = shadow::add(g, gb, backface, map, settings.half_resolution);
     let names = [ImageName::SHADOW_RAW, ImageName::SHADOW_BLURRED, ImageName::SHADOW_BLURRED_HALF];
-    let full = blurred(g, gb, settings.blur, "shadow", raw, names, views, Upsample::Pass);
-    // What the full-sized factors were upsampled from: the blurred half-sized image.
-    let at_do_size = if settings.half_resolution {
-        g.find(if settings.blur { ImageName::SHADOW_BLURRED_HALF } else { ImageName::SHADOW_RAW_HALF })
-            .expect("the half-sized shadow factors exist at half resolution")
-    } else {
-        full
-    };
+    // DO reads them at its own size: at half resolution, before the upsample.
+    let (at_do_size, full) = blurred(g, gb, settings.blur, "shadow", raw, names, Upsample::Pass);
     Some(ShadowFactors { full, at_do_size })
 }
 
@@ -156,7 +143,6 @@ fn shadows(
 pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphOptions) -> Result<FrameGraph> {
     let mut graph = FrameGraph::new();
     let g = &mut graph;
-    let mut views = HalfViews::new();
     let gb = gbuffer::add(g);
     let mode = settings.mode;
     let blur = settings.blur;
@@ -181,7 +167,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // Shadows come before DO: each light's shadow factor scales that light's own
             // term inside L_dir and L_specular (equation 4 per light), and the bounce
             // then sends shadowed light only.
-            let shadow = shadows(g, &gb, settings, shadowed_lights, backface, &mut views);
+            let shadow = shadows(g, &gb, settings, shadowed_lights, backface);
             // The lighting pass needs only the G-buffer and the shadows: it runs before DO
             // so that a bounce reading blurred L_dir can use its diffuse term.
             let pbr = settings.output == "lpbr";
@@ -226,12 +212,6 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             let blurred_sender = settings.bounce && !raw_sender;
             let upsample_late = half && !temporal_on && !blurred_sender;
             let upsample_first = half && !upsample_late;
-            if let Some((d, _, _)) = do_images.filter(|_| half) {
-                // Half-sized buffers a view may show (upsample_view).
-                views.push((ImageName::DO_RATIO, d.do_ratio));
-                views.extend(d.ldir.map(|l| (ImageName::LDIR_RAW, l)));
-                views.extend(raw_lind.map(|l| (ImageName::LIND_RAW, l)));
-            }
             let (do_images, raw_lind) = match do_images {
                 Some((mut d, samples, pyramid)) if upsample_first => {
                     let full = match raw_lind {
@@ -280,11 +260,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             if let Some(r) = do_ratio {
                 if blur && !settings.bounce {
                     // Half-sized, the accumulate pass upsamples it.
-                    let blurred = blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal)[0];
-                    if upsample_late {
-                        views.push((ImageName::DO_RATIO_BLURRED, blurred));
-                    }
-                    ratio = Some(blurred);
+                    ratio = Some(blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal)[0]);
                 } else if blur && !raw_sender {
                     // The blurred-sender bounce reads this blur: it runs before the bounce.
                     ratio = Some(blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal)[0]);
@@ -321,10 +297,6 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                             gb.normal,
                         );
                         // Half-sized, the accumulate pass upsamples them.
-                        if upsample_late {
-                            views.push((ImageName::DO_RATIO_BLURRED, both[0]));
-                            views.push((ImageName::LIND_BLURRED, both[1]));
-                        }
                         ratio = Some(both[0]);
                         Some(both[1])
                     } else if blur {
@@ -354,7 +326,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             for name in ["shadow_map", "shadow", "depth_pyramid", "ssdo", "bounce", "upsample", "temporal"] {
                 g.leave_out(name, "mode=ssao: equation 1 has no shadow, DO or bounce term");
             }
-            let occlusion = ambient_occlusion(g, &gb, settings, &mut views);
+            let occlusion = ambient_occlusion(g, &gb, settings);
             let light = lighting::add(g, &gb, LightingVariant::PbrOnly);
             let lpbr = light.lpbr.expect("the PBR lighting pass writes lpbr");
             accumulate::add(g, AccumulateInputs::Ssao { occlusion, lpbr }, gb.view_depth, gb.normal)
@@ -365,8 +337,8 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 g.leave_out(name, "mode=ao: ambient occlusion has no DO or bounce term");
             }
             // The same shadow maps as SSDO mode (their DO correction without depth peeling).
-            let shadow = shadows(g, &gb, settings, shadowed_lights, None, &mut views).map(|s| s.full);
-            let occlusion = ambient_occlusion(g, &gb, settings, &mut views);
+            let shadow = shadows(g, &gb, settings, shadowed_lights, None).map(|s| s.full);
+            let occlusion = ambient_occlusion(g, &gb, settings);
             let light = lighting::add(g, &gb, LightingVariant::SkyApart { shadow });
             let inputs = AccumulateInputs::Ao {
                 occlusion,
@@ -407,9 +379,10 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
     // A buffer made at half resolution that the frame uses only after the blur and the
     // upsample: the view upsamples it on its own.
     let produced = g.find(shown_name).is_some_and(|h| g.written(h));
-    match views.iter().find(|(name, _)| *name == shown_name) {
-        Some(&(name, half)) if !produced => {
-            upsample::add(g, "upsample_view", &[half], &[name], gb.normal);
+    let half_sized = shown_name.half_sized().and_then(|n| g.find(n)).filter(|h| g.written(*h));
+    match half_sized {
+        Some(half) if !produced => {
+            upsample::add(g, "upsample_view", &[half], &[shown_name], gb.normal);
         }
         _ => g.leave_out("upsample_view", "the view shows a buffer the frame makes at full size"),
     }
