@@ -53,6 +53,13 @@ float direction_point(int k, int count, float lambda) {
 // test may read; 1 tests every tap at full resolution.
 layout(constant_id = 10) const int PYRAMID_LEVELS = 1;
 
+// At half resolution the pyramid has no full-resolution level: its level m is level
+// m + 1 of the full chain (texel (x, y) of its first level is pixel (2x, 2y), the pixel
+// a half-resolution DO texel stands for), and the taps that would read level 0 read
+// that one. PYRAMID_LEVELS counts the image's levels.
+layout(constant_id = 15) const bool PYRAMID_HALF_BASE = false;
+const int PYRAMID_BASE = PYRAMID_HALF_BASE ? 1 : 0;
+
 // Taps within 2^LOG_FULL_RESOLUTION pixels of P read level 0, farther ones the level
 // whose texels are about 1/8 of their distance (SAO's LOG_MAX_OFFSET = 3): contact
 // detail at full resolution, distant taps from a level that stays in the cache.
@@ -72,14 +79,16 @@ bool sample_occluded_far(sampler2D pyramid, ivec2 p_px, vec3 s, out ivec2 px) {
     px = uv_to_pixel(uv);
     int level = 0;
     ivec2 texel = px;
-    if (PYRAMID_LEVELS > 1) {
+    if (PYRAMID_LEVELS > 1 || PYRAMID_HALF_BASE) {
         ivec2 d = abs(px - p_px);
-        // findMSB(0) = -1: P's own pixel reads level 0.
-        level = clamp(findMSB(max(d.x, d.y)) - LOG_FULL_RESOLUTION, 0, PYRAMID_LEVELS - 1);
-        // An odd size rounds down at each level: the last row or column of level-0
-        // pixels falls in the level's last texel.
-        ivec2 size = max(ivec2(frame.viewport_size) >> level, ivec2(1));
-        texel = min(px >> level, size - 1);
+        // findMSB(0) = -1: P's own pixel reads the finest level.
+        int chain_level = clamp(findMSB(max(d.x, d.y)) - LOG_FULL_RESOLUTION, PYRAMID_BASE, PYRAMID_LEVELS - 1 + PYRAMID_BASE);
+        level = chain_level - PYRAMID_BASE;
+        // An odd size rounds down at each level (the half-sized first one rounds up):
+        // the last row or column of pixels falls in the level's last texel.
+        ivec2 first = PYRAMID_HALF_BASE ? (ivec2(frame.viewport_size) + 1) >> 1 : ivec2(frame.viewport_size);
+        ivec2 size = max(first >> level, ivec2(1));
+        texel = min(px >> chain_level, size - 1);
     }
     vec4 depths = texelFetch(pyramid, texel, level);
     float front = depths.x;

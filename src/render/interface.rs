@@ -48,6 +48,9 @@ pub mod spec {
     pub const HALF_RATIO: u32 = 13;
     /// The accumulate pass's L_ind is half-sized: it upsamples it.
     pub const HALF_INDIRECT: u32 = 14;
+    /// The depth pyramid starts at half size: its level m is level m + 1 of the full
+    /// chain (glsl/common/occlusion.glsl).
+    pub const PYRAMID_HALF_BASE: u32 = 15;
 }
 
 /// Every specialisation constant by name, as build.rs checks them.
@@ -67,6 +70,7 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("HALF_RESOLUTION", spec::HALF_RESOLUTION),
     ("HALF_RATIO", spec::HALF_RATIO),
     ("HALF_INDIRECT", spec::HALF_INDIRECT),
+    ("PYRAMID_HALF_BASE", spec::PYRAMID_HALF_BASE),
 ];
 
 /// Set 0 of every pass: (binding, the name of its variable or block in GLSL).

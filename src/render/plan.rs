@@ -178,8 +178,8 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 Some(samples) => {
                     let ldir = settings.bounce || settings.output == "ldir_raw";
                     let levels = if settings.far_field { depth_pyramid::MAX_LEVELS } else { 1 };
-                    let pyramid = depth_pyramid::add(g, &gb, backface, levels);
                     let half_resolution = settings.half_resolution;
+                    let pyramid = depth_pyramid::add(g, &gb, backface, levels, half_resolution);
                     let shadow = shadow.map(|s| s.at_do_size);
                     let c = SsdoConfig { pyramid, shadow, occluder_mask: settings.bounce, ldir, half_resolution };
                     Some((ssdo::add(g, &gb, samples, c), samples, pyramid))
@@ -481,6 +481,20 @@ mod tests {
         }
         for n in [ImageName::DO_RATIO_BLURRED_HALF, ImageName::LIND_BLURRED_HALF] {
             assert_eq!(info(n).size, ImageSize::HalfScreen, "{n}");
+        }
+        // The depth pyramid starts at level 1 (half-sized): no tap reads level 0.
+        let pyramid = info(ImageName::DEPTH_PYRAMID);
+        assert_eq!((pyramid.size, pyramid.mips), (ImageSize::HalfScreen, depth_pyramid::MAX_LEVELS - 1));
+        for (half_resolution, far_field, size, mips) in [
+            (false, true, ImageSize::Screen, depth_pyramid::MAX_LEVELS),
+            (true, false, ImageSize::Screen, 1),
+            (false, false, ImageSize::Screen, 1),
+        ] {
+            let mut s = Settings::default();
+            (s.half_resolution, s.far_field) = (half_resolution, far_field);
+            let plan = plan_frame(&s, 3).unwrap();
+            let pyramid = plan.images.iter().find(|i| i.name == ImageName::DEPTH_PYRAMID).unwrap().info;
+            assert_eq!((pyramid.size, pyramid.mips), (size, mips), "half {half_resolution} far {far_field}");
         }
         // The lighting reads the shadow factors at full size; the accumulate pass
         // upsamples the DO ratio and L_ind as it sums.

@@ -6,7 +6,8 @@ use ash::vk;
 use super::gbuffer::Gbuffer;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
+use crate::render::interface::spec;
 use crate::render::names::ImageName;
 use crate::vk::mips;
 
@@ -15,8 +16,9 @@ use crate::vk::mips;
 pub const MAX_LEVELS: u32 = 6;
 
 /// Packs what the occluder test of equations 2 and 3 reads at a pixel — front depth,
-/// its change across one pixel, back-face depth — into one texel of level 0, then makes
-/// the coarser levels from it. Each texel of level k is one texel of level k − 1 (a
+/// its change across one pixel, back-face depth — into one texel of level 0 (of level 1,
+/// the image's first, at half resolution: see `add`), then makes the coarser levels from
+/// it. Each texel of level k is one texel of level k − 1 (a
 /// nearest-texel blit, as SAO's rotated-grid subsampling): a coarse level holds real
 /// surface depths, never an average of a near and a far one. The DO pass and the bounce
 /// read a tap at the level its screen distance from P asks for
@@ -33,11 +35,27 @@ pub struct DepthPyramidPass {
     chain: mips::MipChain,
 }
 
-/// Adds the pyramid pass with up to `levels` levels (1: level 0 alone, the full-resolution
-/// test); returns the pyramid.
-pub fn add(graph: &mut FrameGraph, g: &Gbuffer, backface: Option<ImageHandle>, levels: u32) -> ImageHandle {
+/// Adds the pyramid pass with up to `levels` levels of the full chain (1: level 0 alone,
+/// the full-resolution test); returns the pyramid. With `half_base` (half resolution and
+/// the far field) the image leaves level 0 out and starts at level 1, half-sized: a
+/// half-resolution DO texel stands for its 2×2 block, and its taps near P read level 1
+/// at no measured cost in error (FLIP equal to four digits on the default sky-lit
+/// scene), so level 0 would be written every frame for nothing.
+pub fn add(
+    graph: &mut FrameGraph,
+    g: &Gbuffer,
+    backface: Option<ImageHandle>,
+    levels: u32,
+    half_base: bool,
+) -> ImageHandle {
     // fp32: the depths are compared with a tolerance of 1e-4 of the depth.
-    let info = ImageInfo::screen(vk::Format::R32G32B32A32_SFLOAT).with_mips(levels.clamp(1, MAX_LEVELS));
+    let format = vk::Format::R32G32B32A32_SFLOAT;
+    let levels = levels.clamp(1, MAX_LEVELS);
+    let info = if half_base && levels > 1 {
+        ImageInfo::half_screen(format).with_mips(levels - 1)
+    } else {
+        ImageInfo::screen(format).with_mips(levels)
+    };
     let pyramid = graph.create(ImageName::DEPTH_PYRAMID, info);
     // Without depth peeling the view depth stands in for the back face; the shader's
     // USE_BACKFACE constant then never reads it.
@@ -60,11 +78,17 @@ impl DepthPyramidPass {
             inputs,
             &[pyramid],
             0,
-            &[],
+            &[(spec::PYRAMID_HALF_BASE, half_base(ctx, pyramid) as u32)],
         )?
         .whole_frame();
         Ok(DepthPyramidPass { fullscreen, chain: mips::MipChain::of(ctx.image(pyramid)) })
     }
+}
+
+/// Whether `pyramid` starts at level 1 (the PYRAMID_HALF_BASE constant of the passes
+/// that read it).
+pub fn half_base(ctx: &BuildCtx<'_>, pyramid: ImageHandle) -> bool {
+    ctx.images.info(pyramid).size == ImageSize::HalfScreen
 }
 
 impl Pass for DepthPyramidPass {

@@ -101,6 +101,7 @@ impl SsdoPass {
                 (spec::HAS_SHADOWS, c.shadow.is_some() as u32),
                 (spec::DIRECTION_STEPS, ctx.settings.direction_steps),
                 (spec::PYRAMID_LEVELS, ctx.image(inputs[3]).desc.mips),
+                (spec::PYRAMID_HALF_BASE, super::depth_pyramid::half_base(ctx, inputs[3]) as u32),
                 (spec::HALF_RESOLUTION, c.half_resolution as u32),
                 // The scene's lights, on or off: toggling one needs no new pipeline.
                 (spec::MORE_THAN_FOUR_LIGHTS, (ctx.scene.lights.len() > 4) as u32),
