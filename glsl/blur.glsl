@@ -1,7 +1,11 @@
 // Geometry-aware separable blur (the fix of the report's conclusion: its Gaussian
 // blurred across edges). Weights: a box of width 2R, whose half-weighted end taps
 // cancel the M-periodic interleaved sample pattern exactly when 2R is a multiple of M;
-// exp(-|dz| / (sigma z)) on the relative depth difference; max(0, n.n')^p on normals.
+// exp(-h / (sigma z)) on the tap's distance h from the centre's tangent plane, relative
+// to the centre's depth z; max(0, n.n')^p on normals. The plane distance, not the depth
+// difference: on a floor seen at a grazing angle the depth changes fast from row to
+// row, and a depth weight blurred it along the rows only (FLIP 0.0001-0.0005 lower on
+// six of eight references, README "Error against run time").
 // Used for L_dir, SSAO, L_ind and shadows, once per direction. The wrappers blur.frag
 // and blur2.frag set SOURCES: with 2, two buffers share one set of weights (L_dir and
 // L_ind together), so the depth and normal taps are fetched once for both. At half
@@ -45,6 +49,7 @@ void main() {
         return;
     }
     vec3 n0 = g0.xyz;
+    vec3 p0 = view_position(pixel_uv(geometry_pixel(px)), d0);
     ivec2 step = blur.step_radius.xy;
     int radius = blur.step_radius.z;
     // sigma is relative to depth, so the tolerance scales with distance; the floor keeps
@@ -64,8 +69,10 @@ void main() {
         float d = depth_of(g);
         if (d <= 0.0) continue;
         vec3 n = g.xyz;
+        ivec2 gq = geometry_pixel(q);
+        float plane_distance = abs(dot(n0, view_position(pixel_uv(gq), d) - p0));
         float w = (abs(k) == radius ? 0.5 : 1.0)
-            * exp(-abs(d - d0) * inv_sigma)
+            * exp(-plane_distance * inv_sigma)
             * normal_weight(dot(n0, n), blur.weights.y);
         sum += texelFetch(source, q, 0) * w;
 #if SOURCES == 2

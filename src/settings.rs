@@ -243,7 +243,7 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("half_resolution", "on | off: DO, bounce, shadow result and SSAO (and their blurs) at half width and height, upsampled by depth and normal"),
     ("exposure", "scale of radiance before sRGB encoding (> 0)"),
     ("blur_radius", "blur half-width in pixels (0..=16)"),
-    ("blur_depth_sigma", "relative depth tolerance of the blur (> 0)"),
+    ("blur_depth_sigma", "the blur's tolerance of a tap's distance from the centre's tangent plane, relative to its depth (> 0)"),
     ("blur_normal_power", "exponent of the blur's normal weight (>= 0)"),
     ("ssao_offset", "SSAO view-direction offset, fraction of the radius (>= 0)"),
     ("bounce_area", "A_s of equation 3 with bounce_patch=fixed, scene units squared (>= 0)"),

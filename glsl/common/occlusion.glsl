@@ -72,7 +72,11 @@ const int LOG_FULL_RESOLUTION = 3;
 // the block (the texel's depth may be off by that much) made distant floors and ceilings
 // too tolerant to occlude (default scene, sky only, r_max 5.5, 8 points per direction:
 // FLIP 0.236 against 0.210 at full resolution; unscaled 0.212).
-bool sample_occluded_far(sampler2D pyramid, ivec2 p_px, vec3 s, out ivec2 px) {
+// `reach` is how far the direction's depth moves from one of its points to the next: a
+// point behind the back face but less than that behind the front one has just crossed
+// the surface (the step before was in front of it), the crossing test of screen-space
+// ray marching, so a wall thinner than a step still blocks the direction.
+bool sample_occluded_far(sampler2D pyramid, ivec2 p_px, vec3 s, float reach, out ivec2 px) {
     vec2 uv;
     px = ivec2(0);
     if (!project_to_screen(s, uv)) return false;
@@ -96,8 +100,9 @@ bool sample_occluded_far(sampler2D pyramid, ivec2 p_px, vec3 s, out ivec2 px) {
     float ds = -s.z;
     float bias = occlusion_bias(ds, depths.y);
     if (ds <= front + bias) return false;
-    // Behind the back face: the direction passes behind a thin object.
-    if (USE_BACKFACE && ds > depths.z + bias) return false;
+    // Behind the back face, and farther behind the front one than a step's reach: the
+    // direction passes behind a thin object.
+    if (USE_BACKFACE && ds > max(depths.z, front + reach) + bias) return false;
     return true;
 }
 
@@ -124,11 +129,13 @@ vec3 direction_position(vec3 p, vec3 w, float lambda, float radius, int k) {
 // direction, the bounce's sender; `step` its index k (0 with one point).
 bool direction_occluded(sampler2D pyramid, ivec2 p_px, vec3 p, vec3 offset, float lambda, float radius, out ivec2 hit, out int step) {
     step = 0;
-    if (DIRECTION_STEPS == 1) return sample_occluded_far(pyramid, p_px, p + offset * radius, hit);
+    if (DIRECTION_STEPS == 1) return sample_occluded_far(pyramid, p_px, p + offset * radius, 0.0, hit);
     // lambda >= 0.05 (MIN_STEP in samples.rs): the division is safe.
     vec3 w = offset * (1.0 / lambda);
+    // The points are r_max / K apart along w: their view depths, |w.z| r_max / K.
+    float reach = abs(w.z) * radius / float(DIRECTION_STEPS);
     for (int k = 0; k < DIRECTION_STEPS; ++k) {
-        if (sample_occluded_far(pyramid, p_px, direction_position(p, w, lambda, radius, k), hit)) {
+        if (sample_occluded_far(pyramid, p_px, direction_position(p, w, lambda, radius, k), reach, hit)) {
             step = k;
             return true;
         }
