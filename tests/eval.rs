@@ -82,8 +82,8 @@ fn the_far_field_darkens_the_sky_lit_room() {
 
 /// The bounce lowers the error against one bounce of path tracing, at the defaults, in
 /// the default scene and the Cornell box, each by at least a tenth of the Cornell box's
-/// bounce-off error (issue 12). Measured: default scene 0.146 -> 0.113, Cornell box
-/// 0.180 -> 0.103.
+/// bounce-off error (issue 12). Measured: default scene 0.146 -> 0.081 (every surface
+/// sending; 0.113 with the report's coloured senders alone), Cornell box 0.180 -> 0.106.
 #[test]
 fn the_bounce_lowers_the_error_against_one_bounce_of_path_tracing() {
     let cornell = run("tests/scenes/cornell.toml", "tests/references/cornell_d3.exr", &[], &["bounce=off,on"]);

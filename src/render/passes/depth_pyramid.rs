@@ -17,11 +17,11 @@ pub const MAX_LEVELS: u32 = 6;
 
 /// Packs what the occluder test of equations 2 and 3 reads at a pixel — front depth,
 /// its change across one pixel, back-face depth — into one texel of level 0 (of level 1,
-/// the image's first, at half resolution: see `add`), then makes the coarser levels from
-/// it. Each texel of level k is one texel of level k − 1 (a
-/// nearest-texel blit, as SAO's rotated-grid subsampling): a coarse level holds real
-/// surface depths, never an average of a near and a far one. The DO pass and the bounce
-/// read a tap at the level its screen distance from P asks for
+/// the image's first, at half resolution: see `add`), then makes the coarser levels
+/// from it. Each texel of level k is one texel of level k − 1 (a nearest-texel blit, as
+/// SAO's rotated-grid subsampling): a coarse level holds real surface depths, never an
+/// average of a near and a far one. The DO pass and the bounce read a tap at the level
+/// its screen distance from P asks for
 /// (`glsl/common/occlusion.glsl`): taps near P at full resolution (contact detail),
 /// distant ones from a small level that stays in the cache, so a room-scale r_max and
 /// several points per direction cost about what a local radius did. One fetch per tap
@@ -39,8 +39,8 @@ pub struct DepthPyramidPass {
 /// the full-resolution test); returns the pyramid. With `half_base` (half resolution and
 /// the far field) the image leaves level 0 out and starts at level 1, half-sized: a
 /// half-resolution DO texel stands for its 2×2 block, and its taps near P read level 1
-/// at no measured cost in error (FLIP equal to four digits on the default sky-lit
-/// scene), so level 0 would be written every frame for nothing.
+/// at no measured cost in error (FLIP at the defaults within 0.001 of level 0's on all
+/// eight references), so level 0 would be written every frame for nothing.
 pub fn add(
     graph: &mut FrameGraph,
     g: &Gbuffer,
