@@ -324,3 +324,82 @@ fn the_guard_band_finds_an_occluder_just_outside_the_view() {
     }
     assert_clean(&device);
 }
+
+/// A wall facing the camera, in front of a floor under a uniform sky, `thickness` deep
+/// (its front and back faces; wider and taller than the view, so that nothing but those
+/// two faces is seen or peeled).
+fn wall_scene(thickness: f32) -> Scene {
+    let text = format!(
+        r#"
+[camera]
+eye = [0, 1.0, 6]
+target = [0, 0.6, 0]
+fov_y = 40
+near = 0.1
+far = 60
+
+[sky]
+radiance = 1.0
+
+[[quad]]
+origin = [-30, 0, 30]
+edge_u = [60, 0, 0]
+edge_v = [0, 0, -60]
+albedo = 0.8
+
+# Front face, z = 0, facing +z (the camera's side).
+[[quad]]
+origin = [-30, 0, 0]
+edge_u = [60, 0, 0]
+edge_v = [0, 10, 0]
+albedo = 0.8
+
+# Back face, facing -z.
+[[quad]]
+origin = [30, 0, -{thickness}]
+edge_u = [-60, 0, 0]
+edge_v = [0, 10, 0]
+albedo = 0.8
+
+[settings]
+bounce = false
+shadows = false
+"#
+    );
+    Scene::from_toml_str(&text, std::path::Path::new("wall.toml")).unwrap()
+}
+
+/// The occluder test's crossing test: the points of a direction lie r_max / K apart, so
+/// a wall thinner than that is stepped over, the point before it in front of the wall and
+/// the one after behind its back face. A point behind the back face but less than one
+/// step's depth change behind the front has crossed the wall, and occludes. The floor at
+/// the foot of a 2 cm wall is then about as dark as at the foot of a 1-unit wall
+/// (visibility 0.587 against 0.543 at full resolution, 0.678 against 0.604 at half;
+/// without the crossing test 0.915 at full resolution: the thin wall hardly occluded),
+/// and darker than the floor far from the wall. At both resolutions.
+#[test]
+fn a_wall_thinner_than_a_step_occludes_as_a_thick_one() {
+    let device = device();
+    let (w, h) = (320, 180);
+    for half in ["off", "on"] {
+        let visibility = |thickness: f32| {
+            let scene = wall_scene(thickness);
+            let half = format!("half_resolution={half}");
+            let s = settings(&scene, &["blur=off", "output=do_ratio_raw", &half]);
+            let mut r = rendered(&device, &scene, &s, w, h);
+            let pos = world_positions(&mut r);
+            let ratio = r.read_target(ImageName::DO_RATIO).unwrap();
+            assert!(ratio.all_finite());
+            let foot = region(&pos, |p| p.y < 0.01 && p.z > 0.05 && p.z < 0.6 && p.x.abs() < 1.5);
+            let open = region(&pos, |p| p.y < 0.01 && p.z > 3.5 && p.z < 4.5 && p.x.abs() < 1.5);
+            assert!(count(&foot) > 100 && count(&open) > 100, "{} {}", count(&foot), count(&open));
+            (mean_over(&ratio, &foot, |t| t[3]), mean_over(&ratio, &open, |t| t[3]))
+        };
+        let (thin, thin_open) = visibility(0.02);
+        let (thick, thick_open) = visibility(1.0);
+        println!("half_resolution={half}: floor at the wall's foot {thin:.3} (2 cm) {thick:.3} (1 unit); open floor {thin_open:.3} {thick_open:.3}");
+        assert!((thin - thick).abs() < 0.12, "the thin wall lets light through: {thin} against {thick}");
+        assert!(thin < thin_open - 0.1, "the wall darkens its foot: {thin} against {thin_open}");
+    }
+    assert_clean(&device);
+}
