@@ -86,7 +86,6 @@ impl ImageName {
     /// What is shown, sRGB: the final frame or a test-rendering output.
     pub const DISPLAY: ImageName = ImageName("display");
 
-    /// The name as text.
     /// The half-sized image (half_resolution) that stands for this full-sized one, which
     /// a view of it upsamples: `do_ratio_half` for `do_ratio`, and so on.
     pub fn half_sized(self) -> Option<ImageName> {
@@ -104,6 +103,7 @@ impl ImageName {
         PAIRS.iter().find(|(_, full)| *full == self).map(|(half, _)| *half)
     }
 
+    /// The name as text.
     pub fn name(self) -> &'static str {
         self.0
     }
