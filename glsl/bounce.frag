@@ -6,7 +6,8 @@
 // occluded are visited (its occluder mask), so the occluder test is not repeated: a
 // sample's pixel is recomputed from the sample array and the step DO recorded
 // (arithmetic only), and only senders are fetched. Samples past the record (64 with one
-// point per direction, 16 with several) are tested here.
+// point per direction, 16 with several) are tested here. An occluder only the wide
+// view sees (wide_view) sends nothing in either case: its L_dir is unknown.
 //
 // Clamps: d is clamped to at most r_max (the report's d in [0, 1], in units of r_max),
 // and the patch's solid angle A_s cos(theta_s) / d^2 to at most the solid angle one
@@ -27,7 +28,7 @@ layout(set = 1, binding = 3) uniform sampler2D sender_radiance;
 layout(set = 1, binding = 4) uniform usampler2D occluder_mask;
 layout(set = 1, binding = 5) uniform sampler2DArray sample_directions;
 // The occluder test's depths (as the DO pass reads them).
-layout(set = 1, binding = 6) uniform sampler2D depth_pyramid;
+layout(set = 1, binding = 6) uniform sampler2DArray depth_pyramid;
 layout(set = 1, binding = 7) uniform sampler2D sender_diffuse;
 
 layout(location = 0) out vec4 out_lind;
@@ -108,11 +109,11 @@ void main() {
             vec4 s = kernel_sample(sample_directions, kernel, i);
             vec3 offset = frame_n * s.xyz;
             // The point DO found occluded: the nearest along the direction (the first
-            // surface it meets), on screen by construction (points outside the frustum
-            // are visible), so its pixel holds the sender.
+            // surface it meets). Inside the G-buffer its pixel holds the sender; outside
+            // it, the wide view found it, and its L_dir is unknown: it sends nothing.
             vec3 sender_point = DIRECTION_STEPS == 1 ? p + offset * radius : direction_position(p, offset * (1.0 / s.w), s.w, radius, step);
             vec2 suv;
-            project_to_screen(sender_point, suv);
+            if (!project_to_screen(sender_point, suv)) continue;
             ivec2 sender_px = uv_to_pixel(suv);
             sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle);
         }
@@ -122,7 +123,8 @@ void main() {
         vec4 s = kernel_sample(sample_directions, kernel, i);
         ivec2 sender_px;
         int step;
-        if (direction_occluded(depth_pyramid, px, p, frame_n * s.xyz, s.w, radius, sender_px, step)) {
+        // A sender only the wide view sees (pixel -1) sends nothing.
+        if (direction_occluded(depth_pyramid, px, p, frame_n * s.xyz, s.w, radius, sender_px, step) && sender_px.x >= 0) {
             sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle);
         }
     }

@@ -31,8 +31,9 @@ layout(constant_id = 9) const bool MORE_THAN_FOUR_LIGHTS = false;
 layout(set = 1, binding = 0) uniform sampler2D view_depth;
 layout(set = 1, binding = 1) uniform sampler2D normals;
 layout(set = 1, binding = 2) uniform sampler2D albedo;
-// Front and back depth of the occluder test, with its far-field levels.
-layout(set = 1, binding = 3) uniform sampler2D depth_pyramid;
+// Front and back depth of the occluder test, with its far-field levels (layer 0) and
+// the wide view (layer 1, when WIDE_VIEW).
+layout(set = 1, binding = 3) uniform sampler2DArray depth_pyramid;
 layout(set = 1, binding = 4) uniform sampler2DArray sample_directions;
 layout(set = 1, binding = 5) uniform sampler2D shadow_factors;
 

@@ -95,7 +95,8 @@ pub enum BounceSource {
 /// Every setting of the renderer. `Default` is the report's configuration with the
 /// deficiencies of its conclusion fixed, and what measured best against the path
 /// tracer for its cost (README, "Defaults"): 2×4 directions with 8 points each over a
-/// radius from the scene (far-field taps from the depth pyramid), a guard band of 0.1.
+/// radius from the scene (far-field taps from the depth pyramid), a guard band of 0.1
+/// and a wide view 3 times wider.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
     pub mode: Mode,
@@ -139,6 +140,14 @@ pub struct Settings {
     /// The G-buffer's margin beyond the visible image on each side, as a fraction of
     /// the image height: occluders just outside the view are found.
     pub guard_band: f32,
+    /// One additional camera of the SSDO paper (the report's 1.2.2: occluders outside
+    /// the frustum, not implemented there): the tangent of a second, wider view's half
+    /// field of view as a multiple of the rendered frame's, from the same eye. Its front
+    /// and back depths (layer 1 of the depth pyramid) are where DO looks for an occluder
+    /// that projects outside the G-buffer.
+    /// 0 is off. 3, the default, reaches one derived radius (the view's height at the
+    /// target) beyond every border at the target's distance.
+    pub wide_view: f32,
     /// Temporal accumulation: frames blended per pixel at most (reprojected history of
     /// the DO ratio and L_ind, the sample pattern turning every frame); 1 is off. A
     /// headless render of N > 1 renders N frames of its static camera.
@@ -201,6 +210,7 @@ impl Default for Settings {
             far_field: true,
             half_resolution: true,
             guard_band: 0.1,
+            wide_view: 3.0,
             accumulate: 1,
             exposure: 1.0,
             blur_radius: 4,
@@ -239,6 +249,7 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("direction_steps", "points tested along each DO direction, multiple sampling of report 1.2.2 (1..=8)"),
     ("accumulate", "temporal accumulation: frames blended per pixel at most, 1 off (1..=256); render/eval run that many frames"),
     ("guard_band", "G-buffer margin beyond the view on each side, fraction of the height (0..=0.5)"),
+    ("wide_view", "off, or tan(fov/2) of an additional wider view from the eye over the frame's (1.5..=8): DO's occluders beyond the G-buffer"),
     ("far_field", "on | off: distant occluder taps read a depth mip pyramid (SAO); off: all at full resolution"),
     ("half_resolution", "on | off: DO, bounce, shadow result and SSAO (and their blurs) at half width and height, upsampled by depth and normal"),
     ("exposure", "scale of radiance before sRGB encoding (> 0)"),
@@ -395,6 +406,12 @@ impl Settings {
             "far_field" => self.far_field = parse_bool(key, value)?,
             "half_resolution" => self.half_resolution = parse_bool(key, value)?,
             "guard_band" => self.guard_band = parse_f32(key, value, 0.0, 0.5)?,
+            "wide_view" => {
+                self.wide_view = match value.trim() {
+                    "off" | "0" => 0.0,
+                    v => parse_f32(key, v, 1.5, 8.0)?,
+                }
+            }
             "accumulate" => self.accumulate = parse_u32(key, value, 1, 256)?,
             "exposure" => self.exposure = parse_f32(key, value, 1e-6, 1e6)?,
             "blur_radius" => self.blur_radius = parse_u32(key, value, 0, 16)?,
@@ -479,6 +496,13 @@ impl Settings {
             "far_field" => onoff(self.far_field),
             "half_resolution" => onoff(self.half_resolution),
             "guard_band" => self.guard_band.to_string(),
+            "wide_view" => {
+                if self.wide_view > 0.0 {
+                    self.wide_view.to_string()
+                } else {
+                    "off".into()
+                }
+            }
             "accumulate" => self.accumulate.to_string(),
             "exposure" => self.exposure.to_string(),
             "blur_radius" => self.blur_radius.to_string(),

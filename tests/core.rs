@@ -273,7 +273,8 @@ fn the_guard_band_finds_an_occluder_just_outside_the_view() {
         // The do_ratio_raw view: at half resolution the raw ratio upsampled on its own.
         let guard = format!("guard_band={guard}");
         let half = format!("half_resolution={half}");
-        let s = settings(&scene, &["blur=off", "output=do_ratio_raw", &guard, &half]);
+        // The band alone: the wide view (on by default) would find the wall too.
+        let s = settings(&scene, &["blur=off", "output=do_ratio_raw", "wide_view=off", &guard, &half]);
         let mut r = rendered(&device, &scene, &s, w, h);
         let pos = world_positions(&mut r);
         let ratio = r.read_target(ImageName::DO_RATIO).unwrap();
@@ -322,6 +323,64 @@ fn the_guard_band_finds_an_occluder_just_outside_the_view() {
             "nothing beyond the right border: {right_without} -> {right_with}"
         );
     }
+    assert_clean(&device);
+}
+
+/// The wide view (the SSDO paper's additional camera): a wall beyond the guard band's
+/// reach occludes the floor at the left border only when a wider view from the eye
+/// sees it (tests/scenes/wide_view.toml); the right border, with nothing beyond it,
+/// keeps its visibility. In the Cornell box, whose bounds lie inside the view, the wide
+/// view has nothing to add: the DO ratio is bit-identical with it and without.
+#[test]
+fn the_wide_view_finds_an_occluder_beyond_the_guard_band() {
+    let device = device();
+    let scene = Scene::load(&asset("tests/scenes/wide_view.toml")).unwrap();
+    let (w, h) = (320, 180);
+    let render = |scene: &Scene, wide: &str, half: &str| {
+        let wide = format!("wide_view={wide}");
+        let half = format!("half_resolution={half}");
+        let s = settings(scene, &["blur=off", "output=do_ratio_raw", "guard_band=0.1", &wide, &half]);
+        let mut r = rendered(&device, scene, &s, w, h);
+        let pos = world_positions(&mut r);
+        let ratio = r.read_target(ImageName::DO_RATIO).unwrap();
+        assert!(ratio.all_finite());
+        (pos, ratio)
+    };
+    for half in ["off", "on"] {
+        let (pos, without) = render(&scene, "off", half);
+        let (_, with) = render(&scene, "3", half);
+        let strip = |left: bool| -> Vec<bool> {
+            (0..(w * h) as usize)
+                .map(|i| {
+                    let x = i as u32 % w;
+                    let border = if left { x < 8 } else { x >= w - 8 };
+                    // The floor beside the wall's extent (z 0..0.6).
+                    border && pos[i].is_some_and(|p| p.y < 0.01 && p.z > 0.0 && p.z < 0.6)
+                })
+                .collect()
+        };
+        let (left, right) = (strip(true), strip(false));
+        assert!(count(&left) > 20 && count(&right) > 20, "{} {}", count(&left), count(&right));
+        let mean = |px: &ssdo::render::readback::TargetPixels, m: &[bool]| mean_over(px, m, |t| t[3]);
+        let (left_without, left_with) = (mean(&without, &left), mean(&with, &left));
+        let (right_without, right_with) = (mean(&without, &right), mean(&with, &right));
+        println!(
+            "half_resolution={half}: DO visibility at the left border {left_without:.3} -> {left_with:.3} \
+             with the wide view; right border {right_without:.3} -> {right_with:.3}"
+        );
+        assert!(
+            left_with < left_without - 0.03,
+            "the wall beyond the band should occlude: {left_without} -> {left_with}"
+        );
+        assert!(
+            (right_with - right_without).abs() < 0.01,
+            "nothing beyond the right border: {right_without} -> {right_with}"
+        );
+    }
+    let cornell = Scene::load(&asset("tests/scenes/cornell.toml")).unwrap();
+    let (_, without) = render(&cornell, "off", "on");
+    let (_, with) = render(&cornell, "3", "on");
+    assert!(without.data == with.data, "the Cornell box lies inside the view: nothing to add");
     assert_clean(&device);
 }
 

@@ -81,15 +81,19 @@ fn the_far_field_darkens_the_sky_lit_room() {
 }
 
 /// The bounce lowers the error against one bounce of path tracing, at the defaults, in
-/// the default scene and the Cornell box, each by at least a tenth of the Cornell box's
-/// bounce-off error (issue 12). Measured: default scene 0.146 -> 0.081 (every surface
-/// sending; 0.113 with the report's coloured senders alone), Cornell box 0.180 -> 0.106.
+/// the default scene, the Cornell box and the arcade, each by at least a tenth of the
+/// Cornell box's bounce-off error (issue 12). Measured: default scene 0.146 -> 0.081
+/// (every surface sending; 0.113 with the report's coloured senders alone), Cornell box
+/// 0.180 -> 0.106, arcade 0.135 -> 0.111 (with the wide view: without it the roof and
+/// the floor in front, off screen, do not occlude, and the bounce raised the error,
+/// 0.119 -> 0.127).
 #[test]
 fn the_bounce_lowers_the_error_against_one_bounce_of_path_tracing() {
     let cornell = run("tests/scenes/cornell.toml", "tests/references/cornell_d3.exr", &[], &["bounce=off,on"]);
     let default = run("builtin", "tests/references/default_d3.exr", &[], &["bounce=off,on"]);
+    let arcade = run("tests/scenes/arcade.toml", "tests/references/arcade_d3.exr", &[], &["bounce=off,on"]);
     let gap = row(&cornell, &[("bounce", "off")]).flip;
-    for (name, rows) in [("Cornell box", &cornell), ("default scene", &default)] {
+    for (name, rows) in [("Cornell box", &cornell), ("default scene", &default), ("arcade", &arcade)] {
         let off = row(rows, &[("bounce", "off")]);
         let on = row(rows, &[("bounce", "on")]);
         println!("{name}: FLIP {:.4} -> {:.4}, RMSE {:.5} -> {:.5}", off.flip, on.flip, off.rmse, on.rmse);

@@ -59,6 +59,7 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     mat4 shadow_view_proj[MAX_SHADOWED_LIGHTS * 6];       // cube faces +X -X +Y -Y +Z -Z per slot
     PointLight lights[MAX_LIGHTS];
     mat4 reproject;          // current view space to the previous frame's clip space
+    float wide_tan_half_fov; // tan(fov_y / 2) of the wide view (0: none)
 } frame;
 
 layout(set = 0, binding = 1) uniform sampler2D sky_map;

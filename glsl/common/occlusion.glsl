@@ -65,6 +65,37 @@ const int PYRAMID_BASE = PYRAMID_HALF_BASE ? 1 : 0;
 // detail at full resolution, distant taps from a level that stays in the cache.
 const int LOG_FULL_RESOLUTION = 3;
 
+// Texels of the pyramid image's level 0 (either layer): the frame's size, or half of it
+// rounded up where the image starts at level 1.
+ivec2 pyramid_size() {
+    return PYRAMID_HALF_BASE ? (ivec2(frame.viewport_size) + 1) >> 1 : ivec2(frame.viewport_size);
+}
+
+// The pyramid texel (layer 0) of the tap at screen `uv`, on the level that its distance
+// from P's pixel `p_px` selects; `px` receives the tap's pixel.
+ivec3 pyramid_texel(ivec2 p_px, vec2 uv, out ivec2 px, out int level) {
+    px = uv_to_pixel(uv);
+    level = 0;
+    ivec2 texel = px;
+    if (PYRAMID_LEVELS > 1 || PYRAMID_HALF_BASE) {
+        ivec2 d = abs(px - p_px);
+        // findMSB(0) = -1: P's own pixel reads the finest level.
+        int chain_level = clamp(findMSB(max(d.x, d.y)) - LOG_FULL_RESOLUTION, PYRAMID_BASE, PYRAMID_LEVELS - 1 + PYRAMID_BASE);
+        level = chain_level - PYRAMID_BASE;
+        // An odd size rounds down at each level (the half-sized first one rounds up):
+        // the last row or column of pixels falls in the level's last texel.
+        ivec2 size = max(pyramid_size() >> level, ivec2(1));
+        texel = min(px >> chain_level, size - 1);
+    }
+    return ivec3(texel, 0);
+}
+
+// The wide view (src/render/passes/wide_view.rs): the additional camera's nearest front
+// and back faces' linear depths, seen from the eye through a frustum wide_view times
+// wider, in layer 1 of the pyramid at its level 0's size. WIDE_VIEW says the pyramid
+// has it; frame.wide_tan_half_fov is 0 in a frame whose frustum holds the whole scene.
+layout(constant_id = 16) const bool WIDE_VIEW = false;
+
 // sample_occluded with the depth pyramid: the same test, on the texel of the level that
 // the tap's screen distance from P's pixel `p_px` selects: the 2^k block holding the
 // tap's pixel, whose texel is one of the block's level-0 pixels (which one is the
@@ -76,29 +107,39 @@ const int LOG_FULL_RESOLUTION = 3;
 // point behind the back face but less than that behind the front one has just crossed
 // the surface (the step before was in front of it), the crossing test of screen-space
 // ray marching, so a wall thinner than a step still blocks the direction.
-bool sample_occluded_far(sampler2D pyramid, ivec2 p_px, vec3 s, float reach, out ivec2 px) {
+// With a wide view, a point outside the G-buffer is tested the same way against layer
+// 1 (px is then -1: such an occluder has no pixel of the frame, and sends nothing).
+// Only the texel's address differs: lavapipe runs both sides of a divergent branch, so
+// one fetch after it serves both.
+bool sample_occluded_far(sampler2DArray pyramid, ivec2 p_px, vec3 s, float reach, out ivec2 px) {
     vec2 uv;
     px = ivec2(0);
-    if (!project_to_screen(s, uv)) return false;
-    px = uv_to_pixel(uv);
+    float ds = -s.z;
     int level = 0;
-    ivec2 texel = px;
-    if (PYRAMID_LEVELS > 1 || PYRAMID_HALF_BASE) {
-        ivec2 d = abs(px - p_px);
-        // findMSB(0) = -1: P's own pixel reads the finest level.
-        int chain_level = clamp(findMSB(max(d.x, d.y)) - LOG_FULL_RESOLUTION, PYRAMID_BASE, PYRAMID_LEVELS - 1 + PYRAMID_BASE);
-        level = chain_level - PYRAMID_BASE;
-        // An odd size rounds down at each level (the half-sized first one rounds up):
-        // the last row or column of pixels falls in the level's last texel.
-        ivec2 first = PYRAMID_HALF_BASE ? (ivec2(frame.viewport_size) + 1) >> 1 : ivec2(frame.viewport_size);
-        ivec2 size = max(first >> level, ivec2(1));
-        texel = min(px >> chain_level, size - 1);
+    ivec3 texel;
+    float wide_slope = 0.0;
+    bool on_screen = project_to_screen(s, uv);
+    if (on_screen) {
+        texel = pyramid_texel(p_px, uv, px, level);
+    } else {
+        // Report 2.2.3: without a wide view, a sample outside the frustum has no surface
+        // point: visible.
+        if (!WIDE_VIEW || frame.wide_tan_half_fov <= 0.0 || ds < frame.camera_near) return false;
+        vec2 wide_uv = vec2(s.x / (frame.wide_tan_half_fov * frame.aspect), -s.y / frame.wide_tan_half_fov) * (0.5 / ds) + 0.5;
+        // Outside the wide frustum too, nothing is known: visible.
+        if (any(lessThan(wide_uv, vec2(0.0))) || any(greaterThanEqual(wide_uv, vec2(1.0)))) return false;
+        ivec2 size = pyramid_size();
+        px = ivec2(-1);
+        texel = ivec3(min(ivec2(wide_uv * vec2(size)), size - 1), 1);
+        // MIN blending keeps no slope: the tolerance takes the depth change across four
+        // wide texels of a surface at 45 degrees, so that a plane seen at a grazing
+        // angle does not occlude points just above it between texel centres.
+        wide_slope = 8.0 * frame.wide_tan_half_fov / float(size.y) * ds;
     }
     vec4 depths = texelFetch(pyramid, texel, level);
     float front = depths.x;
     if (is_empty_depth(front)) return false;
-    float ds = -s.z;
-    float bias = occlusion_bias(ds, depths.y);
+    float bias = occlusion_bias(ds, on_screen ? depths.y : wide_slope);
     if (ds <= front + bias) return false;
     // Behind the back face, and farther behind the front one than a step's reach: the
     // direction passes behind a thin object.
@@ -127,7 +168,7 @@ vec3 direction_position(vec3 p, vec3 w, float lambda, float radius, int k) {
 // direction blocked beyond its sample point (a ceiling above the floor) looked open.
 // `hit` receives the pixel of the nearest occluded point: the first surface along the
 // direction, the bounce's sender; `step` its index k (0 with one point).
-bool direction_occluded(sampler2D pyramid, ivec2 p_px, vec3 p, vec3 offset, float lambda, float radius, out ivec2 hit, out int step) {
+bool direction_occluded(sampler2DArray pyramid, ivec2 p_px, vec3 p, vec3 offset, float lambda, float radius, out ivec2 hit, out int step) {
     step = 0;
     if (DIRECTION_STEPS == 1) return sample_occluded_far(pyramid, p_px, p + offset * radius, 0.0, hit);
     // lambda >= 0.05 (MIN_STEP in samples.rs): the division is safe.

@@ -51,12 +51,16 @@ pub mod spec {
     /// The depth pyramid starts at half size: its level m is level m + 1 of the full
     /// chain (glsl/common/occlusion.glsl).
     pub const PYRAMID_HALF_BASE: u32 = 15;
+    /// The DO pass tests samples outside the G-buffer against the wide view's depths
+    /// (glsl/common/occlusion.glsl).
+    pub const WIDE_VIEW: u32 = 16;
 }
 
 /// Every specialisation constant by name, as build.rs checks them.
 pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("SKY_IS_MAP", spec::SKY_IS_MAP),
     ("USE_BACKFACE", spec::USE_BACKFACE),
+    ("WIDE_VIEW", spec::WIDE_VIEW),
     ("MODE", spec::MODE),
     ("HAS_SHADOWS", spec::HAS_SHADOWS),
     ("HAS_INDIRECT", spec::HAS_INDIRECT),
@@ -168,6 +172,9 @@ pub struct FrameUniforms {
     pub lights: [GpuLight; MAX_LIGHTS],
     /// The current view space to the previous frame's clip space (reprojection).
     pub reproject: [f32; 16],
+    /// tan(fov_y / 2) of the wide view (the additional camera; 0 without one).
+    pub wide_tan_half_fov: f32,
+    pub _pad_wide: [f32; 3],
 }
 
 /// Per-draw push constants, mirrored by `glsl/common/draw.glsl`.
@@ -223,6 +230,7 @@ pub const FRAME_UNIFORMS_LAYOUT: &[(&str, usize)] = &[
     ("shadow_view_proj", offset_of!(FrameUniforms, shadow_view_proj)),
     ("lights", offset_of!(FrameUniforms, lights)),
     ("reproject", offset_of!(FrameUniforms, reproject)),
+    ("wide_tan_half_fov", offset_of!(FrameUniforms, wide_tan_half_fov)),
 ];
 
 /// Byte offset of every member of one light (`PointLight` in GLSL).

@@ -26,7 +26,8 @@ impl ImageName {
     /// Linear view depth of the nearest back face (depth peeling, report fig. 5).
     pub const BACKFACE_DEPTH: ImageName = ImageName("backface_depth");
     /// Front depth, its change across one pixel and back-face depth (rgb), with coarser
-    /// levels of single texels of the finer: the far field of the occluder test.
+    /// levels of single texels of the finer: the far field of the occluder test. With a
+    /// wide view, its front and back depths in layer 1 (level 0).
     pub const DEPTH_PYRAMID: ImageName = ImageName("depth_pyramid");
     /// λ_i·ω_i per tile pixel, one layer per sample (§2.2.2).
     pub const SAMPLE_DIRECTIONS: ImageName = ImageName("sample_directions");

@@ -42,6 +42,7 @@ pub struct MeshKey {
     pub fragment: usize,
     pub colors: Vec<vk::Format>,
     pub depth: vk::Format,
+    pub blend: crate::vk::Blend,
     pub cull: u32,
     pub textured: bool,
     pub depth_bias: Option<(u32, u32)>,

@@ -15,7 +15,9 @@ use super::passes::bounce::{self, Sender};
 use super::passes::gbuffer::{self, Gbuffer};
 use super::passes::lighting::{self, LightingVariant};
 use super::passes::ssdo::{self, SsdoConfig};
-use super::passes::{backface, blur, depth_pyramid, display, present, shadow, shadow_map, ssao, temporal, upsample};
+use super::passes::{
+    backface, blur, depth_pyramid, display, present, shadow, shadow_map, ssao, temporal, upsample, wide_view,
+};
 use super::samples::SamplePattern;
 use super::uniforms;
 use crate::error::{Error, Result};
@@ -179,13 +181,20 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                     let ldir = settings.bounce || settings.output == "ldir_raw";
                     let levels = if settings.far_field { depth_pyramid::MAX_LEVELS } else { 1 };
                     let half_resolution = settings.half_resolution;
-                    let pyramid = depth_pyramid::add(g, &gb, backface, levels, half_resolution);
+                    let wide = settings.wide_view > 0.0;
+                    let pyramid = depth_pyramid::add(g, &gb, backface, levels, half_resolution, wide);
+                    if wide {
+                        wide_view::add(g, pyramid);
+                    } else {
+                        g.leave_out("wide_view", "wide_view=off");
+                    }
                     let shadow = shadow.map(|s| s.at_do_size);
                     let c = SsdoConfig { pyramid, shadow, occluder_mask: settings.bounce, ldir, half_resolution };
                     Some((ssdo::add(g, &gb, samples, c), samples, pyramid))
                 }
                 None => {
                     g.leave_out("depth_pyramid", "directional_occlusion=off and bounce=off");
+                    g.leave_out("wide_view", "directional_occlusion=off and bounce=off");
                     g.leave_out("ssdo", "directional_occlusion=off and bounce=off");
                     g.leave_out("blur_do", "directional_occlusion=off and bounce=off");
                     None
@@ -323,7 +332,8 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
         }
         Mode::Ssao => {
             g.leave_out("backface", "mode=ssao: the SSAO occluder test uses no back-face depth");
-            for name in ["shadow_map", "shadow", "depth_pyramid", "ssdo", "bounce", "upsample", "temporal"] {
+            for name in ["shadow_map", "shadow", "depth_pyramid", "wide_view", "ssdo", "bounce", "upsample", "temporal"]
+            {
                 g.leave_out(name, "mode=ssao: equation 1 has no shadow, DO or bounce term");
             }
             let occlusion = ambient_occlusion(g, &gb, settings);
@@ -333,7 +343,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
         }
         Mode::Ao => {
             g.leave_out("backface", "mode=ao: the SSAO occluder test uses no back-face depth");
-            for name in ["depth_pyramid", "ssdo", "bounce", "upsample", "temporal"] {
+            for name in ["depth_pyramid", "wide_view", "ssdo", "bounce", "upsample", "temporal"] {
                 g.leave_out(name, "mode=ao: ambient occlusion has no DO or bounce term");
             }
             // The same shadow maps as SSDO mode (their DO correction without depth peeling).
@@ -354,6 +364,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 "shadow_map",
                 "shadow",
                 "depth_pyramid",
+                "wide_view",
                 "ssdo",
                 "ssao",
                 "bounce",
@@ -440,6 +451,7 @@ mod tests {
                 "blur_shadow_v",
                 "lighting",
                 "depth_pyramid",
+                "wide_view",
                 "ssdo",
                 "bounce",
                 "blur_do_bounce_h",
@@ -466,6 +478,7 @@ mod tests {
                 "upsample_shadow",
                 "lighting",
                 "depth_pyramid",
+                "wide_view",
                 "ssdo",
                 "bounce",
                 "blur_do_bounce_h",
@@ -485,6 +498,15 @@ mod tests {
         // The depth pyramid starts at level 1 (half-sized): no tap reads level 0.
         let pyramid = info(ImageName::DEPTH_PYRAMID);
         assert_eq!((pyramid.size, pyramid.mips), (ImageSize::HalfScreen, depth_pyramid::MAX_LEVELS - 1));
+        // Its layer 1 is the wide view's (the default); without one, a single layer.
+        assert_eq!((pyramid.layers, pyramid.array, pyramid.layer_views), (2, true, true));
+        let mut s = Settings::default();
+        s.wide_view = 0.0;
+        let plan_off = plan_frame(&s, 3).unwrap();
+        let pyramid = plan_off.images.iter().find(|i| i.name == ImageName::DEPTH_PYRAMID).unwrap().info;
+        assert_eq!(pyramid.layers, 1);
+        assert!(!names(&plan_off).contains(&"wide_view"));
+        assert!(plan_off.left_out.iter().any(|l| l.name == "wide_view" && l.reason == "wide_view=off"));
         for (half_resolution, far_field, size, mips) in [
             (false, true, ImageSize::Screen, depth_pyramid::MAX_LEVELS),
             (true, false, ImageSize::Screen, 1),
@@ -523,7 +545,18 @@ mod tests {
         let plan = plan_frame(&s, 3).unwrap();
         assert_eq!(
             names(&plan),
-            ["gbuffer", "shadow_map", "shadow", "lighting", "depth_pyramid", "ssdo", "bounce", "accumulate", "display"]
+            [
+                "gbuffer",
+                "shadow_map",
+                "shadow",
+                "lighting",
+                "depth_pyramid",
+                "wide_view",
+                "ssdo",
+                "bounce",
+                "accumulate",
+                "display"
+            ]
         );
         let has = |plan: &FramePlan, n: ImageName| plan.images.iter().any(|i| i.name == n);
         assert!(!has(&plan, ImageName::BACKFACE_DEPTH));
@@ -532,7 +565,10 @@ mod tests {
 
         s.bounce = false;
         let plan = plan_frame(&s, 0).unwrap();
-        assert_eq!(names(&plan), ["gbuffer", "lighting", "depth_pyramid", "ssdo", "accumulate", "display"]);
+        assert_eq!(
+            names(&plan),
+            ["gbuffer", "lighting", "depth_pyramid", "wide_view", "ssdo", "accumulate", "display"]
+        );
         for t in [ImageName::SHADOW_MAP, ImageName::SHADOW_RAW, ImageName::OCCLUDER_MASK, ImageName::LIND_RAW] {
             assert!(!has(&plan, t), "{t}");
         }

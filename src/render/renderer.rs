@@ -464,6 +464,7 @@ impl Renderer {
             camera: &self.camera,
             depth_range: scene_depth_range(&self.camera, self.scene.bounds),
             external,
+            wide_view_sees_more: uniforms.wide_tan_half_fov > 0.0,
         };
         let target = match (external, external_state) {
             (Some(image), Some(state)) => Some(ExternalTarget { image, state }),

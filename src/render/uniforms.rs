@@ -174,8 +174,47 @@ impl FrameUniforms {
             shadow_view_proj,
             lights,
             reproject: (history.previous_view_proj.unwrap_or(proj * view) * view.inverse()).to_cols_array(),
+            // Zero where the wide view would see nothing the frame does not: the pass then
+            // draws nothing and DO skips its test (exactly the same image).
+            wide_tan_half_fov: if settings.wide_view > 0.0
+                && wide_view_sees_more(camera, bounds, tan_half_fov, aspect, settings.main_rotation)
+            {
+                tan_half_fov * settings.wide_view
+            } else {
+                0.0
+            },
+            _pad_wide: [0.0; 3],
         }
     }
+}
+
+/// Whether a wider view from the eye can see a surface that the rendered frustum
+/// (`tan_half_fov`, `aspect`: the guard band included) cannot: some corner of the scene's
+/// bounds lies outside the frustum's four sides or before its near plane. The frustum is
+/// convex, so with every corner inside the whole box is. The turned main model may leave
+/// the box (it turns about its own axis), so then the answer is yes.
+pub fn wide_view_sees_more(
+    camera: &Camera,
+    bounds: (Vec3, Vec3),
+    tan_half_fov: f32,
+    aspect: f32,
+    main_rotation_deg: f32,
+) -> bool {
+    if main_rotation_deg.rem_euclid(360.0) != 0.0 {
+        return true;
+    }
+    let view = camera.view();
+    let (lo, hi) = bounds;
+    (0..8).any(|i| {
+        let corner = Vec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        );
+        let p = view.transform_point3(corner);
+        let depth = -p.z;
+        depth < camera.near || p.x.abs() > depth * tan_half_fov * aspect || p.y.abs() > depth * tan_half_fov
+    })
 }
 
 #[cfg(test)]
@@ -185,8 +224,8 @@ mod tests {
     #[test]
     fn layout_matches_std140() {
         // 4 mat4, 3 vec4, 9 vec4 (SH), 3 vec4, 3 vec4 (shadow), 4 vec4 (shadow lights),
-        // 24 mat4 (faces), 8 lights of 4 vec4, 1 mat4 (reprojection).
-        let expected = 4 * 64 + 3 * 16 + 9 * 16 + 3 * 16 + 3 * 16 + 4 * 16 + 24 * 64 + MAX_LIGHTS * 64 + 64;
+        // 24 mat4 (faces), 8 lights of 4 vec4, 1 mat4 (reprojection), 1 vec4 (wide view).
+        let expected = 4 * 64 + 3 * 16 + 9 * 16 + 3 * 16 + 3 * 16 + 4 * 16 + 24 * 64 + MAX_LIGHTS * 64 + 64 + 16;
         assert_eq!(std::mem::size_of::<FrameUniforms>(), expected);
         assert_eq!(std::mem::size_of::<GpuLight>(), 64);
     }

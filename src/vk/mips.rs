@@ -26,6 +26,11 @@ impl MipChain {
         }
     }
 
+    /// The same chain for layer 0 alone (the other layers' levels are not made).
+    pub fn first_layer(self) -> MipChain {
+        MipChain { layers: 1, ..self }
+    }
+
     fn level_extent(&self, level: u32) -> vk::Extent2D {
         vk::Extent2D { width: (self.extent.width >> level).max(1), height: (self.extent.height >> level).max(1) }
     }

@@ -311,6 +311,9 @@ pub enum Blend {
     None,
     /// The fragment is added to the attachment's value (accumulation).
     Additive,
+    /// Each component keeps the smaller of the fragment's and the attachment's (a
+    /// nearest-value buffer without a depth test).
+    Min,
 }
 
 impl Pipeline {
@@ -394,6 +397,15 @@ impl Pipeline {
                         .src_alpha_blend_factor(vk::BlendFactor::ONE)
                         .dst_alpha_blend_factor(vk::BlendFactor::ONE)
                         .alpha_blend_op(vk::BlendOp::ADD),
+                    // MIN ignores the blend factors.
+                    Blend::Min => state
+                        .blend_enable(true)
+                        .src_color_blend_factor(vk::BlendFactor::ONE)
+                        .dst_color_blend_factor(vk::BlendFactor::ONE)
+                        .color_blend_op(vk::BlendOp::MIN)
+                        .src_alpha_blend_factor(vk::BlendFactor::ONE)
+                        .dst_alpha_blend_factor(vk::BlendFactor::ONE)
+                        .alpha_blend_op(vk::BlendOp::MIN),
                 }
             })
             .collect();

@@ -136,7 +136,7 @@ pub struct ImageDesc {
     pub layers: u32,
     pub mips: u32,
     pub usage: vk::ImageUsageFlags,
-    /// Also create one 2D view per layer (for rendering into single layers).
+    /// Also create one 2D view of level 0 per layer (for rendering into single layers).
     pub layer_views: bool,
     /// The type of the view of all layers (2D, 2D array, cube...).
     pub view_type: vk::ImageViewType,
@@ -187,7 +187,7 @@ pub struct Image {
     pub raw: vk::Image,
     /// The view of all layers and mips, of `desc.view_type`.
     pub view: vk::ImageView,
-    /// One 2D view per layer, when asked for.
+    /// One 2D view of level 0 per layer, when asked for.
     pub layer_views: Vec<vk::ImageView>,
     /// One view per mip level, when there are several (rendering into one level).
     pub mip_views: Vec<vk::ImageView>,
@@ -299,7 +299,9 @@ impl Image {
         image.view = image.create_view(image.desc.view_type, 0, image.desc.layers, all_mips)?;
         if image.desc.layer_views {
             for layer in 0..image.desc.layers {
-                let v = image.create_view(vk::ImageViewType::TYPE_2D, layer, 1, all_mips)?;
+                // Level 0 alone: a layer view is a render target (a cube face, a layer of
+                // a layered image whose other levels a blit makes).
+                let v = image.create_view(vk::ImageViewType::TYPE_2D, layer, 1, (0, 1))?;
                 image.layer_views.push(v);
             }
         }

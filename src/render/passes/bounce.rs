@@ -85,6 +85,7 @@ impl BouncePass {
                 (spec::DIRECTION_STEPS, ctx.settings.direction_steps),
                 (spec::PYRAMID_LEVELS, ctx.image(inputs[6]).desc.mips),
                 (spec::PYRAMID_HALF_BASE, super::depth_pyramid::half_base(ctx, inputs[6]) as u32),
+                (spec::WIDE_VIEW, super::depth_pyramid::has_wide_view(ctx, inputs[6]) as u32),
                 (spec::HALF_RESOLUTION, half_resolution as u32),
             ],
         )?;

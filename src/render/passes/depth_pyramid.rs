@@ -28,8 +28,9 @@ pub const MAX_LEVELS: u32 = 6;
 /// instead of two (front, back) at every level.
 ///
 /// - Reads: `view_depth`, `backface_depth` (when depth peeling is on).
-/// - Writes: `depth_pyramid` (RGBA32F, r: front depth, g: its change across one level-0
-///   pixel, b: back-face depth; `levels` mip levels).
+/// - Writes: `depth_pyramid` (RGBA32F, a 2D array: layer 0, r: front depth, g: its
+///   change across one level-0 pixel, b: back-face depth; `levels` mip levels; with a
+///   wide view, layer 1 is that pass's, written after this one).
 pub struct DepthPyramidPass {
     fullscreen: FullscreenPipeline,
     chain: mips::MipChain,
@@ -47,6 +48,7 @@ pub fn add(
     backface: Option<ImageHandle>,
     levels: u32,
     half_base: bool,
+    wide_view: bool,
 ) -> ImageHandle {
     // fp32: the depths are compared with a tolerance of 1e-4 of the depth.
     let format = vk::Format::R32G32B32A32_SFLOAT;
@@ -56,6 +58,11 @@ pub fn add(
     } else {
         ImageInfo::screen(format).with_mips(levels)
     };
+    // Layer 1 holds the wide view's depths (src/render/passes/wide_view.rs): in the same
+    // image, one fetch serves a tap on either side of the frame's border (lavapipe runs
+    // both sides of a divergent branch, fetches included: a second image made the DO
+    // pass 1.5x as costly, against 1.09x without its fetch).
+    let info = ImageInfo { layers: if wide_view { 2 } else { 1 }, array: true, layer_views: wide_view, ..info };
     let pyramid = graph.create(ImageName::DEPTH_PYRAMID, info);
     // Without depth peeling the view depth stands in for the back face; the shader's
     // USE_BACKFACE constant then never reads it.
@@ -81,7 +88,8 @@ impl DepthPyramidPass {
             &[(spec::PYRAMID_HALF_BASE, half_base(ctx, pyramid) as u32)],
         )?
         .whole_frame();
-        Ok(DepthPyramidPass { fullscreen, chain: mips::MipChain::of(ctx.image(pyramid)) })
+        // The coarser levels of layer 0 only: the wide view (layer 1) is read at level 0.
+        Ok(DepthPyramidPass { fullscreen, chain: mips::MipChain::of(ctx.image(pyramid)).first_layer() })
     }
 }
 
@@ -89,6 +97,11 @@ impl DepthPyramidPass {
 /// that read it).
 pub fn half_base(ctx: &BuildCtx<'_>, pyramid: ImageHandle) -> bool {
     ctx.images.info(pyramid).size == ImageSize::HalfScreen
+}
+
+/// Whether `pyramid` holds a wide view in its layer 1 (the WIDE_VIEW constant).
+pub fn has_wide_view(ctx: &BuildCtx<'_>, pyramid: ImageHandle) -> bool {
+    ctx.images.info(pyramid).layers > 1
 }
 
 impl Pass for DepthPyramidPass {

@@ -20,6 +20,7 @@ pub mod ssao;
 pub mod ssdo;
 pub mod temporal;
 pub mod upsample;
+pub mod wide_view;
 
 use std::sync::Arc;
 
@@ -110,6 +111,9 @@ pub struct RecordCtx<'a> {
     pub depth_range: (f32, f32),
     /// The swapchain image of this frame, when there is one.
     pub external: Option<ExternalImage>,
+    /// The wide view has something to see this frame (part of the scene lies outside
+    /// the rendered frustum: `uniforms::wide_view_sees_more`).
+    pub wide_view_sees_more: bool,
 }
 
 /// A pass of the frame.
@@ -387,7 +391,10 @@ pub struct MeshDesc<'a> {
     pub fragment_spirv: Option<&'a [u8]>,
     /// Colour formats with their clear colours.
     pub colors: &'a [(vk::Format, [f32; 4])],
-    pub depth_format: vk::Format,
+    /// The depth attachment's format; `None`: no depth test, every fragment blends
+    /// (`blend`) into the colours.
+    pub depth_format: Option<vk::Format>,
+    pub blend: Blend,
     /// One list of views (colours, then depth) per framebuffer.
     pub framebuffers: &'a [Vec<vk::ImageView>],
     pub extent: vk::Extent2D,
@@ -412,24 +419,25 @@ impl MeshPipeline {
                 layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
             })
             .collect();
-        let depth = AttachmentDesc {
-            format: desc.depth_format,
+        let depth = desc.depth_format.map(|format| AttachmentDesc {
+            format,
             load: Load::Clear,
             layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
-        };
+        });
         let key = MeshKey {
             name: desc.name.to_string(),
             vertex: desc.vertex_spirv.as_ptr() as usize,
             fragment: desc.fragment_spirv.map(|f| f.as_ptr() as usize).unwrap_or(0),
             colors: colors.iter().map(|c| c.format).collect(),
-            depth: desc.depth_format,
+            depth: desc.depth_format.unwrap_or(vk::Format::UNDEFINED),
+            blend: desc.blend,
             cull: desc.cull.as_raw(),
             textured: desc.textured,
             depth_bias: desc.depth_bias.map(|(a, b)| (a.to_bits(), b.to_bits())),
             position_only: desc.position_only,
         };
         let shared = ctx.store.mesh(key, || {
-            let render_pass = RenderPass::new(device, &colors, Some(depth), &format!("{} render pass", desc.name))?;
+            let render_pass = RenderPass::new(device, &colors, depth, &format!("{} render pass", desc.name))?;
             let mut sets: Vec<&DescriptorSetLayout> = vec![ctx.frame_layout];
             if desc.textured {
                 sets.push(&ctx.geometry.texture_layout);
@@ -451,12 +459,12 @@ impl MeshPipeline {
                     color_count: colors.len() as u32,
                     vertices: Some(super::geometry::vertex_layout(desc.position_only)),
                     cull: desc.cull,
-                    depth_test: true,
-                    depth_write: true,
+                    depth_test: depth.is_some(),
+                    depth_write: depth.is_some(),
                     depth_bias: desc.depth_bias,
                     specialization: &[],
                     color_write_mask: vk::ColorComponentFlags::RGBA,
-                    blend: Blend::None,
+                    blend: desc.blend,
                 },
             )?;
             Ok(MeshShared { render_pass, layout, pipeline })
@@ -477,7 +485,9 @@ impl MeshPipeline {
             .collect::<Result<Vec<_>>>()?;
         let mut clears: Vec<vk::ClearValue> =
             desc.colors.iter().map(|(_, c)| vk::ClearValue { color: vk::ClearColorValue { float32: *c } }).collect();
-        clears.push(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } });
+        if desc.depth_format.is_some() {
+            clears.push(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } });
+        }
         Ok(MeshPipeline { shared, framebuffers, extent: desc.extent, clears, textured: desc.textured })
     }
 

@@ -75,7 +75,8 @@ impl ShadowMapPass {
                 vertex_spirv: crate::shaders::SHADOW_MAP_VERT,
                 fragment_spirv: Some(crate::shaders::SHADOW_MAP_FRAG),
                 colors: &[],
-                depth_format: ctx.format(map),
+                depth_format: Some(ctx.format(map)),
+                blend: crate::vk::Blend::None,
                 framebuffers: &framebuffers,
                 extent: image.extent(),
                 // Both sides: the room's walls are single-sided and may face away.

@@ -18,7 +18,8 @@ use crate::render::names::ImageName;
 ///
 /// - Reads: `view_depth`, `normal`, `albedo`, `depth_pyramid` (the occluder test's
 ///   front and back depths, far taps from its coarse levels), `sample_directions`, the
-///   shadow factors (when there are shadow maps).
+///   shadow factors (when there are shadow maps). With a wide view, the pyramid's layer
+///   1 tests the points outside the G-buffer.
 /// - Writes: `do_ratio` (L_dir over its unoccluded value, per channel: what the blur
 ///   smooths; a: plain DO visibility), `ldir_raw` (rgb: L_dir) when the bounce or the
 ///   view needs it, and `occluder_mask` when the bounce runs; at half resolution
@@ -103,6 +104,7 @@ impl SsdoPass {
                 (spec::PYRAMID_LEVELS, ctx.image(inputs[3]).desc.mips),
                 (spec::PYRAMID_HALF_BASE, super::depth_pyramid::half_base(ctx, inputs[3]) as u32),
                 (spec::HALF_RESOLUTION, c.half_resolution as u32),
+                (spec::WIDE_VIEW, super::depth_pyramid::has_wide_view(ctx, inputs[3]) as u32),
                 // The scene's lights, on or off: toggling one needs no new pipeline.
                 (spec::MORE_THAN_FOUR_LIGHTS, (ctx.scene.lights.len() > 4) as u32),
             ],
