@@ -259,6 +259,31 @@ fn ao_mode_occludes_the_sky_only_and_shadows_the_lights_like_ssdo() {
     assert_clean(&device);
 }
 
+/// Mean DO visibility (alpha of the ratio) of the floor beside a wall's extent (z 0..0.6)
+/// in the 8 pixel columns at the left and at the right border of a `w`×`h` view, in
+/// `without` and `with`: ((left without, left with), (right without, right with)).
+fn border_visibility(
+    pos: &[Option<Vec3>],
+    without: &ssdo::render::readback::TargetPixels,
+    with: &ssdo::render::readback::TargetPixels,
+    w: u32,
+    h: u32,
+) -> ((f32, f32), (f32, f32)) {
+    let strip = |left: bool| -> Vec<bool> {
+        (0..(w * h) as usize)
+            .map(|i| {
+                let x = i as u32 % w;
+                let border = if left { x < 8 } else { x >= w - 8 };
+                border && pos[i].is_some_and(|p| p.y < 0.01 && p.z > 0.0 && p.z < 0.6)
+            })
+            .collect()
+    };
+    let (left, right) = (strip(true), strip(false));
+    assert!(count(&left) > 20 && count(&right) > 20, "{} {}", count(&left), count(&right));
+    let mean = |px: &ssdo::render::readback::TargetPixels, m: &[bool]| mean_over(px, m, |t| t[3]);
+    ((mean(without, &left), mean(with, &left)), (mean(without, &right), mean(with, &right)))
+}
+
 /// The guard band (issue 12): the G-buffer covers a margin beyond the view, so that the
 /// floor at the left border finds the wall standing just outside it
 /// (tests/scenes/guard_band.toml). Without the band those samples leave the frustum and
@@ -294,22 +319,7 @@ fn the_guard_band_finds_an_occluder_just_outside_the_view() {
             _ => true,
         });
         assert!(moved.count() < 10, "the band should leave the visible G-buffer as it was");
-        let strip = |left: bool| -> Vec<bool> {
-            (0..(w * h) as usize)
-                .map(|i| {
-                    let x = i as u32 % w;
-                    let border = if left { x < 8 } else { x >= w - 8 };
-                    // The floor beside the wall's end (z 0..0.6), where the wall is within the
-                    // band's reach.
-                    border && pos[i].is_some_and(|p| p.y < 0.01 && p.z > 0.0 && p.z < 0.6)
-                })
-                .collect()
-        };
-        let (left, right) = (strip(true), strip(false));
-        assert!(count(&left) > 20 && count(&right) > 20, "{} {}", count(&left), count(&right));
-        let mean = |px: &ssdo::render::readback::TargetPixels, m: &[bool]| mean_over(px, m, |t| t[3]);
-        let (left_without, left_with) = (mean(&without, &left), mean(&with, &left));
-        let (right_without, right_with) = (mean(&without, &right), mean(&with, &right));
+        let ((left_without, left_with), (right_without, right_with)) = border_visibility(&pos, &without, &with, w, h);
         println!(
             "half_resolution={half}: DO visibility at the left border {left_without:.3} -> {left_with:.3} \
              with the band; right border {right_without:.3} -> {right_with:.3}"
@@ -349,21 +359,7 @@ fn the_wide_view_finds_an_occluder_beyond_the_guard_band() {
     for half in ["off", "on"] {
         let (pos, without) = render(&scene, "off", half);
         let (_, with) = render(&scene, "3", half);
-        let strip = |left: bool| -> Vec<bool> {
-            (0..(w * h) as usize)
-                .map(|i| {
-                    let x = i as u32 % w;
-                    let border = if left { x < 8 } else { x >= w - 8 };
-                    // The floor beside the wall's extent (z 0..0.6).
-                    border && pos[i].is_some_and(|p| p.y < 0.01 && p.z > 0.0 && p.z < 0.6)
-                })
-                .collect()
-        };
-        let (left, right) = (strip(true), strip(false));
-        assert!(count(&left) > 20 && count(&right) > 20, "{} {}", count(&left), count(&right));
-        let mean = |px: &ssdo::render::readback::TargetPixels, m: &[bool]| mean_over(px, m, |t| t[3]);
-        let (left_without, left_with) = (mean(&without, &left), mean(&with, &left));
-        let (right_without, right_with) = (mean(&without, &right), mean(&with, &right));
+        let ((left_without, left_with), (right_without, right_with)) = border_visibility(&pos, &without, &with, w, h);
         println!(
             "half_resolution={half}: DO visibility at the left border {left_without:.3} -> {left_with:.3} \
              with the wide view; right border {right_without:.3} -> {right_with:.3}"
@@ -381,6 +377,22 @@ fn the_wide_view_finds_an_occluder_beyond_the_guard_band() {
     let (_, without) = render(&cornell, "off", "on");
     let (_, with) = render(&cornell, "3", "on");
     assert!(without.data == with.data, "the Cornell box lies inside the view: nothing to add");
+    // The renderer leaves the pass out there, and brings it in (a rebuild) when the
+    // camera moves into the box, where walls and ceiling leave the frustum.
+    let has_wide = |r: &Renderer| r.plan().passes.iter().any(|p| p.name == "wide_view");
+    let mut r = rendered(&device, &cornell, &settings(&cornell, &[]), w, h);
+    assert!(!has_wide(&r), "the box lies inside the view");
+    let outside = *r.camera();
+    let mut inside = outside;
+    inside.eye = glam::Vec3::new(2.78, 2.73, 2.0);
+    r.set_camera(inside);
+    r.render().unwrap();
+    assert!(has_wide(&r), "from inside the box the walls leave the frustum");
+    let ratio = r.read_target(ImageName::FINAL).unwrap();
+    assert!(ratio.all_finite());
+    r.set_camera(outside);
+    r.render().unwrap();
+    assert!(!has_wide(&r), "back outside: left out again");
     assert_clean(&device);
 }
 

@@ -42,6 +42,9 @@ pub struct GraphOptions {
     /// Add the present pass (the viewer's copy to the swapchain image).
     pub present: bool,
     pub extension: Option<FrameExtension>,
+    /// The renderer's camera sees the whole scene inside the frame's frustum: a wide view
+    /// would add nothing (`uniforms::wide_view_needed`), so it is left out.
+    pub wide_view_hidden: bool,
 }
 
 /// The sample directions of `settings`: M×M×N texels, independent of the window.
@@ -181,10 +184,15 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                     let ldir = settings.bounce || settings.output == "ldir_raw";
                     let levels = if settings.far_field { depth_pyramid::MAX_LEVELS } else { 1 };
                     let half_resolution = settings.half_resolution;
-                    let wide = settings.wide_view > 0.0;
+                    let wide = settings.wide_view > 0.0 && !options.wide_view_hidden;
                     let pyramid = depth_pyramid::add(g, &gb, backface, levels, half_resolution, wide);
                     if wide {
                         wide_view::add(g, pyramid);
+                    } else if settings.wide_view > 0.0 {
+                        g.leave_out(
+                            "wide_view",
+                            "the scene lies inside the frame's frustum: a wider view sees nothing more",
+                        );
                     } else {
                         g.leave_out("wide_view", "wide_view=off");
                     }

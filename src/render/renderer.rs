@@ -88,6 +88,9 @@ pub struct Renderer {
     options: RendererOptions,
     width: u32,
     height: u32,
+    /// The frame has the wide view (`uniforms::wide_view_needed` for the camera it was
+    /// built for): submit_frame rebuilds when that changes.
+    wide_view: bool,
     last_timings: Option<FrameTimings>,
     /// Frame count and last view-projection, for temporal accumulation.
     history: History,
@@ -197,7 +200,9 @@ impl Renderer {
             store: PipelineStore::default(),
             pool: ImagePool::default(),
         };
-        let graph = Self::graph(&scene_gpu, settings, &options)?;
+        let size = FrameSize::new(width, height, settings.guard_band);
+        let wide_view = uniforms::wide_view_needed(&scene.camera, scene_gpu.bounds, settings, size);
+        let graph = Self::graph(&scene_gpu, settings, &options, wide_view)?;
         let frame = Self::compile(&device, &scene_gpu, &mut shared, graph, settings, width, height)?;
         let renderer = Renderer {
             camera: scene.camera,
@@ -211,6 +216,7 @@ impl Renderer {
             options,
             width,
             height,
+            wide_view,
             last_timings: None,
             history: History::default(),
         };
@@ -220,9 +226,19 @@ impl Renderer {
 
     /// The frame graph of `settings` (which lights get shadow maps, the present pass and
     /// the extension as the options say). No GPU work: a bad setting fails here.
-    fn graph(scene: &SceneOnGpu, settings: &Settings, options: &RendererOptions) -> Result<FrameGraph> {
+    /// `wide_view` says whether the camera needs the wide view (`uniforms::wide_view_needed`).
+    fn graph(
+        scene: &SceneOnGpu,
+        settings: &Settings,
+        options: &RendererOptions,
+        wide_view: bool,
+    ) -> Result<FrameGraph> {
         let shadowed = uniforms::shadowed_lights(&scene.info, settings).len();
-        let graph_options = GraphOptions { present: options.present, extension: options.extension.clone() };
+        let graph_options = GraphOptions {
+            present: options.present,
+            extension: options.extension.clone(),
+            wide_view_hidden: !wide_view,
+        };
         build_graph(settings, shadowed, &graph_options)
     }
 
@@ -253,18 +269,21 @@ impl Renderer {
     fn rebuild(&mut self, settings: &Settings, width: u32, height: u32) -> Result<()> {
         // The graph is built before anything is released: a bad setting leaves the
         // renderer as it was.
-        let graph = Self::graph(&self.scene, settings, &self.options)?;
+        let size = FrameSize::new(width, height, settings.guard_band);
+        let wide_view = uniforms::wide_view_needed(&self.camera, self.scene.bounds, settings, size);
+        let graph = Self::graph(&self.scene, settings, &self.options, wide_view)?;
         self.wait_all()?;
         self.frame.release(&mut self.shared.pool);
         match Self::compile(&self.device, &self.scene, &mut self.shared, graph, settings, width, height) {
             Ok(frame) => {
                 self.frame = frame;
+                self.wide_view = wide_view;
                 Ok(())
             }
             Err(e) => {
                 // Put the last working configuration back (its images were freed with
                 // the pool's leftovers), so that the renderer stays usable.
-                let graph = Self::graph(&self.scene, &self.settings, &self.options)?;
+                let graph = Self::graph(&self.scene, &self.settings, &self.options, self.wide_view)?;
                 self.frame = Self::compile(
                     &self.device,
                     &self.scene,
@@ -422,6 +441,14 @@ impl Renderer {
         signal: &[vk::Semaphore],
         present: Option<(vk::Image, vk::Extent2D, &mut ImageState)>,
     ) -> Result<()> {
+        // The camera (or the main model's turn) may have brought part of the scene out of
+        // the frame's frustum, or all of it back in: the wide view comes or goes with a
+        // rebuild (its images and pipelines are kept in the pool and the store).
+        let size = FrameSize::new(self.width, self.height, self.settings.guard_band);
+        if uniforms::wide_view_needed(&self.camera, self.scene.bounds, &self.settings, size) != self.wide_view {
+            let settings = self.settings.clone();
+            self.rebuild(&settings, self.width, self.height)?;
+        }
         let index = self.next_context;
         self.next_context = (self.next_context + 1) % self.contexts.len();
         {
@@ -464,7 +491,6 @@ impl Renderer {
             camera: &self.camera,
             depth_range: scene_depth_range(&self.camera, self.scene.bounds),
             external,
-            wide_view_sees_more: uniforms.wide_tan_half_fov > 0.0,
         };
         let target = match (external, external_state) {
             (Some(image), Some(state)) => Some(ExternalTarget { image, state }),

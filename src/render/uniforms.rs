@@ -174,11 +174,9 @@ impl FrameUniforms {
             shadow_view_proj,
             lights,
             reproject: (history.previous_view_proj.unwrap_or(proj * view) * view.inverse()).to_cols_array(),
-            // Zero where the wide view would see nothing the frame does not: the pass then
-            // draws nothing and DO skips its test (exactly the same image).
-            wide_tan_half_fov: if settings.wide_view > 0.0
-                && wide_view_sees_more(camera, bounds, tan_half_fov, aspect, settings.main_rotation)
-            {
+            // Zero where the frame has no wide view (the renderer leaves it out where it
+            // would see nothing the frame does not: wide_view_needed).
+            wide_tan_half_fov: if wide_view_needed(camera, bounds, settings, size) {
                 tan_half_fov * settings.wide_view
             } else {
                 0.0
@@ -186,6 +184,19 @@ impl FrameUniforms {
             _pad_wide: [0.0; 3],
         }
     }
+}
+
+/// Whether a frame of `size` from `camera` gets the wide view: `wide_view` is on and
+/// the view would see part of the scene's `bounds` that the frame's frustum (the guard
+/// band included, as `FrameUniforms::new` widens it) does not.
+pub fn wide_view_needed(camera: &Camera, bounds: (Vec3, Vec3), settings: &Settings, size: FrameSize) -> bool {
+    if settings.wide_view <= 0.0 {
+        return false;
+    }
+    let (width, height) = size.render();
+    let aspect = width as f32 / height.max(1) as f32;
+    let tan_half_fov = camera.tan_half_fov() * height as f32 / size.height.max(1) as f32;
+    wide_view_sees_more(camera, bounds, tan_half_fov, aspect, settings.main_rotation)
 }
 
 /// Whether a wider view from the eye can see a surface that the rendered frustum

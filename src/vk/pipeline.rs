@@ -387,26 +387,20 @@ impl Pipeline {
         let blend_attachments: Vec<_> = (0..desc.color_count)
             .map(|_| {
                 let state = vk::PipelineColorBlendAttachmentState::default().color_write_mask(desc.color_write_mask);
-                match desc.blend {
-                    Blend::None => state.blend_enable(false),
-                    Blend::Additive => state
-                        .blend_enable(true)
-                        .src_color_blend_factor(vk::BlendFactor::ONE)
-                        .dst_color_blend_factor(vk::BlendFactor::ONE)
-                        .color_blend_op(vk::BlendOp::ADD)
-                        .src_alpha_blend_factor(vk::BlendFactor::ONE)
-                        .dst_alpha_blend_factor(vk::BlendFactor::ONE)
-                        .alpha_blend_op(vk::BlendOp::ADD),
-                    // MIN ignores the blend factors.
-                    Blend::Min => state
-                        .blend_enable(true)
-                        .src_color_blend_factor(vk::BlendFactor::ONE)
-                        .dst_color_blend_factor(vk::BlendFactor::ONE)
-                        .color_blend_op(vk::BlendOp::MIN)
-                        .src_alpha_blend_factor(vk::BlendFactor::ONE)
-                        .dst_alpha_blend_factor(vk::BlendFactor::ONE)
-                        .alpha_blend_op(vk::BlendOp::MIN),
-                }
+                // Both factors ONE: ADD sums, MIN ignores the factors.
+                let op = match desc.blend {
+                    Blend::None => return state.blend_enable(false),
+                    Blend::Additive => vk::BlendOp::ADD,
+                    Blend::Min => vk::BlendOp::MIN,
+                };
+                state
+                    .blend_enable(true)
+                    .src_color_blend_factor(vk::BlendFactor::ONE)
+                    .dst_color_blend_factor(vk::BlendFactor::ONE)
+                    .color_blend_op(op)
+                    .src_alpha_blend_factor(vk::BlendFactor::ONE)
+                    .dst_alpha_blend_factor(vk::BlendFactor::ONE)
+                    .alpha_blend_op(op)
             })
             .collect();
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);

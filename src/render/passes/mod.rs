@@ -111,9 +111,6 @@ pub struct RecordCtx<'a> {
     pub depth_range: (f32, f32),
     /// The swapchain image of this frame, when there is one.
     pub external: Option<ExternalImage>,
-    /// The wide view has something to see this frame (part of the scene lies outside
-    /// the rendered frustum: `uniforms::wide_view_sees_more`).
-    pub wide_view_sees_more: bool,
 }
 
 /// A pass of the frame.

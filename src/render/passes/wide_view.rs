@@ -19,9 +19,8 @@ use crate::vk::Blend;
 /// One draw, with neither culling nor a depth test: each fragment writes its depth to
 /// the channel of its facing (front r, back b) and `far` to the others, and MIN
 /// blending keeps the nearest of each, the two depths the G-buffer and back-face passes
-/// get from two draws with depth tests. In a frame whose frustum holds the scene's
-/// bounds it draws nothing (and DO does not test it): the result is the same, for a
-/// clear.
+/// get from two draws with depth tests. A frame whose frustum holds the scene's bounds
+/// has no wide view (the renderer leaves the pass out: `uniforms::wide_view_needed`).
 ///
 /// - Writes: `depth_pyramid` layer 1 (r: front, b: back; g, a and a missing face: `far`),
 ///   after the pyramid pass, keeping its layer 0.
@@ -76,9 +75,6 @@ impl WideViewPass {
 
 impl Pass for WideViewPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
-        // Where the whole scene lies inside the frame's frustum there is nothing to see:
-        // the depths are only cleared (to `far`), and DO does not read them.
-        let draw = ctx.wide_view_sees_more;
-        self.meshes.record(ctx, 0, 0, &|_| draw);
+        self.meshes.record(ctx, 0, 0, &|_| true);
     }
 }
