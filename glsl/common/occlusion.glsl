@@ -93,7 +93,7 @@ ivec3 pyramid_texel(ivec2 p_px, vec2 uv, out ivec2 px, out int level) {
 // The wide view (src/render/passes/wide_view.rs): the additional camera's nearest front
 // and back faces' linear depths, seen from the eye through a frustum wide_view times
 // wider, in layer 1 of the pyramid at its level 0's size. WIDE_VIEW says the pyramid
-// has it; frame.wide_tan_half_fov is 0 in a frame whose frustum holds the whole scene.
+// has it (the renderer leaves it out of a frame whose frustum holds the whole scene).
 layout(constant_id = 16) const bool WIDE_VIEW = false;
 
 // sample_occluded with the depth pyramid: the same test, on the texel of the level that
@@ -124,7 +124,8 @@ bool sample_occluded_far(sampler2DArray pyramid, ivec2 p_px, vec3 s, float reach
     } else {
         // Report 2.2.3: without a wide view, a sample outside the frustum has no surface
         // point: visible.
-        if (!WIDE_VIEW || frame.wide_tan_half_fov <= 0.0 || ds < frame.camera_near) return false;
+        // WIDE_VIEW implies wide_tan_half_fov >= 1.5 tan_half_fov > 0.
+        if (!WIDE_VIEW || ds < frame.camera_near) return false;
         vec2 wide_uv = vec2(s.x / (frame.wide_tan_half_fov * frame.aspect), -s.y / frame.wide_tan_half_fov) * (0.5 / ds) + 0.5;
         // Outside the wide frustum too, nothing is known: visible.
         if (any(lessThan(wide_uv, vec2(0.0))) || any(greaterThanEqual(wide_uv, vec2(1.0)))) return false;

@@ -187,6 +187,7 @@ impl Renderer {
         let scene_gpu = SceneOnGpu {
             info,
             bounds: scene.bounds(),
+            bounds_any_turn: bounds_at_any_turn(scene.bounds(), &geometry),
             geometry,
             sky_image,
             sky_sampler,
@@ -201,7 +202,7 @@ impl Renderer {
             pool: ImagePool::default(),
         };
         let size = FrameSize::new(width, height, settings.guard_band);
-        let wide_view = uniforms::wide_view_needed(&scene.camera, scene_gpu.bounds, settings, size);
+        let wide_view = uniforms::wide_view_needed(&scene.camera, scene_gpu.bounds_any_turn, settings, size);
         let graph = Self::graph(&scene_gpu, settings, &options, wide_view)?;
         let frame = Self::compile(&device, &scene_gpu, &mut shared, graph, settings, width, height)?;
         let renderer = Renderer {
@@ -270,7 +271,7 @@ impl Renderer {
         // The graph is built before anything is released: a bad setting leaves the
         // renderer as it was.
         let size = FrameSize::new(width, height, settings.guard_band);
-        let wide_view = uniforms::wide_view_needed(&self.camera, self.scene.bounds, settings, size);
+        let wide_view = uniforms::wide_view_needed(&self.camera, self.scene.bounds_any_turn, settings, size);
         let graph = Self::graph(&self.scene, settings, &self.options, wide_view)?;
         self.wait_all()?;
         self.frame.release(&mut self.shared.pool);
@@ -441,11 +442,12 @@ impl Renderer {
         signal: &[vk::Semaphore],
         present: Option<(vk::Image, vk::Extent2D, &mut ImageState)>,
     ) -> Result<()> {
-        // The camera (or the main model's turn) may have brought part of the scene out of
-        // the frame's frustum, or all of it back in: the wide view comes or goes with a
+        // The camera may have brought part of the scene out of the frame's frustum, or all
+        // of it back in: the wide view comes or goes with a
         // rebuild (its images and pipelines are kept in the pool and the store).
         let size = FrameSize::new(self.width, self.height, self.settings.guard_band);
-        if uniforms::wide_view_needed(&self.camera, self.scene.bounds, &self.settings, size) != self.wide_view {
+        if uniforms::wide_view_needed(&self.camera, self.scene.bounds_any_turn, &self.settings, size) != self.wide_view
+        {
             let settings = self.settings.clone();
             self.rebuild(&settings, self.width, self.height)?;
         }
@@ -541,4 +543,13 @@ impl Drop for Renderer {
         // Nothing a command buffer still uses may be destroyed before it completes.
         let _ = self.device.wait_idle();
     }
+}
+
+/// `bounds` grown to hold each draw of the main model at every turn (its bounding
+/// sphere about the pivot).
+fn bounds_at_any_turn(bounds: (glam::Vec3, glam::Vec3), geometry: &GpuScene) -> (glam::Vec3, glam::Vec3) {
+    geometry.draws.iter().filter(|d| d.main).fold(bounds, |(lo, hi), d| {
+        let (centre, radius) = d.bounds;
+        (lo.min(centre - glam::Vec3::splat(radius)), hi.max(centre + glam::Vec3::splat(radius)))
+    })
 }

@@ -17,6 +17,9 @@ pub(super) struct SceneOnGpu {
     pub(super) info: Scene,
     /// The scene's bounds, from the geometry.
     pub(super) bounds: (glam::Vec3, glam::Vec3),
+    /// The same holding the main model at every turn (its draws' bounding spheres): what
+    /// decides whether the frame needs the wide view, so that turning the model does not.
+    pub(super) bounds_any_turn: (glam::Vec3, glam::Vec3),
     pub(super) geometry: GpuScene,
     pub(super) sky_image: Image,
     pub(super) sky_sampler: Sampler,

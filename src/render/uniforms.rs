@@ -174,21 +174,18 @@ impl FrameUniforms {
             shadow_view_proj,
             lights,
             reproject: (history.previous_view_proj.unwrap_or(proj * view) * view.inverse()).to_cols_array(),
-            // Zero where the frame has no wide view (the renderer leaves it out where it
-            // would see nothing the frame does not: wide_view_needed).
-            wide_tan_half_fov: if wide_view_needed(camera, bounds, settings, size) {
-                tan_half_fov * settings.wide_view
-            } else {
-                0.0
-            },
+            // Read only by a frame that has the wide view (the renderer leaves it out where
+            // it would see nothing the frame does not: wide_view_needed); 0 when off.
+            wide_tan_half_fov: tan_half_fov * settings.wide_view,
             _pad_wide: [0.0; 3],
         }
     }
 }
 
 /// Whether a frame of `size` from `camera` gets the wide view: `wide_view` is on and
-/// the view would see part of the scene's `bounds` that the frame's frustum (the guard
-/// band included, as `FrameUniforms::new` widens it) does not.
+/// the view would see part of `bounds` (the scene's, with the main model at every turn)
+/// that the frame's frustum (the guard band included, as `FrameUniforms::new` widens
+/// it) does not.
 pub fn wide_view_needed(camera: &Camera, bounds: (Vec3, Vec3), settings: &Settings, size: FrameSize) -> bool {
     if settings.wide_view <= 0.0 {
         return false;
@@ -196,24 +193,14 @@ pub fn wide_view_needed(camera: &Camera, bounds: (Vec3, Vec3), settings: &Settin
     let (width, height) = size.render();
     let aspect = width as f32 / height.max(1) as f32;
     let tan_half_fov = camera.tan_half_fov() * height as f32 / size.height.max(1) as f32;
-    wide_view_sees_more(camera, bounds, tan_half_fov, aspect, settings.main_rotation)
+    wide_view_sees_more(camera, bounds, tan_half_fov, aspect)
 }
 
 /// Whether a wider view from the eye can see a surface that the rendered frustum
 /// (`tan_half_fov`, `aspect`: the guard band included) cannot: some corner of the scene's
 /// bounds lies outside the frustum's four sides or before its near plane. The frustum is
-/// convex, so with every corner inside the whole box is. The turned main model may leave
-/// the box (it turns about its own axis), so then the answer is yes.
-pub fn wide_view_sees_more(
-    camera: &Camera,
-    bounds: (Vec3, Vec3),
-    tan_half_fov: f32,
-    aspect: f32,
-    main_rotation_deg: f32,
-) -> bool {
-    if main_rotation_deg.rem_euclid(360.0) != 0.0 {
-        return true;
-    }
+/// convex, so with every corner inside the whole box is.
+pub fn wide_view_sees_more(camera: &Camera, bounds: (Vec3, Vec3), tan_half_fov: f32, aspect: f32) -> bool {
     let view = camera.view();
     let (lo, hi) = bounds;
     (0..8).any(|i| {
