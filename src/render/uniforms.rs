@@ -200,7 +200,7 @@ pub fn wide_view_needed(camera: &Camera, bounds: (Vec3, Vec3), settings: &Settin
 /// (`tan_half_fov`, `aspect`: the guard band included) cannot: some corner of the scene's
 /// bounds lies outside the frustum's four sides or before its near plane. The frustum is
 /// convex, so with every corner inside the whole box is.
-pub fn wide_view_sees_more(camera: &Camera, bounds: (Vec3, Vec3), tan_half_fov: f32, aspect: f32) -> bool {
+fn wide_view_sees_more(camera: &Camera, bounds: (Vec3, Vec3), tan_half_fov: f32, aspect: f32) -> bool {
     let view = camera.view();
     let (lo, hi) = bounds;
     (0..8).any(|i| {

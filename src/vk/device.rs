@@ -411,6 +411,13 @@ impl Device {
         v
     }
 
+    /// Whether colour attachments of `format` (optimal tiling) can be blended into.
+    pub fn can_blend(&self, format: vk::Format) -> bool {
+        // SAFETY: the physical device belongs to this instance.
+        let properties = unsafe { self.instance.get_physical_device_format_properties(self.physical, format) };
+        properties.optimal_tiling_features.contains(vk::FormatFeatureFlags::COLOR_ATTACHMENT_BLEND)
+    }
+
     /// Bytes of GPU memory the allocator holds in live allocations.
     pub fn allocated_bytes(&self) -> u64 {
         self.allocator().generate_report().total_allocated_bytes

@@ -38,12 +38,9 @@ pub fn add(graph: &mut FrameGraph, pyramid: ImageHandle) {
 impl WideViewPass {
     pub fn new(ctx: &BuildCtx<'_>, pyramid: ImageHandle) -> Result<WideViewPass> {
         let format = ctx.format(pyramid);
-        let device = ctx.device;
         // MIN blending needs a blendable format (R32G32B32A32_SFLOAT is on lavapipe and
         // desktop GPUs; the spec does not require it).
-        // SAFETY: the physical device belongs to this instance.
-        let properties = unsafe { device.instance.get_physical_device_format_properties(device.physical, format) };
-        if !properties.optimal_tiling_features.contains(vk::FormatFeatureFlags::COLOR_ATTACHMENT_BLEND) {
+        if !ctx.device.can_blend(format) {
             return Err(Error::Limit(format!(
                 "wide_view: this device cannot blend into {format:?}; set wide_view=off"
             )));
