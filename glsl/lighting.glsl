@@ -64,8 +64,10 @@ void main() {
 #else
     vec3 diffuse = sky_diffuse;
 #endif
-    for (int j = 0; j < frame.light_count; ++j) {
-        float lit = light_unshadowed(shadow_factors, px, j);
+    vec4 shadows = shadow_factors_at(shadow_factors, px);
+    for (int j = 0; j < LIGHT_SLOTS; ++j) {
+        // An off light's terms are multiplied by 0 (a mask, not a branch).
+        float lit = light_on(j) ? light_unshadowed(shadows, j) : 0.0;
         vec3 e;
         vec3 l = light_direction(j, s.p, e);
         spec += ggx_specular(s.n, s.v, l, s.f0, s.alpha) * e * lit;

@@ -22,10 +22,9 @@
 // ssdo_ldir.frag the first, ssdo_bounce.frag both. Without them the pass writes the
 // ratio alone, one attachment.
 
-// Whether the scene has more than four point lights: the second group of four absorb
-// weights is then accumulated. A constant, not a test on the frame's light count: on
-// lavapipe even a uniform branch in the sample loop costs a tenth of the pass.
-layout(constant_id = 9) const bool MORE_THAN_FOUR_LIGHTS = false;
+// The second group of four absorb weights is accumulated only where the scene has more
+// than four lights (LIGHT_SLOTS: lights.glsl).
+const bool MORE_THAN_FOUR_LIGHTS = LIGHT_SLOTS > 4;
 
 // Inputs, set 1 (SsdoPass in src/render/passes/ssdo.rs binds them in this order).
 layout(set = 1, binding = 0) uniform sampler2D view_depth;
@@ -76,7 +75,6 @@ void main() {
     mat3 frame_n = kernel.frame_n;
     ivec2 tile_px = kernel.tile_px;
     int count = kernel.count;
-    int light_count = frame.light_count;
     float radius = kernel.radius;
 
     // The absorb weights of up to eight lights, four at a time: column k of tangent_lights
@@ -84,7 +82,7 @@ void main() {
     // matrix-vector product gives the four dot products (no arrays indexed per sample).
     mat3x4 lights_lo = mat3x4(0.0);
     mat3x4 lights_hi = mat3x4(0.0);
-    for (int j = 0; j < light_count; ++j) {
+    for (int j = 0; j < LIGHT_SLOTS; ++j) {
         vec3 e;
         vec3 l = light_direction(j, p, e) * frame_n;  // transpose(frame_n) * l
         if (j < 4) {
@@ -155,9 +153,13 @@ void main() {
     // where nothing lights the surface (below).
     vec3 irradiance_unshadowed = irradiance;
     vec3 irradiance_open_unshadowed = irradiance_open;
-    for (int j = 0; j < light_count; ++j) {
+    vec4 shadows = shadow_factors_at(shadow_factors, q.out_px);
+    for (int j = 0; j < LIGHT_SLOTS; ++j) {
         vec3 e;
         vec3 l = light_direction(j, p, e);
+        // An off light's terms are multiplied by 0 (a mask, not a branch: the unrolled
+        // loop stays straight).
+        e *= light_on(j) ? 1.0 : 0.0;
         float cos_l = max(dot(n, l), 0.0);
         float all_j = j < 4 ? all_lo[j] : all_hi[j - 4];
         float visible_j = j < 4 ? visible_lo[j] : visible_hi[j - 4];
@@ -170,7 +172,7 @@ void main() {
         if (HAS_SHADOWS && frame.lights[j].info.y >= 0) lobe_v = 1.0;
         // The shadow factors are at the pass's own size (half-sized at half resolution).
         vec3 e_cos = e * cos_l;
-        vec3 e_lit = e_cos * light_unshadowed(shadow_factors, q.out_px, j);
+        vec3 e_lit = e_cos * light_unshadowed(shadows, j);
         irradiance += e_lit * lobe_v;
         irradiance_open += e_lit;
         irradiance_unshadowed += e * lobe_v;

@@ -3,6 +3,16 @@
 #define LIGHTS_GLSL
 #include "frame.glsl"
 
+// The scene's light count, at most MAX_LIGHTS, on or off (toggling one needs no new
+// pipeline: light_on masks those past the frame's light_count). A constant bound, not
+// the frame's count: the light loops then unroll, and what each light needs has a fixed
+// place (with the frame's count as the bound, lavapipe kept the DO pass's per-light
+// weights in memory indexed per light: the pass cost a sixth more).
+layout(constant_id = 9) const int LIGHT_SLOTS = MAX_LIGHTS;
+
+// Whether light slot j is on in this frame.
+bool light_on(int j) { return j < frame.light_count; }
+
 // Unit direction from view-space p to light i, and the irradiance factor I / d^2 it
 // delivers to a surface facing it. d is kept above occlusion.y (1e-4 of the scene's
 // size): a light lying on a surface gives a large but finite value, not Inf.

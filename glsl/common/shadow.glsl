@@ -9,12 +9,18 @@
 // True when the frame has shadow maps (set when the frame is built, not branched on).
 layout(constant_id = 3) const bool HAS_SHADOWS = false;
 
-// The fraction of light `j`'s direct term that reaches pixel px.
-float light_unshadowed(sampler2D shadow_factors, ivec2 px, int j) {
+// The shadow factors at px, one channel per shadow slot (fetched once for all lights).
+vec4 shadow_factors_at(sampler2D shadow_factors, ivec2 px) {
+    return HAS_SHADOWS ? texelFetch(shadow_factors, px, 0) : vec4(0.0);
+}
+
+// The fraction of light `j`'s direct term that reaches a pixel whose shadow factors
+// (shadow_factors_at) are `factors`.
+float light_unshadowed(vec4 factors, int j) {
     if (!HAS_SHADOWS) return 1.0;
     int slot = frame.lights[j].info.y;
     if (slot < 0) return 1.0;
-    return clamp(1.0 - texelFetch(shadow_factors, px, 0)[slot], 0.0, 1.0);
+    return clamp(1.0 - factors[slot], 0.0, 1.0);
 }
 
 // Cube-map face of direction d (from the light): +X -X +Y -Y +Z -Z = 0..5, the order of

@@ -37,8 +37,9 @@ pub mod spec {
     pub const DIRECTION_STEPS: u32 = 8;
     /// The sample pattern turns every frame (temporal accumulation).
     pub const TEMPORAL: u32 = 11;
-    /// The scene has more than four lights: the DO pass weighs a second group.
-    pub const MORE_THAN_FOUR_LIGHTS: u32 = 9;
+    /// The scene's light count (at most `MAX_LIGHTS`): the DO pass's light loops'
+    /// bound.
+    pub const LIGHT_SLOTS: u32 = 9;
     /// Levels of the depth pyramid the occluder test reads (glsl/common/occlusion.glsl).
     pub const PYRAMID_LEVELS: u32 = 10;
     /// The pass writes a half-sized image: its texel (x, y) is pixel (2x, 2y)
@@ -68,7 +69,7 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("SLOT", spec::SLOT),
     ("SENDER_BLURRED", spec::SENDER_BLURRED),
     ("DIRECTION_STEPS", spec::DIRECTION_STEPS),
-    ("MORE_THAN_FOUR_LIGHTS", spec::MORE_THAN_FOUR_LIGHTS),
+    ("LIGHT_SLOTS", spec::LIGHT_SLOTS),
     ("PYRAMID_LEVELS", spec::PYRAMID_LEVELS),
     ("TEMPORAL", spec::TEMPORAL),
     ("HALF_RESOLUTION", spec::HALF_RESOLUTION),

@@ -72,8 +72,9 @@ impl BuildCtx<'_> {
         self.images.extent()
     }
 
-    /// Specialisation constants every screen-space shader may declare (ids 0, 1 and 11
-    /// of `glsl/common`): the sky kind, depth peeling and the turning pattern.
+    /// Specialisation constants every screen-space shader may declare (ids 0, 1, 9 and
+    /// 11 of `glsl/common`): the sky kind, depth peeling, the scene's light count (the
+    /// light loops' bound, lights on or off) and the turning pattern.
     pub fn common_constants(&self) -> Vec<(u32, u32)> {
         let sky_is_map = matches!(self.scene.sky, crate::scene::Sky::Map { .. });
         // Depth peeling where the frame has the back-face pass (the plan may leave it out
@@ -84,6 +85,7 @@ impl BuildCtx<'_> {
         vec![
             (spec::SKY_IS_MAP, sky_is_map as u32),
             (spec::USE_BACKFACE, backface as u32),
+            (spec::LIGHT_SLOTS, self.scene.lights.len().min(crate::render::interface::MAX_LIGHTS) as u32),
             (spec::TEMPORAL, temporal as u32),
         ]
     }

@@ -105,8 +105,6 @@ impl SsdoPass {
                 (spec::PYRAMID_HALF_BASE, super::depth_pyramid::half_base(ctx, inputs[3]) as u32),
                 (spec::HALF_RESOLUTION, c.half_resolution as u32),
                 (spec::WIDE_VIEW, super::depth_pyramid::has_wide_view(ctx, inputs[3]) as u32),
-                // The scene's lights, on or off: toggling one needs no new pipeline.
-                (spec::MORE_THAN_FOUR_LIGHTS, (ctx.scene.lights.len() > 4) as u32),
             ],
         )?;
         Ok(SsdoPass { fullscreen })
