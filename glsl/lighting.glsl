@@ -7,6 +7,12 @@
 #include "color.glsl"
 #include "shading.glsl"
 #include "shadow.glsl"
+#include "bilateral.glsl"
+
+// Half resolution: the shadow factors (binding 4) are half-sized, and upsampled here by
+// depth and normal (common/bilateral.glsl) instead of in a pass of their own (the
+// lighting pass is their only full-sized reader).
+layout(constant_id = 17) const bool HALF_SHADOWS = false;
 
 layout(set = 1, binding = 0) uniform sampler2D view_depth;
 layout(set = 1, binding = 1) uniform sampler2D normals;
@@ -64,7 +70,8 @@ void main() {
 #else
     vec3 diffuse = sky_diffuse;
 #endif
-    vec4 shadows = shadow_factors_at(shadow_factors, px);
+    vec4 shadows = HAS_SHADOWS && HALF_SHADOWS ? upsampled(shadow_factors, upsample_taps(normals, px))
+                                               : shadow_factors_at(shadow_factors, px);
     for (int j = 0; j < LIGHT_SLOTS; ++j) {
         // An off light's terms are multiplied by 0 (a mask, not a branch).
         float lit = light_on(j) ? light_unshadowed(shadows, j) : 0.0;

@@ -10,10 +10,18 @@
 #include "gbuffer.glsl"
 
 // Relative depth difference at which a texel's weight falls to 1/e: 2 % of the depth,
-// the temporal pass's disocclusion tolerance. Exponent of the normal weight: a texel on
-// a surface turned 30 degrees away keeps a third of its weight.
+// the temporal pass's disocclusion tolerance.
 const float UPSAMPLE_DEPTH_TOLERANCE = 0.02;
-const float UPSAMPLE_NORMAL_POWER = 8.0;
+
+// The normal weight, max(c, 0)^8 for the cosine c between the normals (a texel on a
+// surface turned 30 degrees away keeps a third of its weight), by three squarings:
+// pow() is a log and an exp per lane on lavapipe, and each pixel takes four.
+float normal_match(float c) {
+    float m = max(c, 0.0);
+    m *= m;
+    m *= m;
+    return m * m;
+}
 
 // The four texels a pixel blends and their weights (summing to 1).
 struct UpsampleTaps {
@@ -49,7 +57,7 @@ UpsampleTaps upsample_taps(sampler2D normals, ivec2 px) {
         } else {
             // depth > 0 here: the division is safe.
             float relative = abs(depth_of(there) - depth) / (UPSAMPLE_DEPTH_TOLERANCE * depth);
-            match = exp(-relative) * pow(max(dot(here.xyz, there.xyz), 0.0), UPSAMPLE_NORMAL_POWER);
+            match = exp(-relative) * normal_match(dot(here.xyz, there.xyz));
         }
         if (match > best) {
             best = match;

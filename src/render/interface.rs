@@ -55,6 +55,9 @@ pub mod spec {
     /// The DO pass tests samples outside the G-buffer against the wide view's depths
     /// (glsl/common/occlusion.glsl).
     pub const WIDE_VIEW: u32 = 16;
+    /// The lighting pass's shadow factors are half-sized: it upsamples them
+    /// (glsl/lighting.glsl).
+    pub const HALF_SHADOWS: u32 = 17;
 }
 
 /// Every specialisation constant by name, as build.rs checks them.
@@ -76,6 +79,7 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("HALF_RATIO", spec::HALF_RATIO),
     ("HALF_INDIRECT", spec::HALF_INDIRECT),
     ("PYRAMID_HALF_BASE", spec::PYRAMID_HALF_BASE),
+    ("HALF_SHADOWS", spec::HALF_SHADOWS),
 ];
 
 /// Set 0 of every pass: (binding, the name of its variable or block in GLSL).

@@ -61,34 +61,34 @@ fn ambient_occlusion(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings) -> I
     let samples = sample_directions(g, settings);
     let half = settings.half_resolution;
     let raw = ssao::add(g, gb, samples, half);
-    let names = [ImageName::SSAO_RAW, ImageName::SSAO_BLURRED, ImageName::SSAO_BLURRED_HALF];
+    let names = [ImageName::SSAO_BLURRED, ImageName::SSAO_BLURRED_HALF];
     // Half-sized, the accumulate pass upsamples it.
-    blurred(g, gb, settings.blur, "ssao", raw, names, Upsample::InAccumulate).1
+    blurred(g, gb, settings.blur, "ssao", raw, names, Upsample::InAccumulate)
 }
 
-/// Where a half-sized image is brought to full size.
+/// Which pass brings a half-sized image to full size as it reads it (no upsample pass of
+/// its own: pass `upsample_{name}` is left out).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Upsample {
-    /// In a pass of its own (its full-sized image is read by several passes).
-    Pass,
-    /// In the accumulate pass, its only reader.
+    /// The accumulate pass, its only reader.
     InAccumulate,
+    /// The lighting pass, its only full-sized reader (an upsample pass of the shadow
+    /// factors cost 44-56 ms at 1280x720; the lighting pass grew by less: README).
+    InLighting,
 }
 
-/// The blur of `raw` (pass `blur_{name}`), at its own size; where it is half-sized,
-/// upsampled after the blur (pass `upsample_{name}`) or left to the accumulate pass.
-/// `names`: the full-sized raw image, the full-sized blurred one, the half-sized blurred
-/// one. Returns the blurred image at `raw`'s size and what the frame reads (the same, or
-/// its upsample).
+/// The blur of `raw` (pass `blur_{name}`), at its own size; where it is half-sized, its
+/// reader `upsample` upsamples it. `names`: the full-sized blurred image, the half-sized
+/// blurred one. Returns the blurred image at `raw`'s size.
 fn blurred(
     g: &mut FrameGraph,
     gb: &Gbuffer,
     blur: bool,
     name: &str,
     raw: ImageHandle,
-    [raw_name, blurred_name, blurred_half_name]: [ImageName; 3],
+    [blurred_name, blurred_half_name]: [ImageName; 2],
     upsample: Upsample,
-) -> (ImageHandle, ImageHandle) {
+) -> ImageHandle {
     let half = g.image(raw).info.size == ImageSize::HalfScreen;
     let blur_pass = format!("blur_{name}");
     let upsample_pass = format!("upsample_{name}");
@@ -99,36 +99,25 @@ fn blurred(
         g.leave_out(&blur_pass, "blur=off");
         raw
     };
-    if !half {
-        g.leave_out(&upsample_pass, "half_resolution=off");
-        return (blurred, blurred);
-    }
-    if upsample == Upsample::InAccumulate {
-        g.leave_out(&upsample_pass, "the accumulate pass upsamples it");
-        return (blurred, blurred);
-    }
-    let dest = if blur { blurred_name } else { raw_name };
-    (blurred, upsample::add(g, &upsample_pass, &[blurred], &[dest], gb.normal)[0])
-}
-
-/// The shadow factors of a frame: full-sized for the lighting, and at the DO pass's size
-/// for it (half-sized at half resolution, before the upsample).
-#[derive(Clone, Copy, Debug)]
-struct ShadowFactors {
-    full: ImageHandle,
-    at_do_size: ImageHandle,
+    let reason = match upsample {
+        _ if !half => "half_resolution=off",
+        Upsample::InAccumulate => "the accumulate pass upsamples it",
+        Upsample::InLighting => "the lighting pass upsamples it",
+    };
+    g.leave_out(&upsample_pass, reason);
+    blurred
 }
 
 /// The shadow maps, the per-light shadow result and its blur (at half resolution on the
-/// half-sized texels, then upsampled); returns the shadow factors, or None (and the
-/// passes left out) without a shadow-casting light.
+/// half-sized texels, which the lighting pass upsamples); returns the shadow factors, or
+/// None (and the passes left out) without a shadow-casting light.
 fn shadows(
     g: &mut FrameGraph,
     gb: &Gbuffer,
     settings: &Settings,
     shadowed_lights: usize,
     backface: Option<ImageHandle>,
-) -> Option<ShadowFactors> {
+) -> Option<ImageHandle> {
     if shadowed_lights == 0 {
         let reason = if settings.shadows { "no shadow-casting light is on" } else { "shadows=off" };
         for name in ["shadow_map", "shadow", "blur_shadow", "upsample_shadow"] {
@@ -138,10 +127,9 @@ fn shadows(
     }
     let map = shadow_map::add(g, settings.shadow_map_size, shadowed_lights as u32, settings.shadow_cache);
     let raw = shadow::add(g, gb, backface, map, settings.half_resolution);
-    let names = [ImageName::SHADOW_RAW, ImageName::SHADOW_BLURRED, ImageName::SHADOW_BLURRED_HALF];
-    // DO reads them at its own size: at half resolution, before the upsample.
-    let (at_do_size, full) = blurred(g, gb, settings.blur, "shadow", raw, names, Upsample::Pass);
-    Some(ShadowFactors { full, at_do_size })
+    let names = [ImageName::SHADOW_BLURRED, ImageName::SHADOW_BLURRED_HALF];
+    // DO reads them at its own size; the lighting pass upsamples them at half resolution.
+    Some(blurred(g, gb, settings.blur, "shadow", raw, names, Upsample::InLighting))
 }
 
 /// Builds the frame graph of `settings` with `shadowed_lights` shadow-casting lights.
@@ -176,7 +164,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // The lighting pass needs only the G-buffer and the shadows: it runs before DO
             // so that a bounce reading blurred L_dir can use its diffuse term.
             let pbr = settings.output == "lpbr";
-            let light = lighting::add(g, &gb, LightingVariant::Full { shadow: shadow.map(|s| s.full), pbr });
+            let light = lighting::add(g, &gb, LightingVariant::Full { shadow: shadow, pbr });
             let ldiffuse = light.ldiffuse.expect("the full lighting pass writes ldiffuse");
             let lspecular = light.lspecular.expect("the full lighting pass writes lspecular");
             let do_images = match samples {
@@ -196,7 +184,6 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                     } else {
                         g.leave_out("wide_view", "wide_view=off");
                     }
-                    let shadow = shadow.map(|s| s.at_do_size);
                     let c = SsdoConfig { pyramid, shadow, occluder_mask: settings.bounce, ldir, half_resolution };
                     Some((ssdo::add(g, &gb, samples, c), samples, pyramid))
                 }
@@ -355,7 +342,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 g.leave_out(name, "mode=ao: ambient occlusion has no DO or bounce term");
             }
             // The same shadow maps as SSDO mode (their DO correction without depth peeling).
-            let shadow = shadows(g, &gb, settings, shadowed_lights, None).map(|s| s.full);
+            let shadow = shadows(g, &gb, settings, shadowed_lights, None);
             let occlusion = ambient_occlusion(g, &gb, settings);
             let light = lighting::add(g, &gb, LightingVariant::SkyApart { shadow });
             let inputs = AccumulateInputs::Ao {
@@ -483,7 +470,6 @@ mod tests {
                 "shadow",
                 "blur_shadow_h",
                 "blur_shadow_v",
-                "upsample_shadow",
                 "lighting",
                 "depth_pyramid",
                 "wide_view",
@@ -526,9 +512,10 @@ mod tests {
             let pyramid = plan.images.iter().find(|i| i.name == ImageName::DEPTH_PYRAMID).unwrap().info;
             assert_eq!((pyramid.size, pyramid.mips), (size, mips), "half {half_resolution} far {far_field}");
         }
-        // The lighting reads the shadow factors at full size; the accumulate pass
-        // upsamples the DO ratio and L_ind as it sums.
-        assert_eq!(info(ImageName::SHADOW_BLURRED).size, ImageSize::Screen);
+        // The lighting pass upsamples the half-sized shadow factors as it reads them; the
+        // accumulate pass the DO ratio and L_ind as it sums.
+        assert!(!plan.images.iter().any(|i| i.name == ImageName::SHADOW_BLURRED));
+        assert_eq!(info(ImageName::SHADOW_BLURRED_HALF).size, ImageSize::HalfScreen);
         assert!(!plan.images.iter().any(|i| i.name == ImageName::DO_RATIO_BLURRED));
         // The raw DO ratio is not needed at full size: its view upsamples it on its own.
         assert!(!plan.images.iter().any(|i| i.name == ImageName::DO_RATIO));

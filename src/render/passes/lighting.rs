@@ -5,7 +5,7 @@ use ash::vk;
 use super::gbuffer::Gbuffer;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
 use crate::render::interface::spec;
 use crate::render::names::ImageName;
 
@@ -15,7 +15,9 @@ use crate::render::names::ImageName;
 /// the unshadowed `lpbr` is needed, and a reduced shader writes only that.
 /// See `glsl/lighting.frag`, `glsl/pbr.frag` and `glsl/common/shading.glsl`.
 ///
-/// - Reads: `view_depth`, `normal`, `albedo`, `material`, the shadow factors.
+/// - Reads: `view_depth`, `normal`, `albedo`, `material`, the shadow factors (half-sized
+///   at half resolution: the pass upsamples them by depth and normal as it reads them,
+///   instead of a full-screen pass of their own).
 /// - Writes: `lspecular` and `ldiffuse` (and `lpbr`), or `lpbr` alone.
 pub struct LightingPass {
     fullscreen: FullscreenPipeline,
@@ -75,8 +77,10 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, variant: LightingVariant) -> Lig
     // The inputs in binding order; without shadow maps `view_depth` stands in at the
     // shadow binding and HAS_SHADOWS keeps the shader from reading it.
     let mut inputs = vec![g.view_depth, g.normal, g.albedo, g.material];
+    let mut half_shadows = false;
     if let LightingVariant::Full { shadow, .. } | LightingVariant::SkyApart { shadow } = variant {
         inputs.push(shadow.unwrap_or(g.view_depth));
+        half_shadows = shadow.is_some_and(|s| graph.image(s).info.size == ImageSize::HalfScreen);
     }
     let outputs: Vec<ImageHandle> =
         [lighting.lspecular, lighting.ldiffuse, lighting.lpbr, lighting.lsky].into_iter().flatten().collect();
@@ -84,7 +88,7 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, variant: LightingVariant) -> Lig
         .pass(name)
         .reads(&inputs)
         .writes(&outputs)
-        .build(move |ctx| Ok(Box::new(LightingPass::new(ctx, variant, &inputs, &outputs)?)));
+        .build(move |ctx| Ok(Box::new(LightingPass::new(ctx, variant, half_shadows, &inputs, &outputs)?)));
     lighting
 }
 
@@ -92,6 +96,7 @@ impl LightingPass {
     pub fn new(
         ctx: &BuildCtx<'_>,
         v: LightingVariant,
+        half_shadows: bool,
         inputs: &[ImageHandle],
         outputs: &[ImageHandle],
     ) -> Result<LightingPass> {
@@ -105,8 +110,8 @@ impl LightingPass {
             }
             LightingVariant::SkyApart { shadow } => ("lighting", crate::shaders::LIGHTING_AO_FRAG, shadow.is_some()),
         };
-        let fullscreen =
-            FullscreenPipeline::new(ctx, name, spirv, inputs, outputs, 0, &[(spec::HAS_SHADOWS, has_shadows as u32)])?;
+        let constants = [(spec::HAS_SHADOWS, has_shadows as u32), (spec::HALF_SHADOWS, half_shadows as u32)];
+        let fullscreen = FullscreenPipeline::new(ctx, name, spirv, inputs, outputs, 0, &constants)?;
         Ok(LightingPass { fullscreen })
     }
 }
