@@ -164,7 +164,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // The lighting pass needs only the G-buffer and the shadows: it runs before DO
             // so that a bounce reading blurred L_dir can use its diffuse term.
             let pbr = settings.output == "lpbr";
-            let light = lighting::add(g, &gb, LightingVariant::Full { shadow: shadow, pbr });
+            let light = lighting::add(g, &gb, LightingVariant::Full { shadow, pbr });
             let ldiffuse = light.ldiffuse.expect("the full lighting pass writes ldiffuse");
             let lspecular = light.lspecular.expect("the full lighting pass writes lspecular");
             let do_images = match samples {
