@@ -217,6 +217,39 @@ fn the_messenger_catches_validation_errors() {
     assert!(device.check_validation().is_err());
 }
 
+/// The light loops run over the scene's lights (a specialisation constant) and mask
+/// those switched off: the built-in scene with its third light off renders, in SSDO and
+/// AO mode alike, the frame of the same scene without that light, while the light
+/// itself is not negligible.
+#[test]
+fn a_light_switched_off_gives_the_frame_of_a_scene_without_it() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let mut two_lights = Scene::builtin().unwrap();
+    two_lights.lights.truncate(2);
+    let (w, h) = (320, 180);
+    let frame = |scene: &Scene, assignments: &[&str]| {
+        let mut r = rendered(&device, scene, &settings(scene, assignments), w, h);
+        r.read_target(ImageName::FINAL).unwrap()
+    };
+    let mean = |t: &ssdo::TargetPixels| {
+        t.data.chunks(t.channels as usize).map(luminance).sum::<f32>() / (t.width * t.height) as f32
+    };
+    for mode in ["mode=ssdo", "mode=ao"] {
+        let off = frame(&scene, &[mode, "lights=0,1"]);
+        let without = frame(&two_lights, &[mode]);
+        let all = frame(&scene, &[mode]);
+        let largest = off.data.iter().zip(&without.data).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        let (m_off, m_all) = (mean(&off), mean(&all));
+        println!("{mode}: largest difference {largest:e}; mean luminance {m_off:.4} (two lights), {m_all:.4} (three)");
+        assert!(off.data.iter().all(|v| v.is_finite()), "{mode}: a non-finite value with a light off");
+        // Float sums in another order would differ in the last bits only.
+        assert!(largest <= 1e-4 * m_off.max(1e-3), "{mode}: a light switched off still shows: {largest}");
+        assert!(m_all > m_off * 1.02, "{mode}: the third light should add light: {m_all} vs {m_off}");
+    }
+    assert_clean(&device);
+}
+
 /// The AO mode, the fair baseline (issue 12): AO scales the sky's diffuse light only,
 /// and the point lights are shadowed by the same shadow maps as in SSDO mode. Lit by the
 /// lights alone it is SSDO with DO and the bounce off; lit by the sky alone it is never

@@ -5,9 +5,10 @@
 
 // The scene's light count, at most MAX_LIGHTS, on or off (toggling one needs no new
 // pipeline: light_on masks those past the frame's light_count). A constant bound, not
-// the frame's count: the light loops then unroll, and what each light needs has a fixed
-// place (with the frame's count as the bound, lavapipe kept the DO pass's per-light
-// weights in memory indexed per light: the pass cost a sixth more).
+// the frame's count, so that the light loops can unroll and what each light needs has a
+// fixed place: with the frame's count as the bound the DO pass cost 10-20 % more (its
+// per-light absorb weights are then indexed per light, which lavapipe most likely keeps
+// in memory; its code was not inspected).
 layout(constant_id = 9) const int LIGHT_SLOTS = MAX_LIGHTS;
 
 // Whether light slot j is on in this frame.

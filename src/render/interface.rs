@@ -37,8 +37,8 @@ pub mod spec {
     pub const DIRECTION_STEPS: u32 = 8;
     /// The sample pattern turns every frame (temporal accumulation).
     pub const TEMPORAL: u32 = 11;
-    /// The scene's light count (at most `MAX_LIGHTS`): the DO pass's light loops'
-    /// bound.
+    /// The scene's light count (at most `MAX_LIGHTS`): the light loops' bound (DO and
+    /// lighting passes).
     pub const LIGHT_SLOTS: u32 = 9;
     /// Levels of the depth pyramid the occluder test reads (glsl/common/occlusion.glsl).
     pub const PYRAMID_LEVELS: u32 = 10;

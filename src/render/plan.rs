@@ -73,7 +73,7 @@ enum Upsample {
     /// The accumulate pass, its only reader.
     InAccumulate,
     /// The lighting pass, its only full-sized reader (an upsample pass of the shadow
-    /// factors cost 44-56 ms at 1280x720; the lighting pass grew by less: README).
+    /// factors cost 45-52 ms at 1280x720; the lighting pass grew by less: README).
     InLighting,
 }
 
