@@ -242,7 +242,7 @@ fn a_light_switched_off_gives_the_frame_of_a_scene_without_it() {
         let largest = off.data.iter().zip(&without.data).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
         let (m_off, m_all) = (mean(&off), mean(&all));
         println!("{mode}: largest difference {largest:e}; mean luminance {m_off:.4} (two lights), {m_all:.4} (three)");
-        assert!(off.data.iter().all(|v| v.is_finite()), "{mode}: a non-finite value with a light off");
+        assert!(off.all_finite(), "{mode}: a non-finite value with a light off");
         // Float sums in another order would differ in the last bits only.
         assert!(largest <= 1e-4 * m_off.max(1e-3), "{mode}: a light switched off still shows: {largest}");
         assert!(m_all > m_off * 1.02, "{mode}: the third light should add light: {m_all} vs {m_off}");
@@ -421,8 +421,8 @@ fn the_wide_view_finds_an_occluder_beyond_the_guard_band() {
     r.set_camera(inside);
     r.render().unwrap();
     assert!(has_wide(&r), "from inside the box the walls leave the frustum");
-    let ratio = r.read_target(ImageName::FINAL).unwrap();
-    assert!(ratio.all_finite());
+    let inside_frame = r.read_target(ImageName::FINAL).unwrap();
+    assert!(inside_frame.all_finite());
     r.set_camera(outside);
     r.render().unwrap();
     assert!(!has_wide(&r), "back outside: left out again");

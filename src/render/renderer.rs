@@ -201,8 +201,7 @@ impl Renderer {
             store: PipelineStore::default(),
             pool: ImagePool::default(),
         };
-        let size = FrameSize::new(width, height, settings.guard_band);
-        let wide_view = uniforms::wide_view_needed(&scene.camera, scene_gpu.bounds_any_turn, settings, size);
+        let wide_view = scene_gpu.needs_wide_view(&scene.camera, settings, width, height);
         let graph = Self::graph(&scene_gpu, settings, &options, wide_view)?;
         let frame = Self::compile(&device, &scene_gpu, &mut shared, graph, settings, width, height)?;
         let renderer = Renderer {
@@ -270,8 +269,7 @@ impl Renderer {
     fn rebuild(&mut self, settings: &Settings, width: u32, height: u32) -> Result<()> {
         // The graph is built before anything is released: a bad setting leaves the
         // renderer as it was.
-        let size = FrameSize::new(width, height, settings.guard_band);
-        let wide_view = uniforms::wide_view_needed(&self.camera, self.scene.bounds_any_turn, settings, size);
+        let wide_view = self.scene.needs_wide_view(&self.camera, settings, width, height);
         let graph = Self::graph(&self.scene, settings, &self.options, wide_view)?;
         self.wait_all()?;
         self.frame.release(&mut self.shared.pool);
@@ -445,9 +443,7 @@ impl Renderer {
         // The camera may have brought part of the scene out of the frame's frustum, or all
         // of it back in: the wide view comes or goes with a
         // rebuild (its images and pipelines are kept in the pool and the store).
-        let size = FrameSize::new(self.width, self.height, self.settings.guard_band);
-        if uniforms::wide_view_needed(&self.camera, self.scene.bounds_any_turn, &self.settings, size) != self.wide_view
-        {
+        if self.scene.needs_wide_view(&self.camera, &self.settings, self.width, self.height) != self.wide_view {
             let settings = self.settings.clone();
             self.rebuild(&settings, self.width, self.height)?;
         }

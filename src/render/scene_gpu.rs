@@ -8,6 +8,7 @@ use ash::vk;
 use super::geometry::GpuScene;
 use crate::error::Result;
 use crate::scene::{Camera, Scene, Sky};
+use crate::settings::Settings;
 use crate::vk::{upload, Device, Image, ImageDesc, Sampler};
 
 /// The scene on the GPU, with what the renderer keeps of it on the host.
@@ -26,6 +27,16 @@ pub(super) struct SceneOnGpu {
     pub(super) sky_base_texels: f32,
     /// Irradiance of the sky in SH9: projected once, not every frame.
     pub(super) sky_sh: [glam::Vec3; 9],
+}
+
+impl SceneOnGpu {
+    /// Whether a frame of `width`×`height` (and the guard band of `settings`) from
+    /// `camera` gets the wide view (`uniforms::wide_view_needed`), decided on the bounds
+    /// that hold the main model at every turn.
+    pub(super) fn needs_wide_view(&self, camera: &Camera, settings: &Settings, width: u32, height: u32) -> bool {
+        let size = super::graph::FrameSize::new(width, height, settings.guard_band);
+        super::uniforms::wide_view_needed(camera, self.bounds_any_turn, settings, size)
+    }
 }
 
 /// The sky as a sampled image: the map with its mips, or a 1×1 texel for a constant

@@ -74,12 +74,8 @@ impl FrameUniforms {
         sky_sh: &[Vec3; 9],
         history: &History,
     ) -> FrameUniforms {
-        // The rendered frustum holds the visible one and the guard band: its tangents
-        // grow with its pixel count, so that a visible pixel keeps its direction.
         let (width, height) = size.render();
-        let aspect = width as f32 / height.max(1) as f32;
-        let widen = height as f32 / size.height.max(1) as f32;
-        let tan_half_fov = camera.tan_half_fov() * widen;
+        let RenderedFrustum { widen, tan_half_fov, aspect } = RenderedFrustum::new(camera, size);
         let view = camera.view();
         let proj = camera.projection_widened(widen, aspect);
         let sky = match &scene.sky {
@@ -190,10 +186,29 @@ pub fn wide_view_needed(camera: &Camera, bounds: (Vec3, Vec3), settings: &Settin
     if settings.wide_view <= 0.0 {
         return false;
     }
-    let (width, height) = size.render();
-    let aspect = width as f32 / height.max(1) as f32;
-    let tan_half_fov = camera.tan_half_fov() * height as f32 / size.height.max(1) as f32;
-    wide_view_sees_more(camera, bounds, tan_half_fov, aspect)
+    let frustum = RenderedFrustum::new(camera, size);
+    wide_view_sees_more(camera, bounds, frustum.tan_half_fov, frustum.aspect)
+}
+
+/// The frustum a frame of `size` renders: the visible one and the guard band. Its
+/// tangents grow with its pixel count (by `widen`), so that a visible pixel keeps its
+/// direction.
+struct RenderedFrustum {
+    widen: f32,
+    tan_half_fov: f32,
+    aspect: f32,
+}
+
+impl RenderedFrustum {
+    fn new(camera: &Camera, size: FrameSize) -> RenderedFrustum {
+        let (width, height) = size.render();
+        let widen = height as f32 / size.height.max(1) as f32;
+        RenderedFrustum {
+            widen,
+            tan_half_fov: camera.tan_half_fov() * widen,
+            aspect: width as f32 / height.max(1) as f32,
+        }
+    }
 }
 
 /// Whether a wider view from the eye can see a surface that the rendered frustum
