@@ -3,9 +3,15 @@
 // blended with last frame's, reprojected. Each pixel's history is where its surface
 // point was in the previous frame's image (frame.reproject); it is dropped where that
 // pixel showed another surface (its depth or normal differ: disocclusion), clamped to
-// the range of this frame's 3x3 neighbourhood (a moving occluder leaves no ghost), and
-// weighted 1/(n + 1) for a history of n frames, at least 1/cap: the running mean of the
-// last frames while the view rests, an exponential average once n reaches the cap.
+// the range of this frame's 3x3 neighbourhood while the view moves (what the surface
+// saw of the screen has changed: no ghost), and weighted 1/(n + 1) for a history of n
+// frames, at least 1/cap: the running mean of the last frames, an exponential average
+// once n reaches the cap. A resting view is not clamped: its scene and view are those
+// of its history (any setting change, the model's turn included, restarts the
+// history), and a clamp to one noisy frame's local range would hold the mean near that
+// frame (measured: the bunny's FLIP rose from 8 to 32 frames with it).
+// At half resolution (gbuffer.glsl) texel t stands for pixel 2t, as in the DO pass:
+// the history is half-sized, and the blur and the accumulate pass's upsample follow.
 #include "frame.glsl"
 #include "gbuffer.glsl"
 
@@ -41,16 +47,16 @@ vec3 oct_decode(vec2 e) {
 
 void main() {
     Pixel q = current_pixel(view_depth);
-    ivec2 px = q.px;
-    vec4 ratio = texelFetch(current_ratio, px, 0);
-    vec4 lind = HAS_INDIRECT ? texelFetch(current_lind, px, 0) : vec4(0.0);
+    ivec2 t = q.out_px;
+    vec4 ratio = texelFetch(current_ratio, t, 0);
+    vec4 lind = HAS_INDIRECT ? texelFetch(current_lind, t, 0) : vec4(0.0);
     if (is_empty_depth(q.depth)) {
         out_ratio = ratio;
         out_lind = lind;
         out_meta = vec4(frame.camera_far, 0.0, 0.0, 0.0);
         return;
     }
-    vec3 n_world = normalize(mat3(frame.inv_view) * texelFetch(normals, px, 0).xyz);
+    vec3 n_world = normalize(mat3(frame.inv_view) * texelFetch(normals, q.px, 0).xyz);
     vec3 p = view_position(q.uv, q.depth);
     vec4 clip = frame.reproject * vec4(p, 1.0);
     float frames = 0.0;
@@ -60,41 +66,47 @@ void main() {
     if (frame.history_frames > 0 && clip.w > frame.camera_near) {
         vec2 uv = clip.xy / clip.w * 0.5 + 0.5;
         ivec2 old_px = ivec2(floor(uv * frame.viewport_size));
-        if (is_visible_pixel(old_px)) {
-            vec4 meta = texelFetch(history_meta, old_px, 0);
-            // The same surface: its depth within 2 % (and one pixel's depth change),
-            // its normal within 25 degrees.
-            float slope = texelFetch(view_depth, px, 0).g;
-            bool same_depth = abs(meta.x - clip.w) <= 0.02 * clip.w + 2.0 * slope;
+        // The history texel holding that pixel (at half resolution, its 2 x 2 block's).
+        ivec2 old_t = HALF_RESOLUTION ? old_px >> 1 : old_px;
+        if (is_visible_pixel(old_px) && is_written_texel(old_t)) {
+            vec4 meta = texelFetch(history_meta, old_t, 0);
+            // The same surface: its depth within 2 % (and the depth change over the
+            // pixels between the point and the texel's own pixel: one, or three at half
+            // resolution), its normal within 25 degrees.
+            float slope = texelFetch(view_depth, q.px, 0).g;
+            float pixels = HALF_RESOLUTION ? 3.0 : 1.0;
+            bool same_depth = abs(meta.x - clip.w) <= 0.02 * clip.w + 2.0 * pixels * slope;
             bool same_normal = dot(oct_decode(meta.zw), n_world) > 0.9;
             if (meta.y > 0.0 && same_depth && same_normal) {
                 frames = meta.y;
-                old_ratio = texelFetch(history_ratio, old_px, 0);
-                old_lind = texelFetch(history_lind, old_px, 0);
+                old_ratio = texelFetch(history_ratio, old_t, 0);
+                old_lind = texelFetch(history_lind, old_t, 0);
             }
         }
     }
-    // Neighbourhood clamp: the history may not leave the range of this frame's 3x3
-    // neighbourhood on the same surface.
-    vec4 lo_ratio = ratio, hi_ratio = ratio, lo_lind = lind, hi_lind = lind;
-    for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-            ivec2 o = px + ivec2(dx, dy);
-            if ((dx == 0 && dy == 0) || !is_visible_pixel(o)) continue;
-            float d = texelFetch(view_depth, o, 0).r;
-            if (abs(d - q.depth) > 0.05 * q.depth) continue;
-            vec4 r = texelFetch(current_ratio, o, 0);
-            lo_ratio = min(lo_ratio, r);
-            hi_ratio = max(hi_ratio, r);
-            if (HAS_INDIRECT) {
-                vec4 l = texelFetch(current_lind, o, 0);
-                lo_lind = min(lo_lind, l);
-                hi_lind = max(hi_lind, l);
+    if (frame.view_resting == 0) {
+        // Neighbourhood clamp: the history may not leave the range of this frame's 3x3
+        // neighbourhood on the same surface.
+        vec4 lo_ratio = ratio, hi_ratio = ratio, lo_lind = lind, hi_lind = lind;
+        for (int dy = -1; dy <= 1; ++dy) {
+            for (int dx = -1; dx <= 1; ++dx) {
+                ivec2 o = t + ivec2(dx, dy);
+                if ((dx == 0 && dy == 0) || !is_written_texel(o)) continue;
+                float d = texelFetch(view_depth, geometry_pixel(o), 0).r;
+                if (abs(d - q.depth) > 0.05 * q.depth) continue;
+                vec4 r = texelFetch(current_ratio, o, 0);
+                lo_ratio = min(lo_ratio, r);
+                hi_ratio = max(hi_ratio, r);
+                if (HAS_INDIRECT) {
+                    vec4 l = texelFetch(current_lind, o, 0);
+                    lo_lind = min(lo_lind, l);
+                    hi_lind = max(hi_lind, l);
+                }
             }
         }
+        old_ratio = clamp(old_ratio, lo_ratio, hi_ratio);
+        old_lind = clamp(old_lind, lo_lind, hi_lind);
     }
-    old_ratio = clamp(old_ratio, lo_ratio, hi_ratio);
-    old_lind = clamp(old_lind, lo_lind, hi_lind);
     // frames >= 0 and history_cap >= 1: the weight is in (0, 1].
     float weight = max(1.0 / (frames + 1.0), 1.0 / max(frame.history_cap, 1.0));
     out_ratio = mix(old_ratio, ratio, weight);

@@ -101,8 +101,21 @@ Kernel kernel_at(ivec2 px, vec3 n) {
 vec4 kernel_sample(sampler2DArray directions, Kernel k, int i) {
     vec4 s = texelFetch(directions, ivec3(k.tile_px, i), 0);
     if (TEMPORAL) {
+        // The pattern's lambda_i >= 0.05 (samples.rs MIN_STEP): the division is safe.
+        vec3 w = s.xyz / s.w;
+        // cos(theta) moves within its elevation stratum (layer i lies in stratum
+        // i / theta, cos(theta) uniform in it), so that frames also cover elevations the
+        // fixed pattern never draws; the stratum, and so delta omega, stay.
+        float phi = float(frame.samples_phi);
+        float stratum = float(i / max(frame.samples_theta, 1));
+        float u = clamp((1.0 - w.z) * phi - stratum, 0.0, 1.0);
+        float cos_t = 1.0 - (stratum + fract(u + frame.pattern_elevation)) / phi;
+        float sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
+        // The azimuth is kept; at the pole (no azimuth) any one will do.
+        float len_xy = length(w.xy);
+        vec2 azimuth = len_xy > 1e-6 ? w.xy / len_xy : vec2(1.0, 0.0);
         float lambda = max(fract(s.w + frame.pattern_jitter), 0.05);
-        s = vec4(s.xyz * (lambda / s.w), lambda);
+        s = vec4(vec3(azimuth * sin_t, cos_t) * lambda, lambda);
     }
     return s;
 }

@@ -179,7 +179,13 @@ pub struct FrameUniforms {
     pub reproject: [f32; 16],
     /// tan(fov_y / 2) of the wide view (the additional camera; 0 without one).
     pub wide_tan_half_fov: f32,
-    pub _pad_wide: [f32; 3],
+    /// This frame's offset of cos θ within each elevation stratum, in [0, 1).
+    pub pattern_elevation: f32,
+    /// 1 where the view-projection is the previous frame's and the history holds
+    /// frames (a resting view of a static scene: every setting change restarts the
+    /// history), else 0.
+    pub view_resting: i32,
+    pub _pad_wide: f32,
 }
 
 /// Per-draw push constants, mirrored by `glsl/common/draw.glsl`.
@@ -236,6 +242,8 @@ pub const FRAME_UNIFORMS_LAYOUT: &[(&str, usize)] = &[
     ("lights", offset_of!(FrameUniforms, lights)),
     ("reproject", offset_of!(FrameUniforms, reproject)),
     ("wide_tan_half_fov", offset_of!(FrameUniforms, wide_tan_half_fov)),
+    ("pattern_elevation", offset_of!(FrameUniforms, pattern_elevation)),
+    ("view_resting", offset_of!(FrameUniforms, view_resting)),
 ];
 
 /// Byte offset of every member of one light (`PointLight` in GLSL).

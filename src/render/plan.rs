@@ -207,14 +207,14 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 }
                 _ => None,
             };
-            // At half resolution the blur runs on the half-sized images (a quarter of its
-            // taps) and the accumulate pass upsamples what it sums, unless the temporal
-            // pass (full-sized history) or a bounce reading the blurred ratio at its
-            // senders' pixels needs full-sized images first: then an upsample pass comes
-            // before them.
+            // At half resolution the blur (and the temporal pass, with its half-sized
+            // history) runs on the half-sized images (a quarter of its taps) and the
+            // accumulate pass upsamples what it sums, unless a bounce reading the blurred
+            // ratio at its senders' pixels needs full-sized images first: then an
+            // upsample pass comes before it.
             let half = settings.half_resolution && do_images.is_some();
             let blurred_sender = settings.bounce && !raw_sender;
-            let upsample_late = half && !temporal_on && !blurred_sender;
+            let upsample_late = half && !blurred_sender;
             let upsample_first = half && !upsample_late;
             let (do_images, raw_lind) = match do_images {
                 Some((mut d, samples, pyramid)) if upsample_first => {
@@ -243,7 +243,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // Temporal accumulation of what DO (and a raw-sender bounce) wrote this frame.
             let (do_ratio, raw_lind) = match do_images {
                 Some((d, _, _)) if temporal_on => {
-                    let acc = temporal::add(g, &gb, d.do_ratio, raw_lind);
+                    let acc = temporal::add(g, &gb, d.do_ratio, raw_lind, upsample_late);
                     (Some(acc.ratio), acc.lind)
                 }
                 _ => {
@@ -524,11 +524,16 @@ mod tests {
         let plan = plan_frame(&s, 3).unwrap();
         let view = plan.passes.iter().find(|p| p.name == "upsample_view").expect("the view's upsample");
         assert_eq!(view.io.writes, [ImageName::DO_RATIO]);
-        // With temporal accumulation the history is full-sized: the upsample comes first.
+        // With temporal accumulation the history is half-sized too: the temporal pass
+        // follows the bounce on the half-sized texels, the accumulate pass upsamples.
         let mut s = Settings::default();
         s.accumulate = 8;
-        let passes = names(&plan_frame(&s, 3).unwrap()).join(" ");
-        assert!(passes.contains("bounce upsample temporal"), "{passes}");
+        let plan = plan_frame(&s, 3).unwrap();
+        let passes = names(&plan).join(" ");
+        assert!(passes.contains("bounce temporal history_copy blur_do_bounce_h"), "{passes}");
+        assert!(!passes.contains("upsample "), "{passes}");
+        let history = plan.images.iter().find(|i| i.name == ImageName("history_ratio")).expect("the history");
+        assert_eq!(history.info.size, ImageSize::HalfScreen);
     }
 
     #[test]

@@ -327,7 +327,7 @@ impl Renderer {
     pub fn set_settings(&mut self, settings: &Settings) -> Result<()> {
         // Any change restarts the accumulated history: it holds the old settings' image.
         if self.settings != *settings {
-            self.history.frames = 0;
+            self.restart_history();
         }
         match self.settings.invalidation(settings) {
             Invalidation::Nothing => {
@@ -347,8 +347,11 @@ impl Renderer {
 
     /// Drops the accumulated history: the next frame starts it again (temporal
     /// accumulation; the renderer does this itself on a change of settings or size).
+    /// The sample pattern's sequence starts again too, so that N accumulated frames of
+    /// a view are the same image however many frames came before.
     pub fn restart_history(&mut self) {
         self.history.frames = 0;
+        self.history.frame_index = 0;
     }
 
     /// Recreates every size-dependent image and the passes that use them.
@@ -358,7 +361,7 @@ impl Renderer {
         }
         check_size(&self.device, width, height)?;
         let settings = self.settings.clone();
-        self.history.frames = 0;
+        self.restart_history();
         self.rebuild(&settings, width, height)?;
         self.width = width;
         self.height = height;

@@ -115,13 +115,17 @@ impl FrameUniforms {
         // along the R2 sequence (Roberts' 2D golden ratios): N frames together cover
         // the directions N different patterns would. Without it, the report's fixed
         // pattern.
-        let (pattern_rotation, pattern_jitter) = if settings.accumulate > 1 {
+        let (pattern_rotation, pattern_jitter, pattern_elevation) = if settings.accumulate > 1 {
             let i = (history.frame_index % (1 << 24)) as f64;
             // Frame 0 is the report's pattern itself (no turn, no shift).
-            let r2 = |a: f64| (i * a).fract() as f32;
-            (std::f32::consts::TAU * r2(0.754_877_666_246_692_7), r2(0.569_840_290_998_053_3))
+            let r3 = |a: f64| (i * a).fract() as f32;
+            (
+                std::f32::consts::TAU * r3(0.819_172_513_396_164_4),
+                r3(0.671_043_606_703_789_2),
+                r3(0.549_700_477_901_970_4),
+            )
         } else {
-            (0.0, 0.0)
+            (0.0, 0.0, 0.0)
         };
         FrameUniforms {
             view: view.to_cols_array(),
@@ -173,7 +177,9 @@ impl FrameUniforms {
             // Read only by a frame that has the wide view (the renderer leaves it out where
             // it would see nothing the frame does not: wide_view_needed); 0 when off.
             wide_tan_half_fov: tan_half_fov * settings.wide_view,
-            _pad_wide: [0.0; 3],
+            pattern_elevation,
+            view_resting: (history.frames > 0 && history.previous_view_proj == Some(proj * view)) as i32,
+            _pad_wide: 0.0,
         }
     }
 }

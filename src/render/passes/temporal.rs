@@ -41,11 +41,21 @@ const RATIO_ACCUMULATED: ImageName = ImageName("do_ratio_accumulated");
 const LIND_ACCUMULATED: ImageName = ImageName("lind_accumulated");
 const META_NEXT: ImageName = ImageName("history_meta_next");
 
-/// Adds the temporal pass and the history copy; returns the accumulated images.
-pub fn add(graph: &mut FrameGraph, g: &Gbuffer, ratio: ImageHandle, lind: Option<ImageHandle>) -> Accumulated {
-    let radiance = || ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT);
+/// Adds the temporal pass and the history copy; returns the accumulated images. With
+/// `half_resolution` the pass runs on the half-sized texels of DO and the bounce, and
+/// its history is half-sized: the blur and the accumulate pass's upsample then run as
+/// they do without accumulation.
+pub fn add(
+    graph: &mut FrameGraph,
+    g: &Gbuffer,
+    ratio: ImageHandle,
+    lind: Option<ImageHandle>,
+    half_resolution: bool,
+) -> Accumulated {
+    let size = if half_resolution { ImageInfo::half_screen } else { ImageInfo::screen };
+    let radiance = || size(vk::Format::R16G16B16A16_SFLOAT);
     // fp32: a view depth may exceed half precision's 65504.
-    let meta = || ImageInfo::screen(vk::Format::R32G32B32A32_SFLOAT);
+    let meta = || size(vk::Format::R32G32B32A32_SFLOAT);
     let history_ratio = graph.persistent(HISTORY_RATIO, radiance());
     let history_lind = graph.persistent(HISTORY_LIND, radiance());
     let history_meta = graph.persistent(HISTORY_META, meta());
@@ -59,7 +69,7 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, ratio: ImageHandle, lind: Option
         .pass("temporal")
         .reads(&inputs)
         .writes(&outputs)
-        .build(move |ctx| Ok(Box::new(TemporalPass::new(ctx, &inputs, &outputs, indirect)?)));
+        .build(move |ctx| Ok(Box::new(TemporalPass::new(ctx, &inputs, &outputs, indirect, half_resolution)?)));
     let pairs = [(ratio_out, history_ratio), (lind_out, history_lind), (meta_out, history_meta)];
     let mut copy = graph.pass("history_copy");
     for (from, to) in pairs {
@@ -67,7 +77,8 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, ratio: ImageHandle, lind: Option
     }
     copy.build(move |ctx| {
         let raw = |h: ImageHandle| ctx.image(h).raw;
-        Ok(Box::new(HistoryCopyPass { pairs: pairs.map(|(a, b)| (raw(a), raw(b))), area: ctx.images.visible_rect() }))
+        let area = if half_resolution { ctx.images.half_visible_rect() } else { ctx.images.visible_rect() };
+        Ok(Box::new(HistoryCopyPass { pairs: pairs.map(|(a, b)| (raw(a), raw(b))), area }))
     });
     Accumulated { ratio: ratio_out, lind: indirect.then_some(lind_out) }
 }
@@ -78,6 +89,7 @@ impl TemporalPass {
         inputs: &[ImageHandle; 7],
         outputs: &[ImageHandle; 3],
         indirect: bool,
+        half_resolution: bool,
     ) -> Result<TemporalPass> {
         let fullscreen = FullscreenPipeline::new(
             ctx,
@@ -86,7 +98,7 @@ impl TemporalPass {
             inputs,
             outputs,
             0,
-            &[(spec::HAS_INDIRECT, indirect as u32)],
+            &[(spec::HAS_INDIRECT, indirect as u32), (spec::HALF_RESOLUTION, half_resolution as u32)],
         )?;
         Ok(TemporalPass { fullscreen })
     }
@@ -99,7 +111,8 @@ impl Pass for TemporalPass {
 }
 
 /// Keeps this frame's accumulated images as the next frame's history: a copy of their
-/// visible part (the history is read there only).
+/// visible part, or the half-sized texels standing for it (the history is read there
+/// only).
 pub struct HistoryCopyPass {
     pairs: [(vk::Image, vk::Image); 3],
     area: vk::Rect2D,
