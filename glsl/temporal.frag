@@ -25,6 +25,9 @@ layout(set = 1, binding = 6) uniform sampler2D history_meta;
 
 // L_ind is accumulated too (the frame has the bounce).
 layout(constant_id = 4) const bool HAS_INDIRECT = false;
+// The view moved since the last frame: clamp the history (the pass has a pipeline for
+// each, chosen per frame; a branch on a uniform cost as much as the clamp on lavapipe).
+layout(constant_id = 18) const bool CLAMP_HISTORY = true;
 
 layout(location = 0) out vec4 out_ratio;
 layout(location = 1) out vec4 out_lind;
@@ -84,7 +87,7 @@ void main() {
             }
         }
     }
-    if (frame.view_resting == 0) {
+    if (CLAMP_HISTORY) {
         // Neighbourhood clamp: the history may not leave the range of this frame's 3x3
         // neighbourhood on the same surface.
         vec4 lo_ratio = ratio, hi_ratio = ratio, lo_lind = lind, hi_lind = lind;

@@ -117,7 +117,8 @@ pub struct EvalRow {
     pub mode: String,
     pub samples: u32,
     /// GPU time of the image: the median whole-frame time (only the frame's two
-    /// timestamps), times the frames accumulated (`accumulate`).
+    /// timestamps), or with `accumulate` the sum of the accumulated frames' times
+    /// (`Renderer::render_accumulated`).
     pub frame_ms: f64,
     pub rmse: f64,
     pub psnr_db: f64,
@@ -162,15 +163,12 @@ pub fn evaluate(
             None => renderer.insert(Renderer::new(device.clone(), scene, &s, w, h, crate::RendererOptions::default())?),
         };
         let report = crate::bench::run(r, frames, warmup, false, &mut || progress(&label))?;
-        // Temporal accumulation: the image of `accumulate` frames from a fresh history,
-        // and their time together.
+        // Temporal accumulation: the image of `accumulate` frames of the resting view
+        // from a fresh history, and their GPU time together (the view-invariant passes
+        // run once, the passes after the history in the last frame only: each frame
+        // timed as it ran). The median frame is that of a moving view.
         let accumulated = s.accumulate.max(1);
-        if accumulated > 1 {
-            r.restart_history();
-            for _ in 0..accumulated {
-                r.render()?;
-            }
-        }
+        let frame_ms = if accumulated > 1 { r.render_accumulated(accumulated)?.1 } else { report.frame_ms.median };
         let radiance = r.read_target(crate::render::outputs::target_in(
             crate::render::outputs::find("final").expect("the frame is an output"),
             s.mode,
@@ -190,7 +188,7 @@ pub fn evaluate(
             point,
             mode: s.mode.name().to_string(),
             samples: s.sample_count(),
-            frame_ms: report.frame_ms.median * accumulated as f64,
+            frame_ms,
             rmse: e,
             psnr_db: psnr(e),
             flip: mean_flip,

@@ -26,10 +26,11 @@ fn mean_abs_difference(a: &TargetPixels, b: &TargetPixels, mask: Option<&[bool]>
 
 /// A resting view: the change between successive accumulated frames falls as the
 /// history grows (to under a quarter of the second frame's by the 16th, the cap; measured
-/// 0.08), and 16 frames of 2x4 directions come closer to the image of 16x16 directions
-/// than one frame of 2x4 does (measured 0.71 of its difference: the neighbourhood clamp
-/// holds some noise, and the 16x16 image has its own). The blur is off so that what is
-/// measured is the sampling.
+/// 0.09), and 16 frames of 2x4 directions come closer to the image of 16x16 directions
+/// than one frame of 2x4 does (measured 0.28 of its difference, the test allows 0.5;
+/// 0.71 while the neighbourhood clamp ran at rest too and held each frame's noise; the
+/// 16x16 image has noise of its own). The blur is off so that what is measured is the
+/// sampling.
 #[test]
 fn a_resting_view_converges_within_the_history_cap() {
     let device = device();
@@ -63,7 +64,7 @@ fn a_resting_view_converges_within_the_history_cap() {
     );
     assert!(late < 0.25 * early, "the accumulated image should settle: {early} -> {late}");
     assert!(
-        error_accumulated < 0.8 * error_one,
+        error_accumulated < 0.5 * error_one,
         "16 frames of 2x4 should be closer to 16x16 than one: {error_one} -> {error_accumulated}"
     );
     assert_clean(&device);
@@ -128,5 +129,62 @@ fn a_moving_camera_leaves_no_ghost() {
     assert!(difference < 0.02, "a ghost where the sphere was: mean difference {difference}");
     assert!(signed.abs() < 0.005, "a trail where the sphere was: mean signed difference {signed}");
     drop(single);
+    assert_clean(&device);
+}
+
+/// A resting view keeps its view-invariant passes (G-buffer, shadows, lighting, pyramid)
+/// from the frame before, and a headless accumulation runs the passes after the history
+/// in its last frame only: the image is the same, bit for bit, as that of frames that
+/// run every pass, and a move of the camera runs them all again.
+#[test]
+fn a_resting_view_keeps_what_depends_on_the_view_alone() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let (w, h) = (160, 90);
+    let s = settings(&scene, &["accumulate=8", "samples=2x2"]);
+    let mut every = rendered(&device, &scene, &s, w, h);
+    every.restart_history();
+    for _ in 0..8 {
+        every.render().unwrap();
+    }
+    let full = every.read_target(ImageName::FINAL).unwrap();
+    let mut kept = rendered(&device, &scene, &s, w, h);
+    let (last, total_ms) = kept.render_accumulated(8).unwrap();
+    let accumulated = kept.read_target(ImageName::FINAL).unwrap();
+    assert!(accumulated.all_finite());
+    assert_eq!(accumulated.data, full.data, "keeping the view-invariant passes changed the image");
+    let ran = |t: &ssdo::render::frame::FrameTimings, name: &str| t.passes.iter().any(|(n, _)| n == name);
+    assert!(!ran(&last, "gbuffer") && !ran(&last, "lighting") && ran(&last, "ssdo") && ran(&last, "display"));
+    assert!(total_ms > 0.0);
+    drop(kept);
+
+    // The viewer's renderer (reuse at rest on): a resting frame leaves the G-buffer
+    // out, a moved camera draws it again, and the image is that of a renderer that
+    // runs every pass through the same frames.
+    let options = ssdo::RendererOptions { reuse_at_rest: true, ..Default::default() };
+    let mut viewer = ssdo::Renderer::new(device.clone(), &scene, &s, w, h, options).unwrap();
+    let mut camera = scene.camera;
+    for r in [&mut viewer, &mut every] {
+        r.restart_history();
+        r.set_camera(scene.camera);
+    }
+    for k in 0..6 {
+        if k == 3 {
+            camera.eye += Vec3::new(0.3, 0.0, 0.0);
+        }
+        let a = {
+            viewer.set_camera(camera);
+            viewer.render().unwrap()
+        };
+        every.set_camera(camera);
+        every.render().unwrap();
+        // Frame 0 starts the history, frame 3 moved: both draw the G-buffer.
+        assert_eq!(ran(&a, "gbuffer"), k == 0 || k == 3, "frame {k}");
+    }
+    let moved_kept = viewer.read_target(ImageName::FINAL).unwrap();
+    let moved_full = every.read_target(ImageName::FINAL).unwrap();
+    assert_eq!(moved_kept.data, moved_full.data, "after a move the kept frame differs");
+    drop(viewer);
+    drop(every);
     assert_clean(&device);
 }

@@ -48,6 +48,20 @@ pub fn passes(args: &PassesArgs) -> Result<()> {
             names(&p.io.writes)
         );
     }
+    if plan.kept_at_rest > 0 {
+        let kept = plan.passes[plan.kept_at_rest - 1].name.as_str();
+        println!(
+            "a resting view (viewer, accumulation) keeps passes 1 to {} ({kept}) from the frame before",
+            plan.kept_at_rest
+        );
+    }
+    if plan.history_passes > 0 && plan.history_passes < plan.passes.len() {
+        let last = plan.passes[plan.history_passes - 1].name.as_str();
+        println!(
+            "accumulated frames before the last run passes up to {} ({last}): nobody reads their image",
+            plan.history_passes
+        );
+    }
     if !plan.left_out.is_empty() {
         println!("left out:");
         for l in &plan.left_out {

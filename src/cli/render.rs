@@ -63,13 +63,13 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     for _ in 0..args.warmup {
         renderer.render()?;
     }
-    // With temporal accumulation, N frames from a fresh history; the timings are the
-    // last frame's.
-    renderer.restart_history();
-    for _ in 1..settings.accumulate {
-        renderer.render()?;
-    }
-    let timings = renderer.render()?;
+    // With temporal accumulation, N frames of the resting view from a fresh history
+    // (Renderer::render_accumulated); the timings are the last frame's.
+    let timings = if settings.accumulate > 1 {
+        renderer.render_accumulated(settings.accumulate)?.0
+    } else {
+        renderer.render()?
+    };
     let picture = renderer.read_display()?;
     let exr_pixels = match &args.exr {
         Some(_) => {

@@ -155,6 +155,22 @@ struct CompiledPass {
     pass: Box<dyn Pass>,
 }
 
+/// Which of its passes a frame runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameWork {
+    /// Leave out the leading passes a resting view keeps from the frame before
+    /// (`FramePlan::kept_at_rest`: G-buffer, shadows, lighting, pyramid).
+    pub keep_view_invariant: bool,
+    /// Run the passes after the history's (without, only what the next frames read
+    /// is made: `FramePlan::history_passes`).
+    pub output: bool,
+}
+
+impl FrameWork {
+    /// Every pass.
+    pub const ALL: FrameWork = FrameWork { keep_view_invariant: false, output: true };
+}
+
 /// The timestamp indices of one recorded pass.
 #[derive(Clone, Debug)]
 pub struct PassStamps {
@@ -349,19 +365,23 @@ impl Frame {
         }
     }
 
-    /// Records every pass into `ctx.cmd`, then the exports.
+    /// Records the passes `work` asks for into `ctx.cmd`, then the exports. A pass left
+    /// out emits no barrier either: its images keep their contents and their state.
     pub fn record(
         &mut self,
         ctx: &RecordCtx<'_>,
         timestamps: &mut Timestamps,
         per_pass: bool,
         mut external: Option<ExternalTarget<'_>>,
+        work: FrameWork,
     ) -> FrameStamps {
         let mut stamps = FrameStamps::default();
         timestamps.reset(ctx.cmd);
         stamps.frame_start = timestamps.write(ctx.cmd, vk::PipelineStageFlags2::TOP_OF_PIPE);
         let passes = std::mem::take(&mut self.passes);
-        for p in &passes {
+        let first = if work.keep_view_invariant { self.plan.kept_at_rest } else { 0 };
+        let end = if work.output { passes.len() } else { self.plan.history_passes };
+        for p in passes.iter().take(end).skip(first) {
             self.transition(ctx.device, ctx.cmd, &p.uses, &mut external);
             ctx.device.begin_label(ctx.cmd, &p.name);
             let start = if per_pass { timestamps.write(ctx.cmd, vk::PipelineStageFlags2::TOP_OF_PIPE) } else { None };

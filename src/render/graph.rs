@@ -270,6 +270,9 @@ pub struct FrameGraph {
     pub(crate) left_out: Vec<LeftOut>,
     /// Uses after the last pass (the swapchain image handed to present).
     pub(crate) exports: Vec<(ImageHandle, Use)>,
+    /// The leading passes whose outputs depend on the scene, the view and the settings
+    /// only (`view_invariant_so_far`).
+    pub(crate) view_invariant: usize,
 }
 
 impl FrameGraph {
@@ -352,6 +355,43 @@ impl FrameGraph {
     }
 
     /// The frame as it will run, for listings and tests.
+    /// Marks every pass added so far as depending on the scene, the view and the
+    /// settings only, not on the frame's sample pattern or on history: a frame of a
+    /// resting view (the previous frame's view-projection and settings) may keep their
+    /// outputs from the frame before instead of running them.
+    pub fn view_invariant_so_far(&mut self) {
+        self.view_invariant = self.passes.len();
+    }
+
+    /// How many leading passes a resting frame may leave out: the view-invariant ones,
+    /// unless a later pass reads an image they wrote before any later pass writes it
+    /// while some later pass does write it (a scratch image shared with a later blur):
+    /// what that reader finds in a resting frame would be the later writer's. Then none.
+    fn kept_at_rest(&self) -> usize {
+        let (kept, rest) = self.passes.split_at(self.view_invariant);
+        let safe = kept.iter().flat_map(|p| p.uses.iter()).filter(|(_, u)| u.writes()).all(|(h, _)| {
+            let uses: Vec<Use> =
+                rest.iter().flat_map(|p| p.uses.iter()).filter(|(i, _)| i == h).map(|(_, u)| *u).collect();
+            let rewritten = uses.iter().any(|u| u.writes());
+            // A use that reads (a read-modify-write too) before any write of the later passes.
+            let read_first = uses.iter().take_while(|u| !u.writes() || u.reads()).any(|u| u.reads());
+            !(rewritten && read_first)
+        });
+        if safe {
+            self.view_invariant
+        } else {
+            0
+        }
+    }
+
+    /// How many leading passes a frame whose image nobody reads needs: up to the last
+    /// that writes a persistent image (the history, kept shadow maps), which the next
+    /// frames read.
+    fn history_passes(&self) -> usize {
+        let persistent = |h: &ImageHandle| matches!(self.images[h.0].lifetime, Lifetime::Persistent);
+        self.passes.iter().rposition(|p| p.uses.iter().any(|(h, u)| u.writes() && persistent(h))).map_or(0, |i| i + 1)
+    }
+
     pub fn plan(&self) -> FramePlan {
         let names = |pass: &GraphPass, pick: fn(Use) -> bool| {
             let mut v: Vec<ImageName> = Vec::new();
@@ -373,6 +413,8 @@ impl FrameGraph {
                 })
                 .collect(),
             left_out: self.left_out.clone(),
+            kept_at_rest: self.kept_at_rest(),
+            history_passes: self.history_passes(),
             images: self
                 .images
                 .iter()
@@ -464,6 +506,12 @@ pub struct PlannedImage {
 pub struct FramePlan {
     pub passes: Vec<PlannedPass>,
     pub left_out: Vec<LeftOut>,
+    /// Leading passes a frame of a resting view keeps from the frame before (their
+    /// outputs depend on the scene, the view and the settings only).
+    pub kept_at_rest: usize,
+    /// Leading passes a frame needs whose image is not read (the frames of a headless
+    /// accumulation before its last): those up to the last writer of a persistent image.
+    pub history_passes: usize,
     pub images: Vec<PlannedImage>,
 }
 
@@ -487,6 +535,39 @@ mod tests {
     struct Nothing;
     impl Pass for Nothing {
         fn record(&self, _: &super::super::passes::RecordCtx<'_>) {}
+    }
+
+    #[test]
+    fn a_resting_frame_keeps_only_what_no_later_pass_overwrites() {
+        struct Nothing;
+        impl super::super::passes::Pass for Nothing {
+            fn record(&self, _: &super::super::passes::RecordCtx<'_>) {}
+        }
+        let info = ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT);
+        let graph = |shared_read_first: bool| {
+            let mut g = FrameGraph::new();
+            let scratch = g.scratch(ImageName("scratch"), info);
+            let kept = g.create(ImageName("kept"), info);
+            g.pass("a").write(scratch).build(|_| Ok(Box::new(Nothing)));
+            g.pass("b").read(scratch).write(kept).build(|_| Ok(Box::new(Nothing)));
+            g.view_invariant_so_far();
+            let out = g.create(ImageName("out"), info);
+            if shared_read_first {
+                // Reads what pass a wrote, then overwrites it: a resting frame would
+                // find its own write of the frame before.
+                g.pass("c").read(scratch).read(kept).write(out).build(|_| Ok(Box::new(Nothing)));
+                g.pass("d").write(scratch).build(|_| Ok(Box::new(Nothing)));
+            } else {
+                // Writes the shared scratch before reading it: safe.
+                g.pass("c").read(kept).write(scratch).build(|_| Ok(Box::new(Nothing)));
+                g.pass("d").read(scratch).write(out).build(|_| Ok(Box::new(Nothing)));
+            }
+            g
+        };
+        assert_eq!(graph(false).plan().kept_at_rest, 2);
+        assert_eq!(graph(true).plan().kept_at_rest, 0);
+        // No persistent image: a frame whose image nobody reads needs nothing.
+        assert_eq!(graph(false).plan().history_passes, 0);
     }
 
     #[test]

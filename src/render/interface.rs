@@ -58,6 +58,9 @@ pub mod spec {
     /// The lighting pass's shadow factors are half-sized: it upsamples them
     /// (glsl/lighting.glsl).
     pub const HALF_SHADOWS: u32 = 17;
+    /// The temporal pass clamps the history to this frame's neighbourhood (the view
+    /// moved; glsl/temporal.frag).
+    pub const CLAMP_HISTORY: u32 = 18;
 }
 
 /// Every specialisation constant by name, as build.rs checks them.
@@ -80,6 +83,7 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("HALF_INDIRECT", spec::HALF_INDIRECT),
     ("PYRAMID_HALF_BASE", spec::PYRAMID_HALF_BASE),
     ("HALF_SHADOWS", spec::HALF_SHADOWS),
+    ("CLAMP_HISTORY", spec::CLAMP_HISTORY),
 ];
 
 /// Set 0 of every pass: (binding, the name of its variable or block in GLSL).
@@ -181,11 +185,7 @@ pub struct FrameUniforms {
     pub wide_tan_half_fov: f32,
     /// This frame's offset of cos θ within each elevation stratum, in [0, 1).
     pub pattern_elevation: f32,
-    /// 1 where the view-projection is the previous frame's and the history holds
-    /// frames (a resting view of a static scene: every setting change restarts the
-    /// history), else 0.
-    pub view_resting: i32,
-    pub _pad_wide: f32,
+    pub _pad_wide: [f32; 2],
 }
 
 /// Per-draw push constants, mirrored by `glsl/common/draw.glsl`.
@@ -243,7 +243,6 @@ pub const FRAME_UNIFORMS_LAYOUT: &[(&str, usize)] = &[
     ("reproject", offset_of!(FrameUniforms, reproject)),
     ("wide_tan_half_fov", offset_of!(FrameUniforms, wide_tan_half_fov)),
     ("pattern_elevation", offset_of!(FrameUniforms, pattern_elevation)),
-    ("view_resting", offset_of!(FrameUniforms, view_resting)),
 ];
 
 /// Byte offset of every member of one light (`PointLight` in GLSL).

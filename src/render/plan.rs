@@ -184,6 +184,9 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                     } else {
                         g.leave_out("wide_view", "wide_view=off");
                     }
+                    // Everything so far depends on the scene, the view and the settings
+                    // alone; DO on, with accumulation, the frame's turn of the pattern.
+                    g.view_invariant_so_far();
                     let c = SsdoConfig { pyramid, shadow, occluder_mask: settings.bounce, ldir, half_resolution };
                     Some((ssdo::add(g, &gb, samples, c), samples, pyramid))
                 }
@@ -532,6 +535,10 @@ mod tests {
         let passes = names(&plan).join(" ");
         assert!(passes.contains("bounce temporal history_copy blur_do_bounce_h"), "{passes}");
         assert!(!passes.contains("upsample "), "{passes}");
+        // A resting view keeps everything before DO; the frames of a headless
+        // accumulation before its last stop after the history's copy.
+        assert_eq!(plan.passes[plan.kept_at_rest].name, "ssdo", "{passes}");
+        assert_eq!(plan.passes[plan.history_passes - 1].name, "history_copy", "{passes}");
         let history = plan.images.iter().find(|i| i.name == ImageName("history_ratio")).expect("the history");
         assert_eq!(history.info.size, ImageSize::HalfScreen);
     }

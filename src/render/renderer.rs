@@ -12,7 +12,7 @@ use ash::vk;
 use glam::Mat4;
 use gpu_allocator::MemoryLocation;
 
-use super::frame::{BuildBase, ExternalTarget, Frame, FrameStamps, FrameTimings, ImagePool};
+use super::frame::{BuildBase, ExternalTarget, Frame, FrameStamps, FrameTimings, FrameWork, ImagePool};
 use super::geometry::GpuScene;
 use super::graph::{FrameGraph, FramePlan, FrameSize};
 use super::names::ImageName;
@@ -41,11 +41,22 @@ pub struct RendererOptions {
     pub present: bool,
     /// Passes added after the frame's radiance (post-processing).
     pub extension: Option<FrameExtension>,
+    /// A frame of a resting view (the previous frame's view-projection and settings)
+    /// keeps the G-buffer, shadows, lighting and pyramid of the frame before instead of
+    /// running those passes again (`FramePlan::kept_at_rest`). The viewer does; the
+    /// bench does not, so that it times the frame of a moving view.
+    pub reuse_at_rest: bool,
 }
 
 impl Default for RendererOptions {
     fn default() -> Self {
-        RendererOptions { frames_in_flight: 1, pass_timestamps: true, present: false, extension: None }
+        RendererOptions {
+            frames_in_flight: 1,
+            pass_timestamps: true,
+            present: false,
+            extension: None,
+            reuse_at_rest: false,
+        }
     }
 }
 
@@ -94,6 +105,9 @@ pub struct Renderer {
     last_timings: Option<FrameTimings>,
     /// Frame count and last view-projection, for temporal accumulation.
     history: History,
+    /// The frame was built since the last frame ran: its images hold nothing a resting
+    /// frame could keep.
+    fresh_frame: bool,
 }
 
 /// Bindings of set 0 (mirrored in `glsl/common/frame.glsl`).
@@ -219,6 +233,7 @@ impl Renderer {
             wide_view,
             last_timings: None,
             history: History::default(),
+            fresh_frame: true,
         };
         renderer.write_frame_sets();
         Ok(renderer)
@@ -273,6 +288,7 @@ impl Renderer {
         let graph = Self::graph(&self.scene, settings, &self.options, wide_view)?;
         self.wait_all()?;
         self.frame.release(&mut self.shared.pool);
+        self.fresh_frame = true;
         match Self::compile(&self.device, &self.scene, &mut self.shared, graph, settings, width, height) {
             Ok(frame) => {
                 self.frame = frame;
@@ -431,6 +447,10 @@ impl Renderer {
 
     /// Turns the main model without rebuilding the frame (the viewer's R key).
     pub fn set_main_rotation(&mut self, degrees: f32) {
+        // What the history and a resting frame's kept images show has turned with it.
+        if self.settings.main_rotation != degrees {
+            self.restart_history();
+        }
         self.settings.main_rotation = degrees;
     }
 
@@ -442,6 +462,18 @@ impl Renderer {
         wait: &[(vk::Semaphore, vk::PipelineStageFlags2)],
         signal: &[vk::Semaphore],
         present: Option<(vk::Image, vk::Extent2D, &mut ImageState)>,
+    ) -> Result<()> {
+        self.submit(wait, signal, present, true)
+    }
+
+    /// `submit_frame`; without `output`, only the passes whose images the next frames
+    /// read (the history) run.
+    fn submit(
+        &mut self,
+        wait: &[(vk::Semaphore, vk::PipelineStageFlags2)],
+        signal: &[vk::Semaphore],
+        present: Option<(vk::Image, vk::Extent2D, &mut ImageState)>,
+        output: bool,
     ) -> Result<()> {
         // The camera may have brought part of the scene out of the frame's frustum, or all
         // of it back in: the wide view comes or goes with a
@@ -461,6 +493,7 @@ impl Renderer {
             }
         }
         let sky_lod = sky_sample_lod(self.scene.sky_base_texels, self.settings.sample_count());
+        let resting_before = self.history;
         let uniforms = FrameUniforms::new(
             &self.scene.info,
             self.scene.bounds,
@@ -471,10 +504,13 @@ impl Renderer {
             &self.scene.sky_sh,
             &self.history,
         );
+        let view_proj = Mat4::from_cols_array(&uniforms.proj) * Mat4::from_cols_array(&uniforms.view);
+        // The same view as the frame before, bit for bit, with history to rest on.
+        let view_resting = resting_before.frames > 0 && resting_before.previous_view_proj == Some(view_proj);
         self.history = History {
             frame_index: self.history.frame_index + 1,
             frames: self.history.frames + 1,
-            previous_view_proj: Some(Mat4::from_cols_array(&uniforms.proj) * Mat4::from_cols_array(&uniforms.view)),
+            previous_view_proj: Some(view_proj),
         };
         let c = &mut self.contexts[index];
         c.uniforms.write(0, std::slice::from_ref(&uniforms))?;
@@ -492,12 +528,21 @@ impl Renderer {
             camera: &self.camera,
             depth_range: scene_depth_range(&self.camera, self.scene.bounds),
             external,
+            view_resting,
         };
         let target = match (external, external_state) {
             (Some(image), Some(state)) => Some(ExternalTarget { image, state }),
             _ => None,
         };
-        let stamps = self.frame.record(&ctx, &mut c.timestamps, self.options.pass_timestamps, target);
+        // A resting view of an unchanged frame keeps what depends on the view alone.
+        let keep_view_invariant = self.options.reuse_at_rest && view_resting && !self.fresh_frame;
+        let work = FrameWork { keep_view_invariant, output };
+        let stamps = self.frame.record(&ctx, &mut c.timestamps, self.options.pass_timestamps, target, work);
+        // Only a frame that ran its view-invariant passes leaves them for the next.
+        let plan = &self.frame.plan;
+        if !keep_view_invariant && (output || plan.history_passes >= plan.kept_at_rest) {
+            self.fresh_frame = false;
+        }
         c.fence.reset()?;
         commands::submit(&self.device, c.cmd, wait, signal, c.fence.raw)?;
         c.pending = Some(stamps);
@@ -509,6 +554,29 @@ impl Renderer {
         self.submit_frame(&[], &[], None)?;
         self.finish()?;
         Ok(self.last_timings.clone().unwrap_or_default())
+    }
+
+    /// Renders `frames` frames of the resting view from a fresh history (temporal
+    /// accumulation, headless): the view-invariant passes run in the first frame only,
+    /// the passes after the history in the last only, as nobody reads the frames
+    /// between. Returns the last frame's timings and the GPU time of all of them, ms.
+    pub fn render_accumulated(&mut self, frames: u32) -> Result<(FrameTimings, f64)> {
+        self.restart_history();
+        let reuse = std::mem::replace(&mut self.options.reuse_at_rest, true);
+        let mut total_ms = 0.0;
+        let mut last = FrameTimings::default();
+        for k in 0..frames.max(1) {
+            let output = k + 1 == frames.max(1);
+            let done = self.submit(&[], &[], None, output).and_then(|_| self.finish());
+            if let Err(e) = done {
+                self.options.reuse_at_rest = reuse;
+                return Err(e);
+            }
+            last = self.last_timings.clone().unwrap_or_default();
+            total_ms += last.frame_ms;
+        }
+        self.options.reuse_at_rest = reuse;
+        Ok((last, total_ms))
     }
 
     /// Waits for all submitted frames and collects the latest timings.

@@ -178,8 +178,7 @@ impl FrameUniforms {
             // it would see nothing the frame does not: wide_view_needed); 0 when off.
             wide_tan_half_fov: tan_half_fov * settings.wide_view,
             pattern_elevation,
-            view_resting: (history.frames > 0 && history.previous_view_proj == Some(proj * view)) as i32,
-            _pad_wide: 0.0,
+            _pad_wide: [0.0; 2],
         }
     }
 }

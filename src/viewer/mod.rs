@@ -142,7 +142,8 @@ impl App {
         let size = window.inner_size();
         let swapchain = Swapchain::new(&device, &surface, size.width.max(1), size.height.max(1), None)?;
         // The present pass ends each frame with the copy to the swapchain image.
-        let options = RendererOptions { frames_in_flight: 2, present: true, ..RendererOptions::default() };
+        let options =
+            RendererOptions { frames_in_flight: 2, present: true, reuse_at_rest: true, ..RendererOptions::default() };
         let renderer = Renderer::new(
             device.clone(),
             &self.scene,

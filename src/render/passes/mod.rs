@@ -113,6 +113,9 @@ pub struct RecordCtx<'a> {
     pub depth_range: (f32, f32),
     /// The swapchain image of this frame, when there is one.
     pub external: Option<ExternalImage>,
+    /// The view-projection is the previous frame's and the history holds frames: a
+    /// resting view (every setting change restarts the history).
+    pub view_resting: bool,
 }
 
 /// A pass of the frame.

@@ -23,7 +23,9 @@ use crate::render::names::ImageName;
 /// - Writes: `do_ratio_accumulated`, `lind_accumulated`, `history_meta_next` (view
 ///   depth, history length, world normal).
 pub struct TemporalPass {
-    fullscreen: FullscreenPipeline,
+    /// With the neighbourhood clamp (the view moved) and without (a resting view).
+    moving: FullscreenPipeline,
+    resting: FullscreenPipeline,
 }
 
 /// The accumulated images (what the blur and accumulate read instead of the raw ones).
@@ -91,22 +93,29 @@ impl TemporalPass {
         indirect: bool,
         half_resolution: bool,
     ) -> Result<TemporalPass> {
-        let fullscreen = FullscreenPipeline::new(
-            ctx,
-            "temporal",
-            crate::shaders::TEMPORAL_FRAG,
-            inputs,
-            outputs,
-            0,
-            &[(spec::HAS_INDIRECT, indirect as u32), (spec::HALF_RESOLUTION, half_resolution as u32)],
-        )?;
-        Ok(TemporalPass { fullscreen })
+        let pipeline = |clamp: bool| {
+            FullscreenPipeline::new(
+                ctx,
+                "temporal",
+                crate::shaders::TEMPORAL_FRAG,
+                inputs,
+                outputs,
+                0,
+                &[
+                    (spec::HAS_INDIRECT, indirect as u32),
+                    (spec::HALF_RESOLUTION, half_resolution as u32),
+                    (spec::CLAMP_HISTORY, clamp as u32),
+                ],
+            )
+        };
+        Ok(TemporalPass { moving: pipeline(true)?, resting: pipeline(false)? })
     }
 }
 
 impl Pass for TemporalPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
-        self.fullscreen.record(ctx, None);
+        let pipeline = if ctx.view_resting { &self.resting } else { &self.moving };
+        pipeline.record(ctx, None);
     }
 }
 
