@@ -96,8 +96,8 @@ Kernel kernel_at(ivec2 px, vec3 n) {
 }
 
 // Sample i of the kernel's pattern: (lambda_i w_i, lambda_i) in the tangent frame. With
-// temporal accumulation lambda_i moves by this frame's jitter (modulo 1, kept at least
-// the pattern's smallest step, 0.05: a step of 0 would test P itself).
+// temporal accumulation lambda_i moves by this frame's jitter within the pattern's range
+// [0.05, 1) (a step of 0 would test P itself), and cos(theta) within its stratum.
 vec4 kernel_sample(sampler2DArray directions, Kernel k, int i) {
     vec4 s = texelFetch(directions, ivec3(k.tile_px, i), 0);
     if (TEMPORAL) {
@@ -114,7 +114,12 @@ vec4 kernel_sample(sampler2DArray directions, Kernel k, int i) {
         // The azimuth is kept; at the pole (no azimuth) any one will do.
         float len_xy = length(w.xy);
         vec2 azimuth = len_xy > 1e-6 ? w.xy / len_xy : vec2(1.0, 0.0);
-        float lambda = max(fract(s.w + frame.pattern_jitter), 0.05);
+        // The step moves within [0.05, 1), the pattern's range (samples.rs MIN_STEP), so
+        // that it stays uniform there (a shift modulo 1 held at 0.05 put a twentieth of
+        // the steps on 0.05).
+        const float MIN_STEP = 0.05;
+        float u_step = clamp((s.w - MIN_STEP) / (1.0 - MIN_STEP), 0.0, 1.0);
+        float lambda = MIN_STEP + (1.0 - MIN_STEP) * fract(u_step + frame.pattern_jitter);
         s = vec4(vec3(azimuth * sin_t, cos_t) * lambda, lambda);
     }
     return s;
