@@ -68,9 +68,12 @@ void main() {
     // Perspective: clip.w is the point's depth in the previous view (> 0 in front of it).
     if (frame.history_frames > 0 && clip.w > frame.camera_near) {
         vec2 uv = clip.xy / clip.w * 0.5 + 0.5;
-        ivec2 old_px = ivec2(floor(uv * frame.viewport_size));
-        // The history texel holding that pixel (at half resolution, its 2 x 2 block's).
-        ivec2 old_t = HALF_RESOLUTION ? old_px >> 1 : old_px;
+        vec2 at = uv * frame.viewport_size;
+        ivec2 old_px = ivec2(floor(at));
+        // The history texel nearest the point: at half resolution texel t stands for
+        // pixel 2t, whose centre is at 2t + 0.5 (the pixel's own 2 x 2 block would
+        // shift every lookup by half a pixel on average, a drift while the view moves).
+        ivec2 old_t = HALF_RESOLUTION ? ivec2(floor(at * 0.5 + 0.25)) : old_px;
         if (is_visible_pixel(old_px) && is_written_texel(old_t)) {
             vec4 meta = texelFetch(history_meta, old_t, 0);
             // The same surface: its depth within 2 % (and the depth change over the
