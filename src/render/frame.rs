@@ -166,11 +166,6 @@ pub struct FrameWork {
     pub output: bool,
 }
 
-impl FrameWork {
-    /// Every pass.
-    pub const ALL: FrameWork = FrameWork { keep_view_invariant: false, output: true };
-}
-
 /// The timestamp indices of one recorded pass.
 #[derive(Clone, Debug)]
 pub struct PassStamps {

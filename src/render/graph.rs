@@ -354,7 +354,6 @@ impl FrameGraph {
         self.passes.iter().any(|p| p.uses.iter().any(|(h, u)| *h == image && u.writes()))
     }
 
-    /// The frame as it will run, for listings and tests.
     /// Marks every pass added so far as depending on the scene, the view and the
     /// settings only, not on the frame's sample pattern or on history: a frame of a
     /// resting view (the previous frame's view-projection and settings) may keep their
@@ -392,6 +391,7 @@ impl FrameGraph {
         self.passes.iter().rposition(|p| p.uses.iter().any(|(h, u)| u.writes() && persistent(h))).map_or(0, |i| i + 1)
     }
 
+    /// The frame as it will run, for listings and tests.
     pub fn plan(&self) -> FramePlan {
         let names = |pass: &GraphPass, pick: fn(Use) -> bool| {
             let mut v: Vec<ImageName> = Vec::new();

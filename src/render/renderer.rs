@@ -493,7 +493,7 @@ impl Renderer {
             }
         }
         let sky_lod = sky_sample_lod(self.scene.sky_base_texels, self.settings.sample_count());
-        let resting_before = self.history;
+        let previous = self.history;
         let uniforms = FrameUniforms::new(
             &self.scene.info,
             self.scene.bounds,
@@ -506,7 +506,7 @@ impl Renderer {
         );
         let view_proj = Mat4::from_cols_array(&uniforms.proj) * Mat4::from_cols_array(&uniforms.view);
         // The same view as the frame before, bit for bit, with history to rest on.
-        let view_resting = resting_before.frames > 0 && resting_before.previous_view_proj == Some(view_proj);
+        let view_resting = previous.frames > 0 && previous.previous_view_proj == Some(view_proj);
         self.history = History {
             frame_index: self.history.frame_index + 1,
             frames: self.history.frames + 1,
