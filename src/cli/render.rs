@@ -65,10 +65,11 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     }
     // With temporal accumulation, N frames of the resting view from a fresh history
     // (Renderer::render_accumulated); the timings are the last frame's.
-    let timings = if settings.accumulate > 1 {
-        renderer.render_accumulated(settings.accumulate)?.0
+    let (timings, accumulated_ms) = if settings.accumulate > 1 {
+        let (last, total) = renderer.render_accumulated(settings.accumulate)?;
+        (last, Some(total))
     } else {
-        renderer.render()?
+        (renderer.render()?, None)
     };
     let picture = renderer.read_display()?;
     let exr_pixels = match &args.exr {
@@ -99,6 +100,12 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         device.description
     );
     print_timings(&timings);
+    if let Some(total) = accumulated_ms {
+        println!(
+            "{:20} {total:.3} ({} frames; the passes above are the last frame's)",
+            "accumulated", settings.accumulate
+        );
+    }
     Ok(())
 }
 
