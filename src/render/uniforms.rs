@@ -111,10 +111,11 @@ impl FrameUniforms {
         let (lo, hi) = bounds;
         let extent = (hi - lo).length().max(1e-6);
         let radius = settings.radius.unwrap_or_else(|| crate::scene::auto_radius(camera, bounds));
-        // With temporal accumulation the pattern turns and its steps shift every frame,
-        // along the R2 sequence (Roberts' 2D golden ratios): N frames together cover
-        // the directions N different patterns would. Without it, the report's fixed
-        // pattern.
+        // With temporal accumulation the pattern turns, its steps shift and its
+        // elevations move within their strata every frame, along the R3 sequence
+        // (Roberts' generalised golden ratios, one per dimension): N frames together
+        // cover the directions N different patterns would. Without it, the report's
+        // fixed pattern.
         let (pattern_rotation, pattern_jitter, pattern_elevation) = if settings.accumulate > 1 {
             let i = (history.frame_index % (1 << 24)) as f64;
             // Frame 0 is the report's pattern itself (no turn, no shift).

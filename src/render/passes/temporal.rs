@@ -13,13 +13,15 @@ use crate::render::names::ImageName;
 /// Blends the DO ratio (and L_ind) of this frame with the last frame's, reprojected
 /// through the previous view-projection: the history of a pixel is dropped where the
 /// previous frame showed another surface there (depth within 2 %, normal within 25°),
-/// clamped to this frame's 3×3 neighbourhood, and weighted 1/(n + 1) for n frames of
-/// history, at least 1/`accumulate`. With the pattern turning every frame
-/// (`glsl/common/gbuffer.glsl`), a resting view converges to the mean over `accumulate`
-/// patterns. See `glsl/temporal.frag`.
+/// clamped to this frame's 3×3 neighbourhood while the view moves (not at rest: one
+/// pipeline each), and weighted 1/(n + 1) for n frames of history, at least
+/// 1/`accumulate`. With the pattern turning every frame (`glsl/common/gbuffer.glsl`), a
+/// resting view converges to the mean over `accumulate` patterns. See
+/// `glsl/temporal.frag`.
 ///
-/// - Reads: `view_depth`, `normal`, `do_ratio`, `lind_raw` (with the bounce), the
-///   history (`history_ratio`, `history_lind`, `history_meta`: persistent).
+/// - Reads: `view_depth`, `normal`, `do_ratio`, `lind_raw` (with the bounce; at half
+///   resolution `do_ratio_half`, `lind_half`), the history (`history_ratio`,
+///   `history_lind`, `history_meta`: persistent, half-sized at half resolution).
 /// - Writes: `do_ratio_accumulated`, `lind_accumulated`, `history_meta_next` (view
 ///   depth, history length, world normal).
 pub struct TemporalPass {
