@@ -123,26 +123,42 @@ pub struct EvalRow {
     pub rmse: f64,
     pub psnr_db: f64,
     pub flip: f32,
+    /// Pattern seeds the row averages (`seed`, `seed` + 1, ...): the time, RMSE and
+    /// ꟻLIP above are means over them, and the ꟻLIP of the best and worst seed is kept.
+    pub seeds: u32,
+    pub flip_min: f32,
+    pub flip_max: f32,
     /// On the Pareto front of (frame_ms, ꟻLIP).
     pub pareto: bool,
 }
 
+/// How `evaluate` times and repeats each configuration.
+#[derive(Clone, Copy, Debug)]
+pub struct EvalRuns {
+    /// Timed frames per configuration (and seed).
+    pub frames: u32,
+    /// Untimed frames first.
+    pub warmup: u32,
+    /// Sample-pattern seeds per configuration (at least 1): one seed is one draw of a
+    /// random pattern, and two configurations whose error differs by less than the
+    /// spread between seeds are not told apart by one draw.
+    pub seeds: u32,
+}
+
 /// Renders every configuration of `axes` at the reference's size and measures it.
-/// `heatmaps` receives (label, error map) per configuration when given.
-#[allow(clippy::too_many_arguments)]
+/// `heatmaps` receives (label, error map) per configuration when given (the first
+/// seed's).
 pub fn evaluate(
     device: &Arc<Device>,
     scene: &Scene,
     base: &Settings,
     reference: &LinearImage,
     axes: &[SweepAxis],
-    frames: u32,
-    warmup: u32,
+    runs: EvalRuns,
     progress: &mut dyn FnMut(&str),
     heatmaps: &mut dyn FnMut(&str, &[f32]) -> Result<()>,
 ) -> Result<Vec<EvalRow>> {
     let reference_srgb = reference.to_srgb8(base.exposure);
-    let (w, h) = (reference.width, reference.height);
     let mut rows = Vec::new();
     let mut renderer: Option<Renderer> = None;
     for point in combinations(axes) {
@@ -155,14 +171,84 @@ pub fn evaluate(
             s.set(k, v).map_err(Error::Settings)?;
         }
         let label = point.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ");
+        if runs.seeds > 1 && point.iter().any(|(k, _)| k == "seed") {
+            return Err(Error::Settings("eval: seed cannot be swept together with --seeds".into()));
+        }
+        let seeds = runs.seeds.max(1);
+        let first_seed = s.seed;
+        let (mut ms_sum, mut rmse_sum, mut flip_sum) = (0.0f64, 0.0f64, 0.0f64);
+        let (mut flip_min, mut flip_max) = (f32::INFINITY, f32::NEG_INFINITY);
+        for k in 0..seeds {
+            s.seed = first_seed.wrapping_add(k as u64);
+            let (frame_ms, e, mean_flip) = evaluate_one(
+                &mut renderer,
+                device,
+                scene,
+                &s,
+                reference,
+                &reference_srgb,
+                runs,
+                &label,
+                progress,
+                &mut |map| {
+                    if k == 0 {
+                        heatmaps(&label, map)
+                    } else {
+                        Ok(())
+                    }
+                },
+            )?;
+            ms_sum += frame_ms;
+            rmse_sum += e;
+            flip_sum += mean_flip as f64;
+            flip_min = flip_min.min(mean_flip);
+            flip_max = flip_max.max(mean_flip);
+        }
+        let n = seeds as f64;
+        let e = rmse_sum / n;
+        rows.push(EvalRow {
+            point,
+            mode: s.mode.name().to_string(),
+            samples: s.sample_count(),
+            frame_ms: ms_sum / n,
+            rmse: e,
+            psnr_db: psnr(e),
+            flip: (flip_sum / n) as f32,
+            seeds,
+            flip_min,
+            flip_max,
+            pareto: false,
+        });
+    }
+    mark_pareto(&mut rows);
+    Ok(rows)
+}
+
+/// One configuration with one seed: (GPU ms, RMSE, mean ꟻLIP); `heatmap` receives its
+/// ꟻLIP map.
+#[allow(clippy::too_many_arguments)]
+fn evaluate_one(
+    renderer: &mut Option<Renderer>,
+    device: &Arc<Device>,
+    scene: &Scene,
+    s: &Settings,
+    reference: &LinearImage,
+    reference_srgb: &[u8],
+    runs: EvalRuns,
+    label: &str,
+    progress: &mut dyn FnMut(&str),
+    heatmap: &mut dyn FnMut(&[f32]) -> Result<()>,
+) -> Result<(f64, f64, f32)> {
+    let (w, h) = (reference.width, reference.height);
+    {
         let r = match renderer.as_mut() {
             Some(r) => {
-                r.set_settings(&s)?;
+                r.set_settings(s)?;
                 r
             }
-            None => renderer.insert(Renderer::new(device.clone(), scene, &s, w, h, crate::RendererOptions::default())?),
+            None => renderer.insert(Renderer::new(device.clone(), scene, s, w, h, crate::RendererOptions::default())?),
         };
-        let report = crate::bench::run(r, frames, warmup, false, &mut || progress(&label))?;
+        let report = crate::bench::run(r, runs.frames, runs.warmup, false, &mut || progress(label))?;
         // Temporal accumulation: the image of `accumulate` frames of the resting view
         // from a fresh history, and their GPU time together (the view-invariant passes
         // run once, the passes after the history in the last frame only: each frame
@@ -182,21 +268,10 @@ pub fn evaluate(
         // 0.3568 this way. The metric should measure the renderer, not the driver.
         let picture = test.to_srgb8(s.exposure);
         let e = rmse(reference, &test);
-        let (mean_flip, map) = flip(&reference_srgb, &picture, w, h);
-        heatmaps(&label, &map)?;
-        rows.push(EvalRow {
-            point,
-            mode: s.mode.name().to_string(),
-            samples: s.sample_count(),
-            frame_ms,
-            rmse: e,
-            psnr_db: psnr(e),
-            flip: mean_flip,
-            pareto: false,
-        });
+        let (mean_flip, map) = flip(reference_srgb, &picture, w, h);
+        heatmap(&map)?;
+        Ok((frame_ms, e, mean_flip))
     }
-    mark_pareto(&mut rows);
-    Ok(rows)
 }
 
 /// Marks the rows no other row beats in both time and ꟻLIP.
@@ -213,15 +288,15 @@ pub fn mark_pareto(rows: &mut [EvalRow]) {
 pub fn csv(rows: &[EvalRow]) -> String {
     let keys: Vec<String> = rows.first().map(|r| r.point.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default();
     let mut out = keys.iter().map(|k| format!("{k},")).collect::<String>();
-    out.push_str("run_mode,sample_count,frame_ms,rmse,psnr_db,flip,pareto\n");
+    out.push_str("run_mode,sample_count,frame_ms,rmse,psnr_db,flip,pareto,seeds,flip_min,flip_max\n");
     for r in rows {
         for (_, v) in &r.point {
             out.push_str(v);
             out.push(',');
         }
         out.push_str(&format!(
-            "{},{},{:.3},{:.6},{:.3},{:.5},{}\n",
-            r.mode, r.samples, r.frame_ms, r.rmse, r.psnr_db, r.flip, r.pareto
+            "{},{},{:.3},{:.6},{:.3},{:.5},{},{},{:.5},{:.5}\n",
+            r.mode, r.samples, r.frame_ms, r.rmse, r.psnr_db, r.flip, r.pareto, r.seeds, r.flip_min, r.flip_max
         ));
     }
     out
@@ -270,6 +345,9 @@ mod tests {
             rmse: 0.0,
             psnr_db: 0.0,
             flip,
+            seeds: 1,
+            flip_min: flip,
+            flip_max: flip,
             pareto: false,
         }
     }

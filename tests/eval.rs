@@ -6,7 +6,7 @@ mod common;
 
 use common::*;
 use ssdo::bench::SweepAxis;
-use ssdo::eval::{evaluate, EvalRow, LinearImage};
+use ssdo::eval::{evaluate, EvalRow, EvalRuns, LinearImage};
 use ssdo::Scene;
 
 fn run(scene: &str, reference: &str, base: &[&str], sweeps: &[&str]) -> Vec<EvalRow> {
@@ -15,7 +15,8 @@ fn run(scene: &str, reference: &str, base: &[&str], sweeps: &[&str]) -> Vec<Eval
     let reference = LinearImage::load_exr(&asset(reference)).unwrap();
     let axes: Vec<SweepAxis> = sweeps.iter().map(|s| SweepAxis::parse(s).unwrap()).collect();
     let s = settings(&scene, base);
-    let rows = evaluate(&device, &scene, &s, &reference, &axes, 1, 0, &mut |_| {}, &mut |_, _| Ok(())).unwrap();
+    let runs = EvalRuns { frames: 1, warmup: 0, seeds: 1 };
+    let rows = evaluate(&device, &scene, &s, &reference, &axes, runs, &mut |_| {}, &mut |_, _| Ok(())).unwrap();
     for r in &rows {
         println!("{:?}: RMSE {:.5} PSNR {:.2} dB FLIP {:.4}", r.point, r.rmse, r.psnr_db, r.flip);
     }
@@ -111,6 +112,7 @@ fn the_eval_command_writes_a_csv_and_a_plot() {
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_ssdo"))
         .args(["eval", "--reference", asset("tests/references/default_d2.exr").to_str().unwrap()])
         .args(["--sweep", "mode=ssdo,ssao,pbr", "--sweep", "samples=2x2,2x4", "--frames", "1", "--warmup", "0"])
+        .args(["--seeds", "2"])
         .args(["--csv", csv.to_str().unwrap(), "--plot", plot.to_str().unwrap(), "--heatmap", heat.to_str().unwrap()])
         .env("SSDO_VALIDATION", "1")
         .output()
@@ -119,8 +121,25 @@ fn the_eval_command_writes_a_csv_and_a_plot() {
     let text = std::fs::read_to_string(&csv).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 1 + 6, "{text}");
-    assert!(lines[0].contains("frame_ms,rmse,psnr_db,flip,pareto"));
-    assert!(lines.iter().skip(1).any(|l| l.ends_with(",true")), "a Pareto front: {text}");
+    assert!(lines[0].contains("frame_ms,rmse,psnr_db,flip,pareto,seeds,flip_min,flip_max"), "{text}");
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let column = |line: &str, name: &str| -> String {
+        let i = header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}"));
+        line.split(',').nth(i).unwrap().to_string()
+    };
+    let value = |line: &str, name: &str| -> f64 { column(line, name).parse().unwrap() };
+    assert!(lines.iter().skip(1).any(|l| column(l, "pareto") == "true"), "a Pareto front: {text}");
+    // Two pattern seeds per configuration: the mean lies within the two seeds' FLIP; the
+    // random pattern's modes draw two different images, PBR (no pattern) the same one.
+    for l in lines.iter().skip(1) {
+        assert_eq!(column(l, "seeds"), "2", "{l}");
+        let (lo, mean, hi) = (value(l, "flip_min"), value(l, "flip"), value(l, "flip_max"));
+        assert!(lo <= mean + 1e-5 && mean <= hi + 1e-5, "{l}");
+        match column(l, "run_mode").as_str() {
+            "pbr" => assert_eq!(lo, hi, "PBR does not depend on the seed: {l}"),
+            _ => assert!(hi > lo, "another seed, another pattern and image: {l}"),
+        }
+    }
     let img = image::open(&plot).unwrap().to_rgb8();
     assert!(img.pixels().filter(|p| p.0 != [255, 255, 255]).count() > 5000, "the plot has content");
     assert_eq!(std::fs::read_dir(&heat).unwrap().count(), 6, "a heat map per configuration");

@@ -25,6 +25,11 @@ pub struct EvalArgs {
     /// Untimed frames first.
     #[arg(long, default_value_t = 2)]
     pub warmup: u32,
+    /// Render each configuration with this many sample-pattern seeds (the seed setting
+    /// and the ones after it) and report the mean time, RMSE and FLIP, with the FLIP of
+    /// the best and worst seed: one seed is one draw of a random pattern.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub seeds: u32,
     /// Where the CSV goes.
     #[arg(long, default_value = "eval.csv")]
     pub csv: PathBuf,
@@ -49,7 +54,7 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
     }
     let device = Device::new(&DeviceOptions::headless())?;
     let points = ssdo::bench::combinations(&axes).len() as u64;
-    let bar = progress_bar(points * (args.warmup + args.frames) as u64);
+    let bar = progress_bar(points * args.seeds as u64 * (args.warmup + args.frames) as u64);
     let (w, h) = (reference.width, reference.height);
     let rows = ssdo::eval::evaluate(
         &device,
@@ -57,8 +62,7 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
         &settings,
         &reference,
         &axes,
-        args.frames,
-        args.warmup,
+        ssdo::eval::EvalRuns { frames: args.frames, warmup: args.warmup, seeds: args.seeds },
         &mut ticker(&bar),
         &mut |label, map| match &args.heatmap {
             Some(dir) => {
@@ -71,11 +75,21 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
     )?;
     bar.finish_and_clear();
     device.check_validation()?;
-    println!("{:44} {:>9} {:>9} {:>8} {:>7}  front", "configuration", "frame ms", "RMSE", "PSNR dB", "FLIP");
+    let spread = args.seeds > 1;
+    if spread {
+        println!(
+            "means over {} pattern seeds from seed={}; FLIP range: the best and worst seed",
+            args.seeds, settings.seed
+        );
+    }
+    print!("{:44} {:>9} {:>9} {:>8} {:>7}", "configuration", "frame ms", "RMSE", "PSNR dB", "FLIP");
+    println!("{}  front", if spread { format!(" {:>15}", "FLIP range") } else { String::new() });
     for r in &rows {
         let label = r.point.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ");
+        let range =
+            if spread { format!(" {:>15}", format!("{:.4}-{:.4}", r.flip_min, r.flip_max)) } else { String::new() };
         println!(
-            "{label:44} {:9.2} {:9.5} {:8.2} {:7.4}  {}",
+            "{label:44} {:9.2} {:9.5} {:8.2} {:7.4}{range}  {}",
             r.frame_ms,
             r.rmse,
             r.psnr_db,
