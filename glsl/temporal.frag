@@ -25,9 +25,13 @@ layout(set = 1, binding = 6) uniform sampler2D history_meta;
 
 // L_ind is accumulated too (the frame has the bounce).
 layout(constant_id = 4) const bool HAS_INDIRECT = false;
-// The view moved since the last frame: clamp the history (the pass has a pipeline for
-// each, chosen per frame; a branch on a uniform cost as much as the clamp on lavapipe).
-layout(constant_id = 18) const bool CLAMP_HISTORY = true;
+// The view moved since the last frame: reproject and clamp the history. False: the
+// resting view's pipeline (the same view-projection as the last frame, bit for bit,
+// with history; renderer.rs view_resting), where texel t's history is texel t's, the
+// same surface seen the same way, so it neither reprojects, tests nor clamps, and reads
+// no G-buffer. (The pass has a pipeline for each, chosen per frame: a branch on a
+// uniform cost as much as the clamp on lavapipe.)
+layout(constant_id = 18) const bool MOVING_VIEW = true;
 
 layout(location = 0) out vec4 out_ratio;
 layout(location = 1) out vec4 out_lind;
@@ -48,7 +52,25 @@ vec3 oct_decode(vec2 e) {
     return normalize(n);
 }
 
+// The resting view: texel t's history, one frame longer. A length of 0 marks the
+// background (a surface rejected in the last frame has a history of 1, that frame).
+void accumulate_at_rest(ivec2 t) {
+    vec4 ratio = texelFetch(current_ratio, t, 0);
+    vec4 lind = HAS_INDIRECT ? texelFetch(current_lind, t, 0) : vec4(0.0);
+    vec4 meta = texelFetch(history_meta, t, 0);
+    float frames = meta.y;
+    // As below: frames >= 0 and history_cap >= 1, the weight is in (0, 1].
+    float weight = max(1.0 / (frames + 1.0), 1.0 / max(frame.history_cap, 1.0));
+    out_ratio = mix(texelFetch(history_ratio, t, 0), ratio, weight);
+    out_lind = HAS_INDIRECT ? mix(texelFetch(history_lind, t, 0), lind, weight) : lind;
+    out_meta = frames > 0.0 ? vec4(meta.x, min(frames + 1.0, frame.history_cap), meta.zw) : meta;
+}
+
 void main() {
+    if (!MOVING_VIEW) {
+        accumulate_at_rest(ivec2(gl_FragCoord.xy));
+        return;
+    }
     Pixel q = current_pixel(view_depth);
     ivec2 t = q.out_px;
     vec4 ratio = texelFetch(current_ratio, t, 0);
@@ -90,7 +112,7 @@ void main() {
             }
         }
     }
-    if (CLAMP_HISTORY) {
+    {
         // Neighbourhood clamp: the history may not leave the range of this frame's 3x3
         // neighbourhood on the same surface.
         vec4 lo_ratio = ratio, hi_ratio = ratio, lo_lind = lind, hi_lind = lind;

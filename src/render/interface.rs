@@ -58,9 +58,10 @@ pub mod spec {
     /// The lighting pass's shadow factors are half-sized: it upsamples them
     /// (glsl/lighting.glsl).
     pub const HALF_SHADOWS: u32 = 17;
-    /// The temporal pass clamps the history to this frame's neighbourhood (the view
-    /// moved; glsl/temporal.frag).
-    pub const CLAMP_HISTORY: u32 = 18;
+    /// The temporal pass reprojects the history and clamps it to this frame's
+    /// neighbourhood (the view moved); off, it blends each texel's own history (a
+    /// resting view; glsl/temporal.frag).
+    pub const MOVING_VIEW: u32 = 18;
 }
 
 /// Every specialisation constant by name, as build.rs checks them.
@@ -83,7 +84,7 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("HALF_INDIRECT", spec::HALF_INDIRECT),
     ("PYRAMID_HALF_BASE", spec::PYRAMID_HALF_BASE),
     ("HALF_SHADOWS", spec::HALF_SHADOWS),
-    ("CLAMP_HISTORY", spec::CLAMP_HISTORY),
+    ("MOVING_VIEW", spec::MOVING_VIEW),
 ];
 
 /// Set 0 of every pass: (binding, the name of its variable or block in GLSL).

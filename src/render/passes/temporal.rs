@@ -13,11 +13,13 @@ use crate::render::names::ImageName;
 /// Blends the DO ratio (and L_ind) of this frame with the last frame's, reprojected
 /// through the previous view-projection: the history of a pixel is dropped where the
 /// previous frame showed another surface there (depth within 2 %, normal within 25°),
-/// clamped to this frame's 3×3 neighbourhood while the view moves (not at rest: one
-/// pipeline each), and weighted 1/(n + 1) for n frames of history, at least
+/// clamped to this frame's 3×3 neighbourhood while the view moves, and weighted
+/// 1/(n + 1) for n frames of history, at least
 /// 1/`accumulate`. With the pattern turning every frame (`glsl/common/gbuffer.glsl`), a
 /// resting view converges to the mean over `accumulate` patterns. See
-/// `glsl/temporal.frag`.
+/// `glsl/temporal.frag`. A resting view (the last frame's view-projection, with
+/// history) has a pipeline of its own: each texel's history is its own, so it blends
+/// without reprojecting, testing or clamping, and reads no G-buffer.
 ///
 /// - Reads: `view_depth`, `normal`, `do_ratio`, `lind_raw` (with the bounce; at half
 ///   resolution `do_ratio_half`, `lind_half`), the history (`history_ratio`,
@@ -25,7 +27,8 @@ use crate::render::names::ImageName;
 /// - Writes: `do_ratio_accumulated`, `lind_accumulated`, `history_meta_next` (view
 ///   depth, history length, world normal).
 pub struct TemporalPass {
-    /// With the neighbourhood clamp (the view moved) and without (a resting view).
+    /// Reprojecting and clamping (the view moved), and blending in place (a resting
+    /// view).
     moving: FullscreenPipeline,
     resting: FullscreenPipeline,
 }
@@ -95,7 +98,7 @@ impl TemporalPass {
         indirect: bool,
         half_resolution: bool,
     ) -> Result<TemporalPass> {
-        let pipeline = |clamp: bool| {
+        let pipeline = |moving: bool| {
             FullscreenPipeline::new(
                 ctx,
                 "temporal",
@@ -106,7 +109,7 @@ impl TemporalPass {
                 &[
                     (spec::HAS_INDIRECT, indirect as u32),
                     (spec::HALF_RESOLUTION, half_resolution as u32),
-                    (spec::CLAMP_HISTORY, clamp as u32),
+                    (spec::MOVING_VIEW, moving as u32),
                 ],
             )
         };
