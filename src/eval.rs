@@ -148,6 +148,7 @@ pub struct EvalRuns {
 /// Renders every configuration of `axes` at the reference's size and measures it.
 /// `heatmaps` receives (label, error map) per configuration when given (the first
 /// seed's).
+#[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     device: &Arc<Device>,
     scene: &Scene,
