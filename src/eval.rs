@@ -241,38 +241,36 @@ fn evaluate_one(
     heatmap: &mut dyn FnMut(&[f32]) -> Result<()>,
 ) -> Result<(f64, f64, f32)> {
     let (w, h) = (reference.width, reference.height);
-    {
-        let r = match renderer.as_mut() {
-            Some(r) => {
-                r.set_settings(s)?;
-                r
-            }
-            None => renderer.insert(Renderer::new(device.clone(), scene, s, w, h, crate::RendererOptions::default())?),
-        };
-        let report = crate::bench::run(r, runs.frames, runs.warmup, false, &mut || progress(label))?;
-        // Temporal accumulation: the image of `accumulate` frames of the resting view
-        // from a fresh history, and their GPU time together (the view-invariant passes
-        // run once, the passes after the history in the last frame only: each frame
-        // timed as it ran). The median frame is that of a moving view.
-        let accumulated = s.accumulate.max(1);
-        let frame_ms = if accumulated > 1 { r.render_accumulated(accumulated)?.1 } else { report.frame_ms.median };
-        let radiance = r.read_target(crate::render::outputs::target_in(
-            crate::render::outputs::find("final").expect("the frame is an output"),
-            s.mode,
-        ))?;
-        let test = LinearImage { width: w, height: h, rgb: rgb_of(&radiance)? };
-        // The sRGB picture FLIP compares is encoded here from the read-back radiance, by
-        // the same function as the reference's. The display pass's sRGB attachment is
-        // encoded by the driver, and its rounding is not the exact curve: for the dim
-        // sky-lit default scene at exposure 4, PBR's mean FLIP was 0.3802 through the
-        // attachment (0.3695 in an earlier session's run of the same images) and is
-        // 0.3568 this way. The metric should measure the renderer, not the driver.
-        let picture = test.to_srgb8(s.exposure);
-        let e = rmse(reference, &test);
-        let (mean_flip, map) = flip(reference_srgb, &picture, w, h);
-        heatmap(&map)?;
-        Ok((frame_ms, e, mean_flip))
-    }
+    let r = match renderer.as_mut() {
+        Some(r) => {
+            r.set_settings(s)?;
+            r
+        }
+        None => renderer.insert(Renderer::new(device.clone(), scene, s, w, h, crate::RendererOptions::default())?),
+    };
+    let report = crate::bench::run(r, runs.frames, runs.warmup, false, &mut || progress(label))?;
+    // Temporal accumulation: the image of `accumulate` frames of the resting view
+    // from a fresh history, and their GPU time together (the view-invariant passes
+    // run once, the passes after the history in the last frame only: each frame
+    // timed as it ran). The median frame is that of a moving view.
+    let accumulated = s.accumulate.max(1);
+    let frame_ms = if accumulated > 1 { r.render_accumulated(accumulated)?.1 } else { report.frame_ms.median };
+    let radiance = r.read_target(crate::render::outputs::target_in(
+        crate::render::outputs::find("final").expect("the frame is an output"),
+        s.mode,
+    ))?;
+    let test = LinearImage { width: w, height: h, rgb: rgb_of(&radiance)? };
+    // The sRGB picture FLIP compares is encoded here from the read-back radiance, by
+    // the same function as the reference's. The display pass's sRGB attachment is
+    // encoded by the driver, and its rounding is not the exact curve: for the dim
+    // sky-lit default scene at exposure 4, PBR's mean FLIP was 0.3802 through the
+    // attachment (0.3695 in an earlier session's run of the same images) and is
+    // 0.3568 this way. The metric should measure the renderer, not the driver.
+    let picture = test.to_srgb8(s.exposure);
+    let e = rmse(reference, &test);
+    let (mean_flip, map) = flip(reference_srgb, &picture, w, h);
+    heatmap(&map)?;
+    Ok((frame_ms, e, mean_flip))
 }
 
 /// Marks the rows no other row beats in both time and ꟻLIP.
