@@ -112,29 +112,27 @@ void main() {
             }
         }
     }
-    {
-        // Neighbourhood clamp: the history may not leave the range of this frame's 3x3
-        // neighbourhood on the same surface.
-        vec4 lo_ratio = ratio, hi_ratio = ratio, lo_lind = lind, hi_lind = lind;
-        for (int dy = -1; dy <= 1; ++dy) {
-            for (int dx = -1; dx <= 1; ++dx) {
-                ivec2 o = t + ivec2(dx, dy);
-                if ((dx == 0 && dy == 0) || !is_written_texel(o)) continue;
-                float d = texelFetch(view_depth, geometry_pixel(o), 0).r;
-                if (abs(d - q.depth) > 0.05 * q.depth) continue;
-                vec4 r = texelFetch(current_ratio, o, 0);
-                lo_ratio = min(lo_ratio, r);
-                hi_ratio = max(hi_ratio, r);
-                if (HAS_INDIRECT) {
-                    vec4 l = texelFetch(current_lind, o, 0);
-                    lo_lind = min(lo_lind, l);
-                    hi_lind = max(hi_lind, l);
-                }
+    // Neighbourhood clamp (the view moved; a resting view returned above): the history
+    // may not leave the range of this frame's 3x3 neighbourhood on the same surface.
+    vec4 lo_ratio = ratio, hi_ratio = ratio, lo_lind = lind, hi_lind = lind;
+    for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+            ivec2 o = t + ivec2(dx, dy);
+            if ((dx == 0 && dy == 0) || !is_written_texel(o)) continue;
+            float d = texelFetch(view_depth, geometry_pixel(o), 0).r;
+            if (abs(d - q.depth) > 0.05 * q.depth) continue;
+            vec4 r = texelFetch(current_ratio, o, 0);
+            lo_ratio = min(lo_ratio, r);
+            hi_ratio = max(hi_ratio, r);
+            if (HAS_INDIRECT) {
+                vec4 l = texelFetch(current_lind, o, 0);
+                lo_lind = min(lo_lind, l);
+                hi_lind = max(hi_lind, l);
             }
         }
-        old_ratio = clamp(old_ratio, lo_ratio, hi_ratio);
-        old_lind = clamp(old_lind, lo_lind, hi_lind);
     }
+    old_ratio = clamp(old_ratio, lo_ratio, hi_ratio);
+    old_lind = clamp(old_lind, lo_lind, hi_lind);
     // frames >= 0 and history_cap >= 1: the weight is in (0, 1].
     float weight = max(1.0 / (frames + 1.0), 1.0 / max(frame.history_cap, 1.0));
     out_ratio = mix(old_ratio, ratio, weight);
