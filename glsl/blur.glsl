@@ -11,6 +11,16 @@
 // L_ind together), so the depth and normal taps are fetched once for both. At half
 // resolution (HALF_RESOLUTION, gbuffer.glsl) the taps step over half-sized texels and
 // their weights come from the pixels the texels stand for.
+// GUIDED (the wrappers blur_guided.frag, blur2_guided.frag: the DO blur under temporal
+// accumulation) adds SVGF's luminance weight (Schied et al., HPG 2017):
+// exp(-|l - l0| / (sigma_l sd + floor)) on the first source's luminance, sd the standard
+// deviation of the centre's accumulated mean (temporal.frag's moments). Noise moves l by
+// about sd and is blurred as before; a difference of many sd is signal (a contact
+// shadow's edge on one plane), which the blur would bias; as the history grows sd falls
+// and the blur fades to what the frames resolve.
+#ifndef GUIDED
+#define GUIDED 0
+#endif
 #include "frame.glsl"
 #include "gbuffer.glsl"
 
@@ -20,10 +30,13 @@ layout(set = 1, binding = 1) uniform sampler2D normals; // xyz: normal, |w|: lin
 layout(set = 1, binding = 2) uniform sampler2D source2;
 layout(location = 1) out vec4 out_value2;
 #endif
+#if GUIDED
+layout(set = 1, binding = SOURCES + 1) uniform sampler2D moments; // y: variance of the mean (< 0: unknown)
+#endif
 
 layout(push_constant) uniform BlurPush {
     ivec4 step_radius;  // xy: pixel step (1,0) or (0,1); z: radius R
-    vec4 weights;       // x: relative depth sigma; y: normal exponent p
+    vec4 weights;       // x: relative depth sigma; y: normal exponent p; z: luminance sigma_l (GUIDED)
 } blur;
 
 layout(location = 0) out vec4 out_value;
@@ -32,6 +45,14 @@ layout(location = 0) out vec4 out_value;
 float normal_weight(float c, float p) {
     return p > 0.0 ? pow(max(c, 0.0), p) : 1.0;
 }
+
+float luma(vec4 v) {
+    return dot(v.rgb, vec3(0.2126, 0.7152, 0.0722));
+}
+
+// The luminance tolerance's floor: half precision's step at 1 (2^-11) and below is
+// rounding, not signal; it also keeps the division finite where the variance is 0.
+const float LUMA_FLOOR = 1e-3;
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
@@ -60,6 +81,14 @@ void main() {
     vec4 sum2 = centre2;
 #endif
     float total = 1.0;
+#if GUIDED
+    // 1 / tolerance, or 0 (luminance ignored) where sigma_l is 0 or the variance is not
+    // known yet (too short a history, the background).
+    float variance = texelFetch(moments, px, 0).y;
+    float l0 = luma(centre);
+    float inv_luma_tolerance =
+        blur.weights.z > 0.0 && variance >= 0.0 ? 1.0 / (blur.weights.z * sqrt(variance) + LUMA_FLOOR) : 0.0;
+#endif
     for (int k = -radius; k <= radius; ++k) {
         if (k == 0) continue;
         ivec2 q = px + step * k;
@@ -71,10 +100,14 @@ void main() {
         vec3 n = g.xyz;
         ivec2 gq = geometry_pixel(q);
         float plane_distance = abs(dot(n0, view_position(pixel_uv(gq), d) - p0));
+        vec4 value = texelFetch(source, q, 0);
         float w = (abs(k) == radius ? 0.5 : 1.0)
             * exp(-plane_distance * inv_sigma)
             * normal_weight(dot(n0, n), blur.weights.y);
-        sum += texelFetch(source, q, 0) * w;
+#if GUIDED
+        w *= exp(-abs(luma(value) - l0) * inv_luma_tolerance);
+#endif
+        sum += value * w;
 #if SOURCES == 2
         sum2 += texelFetch(source2, q, 0) * w;
 #endif

@@ -22,6 +22,7 @@ layout(set = 1, binding = 3) uniform sampler2D current_lind;
 layout(set = 1, binding = 4) uniform sampler2D history_ratio;
 layout(set = 1, binding = 5) uniform sampler2D history_lind;
 layout(set = 1, binding = 6) uniform sampler2D history_meta;
+layout(set = 1, binding = 7) uniform sampler2D history_moments;
 
 // L_ind is accumulated too (the frame has the bounce).
 layout(constant_id = 4) const bool HAS_INDIRECT = false;
@@ -36,6 +37,33 @@ layout(constant_id = 18) const bool MOVING_VIEW = true;
 layout(location = 0) out vec4 out_ratio;
 layout(location = 1) out vec4 out_lind;
 layout(location = 2) out vec4 out_meta; // view depth, history frames, world normal (octahedral)
+// x: the running mean of the ratio's luminance squared (its second moment); y: the
+// variance of the accumulated mean's luminance, or -1 where fewer than MIN_MOMENT_FRAMES
+// frames make it (the blur, blur.glsl, then ignores luminance). SVGF's temporal
+// variance (Schied et al., HPG 2017), of the mean rather than of one frame: the blur
+// tells noise from signal by it, and blurs less as the history converges.
+layout(location = 3) out vec4 out_moments;
+
+// Fewer frames give too rough a variance to judge a neighbour by (SVGF's cut-off).
+const float MIN_MOMENT_FRAMES = 4.0;
+
+float luma(vec4 ratio) {
+    return dot(ratio.rgb, vec3(0.2126, 0.7152, 0.0722));
+}
+
+// The moments for a history of `frames` frames blended with `weight` into `mean`:
+// the second moment's running mean and the variance of the mean, the one-frame
+// variance E[l^2] - E[l]^2 over the frames blended (at least 0: the two terms round
+// apart) divided by them. Past the cap the blend is exponential and its variance is
+// lower than this (by w / (2 - w) against 1/n): the blur then keeps a little more.
+vec4 moments(float second_moment, float frames, float weight, vec4 ratio, vec4 mean) {
+    float l = luma(ratio);
+    float m2 = mix(second_moment, l * l, weight);
+    float n = min(frames + 1.0, max(frame.history_cap, 1.0));
+    float m1 = luma(mean);
+    float variance = n >= MIN_MOMENT_FRAMES ? max(m2 - m1 * m1, 0.0) / n : -1.0;
+    return vec4(m2, variance, 0.0, 0.0);
+}
 
 // Octahedral map of a unit vector to [-1, 1]^2 and back (Meyer et al. 2010).
 vec2 oct_encode(vec3 n) {
@@ -64,6 +92,7 @@ void accumulate_at_rest(ivec2 t) {
     out_ratio = mix(texelFetch(history_ratio, t, 0), ratio, weight);
     out_lind = HAS_INDIRECT ? mix(texelFetch(history_lind, t, 0), lind, weight) : lind;
     out_meta = frames > 0.0 ? vec4(meta.x, min(frames + 1.0, frame.history_cap), meta.zw) : meta;
+    out_moments = moments(texelFetch(history_moments, t, 0).x, frames, weight, ratio, out_ratio);
 }
 
 void main() {
@@ -79,6 +108,7 @@ void main() {
         out_ratio = ratio;
         out_lind = lind;
         out_meta = vec4(frame.camera_far, 0.0, 0.0, 0.0);
+        out_moments = vec4(0.0, -1.0, 0.0, 0.0);
         return;
     }
     vec3 n_world = normalize(mat3(frame.inv_view) * texelFetch(normals, q.px, 0).xyz);
@@ -87,6 +117,7 @@ void main() {
     float frames = 0.0;
     vec4 old_ratio = ratio;
     vec4 old_lind = lind;
+    float old_m2 = luma(ratio) * luma(ratio);
     // Perspective: clip.w is the point's depth in the previous view (> 0 in front of it).
     if (frame.history_frames > 0 && clip.w > frame.camera_near) {
         vec2 uv = clip.xy / clip.w * 0.5 + 0.5;
@@ -109,6 +140,7 @@ void main() {
                 frames = meta.y;
                 old_ratio = texelFetch(history_ratio, old_t, 0);
                 old_lind = texelFetch(history_lind, old_t, 0);
+                old_m2 = texelFetch(history_moments, old_t, 0).x;
             }
         }
     }
@@ -138,4 +170,7 @@ void main() {
     out_ratio = mix(old_ratio, ratio, weight);
     out_lind = mix(old_lind, lind, weight);
     out_meta = vec4(q.depth, min(frames + 1.0, frame.history_cap), oct_encode(n_world));
+    // The second moment is not clamped with the mean: where the clamp moved the mean, the
+    // variance is off (either way; at least 0) until the clamp stops acting there.
+    out_moments = moments(old_m2, frames, weight, ratio, out_ratio);
 }

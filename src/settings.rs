@@ -160,6 +160,10 @@ pub struct Settings {
     pub blur_depth_sigma: f32,
     /// Exponent of the blur's normal weight max(0, n·n')^p.
     pub blur_normal_power: f32,
+    /// Under accumulation: the DO blur's tolerance of a tap's difference in the
+    /// accumulated ratio's luminance, in standard deviations of the centre's
+    /// accumulated mean (SVGF's σ_l; 0: luminance is ignored).
+    pub blur_variance_sigma: f32,
     /// SSAO: how far occluders move along the view direction (fraction of the radius).
     pub ssao_offset: f32,
     /// A_s of equation 3 when `bounce_patch` is `fixed`: the area a sender pixel stands
@@ -215,6 +219,7 @@ impl Default for Settings {
             exposure: 1.0,
             blur_radius: 4,
             blur_depth_sigma: 0.05,
+            blur_variance_sigma: 4.0,
             blur_normal_power: 8.0,
             ssao_offset: 0.1,
             bounce_area: 0.25,
@@ -256,6 +261,7 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("blur_radius", "blur half-width in pixels (0..=16)"),
     ("blur_depth_sigma", "the blur's tolerance of a tap's distance from the centre's tangent plane, relative to its depth (> 0)"),
     ("blur_normal_power", "exponent of the blur's normal weight (>= 0)"),
+    ("blur_variance_sigma", "with accumulate > 1: the DO blur's tolerance of a tap's luminance difference, in standard deviations of the centre's accumulated mean (>= 0; 0 ignores luminance)"),
     ("ssao_offset", "SSAO view-direction offset, fraction of the radius (>= 0)"),
     ("bounce_area", "A_s of equation 3 with bounce_patch=fixed, scene units squared (>= 0)"),
     ("bounce_patch", "solid_angle | disc | fixed: what an occluded sample's sender stands for in equation 3"),
@@ -288,6 +294,7 @@ pub const RECORD_TIME: &[&str] = &[
     "blur_radius",
     "blur_depth_sigma",
     "blur_normal_power",
+    "blur_variance_sigma",
     "ssao_offset",
     "bounce_area",
     "bounce_patch",
@@ -417,6 +424,7 @@ impl Settings {
             "blur_radius" => self.blur_radius = parse_u32(key, value, 0, 16)?,
             "blur_depth_sigma" => self.blur_depth_sigma = parse_f32(key, value, 1e-6, 1e6)?,
             "blur_normal_power" => self.blur_normal_power = parse_f32(key, value, 0.0, 1024.0)?,
+            "blur_variance_sigma" => self.blur_variance_sigma = parse_f32(key, value, 0.0, 1e6)?,
             "ssao_offset" => self.ssao_offset = parse_f32(key, value, 0.0, 10.0)?,
             "bounce_area" => self.bounce_area = parse_f32(key, value, 0.0, 1e6)?,
             "bounce_patch" => {
@@ -508,6 +516,7 @@ impl Settings {
             "blur_radius" => self.blur_radius.to_string(),
             "blur_depth_sigma" => self.blur_depth_sigma.to_string(),
             "blur_normal_power" => self.blur_normal_power.to_string(),
+            "blur_variance_sigma" => self.blur_variance_sigma.to_string(),
             "ssao_offset" => self.ssao_offset.to_string(),
             "bounce_area" => self.bounce_area.to_string(),
             "bounce_patch" => match self.bounce_patch {

@@ -188,3 +188,65 @@ fn a_resting_view_keeps_what_depends_on_the_view_alone() {
     drop(every);
     assert_clean(&device);
 }
+
+/// The DO blur under accumulation is guided by the variance of each pixel's accumulated
+/// mean (SVGF's luminance weight, `blur_variance_sigma`): the variance is unknown (-1)
+/// for histories of fewer than four frames, finite and at least 0 once known, and falls
+/// as the history grows (16 frames against 4: measured 0.40, the test allows 1/2; 1/4
+/// for a 1/n fall of a known variance, but four frames' sample variance runs low); and so
+/// the guided blur takes less from the accumulated image than the plain one, which
+/// blurs 16 frames as much as one (the blurred frame's mean luminance difference from
+/// the unblurred accumulated frame, guided against plain: measured 0.88, the test
+/// allows 0.95; at sigma_l = 4 only differences of several standard deviations are
+/// kept, mostly at contact shadows' edges).
+#[test]
+fn the_blur_fades_as_the_history_converges() {
+    use ssdo::render::passes::temporal::HISTORY_MOMENTS;
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let (w, h) = (240, 135);
+    let accumulated = |extra: &str, moments_at: &[u32]| {
+        let mut r = rendered(&device, &scene, &settings(&scene, &["samples=2x2", "accumulate=16", extra]), w, h);
+        r.restart_history();
+        let mut moments = Vec::new();
+        for k in 1..=16 {
+            r.render().unwrap();
+            if moments_at.contains(&k) {
+                moments.push(r.read_target(HISTORY_MOMENTS).unwrap());
+            }
+        }
+        let frame = r.read_target(ImageName::FINAL).unwrap();
+        assert!(frame.all_finite());
+        (frame, moments)
+    };
+    let (guided, moments) = accumulated("blur_variance_sigma=4", &[2, 4, 16]);
+    let variance = |m: &TargetPixels| -> Vec<f32> { m.data.chunks_exact(m.channels as usize).map(|t| t[1]).collect() };
+    let (v2, v4, v16) = (variance(&moments[0]), variance(&moments[1]), variance(&moments[2]));
+    assert!(v2.iter().all(|v| *v == -1.0), "two frames are too few for a variance");
+    for v in [&v4, &v16] {
+        assert!(v.iter().all(|v| v.is_finite() && (*v == -1.0 || *v >= 0.0)), "a variance is -1 or finite and >= 0");
+    }
+    // Once four frames are in, only the background (the room's outside, left and right:
+    // about half of this 16:9 view) has none.
+    let known: Vec<usize> = (0..v4.len()).filter(|&i| v4[i] >= 0.0).collect();
+    assert!(known.iter().all(|&i| v16[i] >= 0.0), "a known variance stays known at rest");
+    assert_eq!(v16.iter().filter(|v| **v >= 0.0).count(), known.len(), "the same texels are known at 4 and 16 frames");
+    assert!(known.len() > v4.len() / 4, "the room's surfaces have a variance: {} of {}", known.len(), v4.len());
+    let mean = |v: &[f32]| known.iter().map(|&i| v[i] as f64).sum::<f64>() / known.len() as f64;
+    let (mean4, mean16) = (mean(&v4), mean(&v16));
+    assert!(mean4 > 0.0, "2x2 directions over four frames vary");
+    let (plain, _) = accumulated("blur_variance_sigma=0", &[]);
+    let (unblurred, _) = accumulated("blur=off", &[]);
+    let taken_guided = mean_abs_difference(&guided, &unblurred, None);
+    let taken_plain = mean_abs_difference(&plain, &unblurred, None);
+    println!(
+        "variance of the mean: 4 frames {mean4:.3e}, 16 frames {mean16:.3e}; what the blur takes: guided \
+         {taken_guided:.5}, plain {taken_plain:.5}"
+    );
+    assert!(mean16 < 0.5 * mean4, "the variance of the mean should fall with the history: {mean4} -> {mean16}");
+    assert!(
+        taken_guided < 0.95 * taken_plain,
+        "the guided blur should take less from a 16-frame history: {taken_guided} against {taken_plain}"
+    );
+    assert_clean(&device);
+}

@@ -94,7 +94,7 @@ fn blurred(
     let upsample_pass = format!("upsample_{name}");
     let blurred = if blur {
         let dest = if half { blurred_half_name } else { blurred_name };
-        blur::add(g, &blur_pass, &[raw], &[dest], gb.normal)[0]
+        blur::add(g, &blur_pass, &[raw], &[dest], gb.normal, None)[0]
     } else {
         g.leave_out(&blur_pass, "blur=off");
         raw
@@ -244,16 +244,16 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 }
             };
             // Temporal accumulation of what DO (and a raw-sender bounce) wrote this frame.
-            let (do_ratio, raw_lind) = match do_images {
+            let (do_ratio, raw_lind, guide) = match do_images {
                 Some((d, _, _)) if temporal_on => {
                     let acc = temporal::add(g, &gb, d.do_ratio, raw_lind, upsample_late);
-                    (Some(acc.ratio), acc.lind)
+                    (Some(acc.ratio), acc.lind, Some(acc.moments))
                 }
                 _ => {
                     let reason = if temporal_on { "no DO pass" } else { "accumulate=1" };
                     g.leave_out("temporal", reason);
                     g.leave_out("history_copy", reason);
-                    (do_images.map(|(d, _, _)| d.do_ratio), raw_lind)
+                    (do_images.map(|(d, _, _)| d.do_ratio), raw_lind, None)
                 }
             };
             // The blurs' outputs: full-sized, or half-sized and upsampled after.
@@ -267,10 +267,10 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             if let Some(r) = do_ratio {
                 if blur && !settings.bounce {
                     // Half-sized, the accumulate pass upsamples it.
-                    ratio = Some(blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal)[0]);
+                    ratio = Some(blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal, guide)[0]);
                 } else if blur && !raw_sender {
                     // The blurred-sender bounce reads this blur: it runs before the bounce.
-                    ratio = Some(blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal)[0]);
+                    ratio = Some(blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal, guide)[0]);
                 } else if !blur {
                     g.leave_out("blur_do", "blur=off");
                 }
@@ -302,12 +302,13 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                             &[do_ratio.expect("the bounce runs with DO"), lind],
                             &[ratio_blurred, lind_blurred],
                             gb.normal,
+                            guide,
                         );
                         // Half-sized, the accumulate pass upsamples them.
                         ratio = Some(both[0]);
                         Some(both[1])
                     } else if blur {
-                        Some(blur::add(g, "blur_bounce", &[lind], &[ImageName::LIND_BLURRED], gb.normal)[0])
+                        Some(blur::add(g, "blur_bounce", &[lind], &[ImageName::LIND_BLURRED], gb.normal, None)[0])
                     } else {
                         g.leave_out("blur_bounce", "blur=off");
                         Some(lind)

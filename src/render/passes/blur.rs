@@ -21,12 +21,18 @@ pub enum Direction {
 /// interleaved M×M sample pattern. The DO, SSAO, bounce and shadow blurs are all this
 /// pass, built with another input and output. See `glsl/blur.frag`.
 ///
-/// - Reads: one or two sources, `normal` (its w holds the depth).
+/// Under temporal accumulation the DO blur is guided (`guide`: the temporal pass's
+/// moments): SVGF's luminance weight on the first source, whose tolerance is
+/// `blur_variance_sigma` standard deviations of the centre's accumulated mean, so the
+/// blur fades as the history converges.
+///
+/// - Reads: one or two sources, `normal` (its w holds the depth), the guide (if any).
 /// - Writes: one destination per source.
 pub struct BlurPass {
     fullscreen: FullscreenPipeline,
     direction: Direction,
     half_resolution: bool,
+    guided: bool,
 }
 
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -44,13 +50,15 @@ const SCRATCH_HALF: [ImageName; 2] = [ImageName::BLUR_SCRATCH_HALF, ImageName::B
 
 /// Adds both directions of a blur named `name` (passes `name_h`, `name_v`) of one or
 /// two `sources` (sharing the weights) into new images named `dests`, each like its
-/// source; returns them.
+/// source; returns them. `guide`: the moments of the first source's accumulation, at
+/// its size (`temporal::Accumulated::moments`), for the guided blur.
 pub fn add(
     graph: &mut FrameGraph,
     name: &str,
     sources: &[ImageHandle],
     dests: &[ImageName],
     normal: ImageHandle,
+    guide: Option<ImageHandle>,
 ) -> Vec<ImageHandle> {
     assert!(matches!(sources.len(), 1 | 2) && sources.len() == dests.len(), "a blur takes one or two buffers");
     // Half-sized sources (half_resolution) blur over half-sized texels.
@@ -67,23 +75,23 @@ pub fn add(
         [("h", sources, &scratch, Direction::Horizontal), ("v", &scratch[..], &outputs, Direction::Vertical)]
     {
         // Inputs in binding order: the first source, normals (with depth in w), the
-        // second source.
+        // second source, the guide.
         let mut inputs = vec![from[0], normal];
         inputs.extend_from_slice(&from[1..]);
+        inputs.extend(guide);
         let to = to.clone();
         let pass_name = format!("{name}_{suffix}");
-        graph
-            .pass(pass_name.clone())
-            .reads(&inputs)
-            .writes(&to)
-            .build(move |ctx| Ok(Box::new(BlurPass::new(ctx, &pass_name, &inputs, &to, direction, half)?)));
+        let guided = guide.is_some();
+        graph.pass(pass_name.clone()).reads(&inputs).writes(&to).build(move |ctx| {
+            Ok(Box::new(BlurPass::new(ctx, &pass_name, &inputs, &to, direction, half, guided)?))
+        });
     }
     outputs
 }
 
 impl BlurPass {
-    /// `inputs`: the first source, normals, the second source (if any); one output per
-    /// source.
+    /// `inputs`: the first source, normals, the second source (if any), the guide (if
+    /// `guided`); one output per source.
     pub fn new(
         ctx: &BuildCtx<'_>,
         name: &str,
@@ -91,13 +99,18 @@ impl BlurPass {
         outputs: &[ImageHandle],
         direction: Direction,
         half_resolution: bool,
+        guided: bool,
     ) -> Result<BlurPass> {
-        let sources = outputs.len();
-        let spirv = if sources == 2 { crate::shaders::BLUR2_FRAG } else { crate::shaders::BLUR_FRAG };
+        let spirv = match (outputs.len(), guided) {
+            (2, false) => crate::shaders::BLUR2_FRAG,
+            (2, true) => crate::shaders::BLUR2_GUIDED_FRAG,
+            (_, false) => crate::shaders::BLUR_FRAG,
+            (_, true) => crate::shaders::BLUR_GUIDED_FRAG,
+        };
         let push = std::mem::size_of::<BlurPush>() as u32;
         let constants = [(spec::HALF_RESOLUTION, half_resolution as u32)];
         let fullscreen = FullscreenPipeline::new(ctx, name, spirv, inputs, outputs, push, &constants)?;
-        Ok(BlurPass { fullscreen, direction, half_resolution })
+        Ok(BlurPass { fullscreen, direction, half_resolution, guided })
     }
 }
 
@@ -115,7 +128,12 @@ impl Pass for BlurPass {
                 Direction::Horizontal => [1, 0, radius, 0],
                 Direction::Vertical => [0, 1, radius, 0],
             },
-            weights: [s.blur_depth_sigma, s.blur_normal_power, 0.0, 0.0],
+            weights: [
+                s.blur_depth_sigma,
+                s.blur_normal_power,
+                if self.guided { s.blur_variance_sigma } else { 0.0 },
+                0.0,
+            ],
         };
         self.fullscreen.record(ctx, Some(push_bytes(&push)));
     }

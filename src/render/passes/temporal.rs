@@ -23,9 +23,11 @@ use crate::render::names::ImageName;
 ///
 /// - Reads: `view_depth`, `normal`, `do_ratio`, `lind_raw` (with the bounce; at half
 ///   resolution `do_ratio_half`, `lind_half`), the history (`history_ratio`,
-///   `history_lind`, `history_meta`: persistent, half-sized at half resolution).
+///   `history_lind`, `history_meta`, `history_moments`: persistent, half-sized at half
+///   resolution).
 /// - Writes: `do_ratio_accumulated`, `lind_accumulated`, `history_meta_next` (view
-///   depth, history length, world normal).
+///   depth, history length, world normal), `do_ratio_moments` (the ratio's second
+///   moment, and the variance of its accumulated mean that guides the blur).
 pub struct TemporalPass {
     /// Reprojecting and clamping (the view moved), and blending in place (a resting
     /// view).
@@ -38,6 +40,9 @@ pub struct TemporalPass {
 pub struct Accumulated {
     pub ratio: ImageHandle,
     pub lind: Option<ImageHandle>,
+    /// The variance of the accumulated ratio's luminance in y (`glsl/temporal.frag`):
+    /// the blur's guide.
+    pub moments: ImageHandle,
 }
 
 const HISTORY_RATIO: ImageName = ImageName("history_ratio");
@@ -47,6 +52,9 @@ pub const HISTORY_META: ImageName = ImageName("history_meta");
 const RATIO_ACCUMULATED: ImageName = ImageName("do_ratio_accumulated");
 const LIND_ACCUMULATED: ImageName = ImageName("lind_accumulated");
 const META_NEXT: ImageName = ImageName("history_meta_next");
+/// The second moment of the ratio's luminance and the variance of its accumulated mean.
+pub const HISTORY_MOMENTS: ImageName = ImageName("history_moments");
+const MOMENTS: ImageName = ImageName("do_ratio_moments");
 
 /// Adds the temporal pass and the history copy; returns the accumulated images. With
 /// `half_resolution` the pass runs on the half-sized texels of DO and the bounce, and
@@ -63,21 +71,39 @@ pub fn add(
     let radiance = || size(vk::Format::R16G16B16A16_SFLOAT);
     // fp32: a view depth may exceed half precision's 65504.
     let meta = || size(vk::Format::R32G32B32A32_SFLOAT);
+    // fp32: the variance is the difference of two near-equal moments.
+    let moments = || size(vk::Format::R32G32_SFLOAT);
     let history_ratio = graph.persistent(HISTORY_RATIO, radiance());
     let history_lind = graph.persistent(HISTORY_LIND, radiance());
     let history_meta = graph.persistent(HISTORY_META, meta());
+    let history_moments = graph.persistent(HISTORY_MOMENTS, moments());
     let ratio_out = graph.create(RATIO_ACCUMULATED, radiance());
     let lind_out = graph.create(LIND_ACCUMULATED, radiance());
     let meta_out = graph.create(META_NEXT, meta());
-    let inputs = [g.view_depth, g.normal, ratio, lind.unwrap_or(ratio), history_ratio, history_lind, history_meta];
-    let outputs = [ratio_out, lind_out, meta_out];
+    let moments_out = graph.create(MOMENTS, moments());
+    let inputs = [
+        g.view_depth,
+        g.normal,
+        ratio,
+        lind.unwrap_or(ratio),
+        history_ratio,
+        history_lind,
+        history_meta,
+        history_moments,
+    ];
+    let outputs = [ratio_out, lind_out, meta_out, moments_out];
     let indirect = lind.is_some();
     graph
         .pass("temporal")
         .reads(&inputs)
         .writes(&outputs)
         .build(move |ctx| Ok(Box::new(TemporalPass::new(ctx, &inputs, &outputs, indirect, half_resolution)?)));
-    let pairs = [(ratio_out, history_ratio), (lind_out, history_lind), (meta_out, history_meta)];
+    let pairs = [
+        (ratio_out, history_ratio),
+        (lind_out, history_lind),
+        (meta_out, history_meta),
+        (moments_out, history_moments),
+    ];
     let mut copy = graph.pass("history_copy");
     for (from, to) in pairs {
         copy = copy.uses(from, Use::TransferSrc).uses(to, Use::TransferDst);
@@ -87,14 +113,14 @@ pub fn add(
         let area = if half_resolution { ctx.images.half_visible_rect() } else { ctx.images.visible_rect() };
         Ok(Box::new(HistoryCopyPass { pairs: pairs.map(|(a, b)| (raw(a), raw(b))), area }))
     });
-    Accumulated { ratio: ratio_out, lind: indirect.then_some(lind_out) }
+    Accumulated { ratio: ratio_out, lind: indirect.then_some(lind_out), moments: moments_out }
 }
 
 impl TemporalPass {
     pub fn new(
         ctx: &BuildCtx<'_>,
-        inputs: &[ImageHandle; 7],
-        outputs: &[ImageHandle; 3],
+        inputs: &[ImageHandle; 8],
+        outputs: &[ImageHandle; 4],
         indirect: bool,
         half_resolution: bool,
     ) -> Result<TemporalPass> {
@@ -128,7 +154,7 @@ impl Pass for TemporalPass {
 /// visible part, or the half-sized texels standing for it (the history is read there
 /// only).
 pub struct HistoryCopyPass {
-    pairs: [(vk::Image, vk::Image); 3],
+    pairs: [(vk::Image, vk::Image); 4],
     area: vk::Rect2D,
 }
 
