@@ -39,7 +39,7 @@ layout(location = 1) out vec4 out_lind;
 layout(location = 2) out vec4 out_meta; // view depth, history frames, world normal (octahedral)
 // x: the running mean of the ratio's luminance squared (its second moment); y: the
 // variance of the accumulated mean's luminance, or -1 where fewer than MIN_MOMENT_FRAMES
-// frames make it (the blur, blur.glsl, then ignores luminance). SVGF's temporal
+// frames make it and while the view moves (the blur, blur.glsl, then ignores luminance). SVGF's temporal
 // variance (Schied et al., HPG 2017), of the mean rather than of one frame: the blur
 // tells noise from signal by it, and blurs less as the history converges.
 layout(location = 3) out vec4 out_moments;
@@ -163,14 +163,20 @@ void main() {
             }
         }
     }
+    // The clamp moves the history's mean; its spread is kept (the second moment moves
+    // with the mean, E[l^2] - E[l]^2 unchanged), so that the variance the view comes to
+    // rest with is the frames' and not the clamp's.
+    float old_spread = max(old_m2 - luma(old_ratio) * luma(old_ratio), 0.0);
     old_ratio = clamp(old_ratio, lo_ratio, hi_ratio);
     old_lind = clamp(old_lind, lo_lind, hi_lind);
+    old_m2 = old_spread + luma(old_ratio) * luma(old_ratio);
     // frames >= 0 and history_cap >= 1: the weight is in (0, 1].
     float weight = max(1.0 / (frames + 1.0), 1.0 / max(frame.history_cap, 1.0));
     out_ratio = mix(old_ratio, ratio, weight);
     out_lind = mix(old_lind, lind, weight);
     out_meta = vec4(q.depth, min(frames + 1.0, frame.history_cap), oct_encode(n_world));
-    // The second moment is not clamped with the mean: where the clamp moved the mean, the
-    // variance is off (either way; at least 0) until the clamp stops acting there.
-    out_moments = moments(old_m2, frames, weight, ratio, out_ratio);
+    // While the view moves the blur is by geometry alone (variance unknown): a clamped
+    // history is no mean of its frames, and its variance would tell the blur to keep
+    // what the clamp left. The second moment goes on accumulating for the resting view.
+    out_moments = vec4(moments(old_m2, frames, weight, ratio, out_ratio).x, -1.0, 0.0, 0.0);
 }

@@ -191,7 +191,8 @@ fn a_resting_view_keeps_what_depends_on_the_view_alone() {
 
 /// The DO blur under accumulation is guided by the variance of each pixel's accumulated
 /// mean (SVGF's luminance weight, `blur_variance_sigma`): the variance is unknown (-1)
-/// for histories of fewer than four frames, finite and at least 0 once known, and falls
+/// for histories of fewer than four frames and while the view moves (the next resting
+/// frame knows it again: the moments went on), finite and at least 0 once known, and falls
 /// as the history grows (16 frames against 4: measured 0.40, the test allows 1/2; 1/4
 /// for a 1/n fall of a known variance, but four frames' sample variance runs low); and so
 /// the guided blur takes less from the accumulated image than the plain one, which
@@ -220,6 +221,20 @@ fn the_blur_fades_as_the_history_converges() {
         (frame, moments)
     };
     let (guided, moments) = accumulated("blur_variance_sigma=4", &[2, 4, 16]);
+    // While the view moves the blur is by geometry alone; the moments go on, and the
+    // next resting frame knows its variance again.
+    let mut r = rendered(&device, &scene, &settings(&scene, &["samples=2x2", "accumulate=16"]), w, h);
+    for _ in 0..6 {
+        r.render().unwrap();
+    }
+    let mut camera = *r.camera();
+    camera.eye += Vec3::new(0.02, 0.0, 0.0);
+    r.set_camera(camera);
+    r.render().unwrap();
+    let moving = r.read_target(HISTORY_MOMENTS).unwrap();
+    r.render().unwrap();
+    let resting = r.read_target(HISTORY_MOMENTS).unwrap();
+    drop(r);
     let variance = |m: &TargetPixels| -> Vec<f32> { m.data.chunks_exact(m.channels as usize).map(|t| t[1]).collect() };
     let (v2, v4, v16) = (variance(&moments[0]), variance(&moments[1]), variance(&moments[2]));
     assert!(v2.iter().all(|v| *v == -1.0), "two frames are too few for a variance");
@@ -229,6 +244,9 @@ fn the_blur_fades_as_the_history_converges() {
     // Once four frames are in, only the background (the room's outside, left and right:
     // about half of this 16:9 view) has none.
     let known: Vec<usize> = (0..v4.len()).filter(|&i| v4[i] >= 0.0).collect();
+    assert!(variance(&moving).iter().all(|v| *v == -1.0), "a moving view's variance is unknown");
+    let known_again = variance(&resting).iter().filter(|v| **v >= 0.0).count();
+    assert!(known_again > known.len() * 9 / 10, "at rest again: {known_again} of {} known", known.len());
     assert!(known.iter().all(|&i| v16[i] >= 0.0), "a known variance stays known at rest");
     assert_eq!(v16.iter().filter(|v| **v >= 0.0).count(), known.len(), "the same texels are known at 4 and 16 frames");
     assert!(known.len() > v4.len() / 4, "the room's surfaces have a variance: {} of {}", known.len(), v4.len());
