@@ -50,8 +50,9 @@ float luma(vec4 v) {
     return dot(v.rgb, vec3(0.2126, 0.7152, 0.0722));
 }
 
-// The luminance tolerance's floor: half precision's step at 1 (2^-11) and below is
-// rounding, not signal; it also keeps the division finite where the variance is 0.
+// The luminance tolerance's floor: a difference within it, two steps of half precision
+// just below 1 (2^-11 each), is rounding, not signal; it also keeps the division finite
+// where the variance is 0.
 const float LUMA_FLOOR = 1e-3;
 
 void main() {

@@ -39,9 +39,10 @@ layout(location = 1) out vec4 out_lind;
 layout(location = 2) out vec4 out_meta; // view depth, history frames, world normal (octahedral)
 // x: the running mean of the ratio's luminance squared (its second moment); y: the
 // variance of the accumulated mean's luminance, or -1 where fewer than MIN_MOMENT_FRAMES
-// frames make it and while the view moves (the blur, blur.glsl, then ignores luminance). SVGF's temporal
-// variance (Schied et al., HPG 2017), of the mean rather than of one frame: the blur
-// tells noise from signal by it, and blurs less as the history converges.
+// frames make it and while the view moves (the blur, blur.glsl, then ignores
+// luminance). SVGF's temporal variance (Schied et al., HPG 2017), of the mean rather
+// than of one frame: the blur tells noise from signal by it, and blurs less as the
+// history converges.
 layout(location = 3) out vec4 out_moments;
 
 // Fewer frames give too rough a variance to judge a neighbour by (SVGF's cut-off).
@@ -55,7 +56,8 @@ float luma(vec4 ratio) {
 // the second moment's running mean and the variance of the mean, the one-frame
 // variance E[l^2] - E[l]^2 over the frames blended (at least 0: the two terms round
 // apart) divided by them. Past the cap the blend is exponential and its variance is
-// lower than this (by w / (2 - w) against 1/n): the blur then keeps a little more.
+// lower than this (w / (2 - w) of the one-frame variance against 1/n): the tolerance is
+// then a little wider than the variance calls for, and the blur blurs a little more.
 vec4 moments(float second_moment, float frames, float weight, vec4 ratio, vec4 mean) {
     float l = luma(ratio);
     float m2 = mix(second_moment, l * l, weight);
