@@ -82,9 +82,11 @@ pub fn add(
         let to = to.clone();
         let pass_name = format!("{name}_{suffix}");
         let guided = guide.is_some();
-        graph.pass(pass_name.clone()).reads(&inputs).writes(&to).build(move |ctx| {
-            Ok(Box::new(BlurPass::new(ctx, &pass_name, &inputs, &to, direction, half, guided)?))
-        });
+        graph
+            .pass(pass_name.clone())
+            .reads(&inputs)
+            .writes(&to)
+            .build(move |ctx| Ok(Box::new(BlurPass::new(ctx, &pass_name, &inputs, &to, direction, half, guided)?)));
     }
     outputs
 }
