@@ -167,11 +167,14 @@ void main() {
     }
     // The clamp moves the history's mean; its spread is kept (the second moment moves
     // with the mean, E[l^2] - E[l]^2 unchanged), so that the variance the view comes to
-    // rest with is the frames' and not the clamp's.
+    // rest with is the frames' and not the clamp's. At most m (1 - m) for the new mean
+    // m: the largest variance of a luminance in [0, 1] with that mean (Bhatia-Davis), so
+    // that the second moment stays a mean of squares in [0, 1] (tests/extreme.rs).
     float old_spread = max(old_m2 - luma(old_ratio) * luma(old_ratio), 0.0);
     old_ratio = clamp(old_ratio, lo_ratio, hi_ratio);
     old_lind = clamp(old_lind, lo_lind, hi_lind);
-    old_m2 = old_spread + luma(old_ratio) * luma(old_ratio);
+    float m = luma(old_ratio);
+    old_m2 = min(old_spread, max(m * (1.0 - m), 0.0)) + m * m;
     // frames >= 0 and history_cap >= 1: the weight is in (0, 1].
     float weight = max(1.0 / (frames + 1.0), 1.0 / max(frame.history_cap, 1.0));
     out_ratio = mix(old_ratio, ratio, weight);

@@ -11,6 +11,7 @@ use std::sync::Arc;
 use common::*;
 use glam::Vec3;
 use ssdo::render::names::ImageName;
+use ssdo::render::passes::temporal::HISTORY_MOMENTS;
 use ssdo::scene::{Mesh, Vertex};
 use ssdo::vk::Device;
 use ssdo::{Renderer, RendererOptions, Scene, Settings};
@@ -36,9 +37,14 @@ fn check(device: &Arc<Device>, label: &str, scene: &Scene, s: &Settings, w: u32,
     let mut r = Renderer::new(device.clone(), scene, s, w, h, RendererOptions::default())
         .unwrap_or_else(|e| panic!("{label}: {e}"));
     r.render().unwrap_or_else(|e| panic!("{label}: {e}"));
+    check_buffers(label, scene, &mut r);
+}
+
+/// Checks every buffer of the frame `r` rendered last.
+fn check_buffers(label: &str, scene: &Scene, r: &mut Renderer) {
     let bound = radiance_bound(scene);
     let mut checked = 0;
-    for px in all_targets(&mut r) {
+    for px in all_targets(r) {
         let name = px.target.name();
         assert!(px.all_finite(), "{label}: {name} has NaN or Inf");
         let (min, max) = px.data.iter().fold((f32::MAX, f32::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
@@ -63,6 +69,18 @@ fn check(device: &Arc<Device>, label: &str, scene: &Scene, s: &Settings, w: u32,
             | ImageName::DO_RATIO
             | ImageName::DO_RATIO_BLURRED => {
                 assert!(min >= 0.0 && max <= 1.0, "{label}: {name} in [{min}, {max}], not in [0, 1]");
+            }
+            // The accumulated DO ratio is a mean of ratios in [0, 1]; the moments' second
+            // moment is a mean of squares of luminances in [0, 1], the variance -1
+            // (unknown) or at least 0.
+            ImageName("do_ratio_accumulated") => {
+                assert!(min >= 0.0 && max <= 1.0, "{label}: {name} in [{min}, {max}], not in [0, 1]");
+            }
+            HISTORY_MOMENTS => {
+                for t in px.data.chunks(px.channels as usize) {
+                    assert!((0.0..=1.0).contains(&t[0]), "{label}: {name}'s second moment {}", t[0]);
+                    assert!(t[1] == -1.0 || t[1] >= 0.0, "{label}: {name}'s variance {}", t[1]);
+                }
             }
             _ => {}
         }
@@ -144,6 +162,43 @@ fn window_sizes_from_one_pixel_to_4096() {
         assert!(px.all_finite(), "{side}x{side}: {} has NaN or Inf", t.name());
     }
     drop(r);
+    assert_clean(&device);
+}
+
+/// Temporal accumulation on the stiff cases: 8 frames at rest (the guided blur with
+/// variances known), then one frame of a moved camera (reprojection, clamp, the moments
+/// moved with the mean), each checked as one frame is, and the accumulated ratio and
+/// the moments in their ranges.
+#[test]
+fn accumulation_stays_finite_on_stiff_cases() {
+    let device = device();
+    let near_far = "[camera]\neye = [0, 2, 6]\ntarget = [0, 0.5, 0]\nnear = 1e-4\nfar = 1e5\n";
+    let grazing = "[camera]\neye = [0, 0.001, 4.9]\ntarget = [0, 0.0, -5]\nnear = 1e-4\n";
+    let bright = "[[light]]\nposition = [2, 4, 2]\nintensity = 1e6\n";
+    for (label, camera, light, sets) in [
+        ("accumulated, near 1e-4 far 1e5", near_far, LIGHT, vec![]),
+        ("accumulated, grazing view of the floor", grazing, LIGHT, vec![]),
+        ("accumulated, radius 1e-5", CAMERA, LIGHT, vec!["radius=1e-5"]),
+        ("accumulated, radius 1e3, samples 1x1", CAMERA, LIGHT, vec!["radius=1e3", "samples=1x1"]),
+        ("accumulated, light intensity 1e6", CAMERA, bright, vec![]),
+    ] {
+        let sc = scene(&basic(camera, light));
+        let mut sets = sets;
+        sets.push("accumulate=8");
+        let s = settings(&sc, &sets);
+        let mut r = Renderer::new(device.clone(), &sc, &s, 64, 36, RendererOptions::default())
+            .unwrap_or_else(|e| panic!("{label}: {e}"));
+        r.restart_history();
+        for _ in 0..8 {
+            r.render().unwrap_or_else(|e| panic!("{label}: {e}"));
+        }
+        check_buffers(&format!("{label}, at rest"), &sc, &mut r);
+        let mut camera = *r.camera();
+        camera.eye += Vec3::new(0.05, 0.02, 0.0);
+        r.set_camera(camera);
+        r.render().unwrap_or_else(|e| panic!("{label}: {e}"));
+        check_buffers(&format!("{label}, moved"), &sc, &mut r);
+    }
     assert_clean(&device);
 }
 
