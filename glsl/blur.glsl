@@ -21,6 +21,7 @@
 #ifndef GUIDED
 #define GUIDED 0
 #endif
+#include "color.glsl"
 #include "frame.glsl"
 #include "gbuffer.glsl"
 
@@ -44,10 +45,6 @@ layout(location = 0) out vec4 out_value;
 // max(0, c)^p; pow(0, 0) is undefined in GLSL, so p = 0 (normals ignored) is spelled out.
 float normal_weight(float c, float p) {
     return p > 0.0 ? pow(max(c, 0.0), p) : 1.0;
-}
-
-float luma(vec4 v) {
-    return dot(v.rgb, vec3(0.2126, 0.7152, 0.0722));
 }
 
 // The luminance tolerance's floor: a difference within it, two steps of half precision
@@ -86,7 +83,7 @@ void main() {
     // 1 / tolerance, or 0 (luminance ignored) where sigma_l is 0 or the variance is not
     // known yet (too short a history, the background).
     float variance = texelFetch(moments, px, 0).y;
-    float l0 = luma(centre);
+    float l0 = luminance(centre.rgb);
     float inv_luma_tolerance =
         blur.weights.z > 0.0 && variance >= 0.0 ? 1.0 / (blur.weights.z * sqrt(variance) + LUMA_FLOOR) : 0.0;
 #endif
@@ -106,7 +103,7 @@ void main() {
             * exp(-plane_distance * inv_sigma)
             * normal_weight(dot(n0, n), blur.weights.y);
 #if GUIDED
-        w *= exp(-abs(luma(value) - l0) * inv_luma_tolerance);
+        w *= exp(-abs(luminance(value.rgb) - l0) * inv_luma_tolerance);
 #endif
         sum += value * w;
 #if SOURCES == 2

@@ -12,6 +12,7 @@
 // frame (measured: the bunny's FLIP rose from 8 to 32 frames with it).
 // At half resolution (gbuffer.glsl) texel t stands for pixel 2t, as in the DO pass:
 // the history is half-sized, and the blur and the accumulate pass's upsample follow.
+#include "color.glsl"
 #include "frame.glsl"
 #include "gbuffer.glsl"
 
@@ -49,22 +50,26 @@ layout(location = 3) out vec4 out_moments;
 const float MIN_MOMENT_FRAMES = 4.0;
 
 float luma(vec4 ratio) {
-    return dot(ratio.rgb, vec3(0.2126, 0.7152, 0.0722));
+    return luminance(ratio.rgb);
 }
 
-// The moments for a history of `frames` frames blended with `weight` into `mean`:
-// the second moment's running mean and the variance of the mean, the one-frame
-// variance E[l^2] - E[l]^2 over the frames blended (at least 0: the two terms round
-// apart) divided by them. Past the cap the blend is exponential and its variance is
-// lower than this (w / (2 - w) of the one-frame variance against 1/n): the tolerance is
-// then a little wider than the variance calls for, and the blur blurs a little more.
-vec4 moments(float second_moment, float frames, float weight, vec4 ratio, vec4 mean) {
+// The second moment's running mean: this frame's luminance squared blended with
+// `weight` into the history's.
+float second_moment(float history, float weight, vec4 ratio) {
     float l = luma(ratio);
-    float m2 = mix(second_moment, l * l, weight);
+    return mix(history, l * l, weight);
+}
+
+// The variance of the mean over a history of `frames` frames (this one included after
+// the blend): the one-frame variance E[l^2] - E[l]^2 over the frames blended (at least
+// 0: the two terms round apart) divided by them, or -1 under MIN_MOMENT_FRAMES. Past the
+// cap the blend is exponential and its variance is lower than this (w / (2 - w) of the
+// one-frame variance against 1/n): the tolerance is then a little wider than the
+// variance calls for, and the blur blurs a little more.
+float variance_of_mean(float m2, float frames, vec4 mean) {
     float n = min(frames + 1.0, max(frame.history_cap, 1.0));
     float m1 = luma(mean);
-    float variance = n >= MIN_MOMENT_FRAMES ? max(m2 - m1 * m1, 0.0) / n : -1.0;
-    return vec4(m2, variance, 0.0, 0.0);
+    return n >= MIN_MOMENT_FRAMES ? max(m2 - m1 * m1, 0.0) / n : -1.0;
 }
 
 // Octahedral map of a unit vector to [-1, 1]^2 and back (Meyer et al. 2010).
@@ -94,7 +99,8 @@ void accumulate_at_rest(ivec2 t) {
     out_ratio = mix(texelFetch(history_ratio, t, 0), ratio, weight);
     out_lind = HAS_INDIRECT ? mix(texelFetch(history_lind, t, 0), lind, weight) : lind;
     out_meta = frames > 0.0 ? vec4(meta.x, min(frames + 1.0, frame.history_cap), meta.zw) : meta;
-    out_moments = moments(texelFetch(history_moments, t, 0).x, frames, weight, ratio, out_ratio);
+    float m2 = second_moment(texelFetch(history_moments, t, 0).x, weight, ratio);
+    out_moments = vec4(m2, variance_of_mean(m2, frames, out_ratio), 0.0, 0.0);
 }
 
 void main() {
@@ -183,5 +189,5 @@ void main() {
     // While the view moves the blur is by geometry alone (variance unknown): a clamped
     // history is no mean of its frames, and its variance would tell the blur to keep
     // what the clamp left. The second moment goes on accumulating for the resting view.
-    out_moments = vec4(moments(old_m2, frames, weight, ratio, out_ratio).x, -1.0, 0.0, 0.0);
+    out_moments = vec4(second_moment(old_m2, weight, ratio), -1.0, 0.0, 0.0);
 }

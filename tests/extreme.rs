@@ -11,7 +11,7 @@ use std::sync::Arc;
 use common::*;
 use glam::Vec3;
 use ssdo::render::names::ImageName;
-use ssdo::render::passes::temporal::HISTORY_MOMENTS;
+use ssdo::render::passes::temporal::{HISTORY_MOMENTS, RATIO_ACCUMULATED};
 use ssdo::scene::{Mesh, Vertex};
 use ssdo::vk::Device;
 use ssdo::{Renderer, RendererOptions, Scene, Settings};
@@ -73,7 +73,7 @@ fn check_buffers(label: &str, scene: &Scene, r: &mut Renderer) {
             // The accumulated DO ratio is a mean of ratios in [0, 1]; the moments' second
             // moment is a mean of squares of luminances in [0, 1], the variance -1
             // (unknown) or at least 0.
-            ImageName("do_ratio_accumulated") => {
+            RATIO_ACCUMULATED => {
                 assert!(min >= 0.0 && max <= 1.0, "{label}: {name} in [{min}, {max}], not in [0, 1]");
             }
             HISTORY_MOMENTS => {

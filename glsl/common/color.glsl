@@ -16,6 +16,12 @@ vec3 safe_radiance(vec3 v) {
 
 float safe_unit(float v) { return isnan(v) ? 0.0 : clamp(v, 0.0, 1.0); }
 
+// Rec. 709 luminance of linear RGB (the weights sum to 1: a value in [0, 1]^3 has a
+// luminance in [0, 1]).
+float luminance(vec3 c) {
+    return dot(c, vec3(0.2126, 0.7152, 0.0722));
+}
+
 vec3 srgb_to_linear(vec3 c) {
     return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), greaterThan(c, vec3(0.04045)));
 }

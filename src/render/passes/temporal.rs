@@ -49,7 +49,8 @@ const HISTORY_RATIO: ImageName = ImageName("history_ratio");
 const HISTORY_LIND: ImageName = ImageName("history_lind");
 /// The history's depth, length and normal; its presence makes the pattern turn.
 pub const HISTORY_META: ImageName = ImageName("history_meta");
-const RATIO_ACCUMULATED: ImageName = ImageName("do_ratio_accumulated");
+/// The accumulated DO ratio, what the blur reads instead of the raw one.
+pub const RATIO_ACCUMULATED: ImageName = ImageName("do_ratio_accumulated");
 const LIND_ACCUMULATED: ImageName = ImageName("lind_accumulated");
 const META_NEXT: ImageName = ImageName("history_meta_next");
 /// The second moment of the ratio's luminance and the variance of its accumulated mean.
