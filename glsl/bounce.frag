@@ -31,10 +31,63 @@ layout(set = 1, binding = 5) uniform sampler2DArray sample_directions;
 layout(set = 1, binding = 6) uniform sampler2DArray depth_pyramid;
 layout(set = 1, binding = 7) uniform sampler2D sender_diffuse;
 
+// Prefiltered senders (bounce_prefilter): with SENDER_LEVELS > 1 a raw sender's L_dir
+// has mip levels (each the mean of the one above, premultiplied by the coverage of
+// senders: ssdo.glsl), and a sample reads the level whose texels are about the size of
+// the area its solid angle covers at the sender, as cone tracing does: the radiance
+// the sample carries is then the mean over the cone it stands for rather than one
+// texel's, which may be a hot spot under a light that the few samples per pixel hit or
+// miss (the blotches of noise the blur could not remove). The solid angle is Delta
+// omega over M^2: the blur merges the samples of the M x M pixels of the interleaved
+// tile, which together take M^2 N directions.
+layout(constant_id = 19) const int SENDER_LEVELS = 1;
+
+// Three numbers uniform in [0, 1) for pixel px, new with each pattern seed and each
+// frame under temporal accumulation (frame.noise_seed): the pcg3d hash of Jarzynski and Olano
+// ("Hash Functions for GPU Rendering", JCGT 2020). Sample i takes them moved along the
+// R3 sequence (sample_random): one hash per pixel rather than per sample.
+vec3 pixel_random(ivec2 px) {
+    uvec3 v = uvec3(uvec2(px), frame.noise_seed);
+    v = v * 1664525u + 1013904223u;
+    v.x += v.y * v.z;
+    v.y += v.z * v.x;
+    v.z += v.x * v.y;
+    v ^= v >> 16u;
+    v.x += v.y * v.z;
+    v.y += v.z * v.x;
+    v.z += v.x * v.y;
+    return vec3(v >> 8u) * (1.0 / 16777216.0);
+}
+
+vec3 sample_random(vec3 pixel, int i) {
+    return fract(pixel + float(i) * vec3(0.8191725, 0.6710436, 0.5497005));
+}
+
+// The mip level of the sender radiance for a sender at view depth `sender_depth`, a
+// distance `dist` from P, whose normal makes cosine `cos_v` with the view ray: the one
+// whose texels are as wide as the footprint's narrowest extent on screen (the cone of
+// the sample's solid angle meets the sender in an ellipse that the view foreshortens by
+// cos_v across the surface), so that a texel does not reach past a surface seen at a
+// grazing angle onto what lies beside it: the cone's width alone brightened the default
+// scene's back wall, already too bright, with its side walls' hot spots (README). The
+// level is fractional: the lookup draws between the two around it, so that neighbouring
+// receivers whose footprints differ a little read radiance that differs a little.
+float sender_level(float sender_depth, float dist, float cos_v) {
+    float omega = frame.delta_omega / (frame.tile * frame.tile);
+    // The world size of one full-resolution pixel at the sender's depth (> 0: the
+    // sender is a surface, its depth at least the near plane).
+    float pixel = 2.0 * frame.tan_half_fov * sender_depth * frame.inv_viewport_size.y;
+    float footprint = sqrt(omega) * dist * cos_v / pixel;
+    // In texels of level 0 (half-sized at half resolution); max() keeps log2 finite.
+    float texels = max(footprint * (HALF_RESOLUTION ? 0.5 : 1.0), 1.0);
+    return min(log2(texels), float(SENDER_LEVELS - 1));
+}
+
 layout(location = 0) out vec4 out_lind;
 
 // Radiance times solid angle times cos(theta_r) that the surface at sender_px sends to P.
-vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float radius, float area, float max_solid_angle) {
+// `u`: the sample's random numbers (sample_random), for the prefiltered lookup.
+vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float radius, float area, float max_solid_angle, vec3 u) {
     // Normal and depth in one fetch; a negative depth marks a surface whose object does
     // not send indirect light (the per-object bounce flag), zero the background.
     vec4 sender_n = texelFetch(normals, sender_px, 0);
@@ -63,7 +116,39 @@ vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float rad
     // A raw sender's L_dir is the DO pass's: at half resolution, the texel of the
     // sender's 2 x 2 block (the blurred ratio is always full-sized).
     ivec2 sender_texel = HALF_RESOLUTION && !SENDER_BLURRED ? sender_px >> 1 : sender_px;
-    vec3 l_pixel = texelFetch(sender_radiance, sender_texel, 0).rgb;
+    vec3 l_pixel;
+    if (SENDER_LEVELS > 1 && !SENDER_BLURRED) {
+        // The sender pixel's centre in the image: a half-sized texel (x, y) holds pixel
+        // (2x, 2y), so pixel p lies at texel coordinate p / 2 + 1/2.
+        vec2 texel_pos = HALF_RESOLUTION ? vec2(sender_px) * 0.5 + 0.5 : vec2(sender_px) + 0.5;
+        float cos_v = max(dot(sender_n.xyz, normalize(-sender)), 0.0);
+        float lod = sender_level(sender_depth, sqrt(d2), cos_v);
+        // Stochastic trilinear filtering (Pharr et al., "Filtering after Shading with
+        // Stochastic Texture Filtering", I3D 2024): one texel, drawn with the
+        // probabilities of the trilinear weights, so that its expectation is the
+        // trilinear lookup's (the blur averages the rest) at the cost of one fetch (a
+        // trilinear textureLod made the bounce pass about 40 ms slower at 1280 x 720 on
+        // lavapipe, for a little less error: README).
+        // lod <= SENDER_LEVELS - 1, and fract is 0 there: the level stays in the chain.
+        int level = int(lod) + (u.z < fract(lod) ? 1 : 0);
+        // The levels are made of the part of level 0 the DO pass wrote (its window: the
+        // visible pixels' texels), each from its origin, its size rounded down
+        // (vk::mips::MipChain::of_window); level 0 is read inside the window too.
+        ivec2 origin = HALF_RESOLUTION ? first_half_texel() : ivec2(frame.guard_band);
+        ivec2 window = HALF_RESOLUTION ? last_half_texel() + 1 - origin : ivec2(frame.viewport_size) - 2 * frame.guard_band;
+        ivec2 size = max(window >> level, ivec2(1));
+        vec2 pos = (texel_pos - vec2(origin)) * (vec2(size) / vec2(window)) - 0.5;
+        vec2 cell = floor(pos);
+        ivec2 texel = clamp(ivec2(cell) + ivec2(lessThan(u.xy, pos - cell)), ivec2(0), size - 1);
+        vec4 t = texelFetch(sender_radiance, texel + (level == 0 ? origin : ivec2(0)), level);
+        // The mean over the block's senders. A block whose texels hold no sender (the
+        // half-sized texel of a sender pixel may be the background beside it) sends
+        // nothing; the floor of 1e-3 (a quarter of one texel in 256) keeps rgb / a
+        // within the radiance of the texels averaged.
+        l_pixel = t.a > 1e-3 ? t.rgb / t.a : vec3(0.0);
+    } else {
+        l_pixel = texelFetch(sender_radiance, sender_texel, 0).rgb;
+    }
     if (SENDER_BLURRED) l_pixel *= texelFetch(sender_diffuse, sender_px, 0).rgb;
     return l_pixel * (solid_angle * cos_r);
 }
@@ -88,6 +173,7 @@ void main() {
     float area = frame.bounce_area;
     float max_solid_angle = frame.delta_omega;
     uvec2 record = texelFetch(occluder_mask, q.out_px, 0).xy;
+    vec3 random = SENDER_LEVELS > 1 ? pixel_random(px) : vec3(0.0);
     vec3 sum = vec3(0.0);
     // Visit only the samples DO recorded as occluded: their pixels are known to hold the
     // occluder, so no depth test is needed (findLSB walks the set bits or nibbles).
@@ -115,7 +201,7 @@ void main() {
             vec2 suv;
             if (!project_to_screen(sender_point, suv)) continue;
             ivec2 sender_px = uv_to_pixel(suv);
-            sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle);
+            sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle, sample_random(random, i));
         }
     }
     // Samples past the record are tested here.
@@ -125,7 +211,7 @@ void main() {
         int step;
         // A sender only the wide view sees (pixel -1) sends nothing.
         if (direction_occluded(depth_pyramid, px, p, frame_n * s.xyz, s.w, radius, sender_px, step) && sender_px.x >= 0) {
-            sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle);
+            sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle, sample_random(random, i));
         }
     }
     out_lind = vec4(safe_radiance(rho / PI * sum), 1.0);

@@ -37,7 +37,14 @@ layout(set = 1, binding = 4) uniform sampler2DArray sample_directions;
 layout(set = 1, binding = 5) uniform sampler2D shadow_factors;
 
 #if WRITE_LDIR
-layout(location = 1) out vec4 out_ldir; // rgb: L_dir, a: visibility
+// rgb: L_dir, a: visibility. With SENDER_LEVELS > 1 (bounce_prefilter) the bounce reads
+// it averaged over each sample's footprint, from mip levels the pass makes by blits:
+// then rgb is L_dir times the texel's sender coverage (1 where its surface sends
+// indirect light, 0 for the background and surfaces without the bounce flag) and a is
+// that coverage, so that a coarse texel's rgb / a is the mean over its senders alone
+// (the sky seen past a silhouette is not a sender).
+layout(location = 1) out vec4 out_ldir;
+layout(constant_id = 19) const int SENDER_LEVELS = 1;
 #endif
 // L_dir over the same sum with V = 1 everywhere, per channel, and visibility: what the
 // blur smooths. Blurring L_dir itself would also smooth the light's own variation (a
@@ -60,7 +67,8 @@ void main() {
     if (is_empty_depth(depth)) {
         // Background: the sky as seen through the pixel, fully visible.
 #if WRITE_LDIR
-        out_ldir = vec4(safe_radiance(sky_radiance_direct(to_world_dir(view_ray(uv)))), 1.0);
+        if (SENDER_LEVELS > 1) out_ldir = vec4(0.0);
+        else out_ldir = vec4(safe_radiance(sky_radiance_direct(to_world_dir(view_ray(uv)))), 1.0);
 #endif
         out_ratio = vec4(1.0);
 #if WRITE_OCCLUDER_MASK
@@ -69,7 +77,8 @@ void main() {
         return;
     }
     vec3 rho = texelFetch(albedo, px, 0).rgb;
-    vec3 n = texelFetch(normals, px, 0).xyz;
+    vec4 normal_texel = texelFetch(normals, px, 0);
+    vec3 n = normal_texel.xyz;
     vec3 p = view_position(uv, depth);
     Kernel kernel = kernel_at(px, n);
     mat3 frame_n = kernel.frame_n;
@@ -179,7 +188,13 @@ void main() {
         irradiance_open_unshadowed += e;
     }
 #if WRITE_LDIR
-    out_ldir = vec4(safe_radiance(rho / PI * irradiance), safe_unit(visibility));
+    vec3 l_dir = safe_radiance(rho / PI * irradiance);
+    if (SENDER_LEVELS > 1) {
+        float coverage = sends_indirect(normal_texel) ? 1.0 : 0.0;
+        out_ldir = vec4(l_dir * coverage, coverage);
+    } else {
+        out_ldir = vec4(l_dir, safe_unit(visibility));
+    }
 #endif
     // Both sums come from the same samples, so the ratio is 1 exactly where no direction
     // is occluded, and at most 1 (visible terms are a subset of all terms). Where shadows

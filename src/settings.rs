@@ -173,6 +173,9 @@ pub struct Settings {
     pub bounce_patch: BouncePatch,
     /// Bounce reads the sender's raw or blurred L_dir.
     pub bounce_source: BounceSource,
+    /// Bounce reads a raw sender's L_dir from the mip level of the area its sample's
+    /// solid angle covers there (prefiltered radiance) instead of the sender's texel.
+    pub bounce_prefilter: bool,
     /// bias_min of §2.2.5, in shadow-map depth units (distance / light range).
     pub shadow_bias_min: f32,
     /// Scale of the slope term patchSize·0.5·tan α of §2.2.5 (0: bias_min alone).
@@ -225,6 +228,7 @@ impl Default for Settings {
             bounce_area: 0.25,
             bounce_patch: BouncePatch::Disc,
             bounce_source: BounceSource::Raw,
+            bounce_prefilter: true,
             shadow_bias_min: 0.0005,
             shadow_slope_bias: 1.0,
             shadow_normal_offset: 1.5,
@@ -266,6 +270,7 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("bounce_area", "A_s of equation 3 with bounce_patch=fixed, scene units squared (>= 0)"),
     ("bounce_patch", "solid_angle | disc | fixed: what an occluded sample's sender stands for in equation 3"),
     ("bounce_source", "raw | blurred: which L_dir the bounce reads"),
+    ("bounce_prefilter", "on | off: a raw sender's L_dir averaged over the area its sample's solid angle covers (a mip level)"),
     ("shadow_bias_min", "bias_min of the shadow test, in units of the light's range (>= 0)"),
     ("shadow_slope_bias", "scale of the slope-scaled bias term (0 = off)"),
     ("shadow_normal_offset", "normal offset of the shadow lookup in shadow-map texels (0..=8; 0 = slope bias alone)"),
@@ -384,6 +389,7 @@ impl Settings {
             "bounce" => self.bounce = parse_bool(key, value)?,
             "shadows" => self.shadows = parse_bool(key, value)?,
             "shadow_correction" => self.shadow_correction = parse_bool(key, value)?,
+            "bounce_prefilter" => self.bounce_prefilter = parse_bool(key, value)?,
             "lights" => {
                 let v = value.trim().to_ascii_lowercase();
                 self.lights = match v.as_str() {
@@ -492,6 +498,7 @@ impl Settings {
             "bounce" => onoff(self.bounce),
             "shadows" => onoff(self.shadows),
             "shadow_correction" => onoff(self.shadow_correction),
+            "bounce_prefilter" => onoff(self.bounce_prefilter),
             "lights" => match &self.lights {
                 LightSelection::All => "all".into(),
                 LightSelection::Only(v) if v.is_empty() => "none".into(),

@@ -7,6 +7,7 @@ mod common;
 use common::*;
 use ssdo::bench::SweepAxis;
 use ssdo::eval::{evaluate, EvalRow, EvalRuns, LinearImage};
+use ssdo::render::names::ImageName;
 use ssdo::Scene;
 
 fn run(scene: &str, reference: &str, base: &[&str], sweeps: &[&str]) -> Vec<EvalRow> {
@@ -100,6 +101,37 @@ fn the_bounce_lowers_the_error_against_one_bounce_of_path_tracing() {
         println!("{name}: FLIP {:.4} -> {:.4}, RMSE {:.5} -> {:.5}", off.flip, on.flip, off.rmse, on.rmse);
         assert!(on.flip < off.flip - 0.1 * gap, "{name}: FLIP {} with the bounce, {} without", on.flip, off.flip);
     }
+}
+
+/// Prefiltered senders (bounce_prefilter): in the Cornell box, whose ceiling holds a hot
+/// spot under its light that a few samples per pixel hit or miss (blotches of noise the
+/// blur leaves), reading each sender's L_dir averaged over its sample's footprint keeps
+/// the bounce's energy (a mean, not a gain: mean L_ind within 10 %) and lowers the
+/// error against one bounce of path tracing (RMSE at most 0.95x, FLIP lower).
+/// Measured: mean L_ind 0.0619 -> 0.0589 (320x180), RMSE 0.1164 -> 0.1023, FLIP
+/// 0.1055 -> 0.1016 (640x360, seed 1).
+#[test]
+fn prefiltered_senders_keep_the_bounce_and_lower_its_error() {
+    let device = device();
+    let scene = Scene::load(&asset("tests/scenes/cornell.toml")).unwrap();
+    let lind = |prefilter: &str| {
+        let s = settings(&scene, &[&format!("bounce_prefilter={prefilter}")]);
+        rendered(&device, &scene, &s, 320, 180).read_target(ImageName::LIND_HALF).unwrap()
+    };
+    let (off, on) = (lind("off"), lind("on"));
+    assert!(on.data.iter().all(|v| v.is_finite()), "L_ind holds a NaN or an infinity");
+    let mean =
+        |t: &ssdo::TargetPixels| t.data.chunks(4).map(|c| luminance(c) as f64).sum::<f64>() / (t.data.len() / 4) as f64;
+    let (mean_off, mean_on) = (mean(&off), mean(&on));
+    println!("mean L_ind {mean_off:.5} -> {mean_on:.5}");
+    assert!(mean_off > 0.01, "the Cornell box has no bounce: mean L_ind {mean_off}");
+    assert!((mean_on / mean_off - 1.0).abs() < 0.1, "mean L_ind {mean_off} -> {mean_on}");
+    assert_clean(&device);
+    drop(device);
+    let rows = run("tests/scenes/cornell.toml", "tests/references/cornell_d3.exr", &[], &["bounce_prefilter=off,on"]);
+    let (off, on) = (row(&rows, &[("bounce_prefilter", "off")]), row(&rows, &[("bounce_prefilter", "on")]));
+    assert!(on.rmse < 0.95 * off.rmse, "RMSE {} with prefiltered senders, {} without", on.rmse, off.rmse);
+    assert!(on.flip < off.flip, "FLIP {} with prefiltered senders, {} without", on.flip, off.flip);
 }
 
 /// `ssdo eval` writes a CSV row per configuration and a plot.

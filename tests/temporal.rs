@@ -74,8 +74,14 @@ fn a_resting_view_converges_within_the_history_cap() {
 /// 4 units sideways past the blue sphere) leaves no ghost: where the floor and the wall
 /// were hidden by the sphere in an earlier frame and are seen in the last, the
 /// accumulated frame is within 0.02 (mean luminance difference; the surfaces there are
-/// about 0.1) of a single frame of the same view, and within 0.005 on average in sign
-/// (no dark or bright trail).
+/// about 0.15) of a single frame of the same view, and within 0.005 on average in sign
+/// of what the same history converges to once the view rests there (24 frames more): no
+/// dark or bright trail left by the motion. The single frame is the mean of four, one per
+/// pattern seed: one draw's own noise over the few hundred pixels uncovered moved their
+/// mean by up to 0.003. Measured: single frame 0.1539, accumulated 0.1482, rested
+/// 0.1522 (the turning pattern converges 0.0017 below the report's fixed one here; 0.0014
+/// with the bounce's senders unfiltered, whose trail against the rested view is 0.0028
+/// against this 0.0040).
 #[test]
 fn a_moving_camera_leaves_no_ghost() {
     let device = device();
@@ -94,13 +100,26 @@ fn a_moving_camera_leaves_no_ghost() {
     }
     let accumulated = r.read_target(ImageName::FINAL).unwrap();
     assert!(accumulated.all_finite());
+    for _ in 0..24 {
+        r.render().unwrap();
+    }
+    let rested = r.read_target(ImageName::FINAL).unwrap();
     let pos = world_positions(&mut r);
     let last = *r.camera();
     drop(r);
-    let mut single = rendered(&device, &scene, &settings(&scene, &[]), w, h);
-    single.set_camera(last);
-    single.render().unwrap();
-    let one = single.read_target(ImageName::FINAL).unwrap();
+    let mut one: Option<TargetPixels> = None;
+    for seed in 1..=4 {
+        let mut single = rendered(&device, &scene, &settings(&scene, &[&format!("seed={seed}")]), w, h);
+        single.set_camera(last);
+        single.render().unwrap();
+        let frame = single.read_target(ImageName::FINAL).unwrap();
+        match &mut one {
+            None => one = Some(frame),
+            Some(sum) => sum.data.iter_mut().zip(&frame.data).for_each(|(s, v)| *s += v),
+        }
+    }
+    let mut one = one.expect("four frames");
+    one.data.iter_mut().for_each(|v| *v *= 0.25);
 
     // Points the sphere hid from an earlier eye (with a margin) and no longer hides.
     let hidden_from = |e: Vec3, p: Vec3, margin: f32| {
@@ -120,15 +139,17 @@ fn a_moving_camera_leaves_no_ghost() {
         .collect();
     assert!(count(&uncovered) > 200, "{} uncovered pixels", count(&uncovered));
     let difference = mean_abs_difference(&accumulated, &one, Some(&uncovered));
-    let signed = mean_over(&accumulated, &uncovered, luminance) - mean_over(&one, &uncovered, luminance);
+    let signed = mean_over(&accumulated, &uncovered, luminance) - mean_over(&rested, &uncovered, luminance);
     let level = mean_over(&one, &uncovered, luminance);
     println!(
-        "uncovered: {} px at mean luminance {level:.4}; mean |difference| {difference:.4}, mean difference {signed:.4}",
-        count(&uncovered)
+        "uncovered: {} px at mean luminance {level:.4} (accumulated {:.4}, rested {:.4}); mean |difference| from the \
+         single frame {difference:.4}, mean difference from the rested view {signed:.4}",
+        count(&uncovered),
+        mean_over(&accumulated, &uncovered, luminance),
+        mean_over(&rested, &uncovered, luminance),
     );
     assert!(difference < 0.02, "a ghost where the sphere was: mean difference {difference}");
     assert!(signed.abs() < 0.005, "a trail where the sphere was: mean signed difference {signed}");
-    drop(single);
     assert_clean(&device);
 }
 

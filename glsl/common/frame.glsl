@@ -61,6 +61,7 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     mat4 reproject;          // current view space to the previous frame's clip space
     float wide_tan_half_fov; // tan(fov_y / 2) of the wide view (0: none)
     float pattern_elevation; // this frame's offset of cos(theta) within each elevation stratum, in [0, 1)
+    uint noise_seed;         // seeds per-pixel random numbers: the pattern's seed, and the frame when accumulating
 } frame;
 
 layout(set = 0, binding = 1) uniform sampler2D sky_map;

@@ -62,6 +62,9 @@ pub mod spec {
     /// neighbourhood (the view moved); off, it blends each texel's own history (a
     /// resting view; glsl/temporal.frag).
     pub const MOVING_VIEW: u32 = 18;
+    /// Mip levels of the bounce's raw sender radiance (1: its texel alone; more: the
+    /// level of each sample's footprint; glsl/bounce.frag).
+    pub const SENDER_LEVELS: u32 = 19;
 }
 
 /// Every specialisation constant by name, as build.rs checks them.
@@ -85,6 +88,7 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("PYRAMID_HALF_BASE", spec::PYRAMID_HALF_BASE),
     ("HALF_SHADOWS", spec::HALF_SHADOWS),
     ("MOVING_VIEW", spec::MOVING_VIEW),
+    ("SENDER_LEVELS", spec::SENDER_LEVELS),
 ];
 
 /// Set 0 of every pass: (binding, the name of its variable or block in GLSL).
@@ -186,7 +190,11 @@ pub struct FrameUniforms {
     pub wide_tan_half_fov: f32,
     /// This frame's offset of cos θ within each elevation stratum, in [0, 1).
     pub pattern_elevation: f32,
-    pub _pad_wide: [f32; 2],
+    /// Seeds the per-pixel random numbers of the shaders that draw their own (the
+    /// bounce's stochastic lookup): from the pattern's seed, and with temporal
+    /// accumulation from the frame too.
+    pub noise_seed: u32,
+    pub _pad_wide: [f32; 1],
 }
 
 /// Per-draw push constants, mirrored by `glsl/common/draw.glsl`.
@@ -244,6 +252,7 @@ pub const FRAME_UNIFORMS_LAYOUT: &[(&str, usize)] = &[
     ("reproject", offset_of!(FrameUniforms, reproject)),
     ("wide_tan_half_fov", offset_of!(FrameUniforms, wide_tan_half_fov)),
     ("pattern_elevation", offset_of!(FrameUniforms, pattern_elevation)),
+    ("noise_seed", offset_of!(FrameUniforms, noise_seed)),
 ];
 
 /// Byte offset of every member of one light (`PointLight` in GLSL).

@@ -111,7 +111,8 @@ pub const OUTPUTS: &[Output] = &[
         name: "ldir_raw",
         target: ImageName::LDIR_RAW,
         view: View::Radiance,
-        description: "L_dir of equation 2 before the blur",
+        description:
+            "L_dir of equation 2 before the blur (with the bounce's prefiltered senders, black where nothing sends)",
         needs: "mode=ssdo",
         gain: 1.0,
     },

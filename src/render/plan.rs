@@ -187,7 +187,18 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                     // Everything so far depends on the scene, the view and the settings
                     // alone; DO on, with accumulation, the frame's turn of the pattern.
                     g.view_invariant_so_far();
-                    let c = SsdoConfig { pyramid, shadow, occluder_mask: settings.bounce, ldir, half_resolution };
+                    // A raw-sender bounce reading prefiltered radiance needs L_dir's mips.
+                    let prefilter =
+                        settings.bounce && settings.bounce_prefilter && settings.bounce_source == BounceSource::Raw;
+                    let ldir_levels = if prefilter { bounce::prefilter_levels(half_resolution) } else { 1 };
+                    let c = SsdoConfig {
+                        pyramid,
+                        shadow,
+                        occluder_mask: settings.bounce,
+                        ldir,
+                        half_resolution,
+                        ldir_levels,
+                    };
                     Some((ssdo::add(g, &gb, samples, c), samples, pyramid))
                 }
                 None => {

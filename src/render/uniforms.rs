@@ -179,8 +179,20 @@ impl FrameUniforms {
             // it would see nothing the frame does not: wide_view_needed); 0 when off.
             wide_tan_half_fov: tan_half_fov * settings.wide_view,
             pattern_elevation,
-            _pad_wide: [0.0; 2],
+            noise_seed: noise_seed(settings.seed, settings.accumulate > 1, history.frame_index),
+            _pad_wide: [0.0; 1],
         }
+    }
+}
+
+/// The shaders' per-pixel noise seed: the pattern's `seed` folded to 32 bits, and with
+/// temporal accumulation each frame's own (the frame index spread by the golden ratio).
+fn noise_seed(seed: u64, accumulating: bool, frame_index: u64) -> u32 {
+    let seed = (seed ^ (seed >> 32)) as u32;
+    if accumulating {
+        seed ^ (frame_index as u32).wrapping_mul(0x9E37_79B9)
+    } else {
+        seed
     }
 }
 

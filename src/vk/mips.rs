@@ -1,4 +1,5 @@
-//! Mip chains made on the GPU from level 0 by nearest-texel blits.
+//! Mip chains made on the GPU from level 0 by blits: nearest-texel (depths) or linear
+//! (radiance).
 
 use ash::vk;
 
@@ -12,7 +13,10 @@ pub struct MipChain {
     aspect: vk::ImageAspectFlags,
     layers: u32,
     levels: u32,
-    extent: vk::Extent2D,
+    filter: vk::Filter,
+    /// The part of level 0 the chain is made of (the whole level unless
+    /// [`MipChain::of_window`]): level k ≥ 1 holds it, shrunk by 2^k, from its origin.
+    window: vk::Rect2D,
 }
 
 impl MipChain {
@@ -22,8 +26,25 @@ impl MipChain {
             aspect: aspect_of(image.desc.format),
             layers: image.desc.layers,
             levels: image.desc.mips,
-            extent: image.extent(),
+            filter: vk::Filter::NEAREST,
+            window: vk::Rect2D { offset: vk::Offset2D::default(), extent: image.extent() },
         }
+    }
+
+    /// The same chain of the part `window` of level 0 alone (what a pass wrote of it):
+    /// level k ≥ 1 holds the window shrunk by 2^k (rounded down, at least 1), from its
+    /// origin; the rest of each level is undefined. Its readers map a level-0
+    /// texel t to (t − window.offset) · (size_k / window.extent) at level k.
+    pub fn of_window(self, window: vk::Rect2D) -> MipChain {
+        MipChain { window, ..self }
+    }
+
+    /// The same chain made by linear blits: each texel of level k the mean of the 2×2
+    /// texels of level k − 1 it covers (a box filter, for values that may be averaged,
+    /// such as radiance). The format must support linear blits (RGBA16F must, on every
+    /// Vulkan device).
+    pub fn linear(self) -> MipChain {
+        MipChain { filter: vk::Filter::LINEAR, ..self }
     }
 
     /// The same chain for layer 0 alone (the other layers' levels are not made).
@@ -31,9 +52,15 @@ impl MipChain {
         MipChain { layers: 1, ..self }
     }
 
+    /// The extent of the window at `level` (the whole of level 0's window at 0).
     fn level_extent(&self, level: u32) -> vk::Extent2D {
-        vk::Extent2D { width: (self.extent.width >> level).max(1), height: (self.extent.height >> level).max(1) }
+        let e = self.window.extent;
+        vk::Extent2D { width: (e.width >> level).max(1), height: (e.height >> level).max(1) }
     }
+}
+
+fn window_origin(image: &MipChain) -> vk::Offset3D {
+    vk::Offset3D { x: image.window.offset.x, y: image.window.offset.y, z: 0 }
 }
 
 fn level_range(image: &MipChain, base: u32, count: u32) -> vk::ImageSubresourceRange {
@@ -66,9 +93,10 @@ fn barrier(
         .subresource_range(range)
 }
 
-/// Makes levels 1.. of `image` from level 0, each from the one above by a blit with
-/// nearest filtering: every texel of level k is one texel of level k − 1, never a blend
-/// (an average of a near and a far depth would be a surface that is not there).
+/// Makes levels 1.. of `image` from level 0, each from the one above by a blit. With
+/// nearest filtering (the default) every texel of level k is one texel of level k − 1,
+/// never a blend (an average of a near and a far depth would be a surface that is not
+/// there); with [`MipChain::linear`], the mean of the texels it covers.
 ///
 /// Before: level 0 written as a colour attachment, every level in
 /// `COLOR_ATTACHMENT_OPTIMAL`. After: the same, every level written, as if by a colour
@@ -106,13 +134,15 @@ pub fn blit_chain(device: &Device, cmd: vk::CommandBuffer, image: &MipChain) {
             layer_count: image.layers,
         };
         let corner = |e: vk::Extent2D| vk::Offset3D { x: e.width as i32, y: e.height as i32, z: 1 };
+        // Level 0's window starts at its offset; the levels made from it at their origin.
+        let o = if level == 1 { window_origin(image) } else { vk::Offset3D::default() };
         let region = vk::ImageBlit {
             src_subresource: layers(level - 1),
-            src_offsets: [vk::Offset3D::default(), corner(a)],
+            src_offsets: [o, vk::Offset3D { x: o.x + a.width as i32, y: o.y + a.height as i32, z: 1 }],
             dst_subresource: layers(level),
             dst_offsets: [vk::Offset3D::default(), corner(b)],
         };
-        unsafe { device.raw.cmd_blit_image(cmd, image.raw, src, image.raw, dst, &[region], vk::Filter::NEAREST) };
+        unsafe { device.raw.cmd_blit_image(cmd, image.raw, src, image.raw, dst, &[region], image.filter) };
         let next = [barrier(image, level_range(image, level, 1), (blit, write, dst), (blit, read, src))];
         device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&next));
     }

@@ -33,6 +33,17 @@ pub enum Sender {
     Blurred { ratio: ImageHandle, diffuse: ImageHandle },
 }
 
+/// Mip levels a prefiltered raw sender's L_dir gets (`bounce_prefilter`): down to 1/32
+/// of the frame (as the depth pyramid's), from the full-sized image or the half-sized
+/// one. A sample's footprint beyond that reads the coarsest.
+pub fn prefilter_levels(half_resolution: bool) -> u32 {
+    if half_resolution {
+        5
+    } else {
+        6
+    }
+}
+
 /// Adds the bounce pass; returns L_ind.
 pub fn add(
     graph: &mut FrameGraph,
@@ -73,6 +84,9 @@ impl BouncePass {
         blurred: bool,
         half_resolution: bool,
     ) -> Result<BouncePass> {
+        // A blurred sender is read at its pixel (its ratio has one level); a raw one with
+        // levels at its sample's footprint (bounce_prefilter).
+        let sender_levels = if blurred { 1 } else { ctx.image(inputs[3]).desc.mips };
         let fullscreen = FullscreenPipeline::new(
             ctx,
             "bounce",
@@ -87,6 +101,7 @@ impl BouncePass {
                 (spec::PYRAMID_HALF_BASE, super::depth_pyramid::half_base(ctx, inputs[6]) as u32),
                 (spec::WIDE_VIEW, super::depth_pyramid::has_wide_view(ctx, inputs[6]) as u32),
                 (spec::HALF_RESOLUTION, half_resolution as u32),
+                (spec::SENDER_LEVELS, sender_levels),
             ],
         )?;
         Ok(BouncePass { fullscreen })

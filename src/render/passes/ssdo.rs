@@ -8,6 +8,7 @@ use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
 use crate::render::interface::spec;
 use crate::render::names::ImageName;
+use crate::vk::mips;
 
 /// Direct radiance with directional occlusion, equation 2:
 /// L_dir(P) = Σ_i ρ/π · L_in(ω_i) · V(ω_i) · cos θ_i · Δω, with N = samplingPhi ×
@@ -23,9 +24,12 @@ use crate::render::names::ImageName;
 /// - Writes: `do_ratio` (L_dir over its unoccluded value, per channel: what the blur
 ///   smooths; a: plain DO visibility), `ldir_raw` (rgb: L_dir) when the bounce or the
 ///   view needs it, and `occluder_mask` when the bounce runs; at half resolution
-///   `do_ratio_half` and `ldir_half` instead, and the mask half-sized.
+///   `do_ratio_half` and `ldir_half` instead, and the mask half-sized. L_dir gets its
+///   mip levels (`SsdoConfig::ldir_levels`) at the pass's end.
 pub struct SsdoPass {
     fullscreen: FullscreenPipeline,
+    /// L_dir's coarser levels, when it has them.
+    ldir_chain: Option<mips::MipChain>,
 }
 
 /// What the DO pass is built with.
@@ -41,6 +45,10 @@ pub struct SsdoConfig {
     pub ldir: bool,
     /// Run on the half-sized texels (`do_ratio_half`, `ldir_half`, a half-sized mask).
     pub half_resolution: bool,
+    /// Mip levels of L_dir (1: level 0 alone): with more, the pass ends by making them
+    /// (linear blits, each level the mean of the one above), so that the bounce can read
+    /// a sender's radiance averaged over its sample's footprint (`bounce_prefilter`).
+    pub ldir_levels: u32,
 }
 
 /// The DO pass's images.
@@ -61,7 +69,7 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, c: SsdoCon
     };
     let radiance = || info(vk::Format::R16G16B16A16_SFLOAT);
     let do_ratio = graph.create(ratio_name, radiance());
-    let ldir = (c.ldir || c.occluder_mask).then(|| graph.create(ldir_name, radiance()));
+    let ldir = (c.ldir || c.occluder_mask).then(|| graph.create(ldir_name, radiance().with_mips(c.ldir_levels)));
     // 64 bits: one per sample for N <= 64 with one point per direction, else 4 per sample
     // (the occluding step) for N <= 16; the bounce re-tests samples beyond.
     let occluder_mask = c.occluder_mask.then(|| graph.create(ImageName::OCCLUDER_MASK, info(vk::Format::R32G32_UINT)));
@@ -105,14 +113,30 @@ impl SsdoPass {
                 (spec::PYRAMID_HALF_BASE, super::depth_pyramid::half_base(ctx, inputs[3]) as u32),
                 (spec::HALF_RESOLUTION, c.half_resolution as u32),
                 (spec::WIDE_VIEW, super::depth_pyramid::has_wide_view(ctx, inputs[3]) as u32),
+                (spec::SENDER_LEVELS, c.ldir_levels),
             ],
         )?;
-        Ok(SsdoPass { fullscreen })
+        // outputs[1] is L_dir whenever it is written (do_ratio comes first).
+        let ldir_chain = outputs
+            .get(1)
+            .filter(|_| c.ldir || c.occluder_mask)
+            .map(|h| ctx.image(*h))
+            .filter(|image| image.desc.mips > 1)
+            // The levels are made of the part the pass writes (the guard band holds
+            // what an earlier frame or allocation left there).
+            .map(|image| {
+                let window = if c.half_resolution { ctx.images.half_visible_rect() } else { ctx.images.visible_rect() };
+                mips::MipChain::of(image).linear().of_window(window)
+            });
+        Ok(SsdoPass { fullscreen, ldir_chain })
     }
 }
 
 impl Pass for SsdoPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
         self.fullscreen.record(ctx, None);
+        if let Some(chain) = &self.ldir_chain {
+            mips::blit_chain(ctx.device, ctx.cmd, chain);
+        }
     }
 }
