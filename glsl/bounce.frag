@@ -113,9 +113,6 @@ vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float rad
     // (lavapipe may recompile a shader for each value of a uniform in its control flow).
     float facing = cos_s > 0.0 ? 1.0 : 0.0;
     float solid_angle = mix(min(area * cos_s / d2_clamped, max_solid_angle), max_solid_angle * facing, frame.bounce_solid_angle);
-    // A raw sender's L_dir is the DO pass's: at half resolution, the texel of the
-    // sender's 2 x 2 block (the blurred ratio is always full-sized).
-    ivec2 sender_texel = HALF_RESOLUTION && !SENDER_BLURRED ? sender_px >> 1 : sender_px;
     vec3 l_pixel;
     if (SENDER_LEVELS > 1 && !SENDER_BLURRED) {
         // The sender pixel's centre in the image: a half-sized texel (x, y) holds pixel
@@ -147,6 +144,9 @@ vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float rad
         // within the radiance of the texels averaged.
         l_pixel = t.a > 1e-3 ? t.rgb / t.a : vec3(0.0);
     } else {
+        // A raw sender's L_dir is the DO pass's: at half resolution, the texel of the
+        // sender's 2 x 2 block (the blurred ratio is always full-sized).
+        ivec2 sender_texel = HALF_RESOLUTION && !SENDER_BLURRED ? sender_px >> 1 : sender_px;
         l_pixel = texelFetch(sender_radiance, sender_texel, 0).rgb;
     }
     if (SENDER_BLURRED) l_pixel *= texelFetch(sender_diffuse, sender_px, 0).rgb;

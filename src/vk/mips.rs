@@ -52,15 +52,16 @@ impl MipChain {
         MipChain { layers: 1, ..self }
     }
 
+    /// Where the window starts in level 0 (the levels made from it start at 0).
+    fn window_origin(&self) -> vk::Offset3D {
+        vk::Offset3D { x: self.window.offset.x, y: self.window.offset.y, z: 0 }
+    }
+
     /// The extent of the window at `level` (the whole of level 0's window at 0).
     fn level_extent(&self, level: u32) -> vk::Extent2D {
         let e = self.window.extent;
         vk::Extent2D { width: (e.width >> level).max(1), height: (e.height >> level).max(1) }
     }
-}
-
-fn window_origin(image: &MipChain) -> vk::Offset3D {
-    vk::Offset3D { x: image.window.offset.x, y: image.window.offset.y, z: 0 }
 }
 
 fn level_range(image: &MipChain, base: u32, count: u32) -> vk::ImageSubresourceRange {
@@ -135,7 +136,7 @@ pub fn blit_chain(device: &Device, cmd: vk::CommandBuffer, image: &MipChain) {
         };
         let corner = |e: vk::Extent2D| vk::Offset3D { x: e.width as i32, y: e.height as i32, z: 1 };
         // Level 0's window starts at its offset; the levels made from it at their origin.
-        let o = if level == 1 { window_origin(image) } else { vk::Offset3D::default() };
+        let o = if level == 1 { image.window_origin() } else { vk::Offset3D::default() };
         let region = vk::ImageBlit {
             src_subresource: layers(level - 1),
             src_offsets: [o, vk::Offset3D { x: o.x + a.width as i32, y: o.y + a.height as i32, z: 1 }],

@@ -34,14 +34,11 @@ pub enum Sender {
 }
 
 /// Mip levels a prefiltered raw sender's L_dir gets (`bounce_prefilter`): down to 1/32
-/// of the frame (as the depth pyramid's), from the full-sized image or the half-sized
-/// one. A sample's footprint beyond that reads the coarsest.
+/// of the frame, as the depth pyramid's, from the full-sized image or the half-sized one
+/// (whose first level is the chain's second). A sample's footprint beyond that reads
+/// the coarsest.
 pub fn prefilter_levels(half_resolution: bool) -> u32 {
-    if half_resolution {
-        5
-    } else {
-        6
-    }
+    super::depth_pyramid::MAX_LEVELS - half_resolution as u32
 }
 
 /// Adds the bounce pass; returns L_ind.

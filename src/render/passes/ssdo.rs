@@ -81,7 +81,7 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, c: SsdoCon
         .pass("ssdo")
         .reads(&inputs)
         .writes(&outputs)
-        .build(move |ctx| Ok(Box::new(SsdoPass::new(ctx, c, &inputs, &outputs)?)));
+        .build(move |ctx| Ok(Box::new(SsdoPass::new(ctx, c, &inputs, &outputs, ldir)?)));
     SsdoImages { do_ratio, ldir, occluder_mask }
 }
 
@@ -91,6 +91,7 @@ impl SsdoPass {
         c: SsdoConfig,
         inputs: &[ImageHandle; 6],
         outputs: &[ImageHandle],
+        ldir: Option<ImageHandle>,
     ) -> Result<SsdoPass> {
         let spirv = if c.occluder_mask {
             crate::shaders::SSDO_BOUNCE_FRAG
@@ -116,11 +117,8 @@ impl SsdoPass {
                 (spec::SENDER_LEVELS, c.ldir_levels),
             ],
         )?;
-        // outputs[1] is L_dir whenever it is written (do_ratio comes first).
-        let ldir_chain = outputs
-            .get(1)
-            .filter(|_| c.ldir || c.occluder_mask)
-            .map(|h| ctx.image(*h))
+        let ldir_chain = ldir
+            .map(|h| ctx.image(h))
             .filter(|image| image.desc.mips > 1)
             // The levels are made of the part the pass writes (the guard band holds
             // what an earlier frame or allocation left there).
