@@ -52,6 +52,34 @@ float normal_weight(float c, float p) {
 // where the variance is 0.
 const float LUMA_FLOOR = 1e-3;
 
+#if GUIDED
+// The variance of the mean around px, SVGF's 3 x 3 Gaussian prefilter of it (Schied et
+// al. 2017, section 4.4): a few frames of a few directions estimate a texel's variance
+// poorly, and where every sample of every frame happened to agree (all unoccluded) the
+// texel's own estimate is 0, which made the tolerance the floor's and kept the texel
+// out of the blur: single black texels of L_ind on the default scene's spheres. Taps of
+// unknown variance (< 0: a short history, the background) or outside the written part
+// are left out; < 0 when the centre's is unknown.
+float filtered_variance(ivec2 px) {
+    float centre = texelFetch(moments, px, 0).y;
+    if (centre < 0.0) return centre;
+    float sum = 0.0, total = 0.0;
+    for (int y = -1; y <= 1; ++y) {
+        for (int x = -1; x <= 1; ++x) {
+            ivec2 q = px + ivec2(x, y);
+            if (!is_written_texel(q)) continue;
+            float v = texelFetch(moments, q, 0).y;
+            if (v < 0.0) continue;
+            float w = float((2 - abs(x)) * (2 - abs(y)));
+            sum += v * w;
+            total += w;
+        }
+    }
+    // total >= 4 (the centre, whose variance is known and which is written).
+    return sum / total;
+}
+#endif
+
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     vec4 centre = texelFetch(source, px, 0);
@@ -82,7 +110,7 @@ void main() {
 #if GUIDED
     // 1 / tolerance, or 0 (luminance ignored) where sigma_l is 0 or the variance is not
     // known yet (too short a history, the background).
-    float variance = texelFetch(moments, px, 0).y;
+    float variance = filtered_variance(px);
     float l0 = luminance(centre.rgb);
     float inv_luma_tolerance =
         blur.weights.z > 0.0 && variance >= 0.0 ? 1.0 / (blur.weights.z * sqrt(variance) + LUMA_FLOOR) : 0.0;

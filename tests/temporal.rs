@@ -79,9 +79,10 @@ fn a_resting_view_converges_within_the_history_cap() {
 /// dark or bright trail left by the motion. The single frame is the mean of four, one per
 /// pattern seed: one draw's own noise over the few hundred pixels uncovered moved their
 /// mean by up to 0.003. Measured: single frame 0.1539, accumulated 0.1482, rested
-/// 0.1522 (the turning pattern converges 0.0017 below the report's fixed one here; 0.0014
-/// with the bounce's senders unfiltered, whose trail against the rested view is 0.0028
-/// against this 0.0040).
+/// 0.1506 (the turning pattern converges 0.0033 below the report's fixed one here),
+/// |difference| 0.0115, trail -0.0024; before the bounce's cone narrowed with the history
+/// cap (bounce.frag), rested 0.1522, |difference| 0.0105 and trail -0.0040 (-0.0028 with
+/// the bounce's senders unfiltered).
 #[test]
 fn a_moving_camera_leaves_no_ghost() {
     let device = device();
@@ -218,7 +219,7 @@ fn a_resting_view_keeps_what_depends_on_the_view_alone() {
 /// for a 1/n fall of a known variance, but four frames' sample variance runs low); and so
 /// the guided blur takes less from the accumulated image than the plain one, which
 /// blurs 16 frames as much as one (the blurred frame's mean luminance difference from
-/// the unblurred accumulated frame, guided against plain: measured 0.88, the test
+/// the unblurred accumulated frame, guided against plain: measured 0.89, the test
 /// allows 0.95; at sigma_l = 4 only differences of several standard deviations are
 /// kept, mostly at contact shadows' edges).
 #[test]
@@ -287,5 +288,53 @@ fn the_blur_fades_as_the_history_converges() {
         taken_guided < 0.95 * taken_plain,
         "the guided blur should take less from a 16-frame history: {taken_guided} against {taken_plain}"
     );
+    assert_clean(&device);
+}
+
+/// The guided blur reads each texel's variance through SVGF's 3 x 3 prefilter: where
+/// every sample of every frame of a texel agreed (all unoccluded: its own variance is
+/// 0), its own variance made the luminance tolerance the floor's and kept the texel out
+/// of the blur, which left it as its few samples had it: single dark texels in the
+/// blurred L_ind of the default scene's spheres (2x2 directions over 8 frames). Counted
+/// here: texels of the blurred L_ind darker than a quarter of their 7 x 7 neighbourhood's
+/// median where that median is lit (measured 18 before the prefilter at 640x360, 0 with
+/// it).
+#[test]
+fn the_guided_blur_leaves_no_texel_unblurred() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let (w, h) = (640, 360);
+    let mut r = rendered(&device, &scene, &settings(&scene, &["samples=2x2", "accumulate=8"]), w, h);
+    r.restart_history();
+    for _ in 0..8 {
+        r.render().unwrap();
+    }
+    let lind = r.read_target(ImageName::LIND_BLURRED_HALF).unwrap();
+    drop(r);
+    assert!(lind.all_finite());
+    let (tw, th) = (lind.width as i32, lind.height as i32);
+    let l: Vec<f32> = lind.data.chunks_exact(lind.channels as usize).map(luminance).collect();
+    let mut dark = Vec::new();
+    let mut lit = 0usize;
+    for y in 3..th - 3 {
+        for x in 3..tw - 3 {
+            let mut window: Vec<f32> = (-3..=3)
+                .flat_map(|dy| (-3..=3).map(move |dx| ((y + dy) * tw + x + dx) as usize))
+                .map(|i| l[i])
+                .collect();
+            window.sort_by(f32::total_cmp);
+            let median = window[window.len() / 2];
+            // A tenth of the scene's typical bounce (about 0.03 on lit surfaces).
+            if median > 0.003 {
+                lit += 1;
+                if l[(y * tw + x) as usize] < 0.25 * median {
+                    dark.push((x, y));
+                }
+            }
+        }
+    }
+    println!("dark texels in the blurred L_ind: {} of {lit} lit", dark.len());
+    assert!(lit > (tw * th) as usize / 4, "the room bounces light: {lit} lit texels");
+    assert!(dark.is_empty(), "texels left out of the blur: {:?}", &dark[..dark.len().min(10)]);
     assert_clean(&device);
 }
