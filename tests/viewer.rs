@@ -154,6 +154,26 @@ impl Viewer {
         self.settle(after);
     }
 
+    /// A screenshot once the window shows `expected` (within `assert_matches`'s
+    /// tolerance), taken again after each newly presented frame for up to 60 s: the X11
+    /// presentation of lavapipe's FIFO swapchain may show a frame some presents after
+    /// its "presented" line, most under load (a CI run beside other renders once saw
+    /// the SSDO frame two presents after the switch to PBR). Fails as `assert_matches`
+    /// does if the window never shows it.
+    fn screenshot_showing(&self, expected: &image::RgbaImage, what: &str) -> image::RgbaImage {
+        let deadline = Instant::now() + Duration::from_secs(60);
+        loop {
+            let since = self.mark();
+            let shot = self.screenshot();
+            let (max, mean) = difference(&shot, expected);
+            if (max <= MAX_DIFFERENCE && mean <= MEAN_DIFFERENCE) || Instant::now() >= deadline {
+                assert_matches(&shot, expected, what);
+                return shot;
+            }
+            self.wait_for_after(since, |l| l.ends_with("presented"), "a frame presented");
+        }
+    }
+
     fn screenshot(&self) -> image::RgbaImage {
         require("xwd");
         let o = Command::new("xwd")
@@ -248,10 +268,15 @@ fn headless(assignments: &[&str], w: u32, h: u32) -> image::RgbaImage {
     img
 }
 
+/// How far the window may be from the headless render: the swapchain copy and the X
+/// server's visual round a channel by at most a step or two.
+const MAX_DIFFERENCE: u8 = 2;
+const MEAN_DIFFERENCE: f32 = 0.25;
+
 fn assert_matches(window: &image::RgbaImage, expected: &image::RgbaImage, what: &str) {
     let (max, mean) = difference(window, expected);
     println!("{what}: window vs headless max {max}, mean {mean:.3}");
-    if max > 2 || mean > 0.25 {
+    if max > MAX_DIFFERENCE || mean > MEAN_DIFFERENCE {
         let dir = std::env::temp_dir();
         let _ = window.save(dir.join(format!("viewer-{what}-actual.png")));
         let _ = expected.save(dir.join(format!("viewer-{what}-expected.png")));
@@ -269,26 +294,25 @@ fn the_viewer_shows_what_the_headless_renderer_renders_and_follows_the_keys() {
     v.wait_for(|l| l.contains("Light 2 - enable status: true [Press key 3 to switch]"), "the light lines");
 
     // The first presented frames match the headless render: no black floor.
+    // Taken at once, not polled: whatever the window shows is one of its first frames.
     let first = v.screenshot();
     assert_eq!(first.dimensions(), (320, 180));
     assert_matches(&first, &headless(&[], 320, 180), "first-frame");
 
     // X: PBR rendering.
     v.press("x", "PBR rendering - enable status: true");
-    let pbr = v.screenshot();
-    assert_matches(&pbr, &headless(&["mode=pbr"], 320, 180), "pbr");
+    let pbr = v.screenshot_showing(&headless(&["mode=pbr"], 320, 180), "pbr");
     assert!(difference(&pbr, &first).1 > 0.5, "X changes the image");
 
     // Right: test rendering, first output after the frame.
     v.press("Right", "Test rendering current output is: view_depth");
-    assert_matches(&v.screenshot(), &headless(&["mode=pbr", "output=view_depth"], 320, 180), "test-view-depth");
+    v.screenshot_showing(&headless(&["mode=pbr", "output=view_depth"], 320, 180), "test-view-depth");
 
     // X leaves test rendering; X again returns to SSDO; 1 switches light 0 off.
     v.press("x", "Test rendering - enable status: false");
     v.press("x", "SSDO rendering - enable status: true");
     v.press("1", "Light 0 - enable status: false [Press key 1 to switch]");
-    let dimmer = v.screenshot();
-    assert_matches(&dimmer, &headless(&["lights=1,2"], 320, 180), "light-0-off");
+    let dimmer = v.screenshot_showing(&headless(&["lights=1,2"], 320, 180), "light-0-off");
     let lum = |img: &image::RgbaImage| img.pixels().map(|p| p.0[0] as f64 + p.0[1] as f64 + p.0[2] as f64).sum::<f64>();
     assert!(lum(&dimmer) < lum(&first) * 0.97, "switching the key light off darkens the frame");
 
@@ -314,7 +338,7 @@ fn the_viewer_shows_what_the_headless_renderer_renders_and_follows_the_keys() {
     }
     let since = v.mark();
     v.settle(since);
-    assert_matches(&v.screenshot(), &headless(&["lights=1,2"], 400, 240), "resized");
+    v.screenshot_showing(&headless(&["lights=1,2"], 400, 240), "resized");
 
     // Minimise and restore: no crash, frames go on afterwards.
     v.xdotool(&["windowminimize", "--sync", &v.window]);
