@@ -46,7 +46,8 @@ layout(set = 1, binding = 7) uniform sampler2D sender_diffuse;
 // default scene, 2x2 directions over 8 frames: FLIP 0.0810 -> 0.0803, seeds 1-4).
 // Within one frame the narrower cone is noisier; the frames average that. (The cap,
 // not the pixel's own history length: the image a history converges to is the same
-// whatever its age, and the bounce does not read the history.)
+// whatever its age, and the bounce does not read the history. While the view moves the
+// cone is one frame's: frame.bounce_cone_frames, uniforms.rs.)
 layout(constant_id = 19) const int SENDER_LEVELS = 1;
 
 // Three numbers uniform in [0, 1) for pixel px, new with each pattern seed and each
@@ -80,8 +81,8 @@ vec3 sample_random(vec3 pixel, int i) {
 // level is fractional: the lookup draws between the two around it, so that neighbouring
 // receivers whose footprints differ a little read radiance that differs a little.
 float sender_level(float sender_depth, float dist, float cos_v) {
-    // history_cap >= 1 (1 without accumulation: uniforms.rs).
-    float omega = frame.delta_omega / (frame.tile * frame.tile * frame.history_cap);
+    // bounce_cone_frames >= 1 (1 without accumulation: uniforms.rs).
+    float omega = frame.delta_omega / (frame.tile * frame.tile * frame.bounce_cone_frames);
     // The world size of one full-resolution pixel at the sender's depth (> 0: the
     // sender is a surface, its depth at least the near plane).
     float pixel = 2.0 * frame.tan_half_fov * sender_depth * frame.inv_viewport_size.y;

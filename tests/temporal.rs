@@ -80,8 +80,9 @@ fn a_resting_view_converges_within_the_history_cap() {
 /// pattern seed: one draw's own noise over the few hundred pixels uncovered moved their
 /// mean by up to 0.003. Measured: single frame 0.1539, accumulated 0.1482, rested
 /// 0.1506 (the turning pattern converges 0.0033 below the report's fixed one here),
-/// |difference| 0.0115, trail -0.0024; before the bounce's cone narrowed with the history
-/// cap (bounce.frag), rested 0.1522, |difference| 0.0105 and trail -0.0040 (-0.0028 with
+/// |difference| 0.0106, trail -0.0024 (0.0115 while the bounce's cone narrowed with the
+/// history cap in moving frames too); before the cone narrowed with the cap at all
+/// (bounce.frag), rested 0.1522, |difference| 0.0105 and trail -0.0040 (-0.0028 with
 /// the bounce's senders unfiltered).
 #[test]
 fn a_moving_camera_leaves_no_ghost() {

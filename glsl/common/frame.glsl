@@ -62,6 +62,7 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     float wide_tan_half_fov; // tan(fov_y / 2) of the wide view (0: none)
     float pattern_elevation; // this frame's offset of cos(theta) within each elevation stratum, in [0, 1)
     uint noise_seed;         // seeds per-pixel random numbers: the pattern's seed, and the frame when accumulating
+    float bounce_cone_frames; // frames the bounce's cone narrows over: the cap at rest or on a fresh history, 1 while moving
 } frame;
 
 layout(set = 0, binding = 1) uniform sampler2D sky_map;

@@ -194,7 +194,9 @@ pub struct FrameUniforms {
     /// bounce's stochastic lookup): from the pattern's seed, and with temporal
     /// accumulation from the frame too.
     pub noise_seed: u32,
-    pub _pad_wide: [f32; 1],
+    /// The frames over which the bounce's prefiltered senders narrow their cone (the
+    /// history cap while the view rests or the history starts, 1 while it moves).
+    pub bounce_cone_frames: f32,
 }
 
 /// Per-draw push constants, mirrored by `glsl/common/draw.glsl`.
@@ -253,6 +255,7 @@ pub const FRAME_UNIFORMS_LAYOUT: &[(&str, usize)] = &[
     ("wide_tan_half_fov", offset_of!(FrameUniforms, wide_tan_half_fov)),
     ("pattern_elevation", offset_of!(FrameUniforms, pattern_elevation)),
     ("noise_seed", offset_of!(FrameUniforms, noise_seed)),
+    ("bounce_cone_frames", offset_of!(FrameUniforms, bounce_cone_frames)),
 ];
 
 /// Byte offset of every member of one light (`PointLight` in GLSL).

@@ -180,7 +180,16 @@ impl FrameUniforms {
             wide_tan_half_fov: tan_half_fov * settings.wide_view,
             pattern_elevation,
             noise_seed: noise_seed(settings.seed, settings.accumulate > 1, history.frame_index),
-            _pad_wide: [0.0; 1],
+            // The frames a pixel's history will average: the cap where the view rests (the
+            // last frame's view-projection, bit for bit, as the renderer tests it) or the
+            // history starts; while it moves the temporal pass clamps each history to the
+            // current neighbourhood, which holds it near one frame, so the cone is one
+            // frame's (a narrower one would only add noise the clamp keeps).
+            bounce_cone_frames: if history.frames == 0 || history.previous_view_proj == Some(proj * view) {
+                settings.accumulate as f32
+            } else {
+                1.0
+            },
         }
     }
 }
