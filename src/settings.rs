@@ -265,7 +265,7 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("blur_radius", "blur half-width in pixels (0..=16)"),
     ("blur_depth_sigma", "the blur's tolerance of a tap's distance from the centre's tangent plane, relative to its depth (> 0)"),
     ("blur_normal_power", "exponent of the blur's normal weight (>= 0)"),
-    ("blur_variance_sigma", "with accumulate > 1: the DO blur's tolerance of a tap's luminance difference, in standard deviations of the centre's accumulated mean (>= 0; 0 ignores luminance)"),
+    ("blur_variance_sigma", "with accumulate > 1: the DO blur's tolerance of a tap's luminance difference, in standard deviations of the accumulated mean, its variance averaged over 3x3 texels (>= 0; 0 ignores luminance)"),
     ("ssao_offset", "SSAO view-direction offset, fraction of the radius (>= 0)"),
     ("bounce_area", "A_s of equation 3 with bounce_patch=fixed, scene units squared (>= 0)"),
     ("bounce_patch", "solid_angle | disc | fixed: what an occluded sample's sender stands for in equation 3"),
