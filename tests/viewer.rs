@@ -165,8 +165,7 @@ impl Viewer {
         loop {
             let since = self.mark();
             let shot = self.screenshot();
-            let (max, mean) = difference(&shot, expected);
-            if (max <= MAX_DIFFERENCE && mean <= MEAN_DIFFERENCE) || Instant::now() >= deadline {
+            if within_tolerance(difference(&shot, expected)) || Instant::now() >= deadline {
                 assert_matches(&shot, expected, what);
                 return shot;
             }
@@ -270,13 +269,14 @@ fn headless(assignments: &[&str], w: u32, h: u32) -> image::RgbaImage {
 
 /// How far the window may be from the headless render: the swapchain copy and the X
 /// server's visual round a channel by at most a step or two.
-const MAX_DIFFERENCE: u8 = 2;
-const MEAN_DIFFERENCE: f32 = 0.25;
+fn within_tolerance((max, mean): (u8, f32)) -> bool {
+    max <= 2 && mean <= 0.25
+}
 
 fn assert_matches(window: &image::RgbaImage, expected: &image::RgbaImage, what: &str) {
     let (max, mean) = difference(window, expected);
     println!("{what}: window vs headless max {max}, mean {mean:.3}");
-    if max > MAX_DIFFERENCE || mean > MEAN_DIFFERENCE {
+    if !within_tolerance((max, mean)) {
         let dir = std::env::temp_dir();
         let _ = window.save(dir.join(format!("viewer-{what}-actual.png")));
         let _ = expected.save(dir.join(format!("viewer-{what}-expected.png")));

@@ -505,8 +505,7 @@ impl Renderer {
             &self.history,
         );
         let view_proj = Mat4::from_cols_array(&uniforms.proj) * Mat4::from_cols_array(&uniforms.view);
-        // The same view as the frame before, bit for bit, with history to rest on.
-        let view_resting = previous.frames > 0 && previous.previous_view_proj == Some(view_proj);
+        let view_resting = previous.rests_at(view_proj);
         self.history = History {
             frame_index: self.history.frame_index + 1,
             frames: self.history.frames + 1,

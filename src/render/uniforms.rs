@@ -58,6 +58,15 @@ pub struct History {
     pub previous_view_proj: Option<Mat4>,
 }
 
+impl History {
+    /// Whether a frame of `view_proj` rests on this history: the same view as the frame
+    /// before, bit for bit, with history to rest on (the temporal pass then blends each
+    /// texel with its own history, and the frame may keep its view-invariant passes).
+    pub fn rests_at(&self, view_proj: Mat4) -> bool {
+        self.frames > 0 && self.previous_view_proj == Some(view_proj)
+    }
+}
+
 impl FrameUniforms {
     /// Fills the uniforms for `camera` in a frame of `size` (the frustum widened to its
     /// guard band), with the scene lights that
@@ -180,12 +189,11 @@ impl FrameUniforms {
             wide_tan_half_fov: tan_half_fov * settings.wide_view,
             pattern_elevation,
             noise_seed: noise_seed(settings.seed, settings.accumulate > 1, history.frame_index),
-            // The frames a pixel's history will average: the cap where the view rests (the
-            // last frame's view-projection, bit for bit, as the renderer tests it) or the
-            // history starts; while it moves the temporal pass clamps each history to the
+            // The frames a pixel's history will average: the cap where the view rests
+            // (History::rests_at, as the renderer tests it) or the history starts; while it moves the temporal pass clamps each history to the
             // current neighbourhood, which holds it near one frame, so the cone is one
             // frame's (a narrower one would only add noise the clamp keeps).
-            bounce_cone_frames: if history.frames == 0 || history.previous_view_proj == Some(proj * view) {
+            bounce_cone_frames: if history.frames == 0 || history.rests_at(proj * view) {
                 settings.accumulate as f32
             } else {
                 1.0
