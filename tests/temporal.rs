@@ -70,6 +70,70 @@ fn a_resting_view_converges_within_the_history_cap() {
     assert_clean(&device);
 }
 
+/// At rest the history is the mean of its frames: after 64 frames of a resting view (the
+/// cap), each texel's accumulated DO ratio and L_ind equal the mean of the 64 raw
+/// frames' values at that texel, read back one by one. In half precision the history
+/// drifted: lavapipe's conversion to half rounds toward zero, each blend lost half a
+/// unit in the last place, and the running mean settled below its frames by up to the
+/// cap's count of them (measured with RGBA16F: the bunny floor's DO ratio 0.9431 against
+/// 0.9509 at 64 frames, the bunny's FLIP at 128 frames of 8x8 directions 0.0320 against
+/// one frame's 0.0301; here the ratio's mean difference -3.7e-3, its largest 1.1e-2). In
+/// single precision the difference is rounding (measured: mean 4.5e-8, largest 6.0e-7).
+#[test]
+fn the_history_is_the_mean_of_its_frames() {
+    use ssdo::render::passes::temporal::{LIND_ACCUMULATED, RATIO_ACCUMULATED};
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let (w, h) = (240, 135);
+    let frames = 64;
+    let mut r = rendered(&device, &scene, &settings(&scene, &["samples=2x2", "accumulate=64", "blur=off"]), w, h);
+    r.restart_history();
+    let mut ratio_sum: Vec<f64> = Vec::new();
+    let mut lind_sum: Vec<f64> = Vec::new();
+    let add = |sum: &mut Vec<f64>, px: &TargetPixels| {
+        assert!(px.all_finite());
+        let rgb = px.data.chunks_exact(px.channels as usize).flat_map(|t| t[..3].to_vec());
+        if sum.is_empty() {
+            *sum = rgb.map(f64::from).collect();
+        } else {
+            sum.iter_mut().zip(rgb).for_each(|(s, v)| *s += f64::from(v));
+        }
+    };
+    for _ in 0..frames {
+        r.render().unwrap();
+        add(&mut ratio_sum, &r.read_target(ImageName::DO_RATIO_HALF).unwrap());
+        add(&mut lind_sum, &r.read_target(ImageName::LIND_HALF).unwrap());
+    }
+    let ratio = r.read_target(RATIO_ACCUMULATED).unwrap();
+    let lind = r.read_target(LIND_ACCUMULATED).unwrap();
+    drop(r);
+    for (name, sum, accumulated) in [("DO ratio", &ratio_sum, &ratio), ("L_ind", &lind_sum, &lind)] {
+        let values: Vec<f64> = accumulated
+            .data
+            .chunks_exact(accumulated.channels as usize)
+            .flat_map(|t| t[..3].to_vec())
+            .map(f64::from)
+            .collect();
+        assert_eq!(values.len(), sum.len(), "{name}: the history and the frames have the same texels");
+        let n = f64::from(frames);
+        let differences: Vec<f64> = values.iter().zip(sum.iter()).map(|(a, s)| a - s / n).collect();
+        let mean = differences.iter().sum::<f64>() / differences.len() as f64;
+        let largest = differences.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+        let scale = sum.iter().sum::<f64>() / (sum.len() as f64 * n);
+        let peak = sum.iter().fold(0.0f64, |m, s| m.max(s / n));
+        println!(
+            "{name}: mean of the frames {scale:.4} (largest {peak:.4}); history minus it: mean {mean:.2e}, \
+             largest {largest:.2e}"
+        );
+        assert!(scale > 0.0, "{name}: the frames hold something");
+        // Rounding of fp32 blends stays near 1e-7 of the values; half a unit of fp16 in
+        // the last place per frame is 2.4e-4 of them.
+        assert!(mean.abs() < 1e-5 * peak, "{name}: the history drifts from its frames' mean by {mean:e}");
+        assert!(largest < 1e-4 * peak, "{name}: a texel's history is {largest:e} off its frames' mean");
+    }
+    assert_clean(&device);
+}
+
 /// A camera moving past an occluder for 30 frames (the default scene: the camera slides
 /// 4 units sideways past the blue sphere) leaves no ghost: where the floor and the wall
 /// were hidden by the sphere in an earlier frame and are seen in the last, the
@@ -78,12 +142,14 @@ fn a_resting_view_converges_within_the_history_cap() {
 /// of what the same history converges to once the view rests there (24 frames more): no
 /// dark or bright trail left by the motion. The single frame is the mean of four, one per
 /// pattern seed: one draw's own noise over the few hundred pixels uncovered moved their
-/// mean by up to 0.003. Measured: single frame 0.1539, accumulated 0.1482, rested
-/// 0.1506 (the turning pattern converges 0.0033 below the report's fixed one here),
-/// |difference| 0.0106, trail -0.0024 (0.0115 while the bounce's cone narrowed with the
-/// history cap in moving frames too); before the cone narrowed with the cap at all
-/// (bounce.frag), rested 0.1522, |difference| 0.0105 and trail -0.0040 (-0.0028 with
-/// the bounce's senders unfiltered).
+/// mean by up to 0.003. Measured: single frame 0.1539, accumulated 0.1486, rested
+/// 0.1514 (the turning pattern converges 0.0025 below the report's fixed one here),
+/// |difference| 0.0105, trail -0.0028; with a half-precision history, which drifted
+/// below its frames' mean (the_history_is_the_mean_of_its_frames), 0.1482, 0.1506,
+/// 0.0106 and -0.0024; 0.0115 while the bounce's cone narrowed with the history cap in
+/// moving frames too; before the cone narrowed with the cap at all (bounce.frag), rested
+/// 0.1522, |difference| 0.0105 and trail -0.0040 (-0.0028 with the bounce's senders
+/// unfiltered).
 #[test]
 fn a_moving_camera_leaves_no_ghost() {
     let device = device();
@@ -216,11 +282,11 @@ fn a_resting_view_keeps_what_depends_on_the_view_alone() {
 /// mean (SVGF's luminance weight, `blur_variance_sigma`): the variance is unknown (-1)
 /// for histories of fewer than four frames and while the view moves (the next resting
 /// frame knows it again: the moments went on), finite and at least 0 once known, and falls
-/// as the history grows (16 frames against 4: measured 0.40, the test allows 1/2; 1/4
+/// as the history grows (16 frames against 4: measured 0.31, the test allows 1/2; 1/4
 /// for a 1/n fall of a known variance, but four frames' sample variance runs low); and so
 /// the guided blur takes less from the accumulated image than the plain one, which
 /// blurs 16 frames as much as one (the blurred frame's mean luminance difference from
-/// the unblurred accumulated frame, guided against plain: measured 0.89, the test
+/// the unblurred accumulated frame, guided against plain: measured 0.87, the test
 /// allows 0.95; at sigma_l = 4 only differences of several standard deviations are
 /// kept, mostly at contact shadows' edges).
 #[test]

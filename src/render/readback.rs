@@ -95,7 +95,11 @@ impl Renderer {
             Ok(())
         })?;
         let bytes = buffer.read()?;
-        let (channels, data) = decode(format, bytes);
+        let Some((channels, data)) = decode(format, bytes) else {
+            return Err(Error::Settings(format!(
+                "image {target} has format {format:?}, which read-back does not decode"
+            )));
+        };
         Ok(TargetPixels { target, width: w, height: h * layers, channels, data })
     }
 
@@ -123,17 +127,23 @@ impl Renderer {
     }
 }
 
-/// Texel bytes to floats, by format.
-fn decode(format: vk::Format, bytes: &[u8]) -> (u32, Vec<f32>) {
+/// Texel bytes to floats, by format: (channels, values), or None for a format the
+/// frame does not read back (rather than a guess at its layout: RGBA32F and R8 once fell
+/// to the 8-bit RGBA case and came back as bytes).
+fn decode(format: vk::Format, bytes: &[u8]) -> Option<(u32, Vec<f32>)> {
     let f16 = |b: &[u8]| half::f16::from_le_bytes([b[0], b[1]]).to_f32();
     let f32v = |b: &[u8]| f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-    match format {
+    let u32v = |b: &[u8]| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32;
+    let unorm8 = |b: &u8| *b as f32 / 255.0;
+    Some(match format {
         vk::Format::R32_SFLOAT | vk::Format::D32_SFLOAT => (1, bytes.chunks_exact(4).map(f32v).collect()),
         vk::Format::R16_SFLOAT => (1, bytes.chunks_exact(2).map(f16).collect()),
         vk::Format::R32G32_SFLOAT => (2, bytes.chunks_exact(4).map(f32v).collect()),
-        vk::Format::R32G32_UINT => {
-            (2, bytes.chunks_exact(4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32).collect())
-        }
+        vk::Format::R32_UINT => (1, bytes.chunks_exact(4).map(u32v).collect()),
+        vk::Format::R32G32_UINT => (2, bytes.chunks_exact(4).map(u32v).collect()),
+        vk::Format::R32G32B32A32_SFLOAT => (4, bytes.chunks_exact(4).map(f32v).collect()),
+        vk::Format::R32G32B32A32_UINT => (4, bytes.chunks_exact(4).map(u32v).collect()),
+        vk::Format::R8_UNORM => (1, bytes.iter().map(unorm8).collect()),
         vk::Format::R16G16B16A16_SFLOAT => (4, bytes.chunks_exact(2).map(f16).collect()),
         vk::Format::R8G8B8A8_SRGB => (
             4,
@@ -144,7 +154,8 @@ fn decode(format: vk::Format, bytes: &[u8]) -> (u32, Vec<f32>) {
                 })
                 .collect(),
         ),
-        // R8G8B8A8_UNORM (the shadow factors, the material) and any other 4×8-bit format.
-        _ => (4, bytes.iter().map(|b| *b as f32 / 255.0).collect()),
-    }
+        // The shadow factors, the material.
+        vk::Format::R8G8B8A8_UNORM => (4, bytes.iter().map(unorm8).collect()),
+        _ => return None,
+    })
 }

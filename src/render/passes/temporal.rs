@@ -51,7 +51,7 @@ const HISTORY_LIND: ImageName = ImageName("history_lind");
 pub const HISTORY_META: ImageName = ImageName("history_meta");
 /// The accumulated DO ratio, what the blur reads instead of the raw one.
 pub const RATIO_ACCUMULATED: ImageName = ImageName("do_ratio_accumulated");
-const LIND_ACCUMULATED: ImageName = ImageName("lind_accumulated");
+pub const LIND_ACCUMULATED: ImageName = ImageName("lind_accumulated");
 const META_NEXT: ImageName = ImageName("history_meta_next");
 /// The second moment of the ratio's luminance and the variance of its accumulated mean.
 pub const HISTORY_MOMENTS: ImageName = ImageName("history_moments");
@@ -69,7 +69,15 @@ pub fn add(
     half_resolution: bool,
 ) -> Accumulated {
     let size = if half_resolution { ImageInfo::half_screen } else { ImageInfo::screen };
-    let radiance = || size(vk::Format::R16G16B16A16_SFLOAT);
+    // fp32: the history is blended with each frame's 1/n and stored back every frame.
+    // Vulkan lets a conversion to a narrower float round to either neighbour (the spec's
+    // floating-point conversions); lavapipe's half rounds toward zero, so in RGBA16F each
+    // frame lost half a unit in the last place and the running mean settled below its
+    // frames' mean by up to the cap's count of them: 0.8% of the bunny floor's DO ratio
+    // at 64 frames, and 128 frames of 8x8 directions scored worse than one
+    // (tests/temporal.rs the_history_is_the_mean_of_its_frames). The accumulated outputs
+    // share the format: the history copy is a copy of them.
+    let radiance = || size(vk::Format::R32G32B32A32_SFLOAT);
     // fp32: a view depth may exceed half precision's 65504.
     let meta = || size(vk::Format::R32G32B32A32_SFLOAT);
     // fp32: the variance is the difference of two near-equal moments.
