@@ -27,7 +27,7 @@ fn mean_abs_difference(a: &TargetPixels, b: &TargetPixels, mask: Option<&[bool]>
 /// A resting view: the change between successive accumulated frames falls as the
 /// history grows (to under a quarter of the second frame's by the 16th, the cap; measured
 /// 0.09), and 16 frames of 2x4 directions come closer to the image of 16x16 directions
-/// than one frame of 2x4 does (measured 0.28 of its difference, the test allows 0.5;
+/// than one frame of 2x4 does (measured 0.27 of its difference, the test allows 0.5;
 /// 0.71 while the neighbourhood clamp ran at rest too and held each frame's noise; the
 /// 16x16 image has noise of its own). The blur is off so that what is measured is the
 /// sampling.
@@ -142,11 +142,12 @@ fn the_history_is_the_mean_of_its_frames() {
 /// of what the same history converges to once the view rests there (24 frames more): no
 /// dark or bright trail left by the motion. The single frame is the mean of four, one per
 /// pattern seed: one draw's own noise over the few hundred pixels uncovered moved their
-/// mean by up to 0.003. Measured: single frame 0.1539, accumulated 0.1486, rested
-/// 0.1514 (the turning pattern converges 0.0025 below the report's fixed one here),
-/// |difference| 0.0105, trail -0.0028; with a half-precision history, which drifted
-/// below its frames' mean (the_history_is_the_mean_of_its_frames), 0.1482, 0.1506,
-/// 0.0106 and -0.0024; 0.0115 while the bounce's cone narrowed with the history cap in
+/// mean by up to 0.003. Measured: single frame 0.1539, accumulated 0.1485, rested
+/// 0.1510 (the moving pattern converges 0.0029 below the report's fixed one here),
+/// |difference| 0.0117, trail -0.0025; with independent tile patterns turned as a
+/// whole each frame, 0.1486, 0.1514, 0.0105 and -0.0028, and with their history in half
+/// precision, which drifted below its frames' mean (the_history_is_the_mean_of_its_frames),
+/// 0.1482, 0.1506, 0.0106 and -0.0024; 0.0115 while the bounce's cone narrowed with the history cap in
 /// moving frames too; before the cone narrowed with the cap at all (bounce.frag), rested
 /// 0.1522, |difference| 0.0105 and trail -0.0040 (-0.0028 with the bounce's senders
 /// unfiltered).
@@ -282,7 +283,7 @@ fn a_resting_view_keeps_what_depends_on_the_view_alone() {
 /// mean (SVGF's luminance weight, `blur_variance_sigma`): the variance is unknown (-1)
 /// for histories of fewer than four frames and while the view moves (the next resting
 /// frame knows it again: the moments went on), finite and at least 0 once known, and falls
-/// as the history grows (16 frames against 4: measured 0.31, the test allows 1/2; 1/4
+/// as the history grows (16 frames against 4: measured 0.30, the test allows 1/2; 1/4
 /// for a 1/n fall of a known variance, but four frames' sample variance runs low); and so
 /// the guided blur takes less from the accumulated image than the plain one, which
 /// blurs 16 frames as much as one (the blurred frame's mean luminance difference from
@@ -363,9 +364,12 @@ fn the_blur_fades_as_the_history_converges() {
 /// 0), its own variance made the luminance tolerance the floor's and kept the texel out
 /// of the blur, which left it as its few samples had it: single dark texels in the
 /// blurred L_ind of the default scene's spheres (2x2 directions over 8 frames). Counted
-/// here: texels of the blurred L_ind darker than a quarter of their 7 x 7 neighbourhood's
-/// median where that median is lit (measured 18 before the prefilter at 640x360, 0 with
-/// it).
+/// here: texels of the blurred L_ind darker than a quarter of the median of their 7 x 7
+/// neighbours on the same surface (normals within 25 degrees, depths within 5 %: what
+/// the blur averages) where that median is lit (measured at 640x360: 18 before the
+/// prefilter, 20 without it under the lattice pattern, 0 with it; counted against all
+/// neighbours, the lattice pattern had 1, a sliver of wall one texel high between a
+/// sphere and the floor, whose bounce is rightly a fifth of theirs).
 #[test]
 fn the_guided_blur_leaves_no_texel_unblurred() {
     let device = device();
@@ -377,18 +381,33 @@ fn the_guided_blur_leaves_no_texel_unblurred() {
         r.render().unwrap();
     }
     let lind = r.read_target(ImageName::LIND_BLURRED_HALF).unwrap();
+    // Texel t stands for pixel 2t (half resolution).
+    let normals = r.read_target(ImageName::NORMAL).unwrap();
+    let depths = r.read_target(ImageName::VIEW_DEPTH).unwrap();
     drop(r);
     assert!(lind.all_finite());
     let (tw, th) = (lind.width as i32, lind.height as i32);
     let l: Vec<f32> = lind.data.chunks_exact(lind.channels as usize).map(luminance).collect();
+    let surface = |x: i32, y: i32| {
+        let i = ((2 * y) as u32 * normals.width + (2 * x) as u32) as usize;
+        let n = &normals.data[i * normals.channels as usize..][..3];
+        (Vec3::new(n[0], n[1], n[2]), depths.data[i * depths.channels as usize])
+    };
+    let same_surface = |a: (Vec3, f32), b: (Vec3, f32)| a.0.dot(b.0) > 0.9 && (a.1 - b.1).abs() < 0.05 * a.1;
     let mut dark = Vec::new();
     let mut lit = 0usize;
     for y in 3..th - 3 {
         for x in 3..tw - 3 {
+            let centre = surface(x, y);
             let mut window: Vec<f32> = (-3..=3)
-                .flat_map(|dy| (-3..=3).map(move |dx| ((y + dy) * tw + x + dx) as usize))
-                .map(|i| l[i])
+                .flat_map(|dy| (-3..=3).map(move |dx| (x + dx, y + dy)))
+                .filter(|&(qx, qy)| same_surface(centre, surface(qx, qy)))
+                .map(|(qx, qy)| l[(qy * tw + qx) as usize])
                 .collect();
+            // The background (no normal) has no surface to blur over.
+            if window.is_empty() {
+                continue;
+            }
             window.sort_by(f32::total_cmp);
             let median = window[window.len() / 2];
             // A tenth of the scene's typical bounce (about 0.03 on lit surfaces).

@@ -53,7 +53,7 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     int history_frames;      // frames since the history was last reset (0: it starts now)
     float shadow_normal_offset; // normal offset of the shadow lookup, in shadow-map texels
     float history_cap;       // frames blended per pixel at most (1: no accumulation)
-    float pattern_rotation;  // this frame's turn of the sample pattern about the normal
+    float pattern_azimuth;   // this frame's offset of the azimuth within each azimuth stratum, in [0, 1)
     float pattern_jitter;    // this frame's offset of the steps lambda_i, in [0, 1)
     vec4 shadow_light[MAX_SHADOWED_LIGHTS];               // world position of each shadow slot's light
     mat4 shadow_view_proj[MAX_SHADOWED_LIGHTS * 6];       // cube faces +X -X +Y -Y +Z -Z per slot

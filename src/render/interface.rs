@@ -175,8 +175,8 @@ pub struct FrameUniforms {
     pub shadow_normal_offset: f32,
     /// Frames blended per pixel at most (temporal accumulation; 1: none).
     pub history_cap: f32,
-    /// This frame's rotation of the sample pattern about the normal, radians.
-    pub pattern_rotation: f32,
+    /// This frame's offset of the azimuth within each azimuth stratum, in [0, 1).
+    pub pattern_azimuth: f32,
     /// This frame's offset of every step λ_i, in [0, 1).
     pub pattern_jitter: f32,
     /// World position of each shadow slot's light.
@@ -246,7 +246,7 @@ pub const FRAME_UNIFORMS_LAYOUT: &[(&str, usize)] = &[
     ("history_frames", offset_of!(FrameUniforms, history_frames)),
     ("shadow_normal_offset", offset_of!(FrameUniforms, shadow_normal_offset)),
     ("history_cap", offset_of!(FrameUniforms, history_cap)),
-    ("pattern_rotation", offset_of!(FrameUniforms, pattern_rotation)),
+    ("pattern_azimuth", offset_of!(FrameUniforms, pattern_azimuth)),
     ("pattern_jitter", offset_of!(FrameUniforms, pattern_jitter)),
     ("shadow_light", offset_of!(FrameUniforms, shadow_light)),
     ("shadow_view_proj", offset_of!(FrameUniforms, shadow_view_proj)),

@@ -18,7 +18,7 @@ use super::passes::ssdo::{self, SsdoConfig};
 use super::passes::{
     backface, blur, depth_pyramid, display, present, shadow, shadow_map, ssao, temporal, upsample, wide_view,
 };
-use super::samples::SamplePattern;
+use super::samples::{SamplePattern, Spread};
 use super::uniforms;
 use crate::error::{Error, Result};
 use crate::scene::Scene;
@@ -49,7 +49,11 @@ pub struct GraphOptions {
 
 /// The sample directions of `settings`: M×M×N texels, independent of the window.
 fn sample_directions(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle {
-    let pattern = SamplePattern::generate(settings.samples_phi, settings.samples_theta, settings.tile, settings.seed);
+    // With accumulation the frames continue the tile's lattice (uniforms.rs); one frame
+    // keeps the report's independent pattern.
+    let spread = if settings.accumulate > 1 { Spread::Lattice } else { Spread::Independent };
+    let pattern =
+        SamplePattern::generate(settings.samples_phi, settings.samples_theta, settings.tile, settings.seed, spread);
     let info = ImageInfo::fixed_array(vk::Format::R16G16B16A16_SFLOAT, pattern.tile, pattern.tile, pattern.count());
     let bytes = bytemuck::cast_slice(&pattern.as_half()).to_vec();
     graph.upload(ImageName::SAMPLE_DIRECTIONS, info, bytes)

@@ -31,6 +31,36 @@ impl Rng {
 /// itself and could never find an occluder; 5 % keeps every sample informative.
 pub const MIN_STEP: f32 = 0.05;
 
+/// Roberts' R3 sequence's generalised golden ratios 1/g, 1/g², 1/g³, g = 1.2207... the
+/// positive root of x⁴ = x + 1: point k of the sequence is frac(s + k·R3), three
+/// dimensions that stay evenly spread for every count of points.
+pub const R3: [f64; 3] = [0.819_172_513_396_164_4, 0.671_043_606_703_789_2, 0.549_700_477_901_970_4];
+
+/// How the tile's pixels draw their offsets within each direction's stratum.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Spread {
+    /// Independently at random, each pixel with its own rotation: the report's pattern,
+    /// and the single frame's (a lattice leaves, where the blur's box is cut, a residual
+    /// periodic with the tile: README "Temporal accumulation").
+    Independent,
+    /// With temporal accumulation: per stratum, the M² pixels take M² consecutive points
+    /// of the R3 sequence (in a shuffled order, from a random start), so that together
+    /// they cover the stratum's elevations, azimuths and steps evenly; frame f continues
+    /// the sequence at M²·f (`frame_shift`), so that the tile's frames together are the
+    /// sequence's first points, none repeated. Each pixel's own frames are the sequence
+    /// at a stride of M², less even (README "Temporal accumulation").
+    Lattice,
+}
+
+/// The shift of frame `frame`'s offsets (elevation, azimuth, step, each a fraction of
+/// its stratum) under `Spread::Lattice` with a tile of `tile_pixels`: the R3 sequence
+/// continued by M² points a frame (0 for frame 0).
+pub fn frame_shift(frame: u64, tile_pixels: u32) -> [f32; 3] {
+    // Modulo 2^24 frames (a week at 30 frames a second): the product stays exact in f64.
+    let k = ((frame % (1 << 24)) * tile_pixels as u64) as f64;
+    R3.map(|a| (k * a).fract() as f32)
+}
+
 /// The pattern as uploaded: `data[(layer * tile + y) * tile + x]` = (λω.xyz, λ).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SamplePattern {
@@ -50,24 +80,47 @@ impl SamplePattern {
     /// cos θ (θ from the normal) is uniform within each elevation stratum, so each
     /// direction stands for an equal solid angle Δω = 2π/N of the hemisphere, as
     /// equation 2 assumes.
-    pub fn generate(phi: u32, theta: u32, tile: u32, seed: u64) -> SamplePattern {
+    pub fn generate(phi: u32, theta: u32, tile: u32, seed: u64, spread: Spread) -> SamplePattern {
         let (phi, theta, tile) = (phi.max(1), theta.max(1), tile.max(1));
         let n = (phi * theta) as usize;
         let pixels = (tile * tile) as usize;
         let mut data = vec![[0.0f32; 4]; n * pixels];
         let mut rng = Rng::new(seed);
+        let direction = |cos_t: f32, az: f32, lambda: f32| {
+            let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+            [sin_t * az.cos() * lambda, sin_t * az.sin() * lambda, cos_t * lambda, lambda]
+        };
+        if spread == Spread::Lattice {
+            for i in 0..phi {
+                for j in 0..theta {
+                    let start = [rng.next_f32() as f64, rng.next_f32() as f64, rng.next_f32() as f64];
+                    // Fisher-Yates: which point of the stratum's M² each pixel takes.
+                    let mut rank: Vec<usize> = (0..pixels).collect();
+                    for k in (1..pixels).rev() {
+                        rank.swap(k, (rng.next_u64() % (k as u64 + 1)) as usize);
+                    }
+                    let layer = (i * theta + j) as usize;
+                    for (p, &k) in rank.iter().enumerate() {
+                        let u = [0, 1, 2].map(|d| (start[d] + k as f64 * R3[d]).fract() as f32);
+                        let cos_t = 1.0 - (i as f32 + u[0]) / phi as f32;
+                        let az = TAU * (j as f32 + u[1]) / theta as f32;
+                        let lambda = MIN_STEP + (1.0 - MIN_STEP) * u[2];
+                        data[layer * pixels + p] = direction(cos_t, az, lambda);
+                    }
+                }
+            }
+            return SamplePattern { tile, phi, theta, data };
+        }
         for p in 0..pixels {
             // This pixel's rotation about the normal.
             let rotation = rng.next_f32() * TAU;
             for i in 0..phi {
                 for j in 0..theta {
                     let cos_t = 1.0 - (i as f32 + rng.next_f32()) / phi as f32;
-                    let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
                     let az = rotation + TAU * (j as f32 + rng.next_f32()) / theta as f32;
                     let lambda = MIN_STEP + (1.0 - MIN_STEP) * rng.next_f32();
-                    let w = [sin_t * az.cos(), sin_t * az.sin(), cos_t];
                     let layer = (i * theta + j) as usize;
-                    data[layer * pixels + p] = [w[0] * lambda, w[1] * lambda, w[2] * lambda, lambda];
+                    data[layer * pixels + p] = direction(cos_t, az, lambda);
                 }
             }
         }
@@ -91,7 +144,13 @@ mod tests {
 
     #[test]
     fn directions_are_unit_hemispherical_and_stratified() {
-        let p = SamplePattern::generate(4, 8, 4, 7);
+        for spread in [Spread::Independent, Spread::Lattice] {
+            stratified(spread);
+        }
+    }
+
+    fn stratified(spread: Spread) {
+        let p = SamplePattern::generate(4, 8, 4, 7, spread);
         assert_eq!(p.data.len(), 32 * 16);
         let pixels = 16;
         for layer in 0..32usize {
@@ -111,10 +170,58 @@ mod tests {
         }
     }
 
+    /// Under accumulation each stratum's offsets (where in its elevation stratum, its
+    /// azimuth stratum and the step range a sample lies) are, over the tile and the
+    /// frames together, the R3 sequence's first points: no point twice, and spread over
+    /// the cube's cells more evenly than random points (8 frames of a 4 x 4 tile: 128
+    /// points in 4^3 cells leave at most 2 empty, 8.5 on average for random points; 32
+    /// frames, 512 points in 8^3 cells: at most 130, 188 for random ones; R3 from 200
+    /// random starts: 2 and 114 at worst).
+    #[test]
+    fn the_lattice_and_its_frames_spread_each_stratum_evenly() {
+        let (phi, theta, tile) = (2, 2, 4);
+        let pixels = (tile * tile) as usize;
+        let p = SamplePattern::generate(phi, theta, tile, 5, Spread::Lattice);
+        for layer in 0..(phi * theta) as usize {
+            let (i, j) = ((layer as u32 / theta) as f64, (layer as u32 % theta) as f64);
+            // The offsets of the tile's pixels, as the shader reads them back.
+            let base: Vec<[f64; 3]> = (0..pixels)
+                .map(|px| {
+                    let [x, y, z, l] = p.data[layer * pixels + px].map(f64::from);
+                    let turn = (y.atan2(x) / std::f64::consts::TAU).rem_euclid(1.0);
+                    let elevation = (1.0 - z / l) * phi as f64 - i;
+                    let azimuth = turn * theta as f64 - j;
+                    let step = (l - MIN_STEP as f64) / (1.0 - MIN_STEP as f64);
+                    [elevation, azimuth, step]
+                })
+                .collect();
+            for (frames, cells, most_empty) in [(8u64, 4usize, 2usize), (32, 8, 130)] {
+                let points: Vec<[f64; 3]> = (0..frames)
+                    .flat_map(|f| {
+                        let shift = frame_shift(f, pixels as u32).map(f64::from);
+                        base.iter().map(move |b| [0, 1, 2].map(|d| (b[d] + shift[d]).rem_euclid(1.0)))
+                    })
+                    .collect();
+                let mut filled = vec![false; cells * cells * cells];
+                for q in &points {
+                    let c = q.map(|v| ((v * cells as f64) as usize).min(cells - 1));
+                    filled[(c[0] * cells + c[1]) * cells + c[2]] = true;
+                }
+                let empty = filled.iter().filter(|f| !**f).count();
+                assert!(empty <= most_empty, "layer {layer}, {frames} frames: {empty} of {} cells empty", filled.len());
+                // Distinct: the pattern's half precision aside, no two points coincide.
+                let mut sorted: Vec<[f64; 3]> = points.clone();
+                sorted.sort_by(|a, b| a[0].total_cmp(&b[0]));
+                let repeated = sorted.windows(2).any(|w| (0..3).all(|d| (w[0][d] - w[1][d]).abs() < 1e-5));
+                assert!(!repeated, "layer {layer}, {frames} frames: a point repeats");
+            }
+        }
+    }
+
     #[test]
     fn equation_2_weights_integrate_the_cosine() {
         // Σ cos θ_i Δω over the N directions estimates ∫ cos θ dω = π.
-        let p = SamplePattern::generate(8, 8, 4, 3);
+        let p = SamplePattern::generate(8, 8, 4, 3, Spread::Independent);
         let n = p.count() as usize;
         let pixels = 16;
         let mut mean = 0.0;
@@ -132,15 +239,15 @@ mod tests {
 
     #[test]
     fn pixels_of_the_tile_differ_and_seeds_repeat() {
-        let a = SamplePattern::generate(2, 2, 2, 11);
+        let a = SamplePattern::generate(2, 2, 2, 11, Spread::Independent);
         assert_ne!(a.data[0], a.data[1], "neighbouring tile pixels use different directions");
-        assert_eq!(a, SamplePattern::generate(2, 2, 2, 11));
-        assert_ne!(a, SamplePattern::generate(2, 2, 2, 12));
+        assert_eq!(a, SamplePattern::generate(2, 2, 2, 11, Spread::Independent));
+        assert_ne!(a, SamplePattern::generate(2, 2, 2, 12, Spread::Independent));
     }
 
     #[test]
     fn memory_does_not_depend_on_the_window() {
-        let p = SamplePattern::generate(8, 8, 4, 1);
+        let p = SamplePattern::generate(8, 8, 4, 1, Spread::Independent);
         assert_eq!(p.gpu_bytes(), 64 * 16 * 8);
     }
 }

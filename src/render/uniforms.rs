@@ -120,20 +120,19 @@ impl FrameUniforms {
         let (lo, hi) = bounds;
         let extent = (hi - lo).length().max(1e-6);
         let radius = settings.radius.unwrap_or_else(|| crate::scene::auto_radius(camera, bounds));
-        // With temporal accumulation the pattern turns, its steps shift and its
-        // elevations move within their strata every frame, along the R3 sequence
-        // (Roberts' generalised golden ratios, one per dimension): N frames together
-        // cover the directions N different patterns would. Without it, the report's
-        // fixed pattern.
-        let (pattern_rotation, pattern_jitter, pattern_elevation) = if settings.accumulate > 1 {
-            let i = (history.frame_index % (1 << 24)) as f64;
-            // Frame 0 is the report's pattern itself (no turn, no shift).
-            let r3 = |a: f64| (i * a).fract() as f32;
-            (
-                std::f32::consts::TAU * r3(0.819_172_513_396_164_4),
-                r3(0.671_043_606_703_789_2),
-                r3(0.549_700_477_901_970_4),
-            )
+        // With temporal accumulation the tile's pattern is, per stratum, a lattice of
+        // the R3 sequence (samples.rs Spread::Lattice), which frame f continues at M²·f:
+        // every offset moves by that shift, its elevation and azimuth within their
+        // strata (gbuffer.glsl kernel_sample) and its step, so that each of a pixel's
+        // directions sweeps its own stratum over the frames as the tile's pixels cover
+        // it in one. (A turn of the whole pattern by a share of one azimuth stratum left
+        // each of a pixel's strata a window of its own, which overlap and leave gaps: a
+        // bias frozen into the tile, README "Temporal accumulation".) Without
+        // accumulation, the report's fixed pattern.
+        let (pattern_azimuth, pattern_jitter, pattern_elevation) = if settings.accumulate > 1 {
+            let tile_pixels = settings.tile.max(1) * settings.tile.max(1);
+            let [elevation, azimuth, step] = super::samples::frame_shift(history.frame_index, tile_pixels);
+            (azimuth, step, elevation)
         } else {
             (0.0, 0.0, 0.0)
         };
@@ -178,7 +177,7 @@ impl FrameUniforms {
             history_frames: history.frames.min(i32::MAX as u64) as i32,
             shadow_normal_offset: settings.shadow_normal_offset,
             history_cap: settings.accumulate as f32,
-            pattern_rotation,
+            pattern_azimuth,
             pattern_jitter,
             shadow_light,
             shadow_view_proj,
