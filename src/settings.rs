@@ -149,8 +149,9 @@ pub struct Settings {
     /// target) beyond every border at the target's distance.
     pub wide_view: f32,
     /// Temporal accumulation: frames blended per pixel at most (reprojected history of
-    /// the DO ratio and L_ind, the sample pattern turning every frame); 1 is off. A
-    /// headless render of N > 1 renders N frames of its static camera.
+    /// the DO ratio and L_ind; the tile's pattern a lattice that every frame moves within
+    /// its strata); 1 is off. A headless render of N > 1 renders N frames of its static
+    /// camera.
     pub accumulate: u32,
     /// Scale of linear radiance before sRGB encoding.
     pub exposure: f32,
