@@ -48,10 +48,10 @@ pub struct GraphOptions {
 }
 
 /// The sample directions of `settings`: M×M×N texels, independent of the window.
-fn sample_directions(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle {
-    // With accumulation the frames continue the tile's lattice (uniforms.rs); one frame
-    // keeps the report's independent pattern.
-    let spread = if settings.accumulate > 1 { Spread::Lattice } else { Spread::Independent };
+/// `spread`: a lattice where the temporal pass accumulates the kernel's frames, which
+/// continue it (uniforms.rs); a single frame's kernel (SSAO, AO, and DO without
+/// accumulation) keeps the report's independent pattern.
+fn sample_directions(graph: &mut FrameGraph, settings: &Settings, spread: Spread) -> ImageHandle {
     let pattern =
         SamplePattern::generate(settings.samples_phi, settings.samples_theta, settings.tile, settings.seed, spread);
     let info = ImageInfo::fixed_array(vk::Format::R16G16B16A16_SFLOAT, pattern.tile, pattern.tile, pattern.count());
@@ -62,7 +62,8 @@ fn sample_directions(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle
 /// The SSAO kernel's occlusion (equation 1's), blurred unless the blur is off (SSAO and
 /// AO modes).
 fn ambient_occlusion(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings) -> ImageHandle {
-    let samples = sample_directions(g, settings);
+    // Nothing accumulates SSAO (the temporal pass runs in SSDO mode alone).
+    let samples = sample_directions(g, settings, Spread::Independent);
     let half = settings.half_resolution;
     let raw = ssao::add(g, gb, samples, half);
     let names = [ImageName::SSAO_BLURRED, ImageName::SSAO_BLURRED_HALF];
@@ -160,7 +161,9 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 g.leave_out("backface", reason);
                 None
             };
-            let samples = run_do.then(|| sample_directions(g, settings));
+            // DO runs: with accumulate > 1 the temporal pass does too (below).
+            let spread = if settings.accumulate > 1 { Spread::Lattice } else { Spread::Independent };
+            let samples = run_do.then(|| sample_directions(g, settings, spread));
             // Shadows come before DO: each light's shadow factor scales that light's own
             // term inside L_dir and L_specular (equation 4 per light), and the bounce
             // then sends shadowed light only.
