@@ -424,3 +424,27 @@ fn the_guided_blur_leaves_no_texel_unblurred() {
     assert!(dark.is_empty(), "texels left out of the blur: {:?}", &dark[..dark.len().min(10)]);
     assert_clean(&device);
 }
+
+/// Under accumulation the DO kernel's tile is a lattice (samples.rs `Spread::Lattice`),
+/// which the temporal pass's frames continue; a kernel nothing accumulates keeps the
+/// report's independent pattern: AO mode with `accumulate` 8 uploads the same sample
+/// directions as SSDO in a single frame, SSDO with `accumulate` 8 others.
+#[test]
+fn only_an_accumulated_kernel_takes_the_lattice() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let (w, h) = (160, 90);
+    let directions = |extra: &[&str]| {
+        let mut r = rendered(&device, &scene, &settings(&scene, extra), w, h);
+        let px = r.read_target(ImageName::SAMPLE_DIRECTIONS).unwrap();
+        assert!(px.all_finite());
+        px.data
+    };
+    let single = directions(&["accumulate=1"]);
+    let ao = directions(&["mode=ao", "accumulate=8"]);
+    let accumulated = directions(&["accumulate=8"]);
+    assert_eq!(single.len(), accumulated.len());
+    assert_eq!(ao, single, "AO, which nothing accumulates, keeps the independent pattern");
+    assert_ne!(accumulated, single, "accumulated DO takes the lattice");
+    assert_clean(&device);
+}
