@@ -40,7 +40,7 @@ layout(set = 1, binding = 7) uniform sampler2D sender_diffuse;
 // miss (the blotches of noise the blur could not remove). The solid angle is Delta
 // omega over M^2: the blur merges the samples of the M x M pixels of the interleaved
 // tile, which together take M^2 N directions. Under temporal accumulation also over
-// the history cap: the turning pattern's frames take cap times as many directions
+// the history cap: the pattern's frames (each a new shift of it) take cap times as many directions
 // again, so each stands for a cone that much narrower, and a cone as wide as one
 // frame's spread every sender over neighbours the converged image resolves (the
 // default scene, 2x2 directions over 8 frames: FLIP 0.0810 -> 0.0803, seeds 1-4).

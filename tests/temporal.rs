@@ -90,13 +90,17 @@ fn the_history_is_the_mean_of_its_frames() {
     r.restart_history();
     let mut ratio_sum: Vec<f64> = Vec::new();
     let mut lind_sum: Vec<f64> = Vec::new();
-    let add = |sum: &mut Vec<f64>, px: &TargetPixels| {
+    // Each texel's red, green and blue, in order.
+    let rgb = |px: &TargetPixels| -> Vec<f64> {
         assert!(px.all_finite());
-        let rgb = px.data.chunks_exact(px.channels as usize).flat_map(|t| t[..3].to_vec());
+        px.data.chunks_exact(px.channels as usize).flat_map(|t| t[..3].to_vec()).map(f64::from).collect()
+    };
+    let add = |sum: &mut Vec<f64>, px: &TargetPixels| {
+        let values = rgb(px);
         if sum.is_empty() {
-            *sum = rgb.map(f64::from).collect();
+            *sum = values;
         } else {
-            sum.iter_mut().zip(rgb).for_each(|(s, v)| *s += f64::from(v));
+            sum.iter_mut().zip(values).for_each(|(s, v)| *s += v);
         }
     };
     for _ in 0..frames {
@@ -108,12 +112,7 @@ fn the_history_is_the_mean_of_its_frames() {
     let lind = r.read_target(LIND_ACCUMULATED).unwrap();
     drop(r);
     for (name, sum, accumulated) in [("DO ratio", &ratio_sum, &ratio), ("L_ind", &lind_sum, &lind)] {
-        let values: Vec<f64> = accumulated
-            .data
-            .chunks_exact(accumulated.channels as usize)
-            .flat_map(|t| t[..3].to_vec())
-            .map(f64::from)
-            .collect();
+        let values = rgb(accumulated);
         assert_eq!(values.len(), sum.len(), "{name}: the history and the frames have the same texels");
         let n = f64::from(frames);
         let differences: Vec<f64> = values.iter().zip(sum.iter()).map(|(a, s)| a - s / n).collect();

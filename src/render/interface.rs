@@ -35,7 +35,7 @@ pub mod spec {
     pub const SENDER_BLURRED: u32 = 7;
     /// Points tested along each DO direction.
     pub const DIRECTION_STEPS: u32 = 8;
-    /// The sample pattern turns every frame (temporal accumulation).
+    /// The sample pattern moves within its strata every frame (temporal accumulation).
     pub const TEMPORAL: u32 = 11;
     /// The scene's light count (at most `MAX_LIGHTS`): the light loops' bound (DO and
     /// lighting passes).

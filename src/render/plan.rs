@@ -161,8 +161,10 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 g.leave_out("backface", reason);
                 None
             };
-            // DO runs: with accumulate > 1 the temporal pass does too (below).
-            let spread = if settings.accumulate > 1 { Spread::Lattice } else { Spread::Independent };
+            // With accumulation the temporal pass runs wherever DO does (below), and its
+            // frames continue the lattice.
+            let temporal_on = settings.accumulate > 1;
+            let spread = if temporal_on { Spread::Lattice } else { Spread::Independent };
             let samples = run_do.then(|| sample_directions(g, settings, spread));
             // Shadows come before DO: each light's shadow factor scales that light's own
             // term inside L_dir and L_specular (equation 4 per light), and the bounce
@@ -192,7 +194,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                         g.leave_out("wide_view", "wide_view=off");
                     }
                     // Everything so far depends on the scene, the view and the settings
-                    // alone; DO on, with accumulation, the frame's turn of the pattern.
+                    // alone; DO on, with accumulation, the frame's shift of the pattern.
                     g.view_invariant_so_far();
                     // A raw-sender bounce reading prefiltered radiance needs L_dir's mips.
                     let prefilter =
@@ -218,7 +220,6 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             };
             // The bounce first where its senders are raw L_dir: the temporal pass and one
             // blur then take the ratio and L_ind together.
-            let temporal_on = settings.accumulate > 1;
             let raw_sender = settings.bounce && settings.bounce_source == BounceSource::Raw;
             let raw_lind = match do_images {
                 Some((d, samples, pyramid)) if raw_sender => {

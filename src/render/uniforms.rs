@@ -189,9 +189,10 @@ impl FrameUniforms {
             pattern_elevation,
             noise_seed: noise_seed(settings.seed, settings.accumulate > 1, history.frame_index),
             // The frames a pixel's history will average: the cap where the view rests
-            // (History::rests_at, as the renderer tests it) or the history starts; while it moves the temporal pass clamps each history to the
-            // current neighbourhood, which holds it near one frame, so the cone is one
-            // frame's (a narrower one would only add noise the clamp keeps).
+            // (History::rests_at, as the renderer tests it) or the history starts; while
+            // it moves the temporal pass clamps each history to the current
+            // neighbourhood, which holds it near one frame, so the cone is one frame's (a
+            // narrower one would only add noise the clamp keeps).
             bounce_cone_frames: if history.frames == 0 || history.rests_at(proj * view) {
                 settings.accumulate as f32
             } else {

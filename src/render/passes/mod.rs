@@ -74,13 +74,13 @@ impl BuildCtx<'_> {
 
     /// Specialisation constants every screen-space shader may declare (ids 0, 1, 9 and
     /// 11 of `glsl/common`): the sky kind, depth peeling, the scene's light count (the
-    /// light loops' bound, lights on or off) and the turning pattern.
+    /// light loops' bound, lights on or off) and the moving pattern.
     pub fn common_constants(&self) -> Vec<(u32, u32)> {
         let sky_is_map = matches!(self.scene.sky, crate::scene::Sky::Map { .. });
         // Depth peeling where the frame has the back-face pass (the plan may leave it out
         // although `backface` is on, when nothing runs the occluder test).
         let backface = self.images.find(ImageName::BACKFACE_DEPTH).is_some();
-        // The sample pattern turns every frame where the frame accumulates over time.
+        // The sample pattern moves every frame where the frame accumulates over time.
         let temporal = self.images.find(temporal::HISTORY_META).is_some();
         vec![
             (spec::SKY_IS_MAP, sky_is_map as u32),

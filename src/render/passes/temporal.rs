@@ -15,8 +15,9 @@ use crate::render::names::ImageName;
 /// previous frame showed another surface there (depth within 2 %, normal within 25°),
 /// clamped to this frame's 3×3 neighbourhood while the view moves, and weighted
 /// 1/(n + 1) for n frames of history, at least
-/// 1/`accumulate`. With the pattern turning every frame (`glsl/common/gbuffer.glsl`), a
-/// resting view converges to the mean over `accumulate` patterns. See
+/// 1/`accumulate`. With the pattern moving within its strata every frame
+/// (`glsl/common/gbuffer.glsl`, `samples.rs` `Spread::Lattice`), a resting view
+/// converges to the mean over `accumulate` patterns. See
 /// `glsl/temporal.frag`. A resting view (the last frame's view-projection, with
 /// history) has a pipeline of its own: each texel's history is its own, so it blends
 /// without reprojecting, testing or clamping, and reads no G-buffer.
