@@ -157,6 +157,11 @@ pub struct Settings {
     pub exposure: f32,
     /// Half-width in pixels of the geometry-aware blur.
     pub blur_radius: u32,
+    /// Half-width in pixels of the shadow factors' blur (0 leaves it out). The lights are
+    /// points, whose shadows are hard: this blur only smooths the steps of the
+    /// half-sized texels and of the shadow map's, and a wider one spreads a penumbra
+    /// the path tracer does not have.
+    pub shadow_blur_radius: u32,
     /// Relative depth difference at which the blur weight falls to 1/e.
     pub blur_depth_sigma: f32,
     /// Exponent of the blur's normal weight max(0, n·n')^p.
@@ -222,6 +227,7 @@ impl Default for Settings {
             accumulate: 1,
             exposure: 1.0,
             blur_radius: 4,
+            shadow_blur_radius: 2,
             blur_depth_sigma: 0.05,
             blur_variance_sigma: 4.0,
             blur_normal_power: 8.0,
@@ -264,6 +270,7 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("half_resolution", "on | off: DO, bounce, shadow result and SSAO (and their blurs) at half width and height, upsampled by depth and normal"),
     ("exposure", "scale of radiance before sRGB encoding (> 0)"),
     ("blur_radius", "blur half-width in pixels (0..=16)"),
+    ("shadow_blur_radius", "the shadow factors' blur half-width in pixels (0..=16; 0 leaves that blur out)"),
     ("blur_depth_sigma", "the blur's tolerance of a tap's distance from the centre's tangent plane, relative to its depth (> 0)"),
     ("blur_normal_power", "exponent of the blur's normal weight (>= 0)"),
     ("blur_variance_sigma", "with accumulate > 1: the DO blur's tolerance of a tap's luminance difference, in standard deviations of the accumulated mean, its variance averaged over 3x3 texels (>= 0; 0 ignores luminance)"),
@@ -429,6 +436,7 @@ impl Settings {
             "accumulate" => self.accumulate = parse_u32(key, value, 1, 256)?,
             "exposure" => self.exposure = parse_f32(key, value, 1e-6, 1e6)?,
             "blur_radius" => self.blur_radius = parse_u32(key, value, 0, 16)?,
+            "shadow_blur_radius" => self.shadow_blur_radius = parse_u32(key, value, 0, 16)?,
             "blur_depth_sigma" => self.blur_depth_sigma = parse_f32(key, value, 1e-6, 1e6)?,
             "blur_normal_power" => self.blur_normal_power = parse_f32(key, value, 0.0, 1024.0)?,
             "blur_variance_sigma" => self.blur_variance_sigma = parse_f32(key, value, 0.0, 1e6)?,
@@ -522,6 +530,7 @@ impl Settings {
             "accumulate" => self.accumulate.to_string(),
             "exposure" => self.exposure.to_string(),
             "blur_radius" => self.blur_radius.to_string(),
+            "shadow_blur_radius" => self.shadow_blur_radius.to_string(),
             "blur_depth_sigma" => self.blur_depth_sigma.to_string(),
             "blur_normal_power" => self.blur_normal_power.to_string(),
             "blur_variance_sigma" => self.blur_variance_sigma.to_string(),

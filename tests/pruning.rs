@@ -78,8 +78,16 @@ fn pruned_frames_equal_full_frames_with_the_effect_zeroed() {
         &["shadow_bias_min=1", "shadow_correction=off", "directional_occlusion=off", "bounce=off"],
         &["shadow_map", "shadow", "blur_shadow_h"],
     );
-    // Blur off = the blur with radius 0.
-    check(&device, &scene, &scene, &["blur=off"], &["blur_radius=0"], &["blur_shadow_h", "blur_do_bounce_v"]);
+    // Blur off = the blur with radius 0 (the shadow factors' blur, of its own radius, is
+    // left out at 0: the plan's unit tests).
+    check(
+        &device,
+        &scene,
+        &scene,
+        &["blur=off"],
+        &["blur_radius=0", "shadow_blur_radius=0"],
+        &["blur_do_bounce_h", "blur_do_bounce_v"],
+    );
     // A disabled light = that light at zero intensity (its shadow map goes too).
     let mut dark = scene.clone();
     dark.lights[2].intensity = glam::Vec3::ZERO;

@@ -11,6 +11,7 @@ use super::graph::{FrameGraph, FramePlan, ImageHandle, ImageInfo, ImageSize};
 use super::names::ImageName;
 use super::outputs;
 use super::passes::accumulate::{self, AccumulateInputs, DirectTerm};
+use super::passes::blur::Reach;
 use super::passes::bounce::{self, Sender};
 use super::passes::gbuffer::{self, Gbuffer};
 use super::passes::lighting::{self, LightingVariant};
@@ -68,7 +69,7 @@ fn ambient_occlusion(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings) -> I
     let raw = ssao::add(g, gb, samples, half);
     let names = [ImageName::SSAO_BLURRED, ImageName::SSAO_BLURRED_HALF];
     // Half-sized, the accumulate pass upsamples it.
-    blurred(g, gb, settings.blur, "ssao", raw, names, Upsample::InAccumulate)
+    blurred(g, gb, settings, Reach::Pattern, "ssao", raw, names, Upsample::InAccumulate)
 }
 
 /// Which pass brings a half-sized image to full size as it reads it (no upsample pass of
@@ -82,13 +83,16 @@ enum Upsample {
     InLighting,
 }
 
-/// The blur of `raw` (pass `blur_{name}`), at its own size; where it is half-sized, its
-/// reader `upsample` upsamples it. `names`: the full-sized blurred image, the half-sized
-/// blurred one. Returns the blurred image at `raw`'s size.
+/// The blur of `raw` (pass `blur_{name}`, its half-width from `reach`'s setting; left
+/// out with the blur off or a half-width of 0), at its own size; where it is half-sized,
+/// its reader `upsample` upsamples it. `names`: the full-sized blurred image, the
+/// half-sized blurred one. Returns the blurred image at `raw`'s size.
+#[allow(clippy::too_many_arguments)]
 fn blurred(
     g: &mut FrameGraph,
     gb: &Gbuffer,
-    blur: bool,
+    settings: &Settings,
+    reach: Reach,
     name: &str,
     raw: ImageHandle,
     [blurred_name, blurred_half_name]: [ImageName; 2],
@@ -97,12 +101,15 @@ fn blurred(
     let half = g.image(raw).info.size == ImageSize::HalfScreen;
     let blur_pass = format!("blur_{name}");
     let upsample_pass = format!("upsample_{name}");
-    let blurred = if blur {
-        let dest = if half { blurred_half_name } else { blurred_name };
-        blur::add(g, &blur_pass, &[raw], &[dest], gb.normal, None)[0]
-    } else {
+    let blurred = if !settings.blur {
         g.leave_out(&blur_pass, "blur=off");
         raw
+    } else if reach == Reach::Shadow && settings.shadow_blur_radius == 0 {
+        g.leave_out(&blur_pass, "shadow_blur_radius=0");
+        raw
+    } else {
+        let dest = if half { blurred_half_name } else { blurred_name };
+        blur::add(g, &blur_pass, &[raw], &[dest], gb.normal, None, reach)[0]
     };
     let reason = match upsample {
         _ if !half => "half_resolution=off",
@@ -134,7 +141,7 @@ fn shadows(
     let raw = shadow::add(g, gb, backface, map, settings.half_resolution);
     let names = [ImageName::SHADOW_BLURRED, ImageName::SHADOW_BLURRED_HALF];
     // DO reads them at its own size; the lighting pass upsamples them at half resolution.
-    Some(blurred(g, gb, settings.blur, "shadow", raw, names, Upsample::InLighting))
+    Some(blurred(g, gb, settings, Reach::Shadow, "shadow", raw, names, Upsample::InLighting))
 }
 
 /// Builds the frame graph of `settings` with `shadowed_lights` shadow-casting lights.
@@ -286,10 +293,10 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             if let Some(r) = do_ratio {
                 if blur && !settings.bounce {
                     // Half-sized, the accumulate pass upsamples it.
-                    ratio = Some(blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal, guide)[0]);
+                    ratio = Some(blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal, guide, Reach::Pattern)[0]);
                 } else if blur && !raw_sender {
                     // The blurred-sender bounce reads this blur: it runs before the bounce.
-                    ratio = Some(blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal, guide)[0]);
+                    ratio = Some(blur::add(g, "blur_do", &[r], &[ratio_blurred], gb.normal, guide, Reach::Pattern)[0]);
                 } else if !blur {
                     g.leave_out("blur_do", "blur=off");
                 }
@@ -322,12 +329,23 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                             &[ratio_blurred, lind_blurred],
                             gb.normal,
                             guide,
+                            Reach::Pattern,
                         );
                         // Half-sized, the accumulate pass upsamples them.
                         ratio = Some(both[0]);
                         Some(both[1])
                     } else if blur {
-                        Some(blur::add(g, "blur_bounce", &[lind], &[ImageName::LIND_BLURRED], gb.normal, None)[0])
+                        Some(
+                            blur::add(
+                                g,
+                                "blur_bounce",
+                                &[lind],
+                                &[ImageName::LIND_BLURRED],
+                                gb.normal,
+                                None,
+                                Reach::Pattern,
+                            )[0],
+                        )
                     } else {
                         g.leave_out("blur_bounce", "blur=off");
                         Some(lind)
@@ -601,6 +619,22 @@ mod tests {
         }
         assert!(plan.left_out.iter().any(|l| l.name == "shadow_map" && l.reason.contains("no shadow-casting light")));
         assert!(plan.left_out.iter().any(|l| l.name == "bounce" && l.reason == "bounce=off"));
+    }
+
+    #[test]
+    fn a_shadow_blur_of_no_width_is_left_out_alone() {
+        let mut s = Settings::default();
+        s.shadow_blur_radius = 0;
+        let plan = plan_frame(&s, 3).unwrap();
+        let passes = names(&plan).join(" ");
+        assert!(!passes.contains("blur_shadow"), "{passes}");
+        assert!(passes.contains("shadow lighting"), "the lighting pass reads the raw shadow factors: {passes}");
+        assert!(passes.contains("blur_do_bounce_h blur_do_bounce_v"), "the DO blur stays: {passes}");
+        assert!(!plan.images.iter().any(|i| i.name == ImageName::SHADOW_BLURRED_HALF));
+        assert!(plan.left_out.iter().any(|l| l.name == "blur_shadow" && l.reason == "shadow_blur_radius=0"));
+        s.shadow_blur_radius = 2;
+        let passes = names(&plan_frame(&s, 3).unwrap()).join(" ");
+        assert!(passes.contains("shadow blur_shadow_h blur_shadow_v lighting"), "{passes}");
     }
 
     #[test]

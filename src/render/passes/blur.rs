@@ -33,6 +33,26 @@ pub struct BlurPass {
     direction: Direction,
     half_resolution: bool,
     guided: bool,
+    reach: Reach,
+}
+
+/// Which setting gives a blur its half-width.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reach {
+    /// `blur_radius`: the DO ratio, L_ind and SSAO, whose box cancels the M×M pattern.
+    Pattern,
+    /// `shadow_blur_radius`: the shadow factors, whose hard edges it only smooths.
+    Shadow,
+}
+
+impl Reach {
+    /// The half-width in pixels.
+    pub fn pixels(self, s: &crate::settings::Settings) -> u32 {
+        match self {
+            Reach::Pattern => s.blur_radius,
+            Reach::Shadow => s.shadow_blur_radius,
+        }
+    }
 }
 
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -51,7 +71,8 @@ const SCRATCH_HALF: [ImageName; 2] = [ImageName::BLUR_SCRATCH_HALF, ImageName::B
 /// Adds both directions of a blur named `name` (passes `name_h`, `name_v`) of one or
 /// two `sources` (sharing the weights) into new images named `dests`, each like its
 /// source; returns them. `guide`: the moments of the first source's accumulation, at
-/// its size (`temporal::Accumulated::moments`), for the guided blur.
+/// its size (`temporal::Accumulated::moments`), for the guided blur. `reach`: the setting
+/// its half-width comes from.
 pub fn add(
     graph: &mut FrameGraph,
     name: &str,
@@ -59,6 +80,7 @@ pub fn add(
     dests: &[ImageName],
     normal: ImageHandle,
     guide: Option<ImageHandle>,
+    reach: Reach,
 ) -> Vec<ImageHandle> {
     assert!(matches!(sources.len(), 1 | 2) && sources.len() == dests.len(), "a blur takes one or two buffers");
     // Half-sized sources (half_resolution) blur over half-sized texels.
@@ -82,11 +104,10 @@ pub fn add(
         let to = to.clone();
         let pass_name = format!("{name}_{suffix}");
         let guided = guide.is_some();
-        graph
-            .pass(pass_name.clone())
-            .reads(&inputs)
-            .writes(&to)
-            .build(move |ctx| Ok(Box::new(BlurPass::new(ctx, &pass_name, &inputs, &to, direction, half, guided)?)));
+        graph.pass(pass_name.clone()).reads(&inputs).writes(&to).build(move |ctx| {
+            let pass = BlurPass::new(ctx, &pass_name, &inputs, &to, direction, half, guided)?;
+            Ok(Box::new(BlurPass { reach, ..pass }))
+        });
     }
     outputs
 }
@@ -112,7 +133,7 @@ impl BlurPass {
         let push = std::mem::size_of::<BlurPush>() as u32;
         let constants = [(spec::HALF_RESOLUTION, half_resolution as u32)];
         let fullscreen = FullscreenPipeline::new(ctx, name, spirv, inputs, outputs, push, &constants)?;
-        Ok(BlurPass { fullscreen, direction, half_resolution, guided })
+        Ok(BlurPass { fullscreen, direction, half_resolution, guided, reach: Reach::Pattern })
     }
 }
 
@@ -121,10 +142,11 @@ impl Pass for BlurPass {
         // The weights are push constants read when recording: changing them rebuilds
         // nothing.
         let s = ctx.settings;
-        // blur_radius is in pixels: over half-sized texels the same reach is half as many
+        // The radius is in pixels: over half-sized texels the same reach is half as many
         // taps, rounded up (R = 4 gives 2, whose box of 4 texels still cancels the 4 x 4
-        // pattern laid over the texels).
-        let radius = if self.half_resolution { s.blur_radius.div_ceil(2) } else { s.blur_radius } as i32;
+        // pattern laid over the texels; the shadows' 2 gives 1).
+        let pixels = self.reach.pixels(s);
+        let radius = if self.half_resolution { pixels.div_ceil(2) } else { pixels } as i32;
         let push = BlurPush {
             step_radius: match self.direction {
                 Direction::Horizontal => [1, 0, radius, 0],
