@@ -264,3 +264,55 @@ fn eval_refuses_an_srgb_png_as_reference() {
     assert!(!t.contains("panicked"), "{t}");
     assert_eq!(leftovers(&dir), vec!["reference.png".to_string()], "nothing else written");
 }
+
+/// `ssdo bench --against`: two settings' frames alternated in one process, both timed
+/// and each pair's ratio summed up (the numbers' order and finiteness, never their size:
+/// timings are the benchmark's, not a test's); bad settings and a sweep beside it fail.
+#[test]
+fn bench_against_alternates_two_frames_and_states_their_ratio() {
+    let o = ssdo(&[
+        "bench",
+        "--size",
+        "96x54",
+        "--frames",
+        "4",
+        "--warmup",
+        "1",
+        "--set",
+        "bounce=off",
+        "--against",
+        "mode=ao",
+    ]);
+    let out = text(&o);
+    assert!(o.status.success(), "{out}");
+    let numbers = |prefix: &str| -> Vec<f64> {
+        let line = out.lines().find(|l| l.starts_with(prefix)).unwrap_or_else(|| panic!("no {prefix} line:\n{out}"));
+        line.split(|c: char| c.is_whitespace() || c == '(' || c == ')' || c == ',' || c == ':')
+            .flat_map(|w| w.split('-'))
+            .filter_map(|w| w.parse::<f64>().ok())
+            .collect()
+    };
+    for (prefix, label) in [("this ", "bounce=off"), ("against ", "mode=ao")] {
+        let v = numbers(prefix);
+        assert!(v.len() >= 3 && v[..3].iter().all(|x| x.is_finite() && *x > 0.0), "{prefix}: {v:?}");
+        assert!(v[1] <= v[0] && v[0] <= v[2], "{prefix}: the median within min and max: {v:?}");
+        assert!(out.lines().any(|l| l.starts_with(prefix) && l.ends_with(label)), "{prefix} names {label}:\n{out}");
+    }
+    // "ratio this / against over 4 alternated pairs: median m (middle half q1-q3, all lo-hi)"
+    let v = numbers("ratio ");
+    let (pairs, m, q1, q3, lo, hi) = (v[0], v[1], v[2], v[3], v[4], v[5]);
+    assert_eq!(pairs, 4.0, "{out}");
+    assert!(lo > 0.0 && lo <= q1 && q1 <= m && m <= q3 && q3 <= hi && hi.is_finite(), "{v:?}");
+    for (args, expect) in [
+        (&["--against", "radiuss=1"][..], "--against radiuss=1"),
+        (&["--against", "mode=ao", "--sweep", "samples=2x2,2x4"][..], "one at a time"),
+        (&["--against", "mode=ao", "--json", "x.json"][..], "writes no JSON"),
+    ] {
+        let mut full = vec!["bench", "--size", "64x36", "--frames", "1"];
+        full.extend_from_slice(args);
+        let o = ssdo(&full);
+        assert!(!o.status.success(), "{args:?} should fail");
+        assert!(text(&o).contains(expect), "{args:?}: should mention \"{expect}\":\n{}", text(&o));
+        assert!(!text(&o).contains("panicked"), "{args:?} panicked");
+    }
+}

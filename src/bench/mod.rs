@@ -157,6 +157,102 @@ pub fn run(
     })
 }
 
+/// Two frames timed against each other: their frames alternated, one of each in turn.
+#[derive(Clone, Debug, Serialize)]
+pub struct Alternated {
+    /// Whole-frame GPU time of each (frame timestamps only).
+    pub this_ms: Stats,
+    pub against_ms: Stats,
+    /// The ratio this / against of each pair of consecutive frames.
+    pub ratio: Stats,
+    /// The middle half of the pairs' ratios: [first quartile, third quartile].
+    pub ratio_quartiles: [f64; 2],
+    pub pairs: u32,
+}
+
+/// Times `this` against `against` with their frames alternated (`warmup` of each first,
+/// untimed, then `pairs` pairs), with frame timestamps only: drift of a noisy machine
+/// over seconds falls on both alike, and each pair's ratio is of two frames rendered
+/// back to back. Both renderers share one device and queue; each frame completes before
+/// the next is submitted.
+pub fn alternate(
+    this: &mut Renderer,
+    against: &mut Renderer,
+    pairs: u32,
+    warmup: u32,
+    progress: &mut dyn FnMut(),
+) -> Result<Alternated> {
+    if pairs == 0 {
+        return Err(Error::Settings("--frames must be at least 1".into()));
+    }
+    for r in [&mut *this, &mut *against] {
+        r.set_pass_timestamps(false);
+    }
+    for _ in 0..warmup {
+        this.render()?;
+        against.render()?;
+        progress();
+    }
+    let (mut a, mut b, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 0..pairs {
+        // Which goes first alternates too, so that neither always follows the other's
+        // frame (its caches, the driver's state).
+        let (ta, tb) = if k % 2 == 0 {
+            let ta = this.render()?.frame_ms;
+            (ta, against.render()?.frame_ms)
+        } else {
+            let tb = against.render()?.frame_ms;
+            (this.render()?.frame_ms, tb)
+        };
+        a.push(ta);
+        b.push(tb);
+        // A frame of no measured time (a timer too coarse) makes no ratio.
+        if tb > 0.0 {
+            ratio.push(ta / tb);
+        }
+        progress();
+    }
+    let mut sorted = ratio.clone();
+    sorted.sort_by(f64::total_cmp);
+    let quantile = |q: f64| -> f64 {
+        if sorted.is_empty() {
+            return 0.0;
+        }
+        let at = q * (sorted.len() - 1) as f64;
+        let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
+        sorted[lo] + (sorted[hi] - sorted[lo]) * (at - lo as f64)
+    };
+    Ok(Alternated {
+        this_ms: Stats::of(&a),
+        against_ms: Stats::of(&b),
+        ratio: Stats::of(&ratio),
+        ratio_quartiles: [quantile(0.25), quantile(0.75)],
+        pairs,
+    })
+}
+
+impl Alternated {
+    /// The comparison as printed by `ssdo bench --against`.
+    pub fn table(&self, this: &str, against: &str) -> String {
+        let mut out = String::new();
+        let _ = writeln!(out, "{:10} {:>10} {:>10} {:>10}  settings", "", "median ms", "min ms", "max ms");
+        for (name, s, label) in [("this", self.this_ms, this), ("against", self.against_ms, against)] {
+            let _ = writeln!(out, "{name:10} {:10.3} {:10.3} {:10.3}  {label}", s.median, s.min, s.max);
+        }
+        let _ = writeln!(
+            out,
+            "ratio this / against over {} alternated pairs: median {:.3} (middle half {:.3}-{:.3}, all {:.3}-{:.3})",
+            self.pairs,
+            self.ratio.median,
+            self.ratio_quartiles[0],
+            self.ratio_quartiles[1],
+            self.ratio.min,
+            self.ratio.max
+        );
+        out
+    }
+}
+
 /// Bytes as KiB or MiB.
 pub fn human_bytes(b: u64) -> String {
     if b >= 1 << 20 {

@@ -37,6 +37,11 @@ pub struct BenchArgs {
     /// Where the sweep's plot goes.
     #[arg(long, default_value = "bench-sweep.png")]
     pub plot: PathBuf,
+    /// Time the frame against another: these settings (key=value, repeatable) on top of
+    /// the frame's, their frames alternated in one process; prints both and the ratio of
+    /// each pair (--frames pairs after --warmup of each).
+    #[arg(long, value_name = "KEY=VALUE")]
+    pub against: Vec<String>,
 }
 
 pub fn bench(args: &BenchArgs) -> Result<()> {
@@ -48,7 +53,39 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     if let Some(j) = &args.json {
         check_writable(j)?;
     }
+    let against = if args.against.is_empty() {
+        None
+    } else {
+        if !axes.is_empty() {
+            anyhow::bail!("--against and --sweep: one at a time");
+        }
+        if args.json.is_some() {
+            anyhow::bail!("--against writes no JSON: time the frames alone for that");
+        }
+        let mut s = settings.clone();
+        for a in &args.against {
+            s.apply(a).map_err(|e| anyhow::anyhow!("--against {a}: {e}"))?;
+        }
+        ssdo::plan_for_scene(&scene, &s)?;
+        Some(s)
+    };
     let device = Device::new(&DeviceOptions::headless())?;
+    if let Some(other) = against {
+        let options = RendererOptions::default;
+        let mut this = Renderer::new(device.clone(), &scene, &settings, width, height, options())?;
+        let mut that = Renderer::new(device.clone(), &scene, &other, width, height, options())?;
+        let bar = progress_bar((args.warmup + args.frames) as u64);
+        let report = ssdo::bench::alternate(&mut this, &mut that, args.frames, args.warmup, &mut || bar.inc(1))?;
+        bar.finish_and_clear();
+        drop((this, that));
+        device.check_validation()?;
+        println!(
+            "{} at {width}x{height}, {} pairs of frames after {} warm-up",
+            device.description, args.frames, args.warmup
+        );
+        print!("{}", report.table(&described(&args.frame), &args.against.join(" ")));
+        return Ok(());
+    }
     if !axes.is_empty() {
         check_writable(&args.csv)?;
         check_writable(&args.plot)?;
@@ -92,6 +129,24 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// The frame's settings as given on the command line (the scene's and the defaults
+/// otherwise).
+fn described(frame: &FrameArgs) -> String {
+    let flags = [
+        ("mode", &frame.mode),
+        ("samples", &frame.samples),
+        ("radius", &frame.radius),
+        ("accumulate", &frame.accumulate),
+    ];
+    let mut parts: Vec<String> = flags.iter().filter_map(|(k, v)| v.as_ref().map(|v| format!("{k}={v}"))).collect();
+    parts.extend(frame.set.iter().cloned());
+    if parts.is_empty() {
+        "the scene's settings".into()
+    } else {
+        parts.join(" ")
+    }
 }
 
 fn print_sweep(rows: &[ssdo::bench::SweepRow]) {
