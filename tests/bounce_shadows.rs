@@ -461,3 +461,51 @@ fn kept_shadow_maps_follow_a_turn_of_the_main_model() {
     drop(turned);
     assert_clean(&device);
 }
+
+/// The lights are points and their shadows hard: the shadow factors' blur
+/// (`shadow_blur_radius`, 2 pixels: one half-sized texel each side) smooths the texels'
+/// steps and spreads no penumbra. Measured on the half-sized factors of the defaults,
+/// light 0 alone: texels the blur leaves between 5 % and 95 % shadowed, per texel on
+/// either side of the raw result's edges (the wider the blur, the more of them per edge
+/// texel; where the edge runs along a row or column the depth and normal weights and
+/// the half-weighted end taps keep some texels past 95 %). Measured: 0.76 at the
+/// default, 1.24 at the old 4 pixels (the DO blur's); the test allows 1.0 and asks the
+/// old width to exceed it, so that it tells the two apart.
+#[test]
+fn the_shadow_blur_keeps_a_point_lights_shadow_hard() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let (w, h) = (480, 270);
+    let band_per_edge = |extra: &[&str]| -> f64 {
+        let cfg = [&["lights=0", "bounce=off"], extra].concat();
+        let mut r = rendered(&device, &scene, &settings(&scene, &cfg), w, h);
+        let raw = r.read_target(ImageName::SHADOW_RAW_HALF).unwrap();
+        let blurred = r.read_target(ImageName::SHADOW_BLURRED_HALF).unwrap();
+        let (tw, th, c) = (raw.width as i64, raw.height as i64, raw.channels as usize);
+        let at = |img: &TargetPixels, x: i64, y: i64| img.data[(y * tw + x) as usize * c];
+        let mut edges = 0usize;
+        let mut between = 0usize;
+        for y in 1..th - 1 {
+            for x in 1..tw - 1 {
+                let inside = at(&raw, x, y) >= 0.5;
+                let neighbours = [(1, 0), (-1, 0), (0, 1), (0, -1)];
+                if neighbours.iter().any(|(dx, dy)| (at(&raw, x + dx, y + dy) >= 0.5) != inside) {
+                    edges += 1;
+                }
+                let b = at(&blurred, x, y);
+                assert!(b.is_finite() && (0.0..=1.0).contains(&b), "a blurred factor {b}");
+                if b > 0.05 && b < 0.95 {
+                    between += 1;
+                }
+            }
+        }
+        assert!(edges > 100, "light 0's shadows have edges: {edges} texels");
+        between as f64 / edges as f64
+    };
+    let default = band_per_edge(&[]);
+    let old = band_per_edge(&["shadow_blur_radius=4"]);
+    println!("blurred texels between lit and shadowed per edge texel: {default:.2} at 2 px, {old:.2} at 4 px");
+    assert!(default < 1.0, "the shadow blur spreads a penumbra: {default:.2} texels per edge texel");
+    assert!(old > 1.0, "the old width should spread more: {old:.2}");
+    assert_clean(&device);
+}
