@@ -5,8 +5,7 @@
 //   4 per light); L_dir is the blurred DO ratio times the unoccluded diffuse term, so
 //   that the blur smooths the occlusion and its noise but not the lighting.
 // SSAO, equation 1: fColor = (1 - occlusion) * colorResponse, with L_pbr as the response.
-#include "frame.glsl"
-#include "color.glsl"
+#include "direct.glsl"
 #include "bilateral.glsl"
 
 // 0: SSDO, 1: SSAO, 2: SSDO with DO off (the report's key 4: L_pbr for L_dir + L_spec),
@@ -20,35 +19,79 @@ layout(constant_id = 4) const bool HAS_INDIRECT = false;
 // in a pass of their own.
 layout(constant_id = 13) const bool HALF_RATIO = false;
 layout(constant_id = 14) const bool HALF_INDIRECT = false;
+// The pass shades the pixel itself (common/direct.glsl: the lighting pass's terms, from
+// the G-buffer at bindings 5-7 and the shadow factors at 8, half-sized with
+// HALF_SHADOWS) instead of reading the lighting pass's images at bindings 1 and 2 (and
+// 3 in AO mode): where nothing else reads them and no resting view keeps them, one
+// pass and two or three full-sized images fewer, and one set of upsample taps for the
+// shadows, the ratio and L_ind.
+layout(constant_id = 20) const bool SHADED = false;
+layout(constant_id = 17) const bool HALF_SHADOWS = false;
 
 // SSDO: 0 = DO ratio, 1 = unoccluded diffuse, 2 = L_specular, 3 = L_ind.
 // SSAO: 0 = occlusion, 1 = L_pbr. AO: 0 = occlusion, 1 = the lights' diffuse terms,
-// 2 = L_specular, 3 = the sky's diffuse light. Unused bindings hold stand-ins, never read.
+// 2 = L_specular, 3 = the sky's diffuse light. SHADED: 5 = view depth, 6 = albedo,
+// 7 = material, 8 = shadow factors. Unused bindings hold stand-ins, never read.
 layout(set = 1, binding = 0) uniform sampler2D ratio_or_occlusion;
 layout(set = 1, binding = 1) uniform sampler2D diffuse_or_pbr;
 layout(set = 1, binding = 2) uniform sampler2D specular;
 layout(set = 1, binding = 3) uniform sampler2D indirect;
 layout(set = 1, binding = 4) uniform sampler2D normals;
+layout(set = 1, binding = 5) uniform sampler2D view_depth;
+layout(set = 1, binding = 6) uniform sampler2D albedo;
+layout(set = 1, binding = 7) uniform sampler2D material;
+layout(set = 1, binding = 8) uniform sampler2D shadow_factors;
 
 layout(location = 0) out vec4 out_color;
+
+// The lighting pass's terms at px (its images, or shaded here): the diffuse term (for
+// SSAO, L_pbr), L_specular, and in AO mode the sky's diffuse light.
+DirectTerms lit_terms(ivec2 px, UpsampleTaps taps) {
+    DirectTerms t;
+    if (!SHADED) {
+        t.diffuse = texelFetch(diffuse_or_pbr, px, 0).rgb;
+        t.specular = MODE == 1 ? vec3(0.0) : texelFetch(specular, px, 0).rgb;
+        t.sky = MODE == 3 ? texelFetch(indirect, px, 0).rgb : vec3(0.0);
+        return t;
+    }
+    Pixel q = current_pixel(view_depth);
+    if (is_empty_depth(q.depth)) {
+        // As the lighting pass: the background's sky in the diffuse term (the ratio and
+        // the occlusion are 1 and 0 there).
+        t.diffuse = background_radiance(q.uv);
+        t.specular = vec3(0.0);
+        t.sky = vec3(0.0);
+        return t;
+    }
+    Surface s = gbuffer_surface(q, normals, albedo, material);
+    if (MODE == 1) {
+        // L_pbr, as pbr.frag: unshadowed, no occlusion.
+        t.diffuse = safe_radiance(unoccluded_diffuse(s) + specular_radiance(s));
+        t.specular = vec3(0.0);
+        t.sky = vec3(0.0);
+        return t;
+    }
+    vec4 shadows = HAS_SHADOWS && HALF_SHADOWS ? upsampled(shadow_factors, taps) : shadow_factors_at(shadow_factors, px);
+    return direct_terms(s, shadows, MODE == 3);
+}
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     UpsampleTaps taps;
-    if (HALF_RATIO || HALF_INDIRECT) taps = upsample_taps(normals, px);
+    if (HALF_RATIO || HALF_INDIRECT || (SHADED && HAS_SHADOWS && HALF_SHADOWS)) taps = upsample_taps(normals, px);
+    DirectTerms lit = lit_terms(px, taps);
     vec4 ratio = HALF_RATIO ? upsampled(ratio_or_occlusion, taps) : texelFetch(ratio_or_occlusion, px, 0);
     vec3 color;
     if (MODE == 1) {
         float occlusion = ratio.r;
-        color = clamp(1.0 - occlusion, 0.0, 1.0) * texelFetch(diffuse_or_pbr, px, 0).rgb;
+        color = clamp(1.0 - occlusion, 0.0, 1.0) * lit.diffuse;
     } else if (MODE == 3) {
         float occlusion = ratio.r;
-        color = texelFetch(diffuse_or_pbr, px, 0).rgb + texelFetch(specular, px, 0).rgb
-            + clamp(1.0 - occlusion, 0.0, 1.0) * texelFetch(indirect, px, 0).rgb;
+        color = lit.diffuse + lit.specular + clamp(1.0 - occlusion, 0.0, 1.0) * lit.sky;
     } else {
-        vec3 diffuse = texelFetch(diffuse_or_pbr, px, 0).rgb;
+        vec3 diffuse = lit.diffuse;
         if (MODE == 0) diffuse *= ratio.rgb;
-        color = diffuse + texelFetch(specular, px, 0).rgb;
+        color = diffuse + lit.specular;
         if (HAS_INDIRECT) color += (HALF_INDIRECT ? upsampled(indirect, taps) : texelFetch(indirect, px, 0)).rgb;
     }
     out_color = vec4(safe_radiance(color), 1.0);

@@ -74,7 +74,7 @@ fn render_writes_a_png_and_an_exr_and_times_every_pass() {
         "ssdo",
         "bounce",
         "blur_do_bounce_h",
-        "lighting",
+        "accumulate",
         "display",
         "frame",
     ] {

@@ -101,10 +101,55 @@ fn pruned_frames_equal_full_frames_with_the_effect_zeroed() {
     let d = max_difference(&p.image, &f.image);
     assert!(d <= 1, "PBR mode differs from SSDO with its effects off by {d}/255");
     assert_eq!(p.passes, ["gbuffer", "pbr", "display"]);
-    assert!(p.bytes < f.bytes);
+    // SSDO with its effects off shades in its accumulate pass (no lighting pass): both
+    // hold the G-buffer, one radiance image and the display.
+    assert_eq!(f.passes, ["gbuffer", "accumulate", "display"]);
+    assert!(p.bytes <= f.bytes, "{} against {} bytes", p.bytes, f.bytes);
     // SSAO mode has no back-face pass (its occluder test uses no back-face depth).
     let ssao = frame(&device, &scene, &settings(&scene, &["mode=ssao"]));
     assert!(!ssao.passes.iter().any(|n| n == "backface" || n.starts_with("shadow")), "{:?}", ssao.passes);
+    assert_clean(&device);
+}
+
+/// Where nothing else reads the lighting pass's images and no resting view keeps them,
+/// the accumulate pass shades each pixel itself (the lighting pass left out): its frame
+/// is the frame that reads the lighting pass's images (kept here by showing one of them),
+/// within their half-float rounding, in every mode, at half and full resolution, with
+/// shadows, with DO off, and allocates less. Measured: at most 8.2e-4 of the frame's
+/// brightest value (fp16 steps of the two images summed), the test allows 2e-3.
+#[test]
+fn shading_in_the_accumulate_pass_gives_the_lighting_pass_frame() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (&[], "lspecular"),
+        (&["half_resolution=off"], "ldiffuse"),
+        (&["directional_occlusion=off"], "lspecular"),
+        (&["bounce=off", "shadows=off", "direction_steps=1"], "lspecular"),
+        (&["mode=ao"], "lspecular"),
+        (&["mode=ssao"], "lpbr"),
+    ];
+    for (cfg, shown) in cases {
+        let run = |extra: &[&str]| {
+            let s = settings(&scene, &[*cfg, extra].concat());
+            let mut r = Renderer::new(device.clone(), &scene, &s, W, H, RendererOptions::default()).unwrap();
+            r.render().unwrap();
+            let passes: Vec<String> = r.plan().passes.iter().map(|p| p.name.clone()).collect();
+            let bytes: u64 = r.memory().iter().map(|(_, b)| b).sum();
+            (r.read_target(ImageName::FINAL).unwrap(), passes, bytes)
+        };
+        let (shaded, shaded_passes, shaded_bytes) = run(&[]);
+        let output = format!("output={shown}");
+        let (lit, lit_passes, lit_bytes) = run(&[&output]);
+        let lighting = |p: &[String]| p.iter().any(|n| n == "lighting" || n == "pbr");
+        assert!(!lighting(&shaded_passes) && lighting(&lit_passes), "{cfg:?}: {shaded_passes:?} / {lit_passes:?}");
+        assert!(shaded_bytes < lit_bytes, "{cfg:?}: {shaded_bytes} against {lit_bytes} bytes");
+        assert!(shaded.all_finite());
+        let peak = lit.data.iter().cloned().fold(0.0f32, f32::max).max(1e-3);
+        let worst = shaded.data.iter().zip(&lit.data).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max) / peak;
+        println!("{cfg:?}: shaded against read {worst:.2e} of the peak {peak:.3}");
+        assert!(worst < 2e-3, "{cfg:?}: the shaded frame differs by {worst:.2e} of its peak");
+    }
     assert_clean(&device);
 }
 

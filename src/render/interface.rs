@@ -65,6 +65,9 @@ pub mod spec {
     /// Mip levels of the bounce's raw sender radiance (1: its texel alone; more: the
     /// level of each sample's footprint; glsl/bounce.frag).
     pub const SENDER_LEVELS: u32 = 19;
+    /// The accumulate pass shades the pixel itself from the G-buffer and the shadow
+    /// factors (no lighting pass runs; glsl/accumulate.frag).
+    pub const SHADED: u32 = 20;
 }
 
 /// Every specialisation constant by name, as build.rs checks them.
@@ -89,6 +92,7 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("HALF_SHADOWS", spec::HALF_SHADOWS),
     ("MOVING_VIEW", spec::MOVING_VIEW),
     ("SENDER_LEVELS", spec::SENDER_LEVELS),
+    ("SHADED", spec::SHADED),
 ];
 
 /// Set 0 of every pass: (binding, the name of its variable or block in GLSL).

@@ -10,7 +10,7 @@ use ash::vk;
 use super::graph::{FrameGraph, FramePlan, ImageHandle, ImageInfo, ImageSize};
 use super::names::ImageName;
 use super::outputs;
-use super::passes::accumulate::{self, AccumulateInputs, DirectTerm};
+use super::passes::accumulate::{self, AccumulateInputs, DirectTerm, Lit};
 use super::passes::blur::Reach;
 use super::passes::bounce::{self, Sender};
 use super::passes::gbuffer::{self, Gbuffer};
@@ -71,6 +71,10 @@ fn ambient_occlusion(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings) -> I
     // Half-sized, the accumulate pass upsamples it.
     blurred(g, gb, settings, Reach::Pattern, "ssao", raw, names, Upsample::InAccumulate)
 }
+
+/// Why the lighting pass is left out where the accumulate pass shades.
+const SHADED_IN_ACCUMULATE: &str =
+    "the accumulate pass shades: nothing else reads the lighting and no resting view keeps it";
 
 /// Which pass brings a half-sized image to full size as it reads it (no upsample pass of
 /// its own: pass `upsample_{name}` is left out).
@@ -178,11 +182,18 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // then sends shadowed light only.
             let shadow = shadows(g, &gb, settings, shadowed_lights, backface);
             // The lighting pass needs only the G-buffer and the shadows: it runs before DO
-            // so that a bounce reading blurred L_dir can use its diffuse term.
+            // so that a bounce reading blurred L_dir can use its diffuse term, and a resting
+            // view keeps it (it depends on the view alone). Where neither holds and its
+            // images are not shown, the accumulate pass shades instead (Lit::Here).
             let pbr = settings.output == "lpbr";
-            let light = lighting::add(g, &gb, LightingVariant::Full { shadow, pbr });
-            let ldiffuse = light.ldiffuse.expect("the full lighting pass writes ldiffuse");
-            let lspecular = light.lspecular.expect("the full lighting pass writes lspecular");
+            let shown = matches!(settings.output.as_str(), "ldiffuse" | "lspecular" | "lpbr");
+            let blurred_sender = settings.bounce && settings.bounce_source != BounceSource::Raw;
+            let light = if temporal_on || shown || blurred_sender {
+                Some(lighting::add(g, &gb, LightingVariant::Full { shadow, pbr }))
+            } else {
+                g.leave_out("lighting", SHADED_IN_ACCUMULATE);
+                None
+            };
             let do_images = match samples {
                 Some(samples) => {
                     let ldir = settings.bounce || settings.output == "ldir_raw";
@@ -242,7 +253,6 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // ratio at its senders' pixels needs full-sized images first: then an
             // upsample pass comes before it.
             let half = settings.half_resolution && do_images.is_some();
-            let blurred_sender = settings.bounce && !raw_sender;
             let upsample_late = half && !blurred_sender;
             let upsample_first = half && !upsample_late;
             let (do_images, raw_lind) = match do_images {
@@ -306,6 +316,8 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 (Some((d, samples, pyramid)), None) if settings.bounce => {
                     let mask = d.occluder_mask.expect("the DO pass writes the mask when the bounce runs");
                     // A blurred sender is its blurred ratio times its diffuse term.
+                    let ldiffuse =
+                        light.and_then(|l| l.ldiffuse).expect("a blurred-sender bounce keeps the lighting pass");
                     let sender = Sender::Blurred { ratio: ratio.unwrap_or(d.do_ratio), diffuse: ldiffuse };
                     let lind = bounce::add(g, &gb, sender, mask, samples, pyramid);
                     if half {
@@ -362,9 +374,10 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 Some(ratio) if settings.directional_occlusion => DirectTerm::Occluded(ratio),
                 _ => DirectTerm::Unoccluded,
             };
-            let acc = AccumulateInputs::Ssdo { direct, indirect, ldiffuse, lspecular };
+            let lit = light.map_or(Lit::Here { shadow }, Lit::Read);
+            let acc = AccumulateInputs::Ssdo { direct, indirect, lit };
             g.leave_out("ssao", "mode=ssdo");
-            accumulate::add(g, acc, gb.view_depth, gb.normal)
+            accumulate::add(g, acc, &gb)
         }
         Mode::Ssao => {
             g.leave_out("backface", "mode=ssao: the SSAO occluder test uses no back-face depth");
@@ -373,9 +386,14 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 g.leave_out(name, "mode=ssao: equation 1 has no shadow, DO or bounce term");
             }
             let occlusion = ambient_occlusion(g, &gb, settings);
-            let light = lighting::add(g, &gb, LightingVariant::PbrOnly);
-            let lpbr = light.lpbr.expect("the PBR lighting pass writes lpbr");
-            accumulate::add(g, AccumulateInputs::Ssao { occlusion, lpbr }, gb.view_depth, gb.normal)
+            // L_pbr is needed apart only to be shown; else the accumulate pass shades.
+            let lit = if settings.output == "lpbr" {
+                Lit::Read(lighting::add(g, &gb, LightingVariant::PbrOnly))
+            } else {
+                g.leave_out("pbr", SHADED_IN_ACCUMULATE);
+                Lit::Here { shadow: None }
+            };
+            accumulate::add(g, AccumulateInputs::Ssao { occlusion, lit }, &gb)
         }
         Mode::Ao => {
             g.leave_out("backface", "mode=ao: the SSAO occluder test uses no back-face depth");
@@ -385,14 +403,15 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // The same shadow maps as SSDO mode (their DO correction without depth peeling).
             let shadow = shadows(g, &gb, settings, shadowed_lights, None);
             let occlusion = ambient_occlusion(g, &gb, settings);
-            let light = lighting::add(g, &gb, LightingVariant::SkyApart { shadow });
-            let inputs = AccumulateInputs::Ao {
-                occlusion,
-                ldiffuse: light.ldiffuse.expect("the AO lighting pass writes ldiffuse"),
-                lspecular: light.lspecular.expect("the AO lighting pass writes lspecular"),
-                lsky: light.lsky.expect("the AO lighting pass writes lsky"),
+            // As in SSDO mode, without a history to keep it at rest: the accumulate pass
+            // shades unless the lighting pass's images are shown.
+            let lit = if matches!(settings.output.as_str(), "ldiffuse" | "lspecular" | "lsky") {
+                Lit::Read(lighting::add(g, &gb, LightingVariant::SkyApart { shadow }))
+            } else {
+                g.leave_out("lighting", SHADED_IN_ACCUMULATE);
+                Lit::Here { shadow }
             };
-            accumulate::add(g, inputs, gb.view_depth, gb.normal)
+            accumulate::add(g, AccumulateInputs::Ao { occlusion, lit }, &gb)
         }
         Mode::Pbr => {
             for name in [
@@ -485,7 +504,6 @@ mod tests {
                 "shadow",
                 "blur_shadow_h",
                 "blur_shadow_v",
-                "lighting",
                 "depth_pyramid",
                 "wide_view",
                 "ssdo",
@@ -511,7 +529,6 @@ mod tests {
                 "shadow",
                 "blur_shadow_h",
                 "blur_shadow_v",
-                "lighting",
                 "depth_pyramid",
                 "wide_view",
                 "ssdo",
@@ -553,8 +570,8 @@ mod tests {
             let pyramid = plan.images.iter().find(|i| i.name == ImageName::DEPTH_PYRAMID).unwrap().info;
             assert_eq!((pyramid.size, pyramid.mips), (size, mips), "half {half_resolution} far {far_field}");
         }
-        // The lighting pass upsamples the half-sized shadow factors as it reads them; the
-        // accumulate pass the DO ratio and L_ind as it sums.
+        // The accumulate pass (shading, the lighting pass left out) upsamples the
+        // half-sized shadow factors, the DO ratio and L_ind as it reads them.
         assert!(!plan.images.iter().any(|i| i.name == ImageName::SHADOW_BLURRED));
         assert_eq!(info(ImageName::SHADOW_BLURRED_HALF).size, ImageSize::HalfScreen);
         assert!(!plan.images.iter().any(|i| i.name == ImageName::DO_RATIO_BLURRED));
@@ -594,7 +611,6 @@ mod tests {
                 "gbuffer",
                 "shadow_map",
                 "shadow",
-                "lighting",
                 "depth_pyramid",
                 "wide_view",
                 "ssdo",
@@ -610,10 +626,7 @@ mod tests {
 
         s.bounce = false;
         let plan = plan_frame(&s, 0).unwrap();
-        assert_eq!(
-            names(&plan),
-            ["gbuffer", "lighting", "depth_pyramid", "wide_view", "ssdo", "accumulate", "display"]
-        );
+        assert_eq!(names(&plan), ["gbuffer", "depth_pyramid", "wide_view", "ssdo", "accumulate", "display"]);
         for t in [ImageName::SHADOW_MAP, ImageName::SHADOW_RAW, ImageName::OCCLUDER_MASK, ImageName::LIND_RAW] {
             assert!(!has(&plan, t), "{t}");
         }
@@ -628,13 +641,46 @@ mod tests {
         let plan = plan_frame(&s, 3).unwrap();
         let passes = names(&plan).join(" ");
         assert!(!passes.contains("blur_shadow"), "{passes}");
-        assert!(passes.contains("shadow lighting"), "the lighting pass reads the raw shadow factors: {passes}");
+        assert!(passes.contains("shadow depth_pyramid"), "the raw shadow factors are read as they are: {passes}");
         assert!(passes.contains("blur_do_bounce_h blur_do_bounce_v"), "the DO blur stays: {passes}");
         assert!(!plan.images.iter().any(|i| i.name == ImageName::SHADOW_BLURRED_HALF));
         assert!(plan.left_out.iter().any(|l| l.name == "blur_shadow" && l.reason == "shadow_blur_radius=0"));
         s.shadow_blur_radius = 2;
         let passes = names(&plan_frame(&s, 3).unwrap()).join(" ");
-        assert!(passes.contains("shadow blur_shadow_h blur_shadow_v lighting"), "{passes}");
+        assert!(passes.contains("shadow blur_shadow_h blur_shadow_v depth_pyramid"), "{passes}");
+    }
+
+    #[test]
+    fn the_accumulate_pass_shades_unless_the_lighting_is_kept_or_shown() {
+        let shaded = |s: &Settings| {
+            let plan = plan_frame(s, 3).unwrap();
+            let ran = plan.passes.iter().any(|p| p.name == "lighting" || p.name == "pbr");
+            let images = [ImageName::LDIFFUSE, ImageName::LSPECULAR, ImageName::LPBR];
+            let made = plan.images.iter().any(|i| images.contains(&i.name));
+            assert_eq!(ran, made, "{s}: the lighting pass and its images go together");
+            if !ran {
+                assert!(plan.left_out.iter().any(|l| l.reason == SHADED_IN_ACCUMULATE), "{s}");
+            }
+            !ran
+        };
+        let with = |edit: &dyn Fn(&mut Settings)| {
+            let mut s = Settings::default();
+            edit(&mut s);
+            s
+        };
+        for mode in [Mode::Ssdo, Mode::Ao, Mode::Ssao] {
+            assert!(shaded(&with(&|s| s.mode = mode)), "{mode:?} at the defaults");
+            // Its images shown: the lighting pass writes them.
+            let output = if mode == Mode::Ssao { "lpbr" } else { "lspecular" };
+            assert!(!shaded(&with(&|s| (s.mode, s.output) = (mode, output.into()))), "{mode:?} showing {output}");
+        }
+        // Under accumulation a resting view keeps the lighting pass (it depends on the
+        // view alone); a bounce from blurred senders reads its diffuse term.
+        assert!(!shaded(&with(&|s| s.accumulate = 8)));
+        assert!(!shaded(&with(&|s| s.bounce_source = BounceSource::Blurred)));
+        let plan = plan_frame(&with(&|s| s.accumulate = 8), 3).unwrap();
+        let lighting = plan.passes.iter().position(|p| p.name == "lighting").unwrap();
+        assert!(lighting < plan.kept_at_rest, "a resting view keeps the lighting pass");
     }
 
     #[test]
@@ -651,7 +697,7 @@ mod tests {
         let mut s = Settings::default();
         s.mode = Mode::Ssao;
         let plan = plan_frame(&s, 3).unwrap();
-        assert_eq!(names(&plan), ["gbuffer", "ssao", "blur_ssao_h", "blur_ssao_v", "pbr", "accumulate", "display"]);
+        assert_eq!(names(&plan), ["gbuffer", "ssao", "blur_ssao_h", "blur_ssao_v", "accumulate", "display"]);
     }
 
     #[test]

@@ -2,6 +2,8 @@
 
 use ash::vk;
 
+use super::gbuffer::Gbuffer;
+use super::lighting::Lighting;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
@@ -20,6 +22,12 @@ use crate::render::names::ImageName;
 /// At half resolution the ratio (or occlusion) and L_ind may be half-sized: the pass
 /// then upsamples them by depth and normal (`normal`) as it sums.
 ///
+/// The lighting pass's terms are read from its images, or, with [`Lit::Here`], shaded
+/// here from the G-buffer and the shadow factors (`glsl/common/direct.glsl`): where
+/// nothing else reads them and no resting view keeps them, the lighting pass is left
+/// out, and with it the writing and reading of two or three full-sized images and a
+/// pass boundary.
+///
 /// - Writes: `final`.
 pub struct AccumulatePass {
     fullscreen: FullscreenPipeline,
@@ -34,37 +42,78 @@ pub enum DirectTerm {
     Unoccluded,
 }
 
+/// Where the lighting pass's terms come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Lit {
+    /// The lighting pass's images: `ldiffuse` and `lspecular` (SSDO), `lpbr` (SSAO),
+    /// `ldiffuse`, `lspecular` and `lsky` (AO).
+    Read(Lighting),
+    /// Shaded in the accumulate pass, each light with its factor from `shadow` (if any).
+    Here { shadow: Option<ImageHandle> },
+}
+
 /// What the accumulate pass sums.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AccumulateInputs {
     /// Equation 4: the direct term, and L_ind if the bounce runs.
-    Ssdo { direct: DirectTerm, indirect: Option<ImageHandle>, ldiffuse: ImageHandle, lspecular: ImageHandle },
+    Ssdo { direct: DirectTerm, indirect: Option<ImageHandle>, lit: Lit },
     /// Equation 1: the occlusion (raw or blurred).
-    Ssao { occlusion: ImageHandle, lpbr: ImageHandle },
+    Ssao { occlusion: ImageHandle, lit: Lit },
     /// The AO mode: the occlusion scales the sky's diffuse light only.
-    Ao { occlusion: ImageHandle, ldiffuse: ImageHandle, lspecular: ImageHandle, lsky: ImageHandle },
+    Ao { occlusion: ImageHandle, lit: Lit },
 }
 
-/// Adds the accumulate pass; returns the frame's radiance. `stand_in` fills the
-/// bindings a configuration leaves unread (the view depth).
-pub fn add(graph: &mut FrameGraph, a: AccumulateInputs, stand_in: ImageHandle, normal: ImageHandle) -> ImageHandle {
+impl AccumulateInputs {
+    fn lit(&self) -> Lit {
+        match *self {
+            AccumulateInputs::Ssdo { lit, .. }
+            | AccumulateInputs::Ssao { lit, .. }
+            | AccumulateInputs::Ao { lit, .. } => lit,
+        }
+    }
+}
+
+/// Adds the accumulate pass; returns the frame's radiance. The view depth stands in at
+/// the bindings a configuration leaves unread.
+pub fn add(graph: &mut FrameGraph, a: AccumulateInputs, g: &Gbuffer) -> ImageHandle {
     let final_image = graph.create(ImageName::FINAL, ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT));
-    let [ratio, diffuse, specular, indirect] = match a {
-        AccumulateInputs::Ssdo { direct, indirect, ldiffuse, lspecular } => [
+    let stand_in = g.view_depth;
+    let read = |image: Option<ImageHandle>, what: &str| -> ImageHandle {
+        image.unwrap_or_else(|| panic!("the lighting pass read by the accumulate pass writes {what}"))
+    };
+    let lit = a.lit();
+    // The lighting pass's images at bindings 1-3, or stand-ins when the pass shades.
+    let [diffuse, specular, sky] = match (lit, a) {
+        (Lit::Here { .. }, _) => [stand_in; 3],
+        (Lit::Read(l), AccumulateInputs::Ssdo { .. }) => {
+            [read(l.ldiffuse, "ldiffuse"), read(l.lspecular, "lspecular"), stand_in]
+        }
+        (Lit::Read(l), AccumulateInputs::Ssao { .. }) => [read(l.lpbr, "lpbr"), stand_in, stand_in],
+        (Lit::Read(l), AccumulateInputs::Ao { .. }) => {
+            [read(l.ldiffuse, "ldiffuse"), read(l.lspecular, "lspecular"), read(l.lsky, "lsky")]
+        }
+    };
+    let (ratio, indirect) = match a {
+        AccumulateInputs::Ssdo { direct, indirect, .. } => (
             match direct {
                 DirectTerm::Occluded(ratio) => ratio,
                 DirectTerm::Unoccluded => stand_in,
             },
-            ldiffuse,
-            lspecular,
             indirect.unwrap_or(stand_in),
-        ],
-        AccumulateInputs::Ssao { occlusion, lpbr } => [occlusion, lpbr, stand_in, stand_in],
-        AccumulateInputs::Ao { occlusion, ldiffuse, lspecular, lsky } => [occlusion, ldiffuse, lspecular, lsky],
+        ),
+        AccumulateInputs::Ssao { occlusion, .. } => (occlusion, stand_in),
+        // The AO mode's sky term sits at L_ind's binding.
+        AccumulateInputs::Ao { occlusion, .. } => (occlusion, sky),
     };
-    let inputs = [ratio, diffuse, specular, indirect, normal];
+    // Bindings 5-8: what the pass shades from (stand-ins when it reads the lighting).
+    let (shaded, shadow) = match lit {
+        Lit::Here { shadow } => ([g.view_depth, g.albedo, g.material], shadow),
+        Lit::Read(_) => ([stand_in; 3], None),
+    };
+    let inputs =
+        [ratio, diffuse, specular, indirect, g.normal, shaded[0], shaded[1], shaded[2], shadow.unwrap_or(stand_in)];
     let half = |image: ImageHandle| graph.image(image).info.size == ImageSize::HalfScreen;
-    let halves = (half(ratio), half(indirect));
+    let halves = Halves { ratio: half(ratio), indirect: half(indirect), shadows: shadow.is_some_and(half) };
     graph
         .pass("accumulate")
         .reads(&inputs)
@@ -73,14 +122,26 @@ pub fn add(graph: &mut FrameGraph, a: AccumulateInputs, stand_in: ImageHandle, n
     final_image
 }
 
+/// Which of the pass's inputs are half-sized (it upsamples them).
+#[derive(Clone, Copy, Debug)]
+pub struct Halves {
+    pub ratio: bool,
+    pub indirect: bool,
+    pub shadows: bool,
+}
+
 impl AccumulatePass {
     pub fn new(
         ctx: &BuildCtx<'_>,
         a: AccumulateInputs,
-        inputs: &[ImageHandle; 5],
+        inputs: &[ImageHandle; 9],
         output: ImageHandle,
-        (half_ratio, half_indirect): (bool, bool),
+        halves: Halves,
     ) -> Result<AccumulatePass> {
+        let (shaded, has_shadows) = match a.lit() {
+            Lit::Here { shadow } => (true, shadow.is_some()),
+            Lit::Read(_) => (false, false),
+        };
         let (mode, indirect) = match a {
             AccumulateInputs::Ssdo { direct: DirectTerm::Occluded(_), indirect, .. } => (0, indirect.is_some()),
             AccumulateInputs::Ssdo { direct: DirectTerm::Unoccluded, indirect, .. } => (2, indirect.is_some()),
@@ -97,8 +158,11 @@ impl AccumulatePass {
             &[
                 (spec::MODE, mode),
                 (spec::HAS_INDIRECT, indirect as u32),
-                (spec::HALF_RATIO, half_ratio as u32),
-                (spec::HALF_INDIRECT, half_indirect as u32),
+                (spec::HALF_RATIO, halves.ratio as u32),
+                (spec::HALF_INDIRECT, halves.indirect as u32),
+                (spec::SHADED, shaded as u32),
+                (spec::HAS_SHADOWS, has_shadows as u32),
+                (spec::HALF_SHADOWS, (has_shadows && halves.shadows) as u32),
             ],
         )?;
         Ok(AccumulatePass { fullscreen })

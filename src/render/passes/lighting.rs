@@ -37,7 +37,7 @@ pub enum LightingVariant {
 }
 
 /// The lighting pass's images.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Lighting {
     pub lspecular: Option<ImageHandle>,
     pub ldiffuse: Option<ImageHandle>,
