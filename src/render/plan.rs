@@ -182,13 +182,16 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // then sends shadowed light only.
             let shadow = shadows(g, &gb, settings, shadowed_lights, backface);
             // The lighting pass needs only the G-buffer and the shadows: it runs before DO
-            // so that a bounce reading blurred L_dir can use its diffuse term, and a resting
-            // view keeps it (it depends on the view alone). Where neither holds and its
-            // images are not shown, the accumulate pass shades instead (Lit::Here).
+            // so that a bounce reading blurred L_dir can use its diffuse term, and in the
+            // viewer a resting view keeps it while the accumulate pass runs every frame
+            // (it depends on the view alone). Where neither holds and its images are not
+            // shown, the accumulate pass shades instead (Lit::Here): a headless
+            // accumulation runs the accumulate pass in its last frame only.
             let pbr = settings.output == "lpbr";
             let shown = matches!(settings.output.as_str(), "ldiffuse" | "lspecular" | "lpbr");
             let blurred_sender = settings.bounce && settings.bounce_source != BounceSource::Raw;
-            let light = if temporal_on || shown || blurred_sender {
+            let kept_at_rest = temporal_on && options.present;
+            let light = if kept_at_rest || shown || blurred_sender {
                 Some(lighting::add(g, &gb, LightingVariant::Full { shadow, pbr }))
             } else {
                 g.leave_out("lighting", SHADED_IN_ACCUMULATE);
@@ -674,13 +677,18 @@ mod tests {
             let output = if mode == Mode::Ssao { "lpbr" } else { "lspecular" };
             assert!(!shaded(&with(&|s| (s.mode, s.output) = (mode, output.into()))), "{mode:?} showing {output}");
         }
-        // Under accumulation a resting view keeps the lighting pass (it depends on the
-        // view alone); a bounce from blurred senders reads its diffuse term.
-        assert!(!shaded(&with(&|s| s.accumulate = 8)));
+        // A bounce from blurred senders reads its diffuse term.
         assert!(!shaded(&with(&|s| s.bounce_source = BounceSource::Blurred)));
-        let plan = plan_frame(&with(&|s| s.accumulate = 8), 3).unwrap();
+        // Under accumulation a headless render runs the accumulate pass in its last
+        // frame alone, which shades; the viewer's resting view runs it every frame and
+        // keeps the lighting pass (it depends on the view alone).
+        assert!(shaded(&with(&|s| s.accumulate = 8)));
+        let viewer = GraphOptions { present: true, ..GraphOptions::default() };
+        let plan = build_graph(&with(&|s| s.accumulate = 8), 3, &viewer).unwrap().plan();
         let lighting = plan.passes.iter().position(|p| p.name == "lighting").unwrap();
         assert!(lighting < plan.kept_at_rest, "a resting view keeps the lighting pass");
+        let plan = build_graph(&Settings::default(), 3, &viewer).unwrap().plan();
+        assert!(!plan.passes.iter().any(|p| p.name == "lighting"), "without accumulation nothing keeps it");
     }
 
     #[test]
