@@ -247,3 +247,20 @@ fn the_fuzzed_gltf_documents_load_unchanged() {
         assert!((s.camera.eye - glam::Vec3::new(0.5, 0.5, 3.0)).length() < 1e-6, "{ext}: the child node's camera");
     }
 }
+
+/// The fuzzer's find (CI, this round): one byte of the MTL's `Kd 0.5 0.2 0.1` turned into
+/// a line break leaves `Kd 0`, a black in the MTL format's one-number grey, on which tobj
+/// 4.0 panicked (it unwraps three numbers). It loads now, as that grey.
+#[test]
+fn a_colour_line_cut_to_one_number_loads_as_a_grey() {
+    let mtl = mutate(MTL, &[(197567024781776797, 114, 10)]);
+    assert_eq!(String::from_utf8_lossy(&mtl), "newmtl a\nKd 0\n5 0.2 0.1\nKs 0.04 0.04 0.04\nNs 50\n");
+    let scene = load_obj_scene(OBJ.as_bytes(), &mtl).expect("a grey Kd loads");
+    valid(&scene);
+    let a = scene.materials.iter().find(|m| m.name == "a").expect("material a");
+    assert_eq!(a.albedo, glam::Vec3::ZERO);
+    // And a grey of one number other than 0.
+    let scene = load_obj_scene(OBJ.as_bytes(), b"newmtl a\nKd 0.5\n").expect("a grey Kd loads");
+    let a = scene.materials.iter().find(|m| m.name == "a").expect("material a");
+    assert_eq!(a.albedo, glam::Vec3::splat(0.5));
+}

@@ -188,6 +188,25 @@ fn scan_mtl(path: &Path, bytes: &[u8]) -> Result<BTreeMap<String, usize>> {
     Ok(map_lines)
 }
 
+/// The MTL text as tobj is given it: a colour line with one number (`Kd 0.5`, which the
+/// MTL format reads as a grey, g and b equal to r) spelled out with three, as tobj 4.0
+/// unwraps three numbers there and panicked on one (found by `tests/fuzz.rs`). Every
+/// other line as it is; `scan_mtl` has checked the numbers (UTF-8, so this is text).
+fn mtl_for_tobj(bytes: &[u8]) -> Vec<u8> {
+    let text = String::from_utf8_lossy(bytes);
+    let mut out = String::with_capacity(text.len() + 16);
+    for raw in text.split_inclusive('\n') {
+        let line = raw.split('#').next().unwrap_or("");
+        let words: Vec<&str> = line.split_whitespace().collect();
+        if let [tag @ ("Ka" | "Kd" | "Ks" | "Ke"), v] = words.as_slice() {
+            out.push_str(&format!("{tag} {v} {v} {v}\n"));
+        } else {
+            out.push_str(raw);
+        }
+    }
+    out.into_bytes()
+}
+
 /// Loads a texture, rejecting non-images and empty ones.
 fn load_texture(files: &Files, path: &Path, cited_at: &Path, line: Option<usize>) -> Result<Texture> {
     let bytes =
@@ -234,7 +253,7 @@ pub fn load_obj(
             return fail(e);
         }
         mtl_paths.borrow_mut().push(mtl_path.clone());
-        match tobj::load_mtl_buf(&mut Cursor::new(&mtl_bytes)) {
+        match tobj::load_mtl_buf(&mut Cursor::new(mtl_for_tobj(&mtl_bytes))) {
             Ok(m) => Ok(m),
             Err(e) => fail(Error::input(&mtl_path, None, format!("cannot parse: {e}"))),
         }
@@ -419,6 +438,15 @@ mod tests {
         assert!(scan("v 0 nan 0\n").err().unwrap().to_string().contains("t.obj:1:"));
         assert!(scan("v 0 0 0\nv inf 0 0\n").err().unwrap().to_string().contains("t.obj:2:"));
         assert!(scan("v 0 zero 0\n").is_err());
+    }
+
+    #[test]
+    fn a_colour_of_one_number_is_a_grey() {
+        let text = "newmtl a\nKd 0.5\nKs 0.04 0.04 0.04\nKa\t0.2 # ambient\nNs 50";
+        let fixed = String::from_utf8(mtl_for_tobj(text.as_bytes())).unwrap();
+        assert_eq!(fixed, "newmtl a\nKd 0.5 0.5 0.5\nKs 0.04 0.04 0.04\nKa 0.2 0.2 0.2\nNs 50");
+        let (materials, _) = tobj::load_mtl_buf(&mut Cursor::new(fixed.as_bytes())).unwrap();
+        assert_eq!(materials[0].diffuse, Some([0.5, 0.5, 0.5]));
     }
 
     #[test]
