@@ -104,12 +104,25 @@ pub fn add(
         let to = to.clone();
         let pass_name = format!("{name}_{suffix}");
         let guided = guide.is_some();
-        graph.pass(pass_name.clone()).reads(&inputs).writes(&to).build(move |ctx| {
-            let pass = BlurPass::new(ctx, &pass_name, &inputs, &to, direction, half, guided)?;
-            Ok(Box::new(BlurPass { reach, ..pass }))
-        });
+        let config = BlurConfig { direction, half_resolution: half, guided, reach };
+        graph
+            .pass(pass_name.clone())
+            .reads(&inputs)
+            .writes(&to)
+            .build(move |ctx| Ok(Box::new(BlurPass::new(ctx, &pass_name, &inputs, &to, config)?)));
     }
     outputs
+}
+
+/// How one blur pass runs.
+#[derive(Clone, Copy, Debug)]
+pub struct BlurConfig {
+    pub direction: Direction,
+    /// Over half-sized texels.
+    pub half_resolution: bool,
+    /// With the guide (the last input).
+    pub guided: bool,
+    pub reach: Reach,
 }
 
 impl BlurPass {
@@ -120,10 +133,9 @@ impl BlurPass {
         name: &str,
         inputs: &[ImageHandle],
         outputs: &[ImageHandle],
-        direction: Direction,
-        half_resolution: bool,
-        guided: bool,
+        config: BlurConfig,
     ) -> Result<BlurPass> {
+        let BlurConfig { direction, half_resolution, guided, reach } = config;
         let spirv = match (outputs.len(), guided) {
             (2, false) => crate::shaders::BLUR2_FRAG,
             (2, true) => crate::shaders::BLUR2_GUIDED_FRAG,
@@ -133,7 +145,7 @@ impl BlurPass {
         let push = std::mem::size_of::<BlurPush>() as u32;
         let constants = [(spec::HALF_RESOLUTION, half_resolution as u32)];
         let fullscreen = FullscreenPipeline::new(ctx, name, spirv, inputs, outputs, push, &constants)?;
-        Ok(BlurPass { fullscreen, direction, half_resolution, guided, reach: Reach::Pattern })
+        Ok(BlurPass { fullscreen, direction, half_resolution, guided, reach })
     }
 }
 
