@@ -26,15 +26,30 @@ pub struct Stats {
 impl Stats {
     /// The statistics of `values` (all zero for an empty series).
     pub fn of(values: &[f64]) -> Stats {
-        if values.is_empty() {
-            return Stats::default();
+        let v = sorted(values);
+        match (v.first(), v.last()) {
+            (Some(&min), Some(&max)) => Stats { median: quantile(&v, 0.5), min, max },
+            _ => Stats::default(),
         }
-        let mut v = values.to_vec();
-        v.sort_by(f64::total_cmp);
-        let n = v.len();
-        let median = if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) };
-        Stats { median, min: v[0], max: v[n - 1] }
     }
+}
+
+/// `values` in ascending order.
+fn sorted(values: &[f64]) -> Vec<f64> {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+/// The `q` quantile of ascending `sorted`, linear between its neighbours (0.5: the
+/// median, the mean of the middle two for an even count); 0 for an empty series.
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let at = q.clamp(0.0, 1.0) * (sorted.len() - 1) as f64;
+    let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
+    sorted[lo] + (sorted[hi] - sorted[lo]) * (at - lo as f64)
 }
 
 /// One pass's GPU times over the measured frames.
@@ -212,21 +227,12 @@ pub fn alternate(
         }
         progress();
     }
-    let mut sorted = ratio.clone();
-    sorted.sort_by(f64::total_cmp);
-    let quantile = |q: f64| -> f64 {
-        if sorted.is_empty() {
-            return 0.0;
-        }
-        let at = q * (sorted.len() - 1) as f64;
-        let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
-        sorted[lo] + (sorted[hi] - sorted[lo]) * (at - lo as f64)
-    };
+    let ratios = sorted(&ratio);
     Ok(Alternated {
         this_ms: Stats::of(&a),
         against_ms: Stats::of(&b),
         ratio: Stats::of(&ratio),
-        ratio_quartiles: [quantile(0.25), quantile(0.75)],
+        ratio_quartiles: [quantile(&ratios, 0.25), quantile(&ratios, 0.75)],
         pairs,
     })
 }
@@ -315,5 +321,11 @@ mod tests {
     fn stats_are_the_median_min_and_max() {
         let s = Stats::of(&[3.0, 1.0, 2.0, 10.0]);
         assert_eq!(s, Stats { median: 2.5, min: 1.0, max: 10.0 });
+        assert_eq!(Stats::of(&[4.0, 1.0, 7.0]).median, 4.0);
+        assert_eq!(Stats::of(&[]), Stats::default());
+        // The quartiles of the alternated ratios: linear between neighbours.
+        let v = sorted(&[5.0, 1.0, 3.0, 2.0, 4.0]);
+        assert_eq!((quantile(&v, 0.25), quantile(&v, 0.75)), (2.0, 4.0));
+        assert_eq!(quantile(&sorted(&[1.0, 2.0]), 0.25), 1.25);
     }
 }

@@ -72,6 +72,12 @@ fn ambient_occlusion(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings) -> I
     blurred(g, gb, settings, Reach::Pattern, "ssao", raw, names, Upsample::InAccumulate)
 }
 
+/// Whether the frame shows one of the lighting pass's images (then it runs as a pass of
+/// its own and writes them).
+fn lighting_shown(settings: &Settings) -> bool {
+    matches!(settings.output.as_str(), "ldiffuse" | "lspecular" | "lpbr" | "lsky")
+}
+
 /// Why the lighting pass is left out where the accumulate pass shades.
 const SHADED_IN_ACCUMULATE: &str =
     "the accumulate pass shades: nothing else reads the lighting and no resting view keeps it";
@@ -188,10 +194,9 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // shown, the accumulate pass shades instead (Lit::Here): a headless
             // accumulation runs the accumulate pass in its last frame only.
             let pbr = settings.output == "lpbr";
-            let shown = matches!(settings.output.as_str(), "ldiffuse" | "lspecular" | "lpbr");
             let blurred_sender = settings.bounce && settings.bounce_source != BounceSource::Raw;
             let kept_at_rest = temporal_on && options.present;
-            let light = if kept_at_rest || shown || blurred_sender {
+            let light = if kept_at_rest || lighting_shown(settings) || blurred_sender {
                 Some(lighting::add(g, &gb, LightingVariant::Full { shadow, pbr }))
             } else {
                 g.leave_out("lighting", SHADED_IN_ACCUMULATE);
@@ -390,7 +395,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             }
             let occlusion = ambient_occlusion(g, &gb, settings);
             // L_pbr is needed apart only to be shown; else the accumulate pass shades.
-            let lit = if settings.output == "lpbr" {
+            let lit = if lighting_shown(settings) {
                 Lit::Read(lighting::add(g, &gb, LightingVariant::PbrOnly))
             } else {
                 g.leave_out("pbr", SHADED_IN_ACCUMULATE);
@@ -408,7 +413,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             let occlusion = ambient_occlusion(g, &gb, settings);
             // As in SSDO mode, without a history to keep it at rest: the accumulate pass
             // shades unless the lighting pass's images are shown.
-            let lit = if matches!(settings.output.as_str(), "ldiffuse" | "lspecular" | "lsky") {
+            let lit = if lighting_shown(settings) {
                 Lit::Read(lighting::add(g, &gb, LightingVariant::SkyApart { shadow }))
             } else {
                 g.leave_out("lighting", SHADED_IN_ACCUMULATE);
