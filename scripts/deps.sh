@@ -33,6 +33,12 @@ if ! command -v cargo >/dev/null 2>&1; then
 fi
 
 if command -v rustup >/dev/null 2>&1; then
+    # Cargo.toml's rust-version (meshopt 0.7 needs 1.87).
+    minor=$(rustc --version | sed -E 's/^rustc 1\.([0-9]+).*/\1/')
+    if [ "${minor:-0}" -lt 87 ]; then
+        echo "ssdo: updating Rust (rustc $(rustc --version | cut -d' ' -f2) is older than 1.87)"
+        rustup update stable >/dev/null
+    fi
     cargo fmt --version >/dev/null 2>&1 || rustup component add rustfmt >/dev/null
     cargo clippy --version >/dev/null 2>&1 || rustup component add clippy >/dev/null
 fi

@@ -126,6 +126,9 @@ pub struct Settings {
     pub tile: u32,
     /// Depth peeling with the back-face depth (report fig. 5).
     pub backface: bool,
+    /// The back-face pass draws each mesh's coarse proxy (`scene::proxy`, within 0.1 % of
+    /// the mesh's extent) instead of its every triangle.
+    pub backface_proxy: bool,
     /// Points tested along each DO direction (report §1.2.2, multiple sampling): 1 is
     /// the sample point alone.
     pub direction_steps: u32,
@@ -219,6 +222,7 @@ impl Default for Settings {
             seed: 1,
             tile: 4,
             backface: true,
+            backface_proxy: true,
             direction_steps: 8,
             far_field: true,
             half_resolution: true,
@@ -262,6 +266,7 @@ pub const KNOWN: &[(&str, &str)] = &[
     ("seed", "seed of the sample pattern (integer)"),
     ("tile", "side M of the interleaved MxM sample pattern (1..=16)"),
     ("backface", "on | off: depth peeling with back-face depth"),
+    ("backface_proxy", "on | off: back faces drawn from each mesh's simplified proxy (within 0.1 % of its extent)"),
     ("direction_steps", "points tested along each DO direction, multiple sampling of report 1.2.2 (1..=8)"),
     ("accumulate", "temporal accumulation: frames blended per pixel at most, 1 off (1..=256); render/eval run that many frames"),
     ("guard_band", "G-buffer margin beyond the view on each side, fraction of the height (0..=0.5)"),
@@ -423,6 +428,7 @@ impl Settings {
             }
             "tile" => self.tile = parse_u32(key, value, 1, 16)?,
             "backface" => self.backface = parse_bool(key, value)?,
+            "backface_proxy" => self.backface_proxy = parse_bool(key, value)?,
             "direction_steps" => self.direction_steps = parse_u32(key, value, 1, 8)?,
             "far_field" => self.far_field = parse_bool(key, value)?,
             "half_resolution" => self.half_resolution = parse_bool(key, value)?,
@@ -516,6 +522,7 @@ impl Settings {
             "seed" => self.seed.to_string(),
             "tile" => self.tile.to_string(),
             "backface" => onoff(self.backface),
+            "backface_proxy" => onoff(self.backface_proxy),
             "direction_steps" => self.direction_steps.to_string(),
             "far_field" => onoff(self.far_field),
             "half_resolution" => onoff(self.half_resolution),

@@ -74,6 +74,60 @@ fn backface_test_removes_the_halo_of_a_thin_object() {
     assert_clean(&device);
 }
 
+/// The back-face pass draws the bunny's depth proxy (a fifth of its triangles, within
+/// 0.1 % of its extent, about 1.6 mm): the back-face depth moves by a fraction of a
+/// pixel's footprint and the frame does not change where it could be seen. Measured at
+/// 480×270: 4140 back-face pixels moved, by 0.82 mm at the median, 0.68 % of them by
+/// more than 1 cm (at creases seen edge-on); the frame moves by 8.3e-7 of its mean. The
+/// test allows 2 mm, 5 % and 1e-4.
+#[test]
+fn the_back_face_proxy_keeps_the_back_face_depth() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let (w, h) = (480, 270);
+    let far = scene.camera.far;
+    let run = |proxy: &str| {
+        let mut r = rendered(&device, &scene, &settings(&scene, &[&format!("backface_proxy={proxy}")]), w, h);
+        (r.read_target(ImageName::BACKFACE_DEPTH).unwrap(), r.read_target(ImageName::FINAL).unwrap())
+    };
+    let (proxy_depth, proxy_final) = run("on");
+    let (mesh_depth, mesh_final) = run("off");
+    assert!(proxy_depth.all_finite() && proxy_final.all_finite());
+    let mut diffs: Vec<f32> = proxy_depth
+        .data
+        .iter()
+        .zip(&mesh_depth.data)
+        .filter(|(a, b)| **a < far * 0.999 && **b < far * 0.999 && a != b)
+        .map(|(a, b)| (a - b).abs())
+        .collect();
+    let only_one = proxy_depth
+        .data
+        .iter()
+        .zip(&mesh_depth.data)
+        .filter(|(a, b)| (**a < far * 0.999) != (**b < far * 0.999))
+        .count();
+    diffs.sort_by(f32::total_cmp);
+    // Where the proxy is drawn (the bunny and the spheres; the room's walls are their own
+    // proxies), its back faces differ from the mesh's by a little everywhere.
+    assert!(diffs.len() > 1000, "the proxy moves the back faces of {} pixels only", diffs.len());
+    let median = diffs[diffs.len() / 2];
+    let off = diffs.iter().filter(|d| **d > 0.01).count() as f32 / diffs.len() as f32;
+    let mean = mesh_final.data.iter().sum::<f32>() / mesh_final.data.len() as f32;
+    let frame = proxy_final.data.iter().zip(&mesh_final.data).map(|(a, b)| (a - b).abs()).sum::<f32>()
+        / mesh_final.data.len() as f32
+        / mean;
+    println!(
+        "{} back faces moved: median difference {median:.2e}, {:.2} % more than 1 cm off, {only_one} pixels with one only; frame {frame:.2e} of its mean",
+        diffs.len(),
+        off * 100.0
+    );
+    assert!(median < 2e-3, "median back-face difference {median}");
+    assert!(off < 0.05, "{:.2} % of the back faces more than 1 cm off", off * 100.0);
+    assert!(only_one * 100 < diffs.len(), "{only_one} pixels with a back face in one only");
+    assert!(frame < 1e-4, "the frame moves by {frame:.2e} of its mean");
+    assert_clean(&device);
+}
+
 /// Every intermediate buffer of every mode is finite; visibilities and occlusion lie in
 /// [0, 1]; radiance is non-negative.
 #[test]

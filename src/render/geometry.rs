@@ -7,7 +7,7 @@ use ash::vk;
 use glam::{Mat4, Vec3};
 
 use crate::error::Result;
-use crate::scene::{Scene, Vertex};
+use crate::scene::{proxy, Scene, Vertex};
 use crate::vk::{
     pipeline, upload, Binding, Buffer, DescriptorPool, DescriptorSetLayout, Device, Image, ImageDesc, Sampler,
     VertexLayout, Write,
@@ -21,10 +21,23 @@ impl DrawPush {
     }
 }
 
+/// Which of a mesh's triangles a pass draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Triangles {
+    /// Every triangle, in vertex-cache order.
+    Mesh,
+    /// The coarse proxy (`scene::proxy::depth_proxy`): for a pass that keeps depth only.
+    DepthProxy,
+}
+
 /// One mesh to draw.
 pub struct Draw {
     pub first_index: u32,
     pub index_count: u32,
+    /// The proxy's triangles in the same index buffer (the mesh's own range where
+    /// simplifying removes too little).
+    pub proxy_first_index: u32,
+    pub proxy_index_count: u32,
     pub vertex_offset: i32,
     /// The descriptor set of its albedo texture (set 1 of the G-buffer pass).
     pub texture_set: vk::DescriptorSet,
@@ -68,9 +81,33 @@ impl GpuScene {
         let mut indices: Vec<u32> = Vec::with_capacity(index_count);
         let mut ranges = Vec::new();
         for m in &scene.meshes {
-            ranges.push((indices.len() as u32, m.indices.len() as u32, vertices.len() as i32));
+            let first = indices.len() as u32;
+            if m.indices.len() / 3 > proxy::MAX_OPTIMIZED_TRIANGLES {
+                log::info!(
+                    "{}: {} triangles, over {}: drawn as loaded (no cache order, no depth proxy)",
+                    m.name,
+                    m.indices.len() / 3,
+                    proxy::MAX_OPTIMIZED_TRIANGLES
+                );
+            }
+            indices.extend(proxy::cache_order(&m.indices, m.vertices.len()));
+            let (proxy, error) = proxy::depth_proxy(&m.vertices, &m.indices, proxy::PROXY_RELATIVE_ERROR);
+            let proxy_range = if proxy.len() == m.indices.len() {
+                (first, proxy.len() as u32)
+            } else {
+                log::info!(
+                    "{}: depth proxy of {} triangles for {} (error {:.2e} of its extent)",
+                    m.name,
+                    proxy.len() / 3,
+                    m.indices.len() / 3,
+                    error
+                );
+                let at = indices.len() as u32;
+                indices.extend_from_slice(&proxy);
+                (at, proxy.len() as u32)
+            };
+            ranges.push((first, m.indices.len() as u32, vertices.len() as i32, proxy_range));
             vertices.extend_from_slice(&m.vertices);
-            indices.extend_from_slice(&m.indices);
         }
         let vbytes: &[u8] = bytemuck::cast_slice(&vertices);
         let ibytes: &[u8] = bytemuck::cast_slice(&indices);
@@ -110,11 +147,13 @@ impl GpuScene {
         let white = sets.len() - 1;
 
         let mut draws = Vec::new();
-        for (m, (first_index, index_count, vertex_offset)) in scene.meshes.iter().zip(ranges) {
+        for (m, (first_index, index_count, vertex_offset, proxy)) in scene.meshes.iter().zip(ranges) {
             let mat = &scene.materials[m.material];
             draws.push(Draw {
                 first_index,
                 index_count,
+                proxy_first_index: proxy.0,
+                proxy_index_count: proxy.1,
                 vertex_offset,
                 texture_set: sets[mat.texture.unwrap_or(white)],
                 push: DrawPush {
@@ -187,13 +226,15 @@ impl GpuScene {
     /// Binds the vertex and index buffers and records every draw, binding each texture
     /// set at `texture_set_index` when given (the G-buffer) or none (depth-only passes).
     /// `view_slot` goes to the vertex shader in `flags.y` (e.g. a cube-map face); draws
-    /// for which `visible` is false are skipped.
+    /// for which `visible` is false are skipped; `triangles` picks each mesh's own or its
+    /// proxy's.
     #[allow(clippy::too_many_arguments)]
     pub fn record_draws(
         &self,
         device: &Device,
         cmd: vk::CommandBuffer,
         layout: vk::PipelineLayout,
+        triangles: Triangles,
         texture_set_index: Option<u32>,
         main_rotation_deg: f32,
         view_slot: u32,
@@ -222,7 +263,11 @@ impl GpuScene {
                     0,
                     push.bytes(),
                 );
-                device.raw.cmd_draw_indexed(cmd, d.index_count, 1, d.first_index, d.vertex_offset, 0);
+                let (first, count) = match triangles {
+                    Triangles::Mesh => (d.first_index, d.index_count),
+                    Triangles::DepthProxy => (d.proxy_first_index, d.proxy_index_count),
+                };
+                device.raw.cmd_draw_indexed(cmd, count, 1, first, d.vertex_offset, 0);
             }
         }
     }

@@ -168,7 +168,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             let run_do = settings.directional_occlusion || settings.bounce;
             let correction = shadowed_lights > 0 && settings.shadow_correction;
             let backface = if settings.backface && (run_do || correction) {
-                Some(backface::add(g, &gb))
+                Some(backface::add(g, &gb, settings.backface_proxy))
             } else {
                 let reason = if !settings.backface {
                     "backface=off: no depth peeling"

@@ -7,6 +7,7 @@ mod file;
 mod gltf_file;
 mod gltf_read;
 mod obj;
+pub mod proxy;
 mod shapes;
 mod sky;
 

@@ -5,12 +5,15 @@ use ash::vk;
 use super::gbuffer::Gbuffer;
 use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
+use crate::render::geometry::Triangles;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
 use crate::render::names::ImageName;
 
 /// Renders every mesh again with front faces culled, keeping the nearest back face's
 /// linear depth. With the front depth it bounds each object's thickness, so that depth
-/// peeling can tell a sample inside an object from one behind it.
+/// peeling can tell a sample inside an object from one behind it. By default it draws
+/// each mesh's depth proxy (`scene::proxy`, within 0.1 % of the mesh's extent): on
+/// lavapipe this pass costs its triangles, not its pixels.
 ///
 /// - Writes: `backface_depth` (`far` where there is no back face), `depth` (reused:
 ///   the G-buffer pass no longer needs it).
@@ -19,21 +22,21 @@ pub struct BackfacePass {
     meshes: MeshPipeline,
 }
 
-/// Adds the back-face pass (reusing the G-buffer's depth image); returns the back-face
-/// depth.
-pub fn add(graph: &mut FrameGraph, g: &Gbuffer) -> ImageHandle {
+/// Adds the back-face pass (reusing the G-buffer's depth image), drawing each mesh's
+/// depth proxy if `proxy`; returns the back-face depth.
+pub fn add(graph: &mut FrameGraph, g: &Gbuffer, proxy: bool) -> ImageHandle {
     let backface = graph.create(ImageName::BACKFACE_DEPTH, ImageInfo::screen(vk::Format::R32_SFLOAT));
     let depth = g.depth;
     graph
         .pass("backface")
         .write(backface)
         .depth(depth)
-        .build(move |ctx| Ok(Box::new(BackfacePass::new(ctx, backface, depth)?)));
+        .build(move |ctx| Ok(Box::new(BackfacePass::new(ctx, backface, depth, proxy)?)));
     backface
 }
 
 impl BackfacePass {
-    pub fn new(ctx: &BuildCtx<'_>, backface: ImageHandle, depth: ImageHandle) -> Result<BackfacePass> {
+    pub fn new(ctx: &BuildCtx<'_>, backface: ImageHandle, depth: ImageHandle, proxy: bool) -> Result<BackfacePass> {
         let far = ctx.scene.camera.far;
         let views = vec![ctx.image(backface).view, ctx.image(depth).view];
         let meshes = MeshPipeline::new(
@@ -51,6 +54,7 @@ impl BackfacePass {
                 textured: false,
                 depth_bias: None,
                 position_only: true,
+                triangles: if proxy { Triangles::DepthProxy } else { Triangles::Mesh },
             },
         )?;
         Ok(BackfacePass { meshes })

@@ -76,6 +76,7 @@ impl GbufferPass {
                 textured: true,
                 depth_bias: None,
                 position_only: false,
+                triangles: crate::render::geometry::Triangles::Mesh,
             },
         )?;
         Ok(GbufferPass { meshes })

@@ -385,6 +385,7 @@ pub struct MeshPipeline {
     extent: vk::Extent2D,
     clears: Vec<vk::ClearValue>,
     textured: bool,
+    triangles: super::geometry::Triangles,
 }
 
 /// How a [`MeshPipeline`] is made.
@@ -407,6 +408,8 @@ pub struct MeshDesc<'a> {
     pub vertex_spirv: &'a [u8],
     /// The vertex shader reads only the position (depth-only passes).
     pub position_only: bool,
+    /// Each mesh's own triangles, or its depth proxy's.
+    pub triangles: super::geometry::Triangles,
 }
 
 impl MeshPipeline {
@@ -490,7 +493,14 @@ impl MeshPipeline {
         if desc.depth_format.is_some() {
             clears.push(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } });
         }
-        Ok(MeshPipeline { shared, framebuffers, extent: desc.extent, clears, textured: desc.textured })
+        Ok(MeshPipeline {
+            shared,
+            framebuffers,
+            extent: desc.extent,
+            clears,
+            textured: desc.textured,
+            triangles: desc.triangles,
+        })
     }
 
     /// Draws the meshes `visible` accepts into framebuffer `index`, passing `view_slot`
@@ -519,6 +529,7 @@ impl MeshPipeline {
             ctx.device,
             ctx.cmd,
             layout,
+            self.triangles,
             self.textured.then_some(1),
             ctx.settings.main_rotation,
             view_slot,

@@ -84,6 +84,7 @@ impl ShadowMapPass {
                 textured: false,
                 depth_bias: None,
                 position_only: true,
+                triangles: crate::render::geometry::Triangles::Mesh,
             },
         )?;
         let lights = crate::render::uniforms::shadowed_lights(ctx.scene, ctx.settings)

@@ -64,6 +64,7 @@ impl WideViewPass {
                 textured: false,
                 depth_bias: None,
                 position_only: true,
+                triangles: crate::render::geometry::Triangles::Mesh,
             },
         )?;
         Ok(WideViewPass { meshes })
