@@ -11,7 +11,8 @@
 //
 // Clamps: d is clamped to at most r_max (the report's d in [0, 1], in units of r_max),
 // and the patch's solid angle A_s cos(theta_s) / d^2 to at most the solid angle one
-// sample stands for, 2 pi / N: a sender touching P would otherwise make the sum infinite.
+// sample stands for, 2 pi / N (before its weight against the cosine-distributed
+// directions: sample_weight): a sender touching P would otherwise make the sum infinite.
 #include "frame.glsl"
 #include "gbuffer.glsl"
 #include "color.glsl"
@@ -94,9 +95,23 @@ float sender_level(float sender_depth, float dist, float cos_v) {
 
 layout(location = 0) out vec4 out_lind;
 
+// The weight of sample s against a direction uniform in solid angle, the report's: the
+// directions are cosine-distributed (density cos(theta) / pi against 1 / (2 pi):
+// samples.rs), so a sample at cos(theta) stands for 1 / (2 cos(theta)) of the solid
+// angle 2 pi / N a uniform one stands for, and equation 3's sum (patch or solid angle
+// alike) keeps the expectation it had over uniform directions. The sender is the
+// surface in front of the occluded point, seen a little higher above the horizon than
+// the sample's direction: below cos(theta) = 1/8 (the 1.6 % of directions within 7
+// degrees of the horizon) the weight is held at 4, so that a grazing sample cannot blow
+// the sum up. s.w = lambda >= 0.05 (samples.rs MIN_STEP).
+float sample_weight(vec4 s) {
+    float cos_theta = s.z / s.w;
+    return 0.5 / max(cos_theta, 0.125);
+}
+
 // Radiance times solid angle times cos(theta_r) that the surface at sender_px sends to P.
 // `u`: the sample's random numbers (sample_random), for the prefiltered lookup.
-vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float radius, float area, float max_solid_angle, vec3 u) {
+vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float radius, float area, float weight, vec3 u) {
     // Normal and depth in one fetch; a negative depth marks a surface whose object does
     // not send indirect light (the per-object bounce flag), zero the background.
     vec4 sender_n = texelFetch(normals, sender_px, 0);
@@ -121,7 +136,8 @@ vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float rad
     // distance, at most Delta omega. Blended by a 0/1 uniform rather than branched on
     // (lavapipe may recompile a shader for each value of a uniform in its control flow).
     float facing = cos_s > 0.0 ? 1.0 : 0.0;
-    float solid_angle = mix(min(area * cos_s / d2_clamped, max_solid_angle), max_solid_angle * facing, frame.bounce_solid_angle);
+    float max_solid_angle = frame.delta_omega;
+    float solid_angle = weight * mix(min(area * cos_s / d2_clamped, max_solid_angle), max_solid_angle * facing, frame.bounce_solid_angle);
     vec3 l_pixel;
     if (SENDER_LEVELS > 1 && !SENDER_BLURRED) {
         // The sender pixel's centre in the image: a half-sized texel (x, y) holds pixel
@@ -180,7 +196,6 @@ void main() {
     int count = kernel.count;
     float radius = kernel.radius;
     float area = frame.bounce_area;
-    float max_solid_angle = frame.delta_omega;
     uvec2 record = texelFetch(occluder_mask, q.out_px, 0).xy;
     vec3 random = SENDER_LEVELS > 1 ? pixel_random(px) : vec3(0.0);
     vec3 sum = vec3(0.0);
@@ -202,6 +217,7 @@ void main() {
                 bits &= ~(15u << uint(4 * nibble));
             }
             vec4 s = kernel_sample(sample_directions, kernel, i);
+            float weight = sample_weight(s);
             vec3 offset = frame_n * s.xyz;
             // The point DO found occluded: the nearest along the direction (the first
             // surface it meets). Inside the G-buffer its pixel holds the sender; outside
@@ -210,17 +226,18 @@ void main() {
             vec2 suv;
             if (!project_to_screen(sender_point, suv)) continue;
             ivec2 sender_px = uv_to_pixel(suv);
-            sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle, sample_random(random, i));
+            sum += sender_contribution(p, n, sender_px, depth, radius, area, weight, sample_random(random, i));
         }
     }
     // Samples past the record are tested here.
     for (int i = RECORDED_SAMPLES; i < count; ++i) {
         vec4 s = kernel_sample(sample_directions, kernel, i);
+        float weight = sample_weight(s);
         ivec2 sender_px;
         int step;
         // A sender only the wide view sees (pixel -1) sends nothing.
         if (direction_occluded(depth_pyramid, px, p, frame_n * s.xyz, s.w, radius, sender_px, step) && sender_px.x >= 0) {
-            sum += sender_contribution(p, n, sender_px, depth, radius, area, max_solid_angle, sample_random(random, i));
+            sum += sender_contribution(p, n, sender_px, depth, radius, area, weight, sample_random(random, i));
         }
     }
     out_lind = vec4(safe_radiance(rho / PI * sum), 1.0);

@@ -38,8 +38,16 @@ void main() {
     float occlusion = 0.0;
     for (int i = 0; i < count; ++i) {
         vec4 s = texelFetch(sample_directions, ivec3(tile_px, i), 0);
-        // The hemisphere sample's tangential part picks a neighbour within r_far.
-        vec3 q = p + frame_n * vec3(s.xy, 0.0) * r_far;
+        // The hemisphere sample's tangential part picks a neighbour within r_far. The
+        // pattern's directions are cosine-distributed (samples.rs); equation 1's kernel
+        // is the report's, uniform in solid angle: the same stratum's direction there has
+        // cos(theta_u) = cos^2(theta) (sin^2 uniform maps to cos uniform), and the same
+        // azimuth. s.w = lambda >= 0.05 (samples.rs MIN_STEP).
+        vec3 w = s.xyz / s.w;
+        float cos_u = w.z * w.z;
+        float sin_c = length(w.xy);
+        vec2 tangential = sin_c > 1e-6 ? w.xy * (sqrt(max(1.0 - cos_u * cos_u, 0.0)) / sin_c) : vec2(0.0);
+        vec3 q = p + frame_n * vec3(tangential * s.w, 0.0) * r_far;
         vec2 quv;
         if (!project_to_screen(q, quv)) continue;
         ivec2 qpx = uv_to_pixel(quv);

@@ -1,6 +1,10 @@
 // DO pass (report 2.1 step 4): direct radiance L_dir by equation 2,
 //   L_dir(P) = sum_i rho/pi * L_in(w_i) * V(w_i) * cos(theta_i) * delta_omega,
-// and plain directional-occlusion visibility (the mean of V) for the debug views.
+// here with cosine-distributed directions w_i (samples.rs: density cos(theta) / pi), so
+// that each term's cos(theta_i) delta_omega is pi / N:
+//   L_dir(P) = sum_i rho/pi * L_in(w_i) * V(w_i) * pi / N,
+// and plain directional-occlusion visibility (the mean of V, cosine-weighted) for the
+// debug views.
 //
 // L_in is the sky, filtered over each sample's solid angle, plus the point lights. For
 // a point light the report weights each sample by the absorb coefficient
@@ -107,11 +111,9 @@ void main() {
     vec4 all_lo = vec4(0.0), all_hi = vec4(0.0), visible_lo = vec4(0.0), visible_hi = vec4(0.0);
 
     // Sky sums over the visible and over all directions. A constant sky needs only the
-    // cosines (scalars: fewer live registers in the sample loop); a map needs colours.
+    // count of visible directions (every weight is pi / N); a map needs colours.
     vec3 sky_sum = vec3(0.0);
     vec3 sky_open = vec3(0.0);
-    float cos_visible = 0.0;
-    float cos_all = 0.0;
     float visible = 0.0;
 #if WRITE_OCCLUDER_MASK
     uvec2 occluders = uvec2(0u);
@@ -122,7 +124,6 @@ void main() {
         // s.w = lambda_i >= 0.05 (MIN_STEP in samples.rs): the division is safe.
         float inv_lambda = 1.0 / s.w;
         vec3 w = offset * inv_lambda;
-        float cos_theta = max(s.z * inv_lambda, 0.0);
         // Blocked within r_max (one point, or K along the direction: occlusion.glsl).
         ivec2 hit;
         int step;
@@ -133,15 +134,14 @@ void main() {
         record_occluder(occluders, i, occluded, step);
 #endif
         if (SKY_IS_MAP) {
-            vec3 sky_in = sky_radiance_sample(to_world_dir(w)) * cos_theta;
+            // The direction's cosine is in its density: the radiance alone.
+            vec3 sky_in = sky_radiance_sample(to_world_dir(w));
             sky_sum += sky_in * v;
             sky_open += sky_in;
-        } else {
-            cos_visible += cos_theta * v;
-            cos_all += cos_theta;
         }
-        // max(0, w . l) cos(theta) = max(0, (w cos(theta)) . l) for four lights at once.
-        vec3 t = (s.xyz * inv_lambda) * cos_theta;
+        // The absorb weights max(0, w . l) for four lights at once (w's cos(theta) is in
+        // its density, as for the sky).
+        vec3 t = s.xyz * inv_lambda;
         vec4 a = max(lights_lo * t, vec4(0.0));
         all_lo += a;
         visible_lo += a * v;
@@ -153,11 +153,13 @@ void main() {
     }
     float visibility = visible / float(count);
     if (!SKY_IS_MAP) {
-        sky_sum = frame.sky_radiance * cos_visible;
-        sky_open = frame.sky_radiance * cos_all;
+        sky_sum = frame.sky_radiance * visible;
+        sky_open = frame.sky_radiance * float(count);
     }
-    vec3 irradiance = sky_sum * frame.delta_omega;
-    vec3 irradiance_open = sky_open * frame.delta_omega;
+    // Each direction's weight pi / N = delta_omega / 2: with nothing occluded the sky's
+    // irradiance is exactly pi L_sky for a constant sky, whatever the pattern.
+    vec3 irradiance = sky_sum * (0.5 * frame.delta_omega);
+    vec3 irradiance_open = sky_open * (0.5 * frame.delta_omega);
     // The same with every light's shadow factor and cosine lifted: the ratio's stand-in
     // where nothing lights the surface (below).
     vec3 irradiance_unshadowed = irradiance;

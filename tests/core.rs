@@ -394,9 +394,12 @@ fn the_guard_band_finds_an_occluder_just_outside_the_view() {
         (pos, ratio)
     };
     // Full resolution, where the test is per pixel, and the defaults' half resolution,
-    // where a quarter of the pixels run it (fewer distinct sample sets along the strip:
-    // the band's effect measured 0.042 there against 0.055).
-    for (half, least) in [("off", 0.05), ("on", 0.03)] {
+    // where a quarter of the pixels run it. The visibility is cosine-weighted (the
+    // directions are cosine-distributed: samples.rs), the share of the sky's irradiance
+    // the wall takes: a wall low on the horizon takes little of it (measured 0.031 at
+    // full and 0.033 at half resolution; 0.055 and 0.042 when each direction counted
+    // alike, whatever its cosine).
+    for (half, least) in [("off", 0.02), ("on", 0.02)] {
         let (pos, without) = visibility("0", half);
         let (pos_with, with) = visibility("0.1", half);
         // The widened frustum rasterises the same surfaces (to rounding).

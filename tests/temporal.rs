@@ -365,10 +365,15 @@ fn the_blur_fades_as_the_history_converges() {
 /// blurred L_ind of the default scene's spheres (2x2 directions over 8 frames). Counted
 /// here: texels of the blurred L_ind darker than a quarter of the median of their 7 x 7
 /// neighbours on the same surface (normals within 25 degrees, depths within 5 %: what
-/// the blur averages) where that median is lit (measured at 640x360: 18 before the
+/// the blur averages) where that median is lit, and where the texel's blurred DO ratio
+/// is within a quarter of its neighbours' (measured at 640x360: 18 before the
 /// prefilter, 20 without it under the lattice pattern, 0 with it; counted against all
 /// neighbours, the lattice pattern had 1, a sliver of wall one texel high between a
-/// sphere and the floor, whose bounce is rightly a fifth of theirs).
+/// sphere and the floor, whose bounce is rightly a fifth of theirs). With cosine-
+/// distributed directions two texels of floor in the bunny's contact shadow have a
+/// fifth of their neighbours' L_ind and half their DO ratio (0.38 and 0.35 against
+/// 0.72): the guide keeps them apart as it should, hence the ratio's condition (which
+/// still finds 105 texels with the prefilter taken out).
 #[test]
 fn the_guided_blur_leaves_no_texel_unblurred() {
     let device = device();
@@ -380,6 +385,8 @@ fn the_guided_blur_leaves_no_texel_unblurred() {
         r.render().unwrap();
     }
     let lind = r.read_target(ImageName::LIND_BLURRED_HALF).unwrap();
+    let ratio = r.read_target(ImageName::DO_RATIO_BLURRED_HALF).unwrap();
+    let ratio: Vec<f32> = ratio.data.chunks_exact(ratio.channels as usize).map(luminance).collect();
     // Texel t stands for pixel 2t (half resolution).
     let normals = r.read_target(ImageName::NORMAL).unwrap();
     let depths = r.read_target(ImageName::VIEW_DEPTH).unwrap();
@@ -398,21 +405,30 @@ fn the_guided_blur_leaves_no_texel_unblurred() {
     for y in 3..th - 3 {
         for x in 3..tw - 3 {
             let centre = surface(x, y);
-            let mut window: Vec<f32> = (-3..=3)
+            let neighbours: Vec<usize> = (-3..=3)
                 .flat_map(|dy| (-3..=3).map(move |dx| (x + dx, y + dy)))
                 .filter(|&(qx, qy)| same_surface(centre, surface(qx, qy)))
-                .map(|(qx, qy)| l[(qy * tw + qx) as usize])
+                .map(|(qx, qy)| (qy * tw + qx) as usize)
                 .collect();
             // The background (no normal) has no surface to blur over.
-            if window.is_empty() {
+            if neighbours.is_empty() {
                 continue;
             }
-            window.sort_by(f32::total_cmp);
-            let median = window[window.len() / 2];
+            let median_of = |v: &[f32]| {
+                let mut w: Vec<f32> = neighbours.iter().map(|&i| v[i]).collect();
+                w.sort_by(f32::total_cmp);
+                w[w.len() / 2]
+            };
+            let median = median_of(&l);
+            // The guide keeps a texel whose DO ratio stands apart from its neighbours'
+            // (a contact shadow: signal), and L_ind shares its weights; a texel the bug
+            // left out had its neighbours' ratio and its own few samples' L_ind.
+            let ratio_median = median_of(&ratio);
+            let ratio_like_neighbours = (ratio[(y * tw + x) as usize] - ratio_median).abs() < 0.25 * ratio_median;
             // A tenth of the scene's typical bounce (about 0.03 on lit surfaces).
             if median > 0.003 {
                 lit += 1;
-                if l[(y * tw + x) as usize] < 0.25 * median {
+                if l[(y * tw + x) as usize] < 0.25 * median && ratio_like_neighbours {
                     dark.push((x, y));
                 }
             }

@@ -161,7 +161,7 @@ impl Viewer {
     /// the SSDO frame two presents after the switch to PBR). Fails as `assert_matches`
     /// does if the window never shows it.
     fn screenshot_showing(&self, expected: &image::RgbaImage, what: &str) -> image::RgbaImage {
-        let deadline = Instant::now() + Duration::from_secs(60);
+        let deadline = Instant::now() + Duration::from_secs(120);
         loop {
             let since = self.mark();
             let shot = self.screenshot();

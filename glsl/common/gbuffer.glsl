@@ -103,14 +103,17 @@ vec4 kernel_sample(sampler2DArray directions, Kernel k, int i) {
         // The pattern's lambda_i >= 0.05 (samples.rs MIN_STEP): the division is safe.
         vec3 w = s.xyz / s.w;
         // Layer i lies in elevation stratum i / theta and azimuth stratum i % theta, each
-        // drawn uniformly (cos(theta) and the azimuth): where in its stratum the sample
-        // lies, moved by the frame's offset, modulo the stratum. The strata, and so
-        // delta omega, stay.
+        // drawn uniformly (sin^2(theta), cosine-weighted directions: samples.rs
+        // elevation_cos, and the azimuth): where in its stratum the sample lies, moved by
+        // the frame's offset, modulo the stratum. The strata, and so each direction's
+        // weight pi / N, stay.
         int theta_n = max(frame.samples_theta, 1);
         float phi = float(frame.samples_phi);
         float stratum = float(i / theta_n);
-        float u = clamp((1.0 - w.z) * phi - stratum, 0.0, 1.0);
-        float cos_t = 1.0 - (stratum + fract(u + frame.pattern_elevation)) / phi;
+        float u = clamp((1.0 - w.z * w.z) * phi - stratum, 0.0, 1.0);
+        // sin^2 < 1 (the stratum's offset stays below 1): the root is real; max() keeps it
+        // so against rounding.
+        float cos_t = sqrt(max(1.0 - (stratum + fract(u + frame.pattern_elevation)) / phi, 0.0));
         float sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
         // atan(0, 0) is undefined: at the pole (no azimuth) any one will do.
         float len_xy = length(w.xy);

@@ -120,7 +120,7 @@ pub const OUTPUTS: &[Output] = &[
         name: "visibility_raw",
         target: ImageName::DO_RATIO,
         view: View::Channel(3),
-        description: "plain directional occlusion: mean visibility V",
+        description: "plain directional occlusion: mean visibility V over the cosine-distributed directions",
         needs: "mode=ssdo",
         gain: 1.0,
     },

@@ -61,6 +61,14 @@ pub fn frame_shift(frame: u64, tile_pixels: u32) -> [f32; 3] {
     R3.map(|a| (k * a).fract() as f32)
 }
 
+/// cos θ of a direction at `u` ∈ [0, 1) within elevation stratum `i` of `phi`: sin²θ is
+/// uniform over the stratum [i/phi, (i+1)/phi) (cosine-weighted directions).
+/// `gbuffer.glsl` `kernel_sample` inverts and shifts it under accumulation.
+pub fn elevation_cos(i: u32, u: f32, phi: u32) -> f32 {
+    // sin²θ < 1 for u < 1; max() keeps the root real against rounding.
+    (1.0 - (i as f32 + u) / phi.max(1) as f32).max(0.0).sqrt()
+}
+
 /// The pattern as uploaded: `data[(layer * tile + y) * tile + x]` = (λω.xyz, λ).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SamplePattern {
@@ -76,10 +84,18 @@ impl SamplePattern {
         self.phi * self.theta
     }
 
-    /// Stratified directions: elevation strata by `phi`, azimuth strata by `theta`.
-    /// cos θ (θ from the normal) is uniform within each elevation stratum, so each
-    /// direction stands for an equal solid angle Δω = 2π/N of the hemisphere, as
-    /// equation 2 assumes.
+    /// Stratified, cosine-weighted directions: elevation strata by `phi`, azimuth strata
+    /// by `theta`. sin²θ (θ from the normal) is uniform within each elevation stratum
+    /// (Malley's method: the directions' density is cos θ / π), so each direction stands
+    /// for an equal share π/N of equation 2's cosine-weighted integral ∫ cos θ dω = π.
+    /// The report's directions were uniform in solid angle (cos θ uniform), each weighted
+    /// by cos θ Δω: then the sum of the weights, the DO ratio's denominator, varies
+    /// with the pattern (±50 % with 2 × 2 directions), and the ratio of two sums of the
+    /// same samples is biased where occlusion follows the elevation (near the horizon),
+    /// by more the fewer the directions: a bias no number of accumulated frames removes
+    /// (2 × 2 directions over 32 frames converged 0.0004 of FLIP above 8 × 8's). With
+    /// cosine-distributed directions every weight is π/N, the denominator is exact and
+    /// the ratio is the mean visibility: 1 where nothing is occluded, unbiased elsewhere.
     pub fn generate(phi: u32, theta: u32, tile: u32, seed: u64, spread: Spread) -> SamplePattern {
         let (phi, theta, tile) = (phi.max(1), theta.max(1), tile.max(1));
         let n = (phi * theta) as usize;
@@ -102,7 +118,7 @@ impl SamplePattern {
                     let layer = (i * theta + j) as usize;
                     for (p, &k) in rank.iter().enumerate() {
                         let u = [0, 1, 2].map(|d| (start[d] + k as f64 * R3[d]).fract() as f32);
-                        let cos_t = 1.0 - (i as f32 + u[0]) / phi as f32;
+                        let cos_t = elevation_cos(i, u[0], phi);
                         let az = TAU * (j as f32 + u[1]) / theta as f32;
                         let lambda = MIN_STEP + (1.0 - MIN_STEP) * u[2];
                         data[layer * pixels + p] = direction(cos_t, az, lambda);
@@ -116,7 +132,7 @@ impl SamplePattern {
             let rotation = rng.next_f32() * TAU;
             for i in 0..phi {
                 for j in 0..theta {
-                    let cos_t = 1.0 - (i as f32 + rng.next_f32()) / phi as f32;
+                    let cos_t = elevation_cos(i, rng.next_f32(), phi);
                     let az = rotation + TAU * (j as f32 + rng.next_f32()) / theta as f32;
                     let lambda = MIN_STEP + (1.0 - MIN_STEP) * rng.next_f32();
                     let layer = (i * theta + j) as usize;
@@ -162,10 +178,12 @@ mod tests {
                 let len = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
                 assert!((len - 1.0).abs() < 1e-4, "|w| = {len}");
                 assert!(w[2] >= 0.0, "above the tangent plane");
-                // cos θ lies in its stratum [1 - (i+1)/phi, 1 - i/phi].
-                let lo = 1.0 - (stratum + 1) as f32 / 4.0;
-                let hi = 1.0 - stratum as f32 / 4.0;
-                assert!(w[2] >= lo - 1e-5 && w[2] <= hi + 1e-5, "layer {layer}: cos {} not in [{lo}, {hi}]", w[2]);
+                // sin²θ = 1 - cos²θ lies in its stratum [i/phi, (i+1)/phi] (the half floats of
+                // the pattern aside).
+                let sin2 = 1.0 - w[2] * w[2];
+                let lo = stratum as f32 / 4.0;
+                let hi = (stratum + 1) as f32 / 4.0;
+                assert!(sin2 >= lo - 1e-4 && sin2 <= hi + 1e-4, "layer {layer}: sin² {sin2} not in [{lo}, {hi}]");
             }
         }
     }
@@ -189,7 +207,7 @@ mod tests {
                 .map(|px| {
                     let [x, y, z, l] = p.data[layer * pixels + px].map(f64::from);
                     let turn = (y.atan2(x) / std::f64::consts::TAU).rem_euclid(1.0);
-                    let elevation = (1.0 - z / l) * phi as f64 - i;
+                    let elevation = (1.0 - (z / l) * (z / l)) * phi as f64 - i;
                     let azimuth = turn * theta as f64 - j;
                     let step = (l - MIN_STEP as f64) / (1.0 - MIN_STEP as f64);
                     [elevation, azimuth, step]
@@ -220,7 +238,9 @@ mod tests {
 
     #[test]
     fn equation_2_weights_integrate_the_cosine() {
-        // Σ cos θ_i Δω over the N directions estimates ∫ cos θ dω = π.
+        // Each cosine-distributed direction has weight π/N in ∫ f(ω) cos θ dω: for f = 1
+        // the weights sum to π for every pattern; for f = cos θ the estimate is ∫ cos²θ dω
+        // = 2π/3 (and 8 elevation strata of 8 directions get it within 1 %).
         let p = SamplePattern::generate(8, 8, 4, 3, Spread::Independent);
         let n = p.count() as usize;
         let pixels = 16;
@@ -229,12 +249,13 @@ mod tests {
             let s: f32 = (0..n)
                 .map(|i| {
                     let t = p.data[i * pixels + px];
-                    t[2] / t[3] * (TAU / n as f32)
+                    t[2] / t[3] * (std::f32::consts::PI / n as f32)
                 })
                 .sum();
             mean += s / pixels as f32;
         }
-        assert!((mean - std::f32::consts::PI).abs() < 0.02, "{mean}");
+        let exact = std::f32::consts::TAU / 3.0;
+        assert!((mean - exact).abs() < 0.01 * exact, "{mean} against {exact}");
     }
 
     #[test]

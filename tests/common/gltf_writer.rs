@@ -30,7 +30,7 @@ impl GltfWriter {
 
     /// Appends `bytes` (4-byte aligned) as a buffer view; returns its index.
     pub fn view(&mut self, bytes: &[u8]) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         self.views.push(json!({"buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len()}));
@@ -181,7 +181,7 @@ impl GltfWriter {
 
     fn padded_bin(&self) -> Vec<u8> {
         let mut b = self.bin.clone();
-        while b.len() % 4 != 0 {
+        while !b.len().is_multiple_of(4) {
             b.push(0);
         }
         b
@@ -210,7 +210,7 @@ impl GltfWriter {
     pub fn glb(&self) -> Vec<u8> {
         let b = self.padded_bin();
         let mut json = serde_json::to_vec(&self.root(json!({"byteLength": b.len()}))).unwrap();
-        while json.len() % 4 != 0 {
+        while !json.len().is_multiple_of(4) {
             json.push(b' ');
         }
         let total = 12 + 8 + json.len() + 8 + b.len();

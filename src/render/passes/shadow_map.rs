@@ -31,7 +31,7 @@ pub struct ShadowMapPass {
 /// `light`: inside the face's 90° pyramid d·F ≥ |d·A|, |d·B| up to the sphere's radius.
 pub fn sphere_meets_face(light: Vec3, face: usize, centre: Vec3, radius: f32) -> bool {
     let axis = face / 2;
-    let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
+    let sign = if face.is_multiple_of(2) { 1.0 } else { -1.0 };
     let d = centre - light;
     let forward = d[axis] * sign;
     (1..3).all(|k| {
