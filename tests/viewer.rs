@@ -166,6 +166,12 @@ impl Viewer {
             let since = self.mark();
             let shot = self.screenshot();
             if within_tolerance(difference(&shot, expected)) || Instant::now() >= deadline {
+                if !within_tolerance(difference(&shot, expected)) {
+                    // What the viewer said meanwhile (which state lines, how many frames).
+                    let out = self.output();
+                    let tail: Vec<&str> = out.lines().rev().take(40).collect();
+                    eprintln!("viewer output, last lines first:\n{}", tail.join("\n"));
+                }
                 assert_matches(&shot, expected, what);
                 return shot;
             }
