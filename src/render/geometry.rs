@@ -92,6 +92,7 @@ impl GpuScene {
             }
             indices.extend(proxy::cache_order(&m.indices, m.vertices.len()));
             let (proxy, error) = proxy::depth_proxy(&m.vertices, &m.indices, proxy::PROXY_RELATIVE_ERROR);
+            // depth_proxy returns the mesh's own triangles, or at most nine tenths of them.
             let proxy_range = if proxy.len() == m.indices.len() {
                 (first, proxy.len() as u32)
             } else {
