@@ -78,8 +78,8 @@ fn backface_test_removes_the_halo_of_a_thin_object() {
 /// 0.1 % of its extent, about 1.6 mm): the back-face depth moves by a fraction of a
 /// pixel's footprint and the frame does not change where it could be seen. Measured at
 /// 480×270: 4140 back-face pixels moved, by 0.82 mm at the median, 0.68 % of them by
-/// more than 1 cm (at creases seen edge-on); the frame moves by 8.3e-7 of its mean. The
-/// test allows 2 mm, 5 % and 1e-4.
+/// more than 1 cm (at creases seen edge-on); the frame moves by 3.5e-6 of its mean
+/// (8.3e-7 with the report's uniform directions). The test allows 2 mm, 5 % and 1e-4.
 #[test]
 fn the_back_face_proxy_keeps_the_back_face_depth() {
     let device = device();

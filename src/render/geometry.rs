@@ -91,21 +91,20 @@ impl GpuScene {
                 );
             }
             indices.extend(proxy::cache_order(&m.indices, m.vertices.len()));
-            let (proxy, error) = proxy::depth_proxy(&m.vertices, &m.indices, proxy::PROXY_RELATIVE_ERROR);
-            // depth_proxy returns the mesh's own triangles, or at most nine tenths of them.
-            let proxy_range = if proxy.len() == m.indices.len() {
-                (first, proxy.len() as u32)
-            } else {
-                log::info!(
-                    "{}: depth proxy of {} triangles for {} (error {:.2e} of its extent)",
-                    m.name,
-                    proxy.len() / 3,
-                    m.indices.len() / 3,
-                    error
-                );
-                let at = indices.len() as u32;
-                indices.extend_from_slice(&proxy);
-                (at, proxy.len() as u32)
+            let proxy_range = match proxy::depth_proxy(&m.vertices, &m.indices, proxy::PROXY_RELATIVE_ERROR) {
+                None => (first, m.indices.len() as u32),
+                Some((proxy, error)) => {
+                    log::info!(
+                        "{}: depth proxy of {} triangles for {} (error {:.2e} of its extent)",
+                        m.name,
+                        proxy.len() / 3,
+                        m.indices.len() / 3,
+                        error
+                    );
+                    let at = indices.len() as u32;
+                    indices.extend_from_slice(&proxy);
+                    (at, proxy.len() as u32)
+                }
             };
             ranges.push((first, m.indices.len() as u32, vertices.len() as i32, proxy_range));
             vertices.extend_from_slice(&m.vertices);

@@ -35,31 +35,28 @@ pub fn cache_order(indices: &[u32], vertex_count: usize) -> Vec<u32> {
 /// The triangles of a coarse proxy of the mesh, indexing the same vertices: the mesh's
 /// vertices welded by position (normals and uv seams do not matter to a depth-only pass),
 /// then simplified while the surface stays within `relative_error` of the mesh's extent.
-/// Returns the mesh's own triangles when simplifying would not remove a tenth of them
-/// (a box, a quad: nothing to gain and a second index range to keep) or the mesh has
-/// more than [`MAX_OPTIMIZED_TRIANGLES`], and the error the simplifier reports (0 for the
-/// mesh itself), relative to the extent.
-pub fn depth_proxy(vertices: &[Vertex], indices: &[u32], relative_error: f32) -> (Vec<u32>, f32) {
+/// Returns the proxy's triangles and the error the simplifier reports, relative to the
+/// extent; `None` where the mesh is its own proxy: simplifying would not remove a tenth
+/// of its triangles (a box, a quad: nothing to gain and a second index range to keep),
+/// or it has more than [`MAX_OPTIMIZED_TRIANGLES`].
+pub fn depth_proxy(vertices: &[Vertex], indices: &[u32], relative_error: f32) -> Option<(Vec<u32>, f32)> {
     let too_many = indices.len() / 3 > MAX_OPTIMIZED_TRIANGLES;
     if indices.len() < 3 * 16 || vertices.is_empty() || relative_error <= 0.0 || too_many {
-        return (indices.to_vec(), 0.0);
+        return None;
     }
     let bytes: &[u8] = bytemuck::cast_slice(vertices);
     let stride = std::mem::size_of::<Vertex>();
-    let adapter = match meshopt::VertexDataAdapter::new(bytes, stride, 0) {
-        Ok(a) => a,
-        // Cannot happen for a slice of `Vertex` (its length is a whole number of
-        // strides, position at offset 0); the mesh itself is always a valid proxy.
-        Err(_) => return (indices.to_vec(), 0.0),
-    };
+    // Cannot fail for a slice of `Vertex` (its length is a whole number of strides,
+    // position at offset 0); the mesh itself is always a valid proxy.
+    let adapter = meshopt::VertexDataAdapter::new(bytes, stride, 0).ok()?;
     let welded = meshopt::generate_shadow_indices(indices, &adapter);
     let mut error = 0.0f32;
     let simplified =
         meshopt::simplify(&welded, &adapter, 0, relative_error, meshopt::SimplifyOptions::None, Some(&mut error));
     if simplified.len() * 10 > indices.len() * 9 || simplified.is_empty() {
-        return (indices.to_vec(), 0.0);
+        return None;
     }
-    (cache_order(&simplified, vertices.len()), error)
+    Some((cache_order(&simplified, vertices.len()), error))
 }
 
 #[cfg(test)]
@@ -69,8 +66,7 @@ mod tests {
 
     /// A finely tessellated unit sphere (radius 1), and its vertices.
     fn sphere(rings: u32) -> (Vec<Vertex>, Vec<u32>) {
-        let (v, i) = crate::scene::shapes::sphere(1.0, rings);
-        (v, i)
+        crate::scene::shapes::sphere(1.0, rings)
     }
 
     /// Distance from `p` to the unit sphere's surface.
@@ -81,7 +77,7 @@ mod tests {
     #[test]
     fn a_fine_sphere_becomes_a_coarse_one_within_the_error() {
         let (v, i) = sphere(96);
-        let (proxy, error) = depth_proxy(&v, &i, PROXY_RELATIVE_ERROR);
+        let (proxy, error) = depth_proxy(&v, &i, PROXY_RELATIVE_ERROR).expect("a fine sphere simplifies");
         assert!(proxy.len() * 3 < i.len(), "{} of {} indices kept", proxy.len(), i.len());
         assert!(proxy.len() % 3 == 0 && proxy.iter().all(|k| (*k as usize) < v.len()));
         // The extent is the diameter 2: no kept vertex moved, and every proxy triangle's
@@ -104,7 +100,7 @@ mod tests {
     fn a_proxy_keeps_every_triangle_facing_the_way_it_faced() {
         // Outward winding in, outward winding out: a back-face pass culls the same side.
         let (v, i) = sphere(64);
-        let (proxy, _) = depth_proxy(&v, &i, PROXY_RELATIVE_ERROR);
+        let (proxy, _) = depth_proxy(&v, &i, PROXY_RELATIVE_ERROR).expect("a fine sphere simplifies");
         let outward = |t: &[u32]| {
             let p = |k: u32| Vec3::from(v[k as usize].position);
             let n = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
@@ -117,13 +113,13 @@ mod tests {
     #[test]
     fn a_mesh_with_nothing_to_remove_is_its_own_proxy() {
         let (v, i) = crate::scene::shapes::quad(Vec3::ZERO, Vec3::X, Vec3::Z, 1);
-        assert_eq!(depth_proxy(&v, &i, PROXY_RELATIVE_ERROR), (i.clone(), 0.0));
+        assert_eq!(depth_proxy(&v, &i, PROXY_RELATIVE_ERROR), None);
         // A flat grid simplifies to its corners, but under 16 triangles is left alone.
         let (v, i) = crate::scene::shapes::quad(Vec3::ZERO, Vec3::X, Vec3::Z, 2);
-        assert_eq!(depth_proxy(&v, &i, PROXY_RELATIVE_ERROR).0, i);
-        assert_eq!(depth_proxy(&v, &[], PROXY_RELATIVE_ERROR).0, Vec::<u32>::new());
+        assert_eq!(depth_proxy(&v, &i, PROXY_RELATIVE_ERROR), None);
+        assert_eq!(depth_proxy(&v, &[], PROXY_RELATIVE_ERROR), None);
         let (v, i) = sphere(32);
-        assert_eq!(depth_proxy(&v, &i, 0.0).0, i, "no error allowed: the mesh itself");
+        assert_eq!(depth_proxy(&v, &i, 0.0), None, "no error allowed: the mesh itself");
     }
 
     #[test]
@@ -134,7 +130,7 @@ mod tests {
             .collect();
         let i: Vec<u32> = (0..n).flat_map(|k| [k, k + 1, k + 2]).collect();
         assert_eq!(cache_order(&i, v.len()), i);
-        assert_eq!(depth_proxy(&v, &i, PROXY_RELATIVE_ERROR), (i.clone(), 0.0));
+        assert_eq!(depth_proxy(&v, &i, PROXY_RELATIVE_ERROR), None);
     }
 
     #[test]
