@@ -12,6 +12,9 @@
 // surface receives exactly I cos(theta_l) / d^2, the light's physical irradiance, and
 // occlusion removes the fraction of the lobe around l that is blocked. With shadow maps,
 // each light's term is also scaled by its own shadow factor (equation 4 per light).
+#ifndef RESTING_BLEND
+#define RESTING_BLEND 0
+#endif
 #include "frame.glsl"
 #include "gbuffer.glsl"
 #include "color.glsl"
@@ -24,7 +27,8 @@
 // The wrappers define WRITE_LDIR (L_dir itself, for the bounce's senders and the
 // ldir_raw view) and WRITE_OCCLUDER_MASK (for the bounce): ssdo.frag neither,
 // ssdo_ldir.frag the first, ssdo_bounce.frag both. Without them the pass writes the
-// ratio alone, one attachment.
+// ratio alone, one attachment; ssdo_resting.frag writes the ratio and a resting view's
+// temporal blend (RESTING_BLEND).
 
 // The second group of four absorb weights is accumulated only where the scene has more
 // than four lights (LIGHT_SLOTS: lights.glsl).
@@ -56,6 +60,29 @@ layout(constant_id = 19) const int SENDER_LEVELS = 1;
 // and its sampling noise, and the accumulate pass multiplies it back onto the exact
 // unoccluded diffuse term.
 layout(location = 0) out vec4 out_ratio;
+#if RESTING_BLEND
+// A resting view's temporal blend, made here where the frame's ratio is written
+// (history.glsl; ssdo_resting.frag, the ratio alone): the accumulated ratio, L_ind (none
+// here: zero), the history's meta and the moments, the temporal pass's outputs, which
+// the frame then leaves out.
+#define HISTORY_BINDING 6
+#include "history.glsl"
+layout(location = 1) out vec4 out_accumulated_ratio;
+layout(location = 2) out vec4 out_accumulated_lind;
+layout(location = 3) out vec4 out_history_meta;
+layout(location = 4) out vec4 out_moments;
+#endif
+// The ratio written, and at rest (RESTING_BLEND) blended into the history.
+void write_ratio(vec4 ratio) {
+    out_ratio = ratio;
+#if RESTING_BLEND
+    Blended b = blend_at_rest(ivec2(gl_FragCoord.xy), ratio, vec4(0.0), false);
+    out_accumulated_ratio = b.ratio;
+    out_accumulated_lind = b.lind;
+    out_history_meta = b.meta;
+    out_moments = b.moments;
+#endif
+}
 #if WRITE_OCCLUDER_MASK
 // Which samples found an occluder, and with K points per direction at which step
 // (record_occluder in occlusion.glsl). The bounce pass reads it instead of repeating the
@@ -74,7 +101,7 @@ void main() {
         if (SENDER_LEVELS > 1) out_ldir = vec4(0.0);
         else out_ldir = vec4(safe_radiance(sky_radiance_direct(to_world_dir(view_ray(uv)))), 1.0);
 #endif
-        out_ratio = vec4(1.0);
+        write_ratio(vec4(1.0));
 #if WRITE_OCCLUDER_MASK
         out_occluders = uvec2(0u);
 #endif
@@ -215,7 +242,7 @@ void main() {
             ratio[c] = clamp(irradiance_unshadowed[c] / irradiance_open_unshadowed[c], 0.0, 1.0);
         }
     }
-    out_ratio = vec4(ratio, safe_unit(visibility));
+    write_ratio(vec4(ratio, safe_unit(visibility)));
 #if WRITE_OCCLUDER_MASK
     out_occluders = occluders;
 #endif

@@ -20,10 +20,8 @@ layout(set = 1, binding = 0) uniform sampler2D view_depth;
 layout(set = 1, binding = 1) uniform sampler2D normals;
 layout(set = 1, binding = 2) uniform sampler2D current_ratio;
 layout(set = 1, binding = 3) uniform sampler2D current_lind;
-layout(set = 1, binding = 4) uniform sampler2D history_ratio;
-layout(set = 1, binding = 5) uniform sampler2D history_lind;
-layout(set = 1, binding = 6) uniform sampler2D history_meta;
-layout(set = 1, binding = 7) uniform sampler2D history_moments;
+#define HISTORY_BINDING 4
+#include "history.glsl"
 
 // L_ind is accumulated too (the frame has the bounce).
 layout(constant_id = 4) const bool HAS_INDIRECT = false;
@@ -46,32 +44,6 @@ layout(location = 2) out vec4 out_meta; // view depth, history frames, world nor
 // history converges.
 layout(location = 3) out vec4 out_moments;
 
-// Fewer frames give too rough a variance to judge a neighbour by (SVGF's cut-off).
-const float MIN_MOMENT_FRAMES = 4.0;
-
-float luma(vec4 ratio) {
-    return luminance(ratio.rgb);
-}
-
-// The second moment's running mean: this frame's luminance squared blended with
-// `weight` into the history's.
-float second_moment(float history, float weight, vec4 ratio) {
-    float l = luma(ratio);
-    return mix(history, l * l, weight);
-}
-
-// The variance of the mean over a history of `frames` frames (this one included after
-// the blend): the one-frame variance E[l^2] - E[l]^2 over the frames blended (at least
-// 0: the two terms round apart) divided by them, or -1 under MIN_MOMENT_FRAMES. Past the
-// cap the blend is exponential and its variance is lower than this (w / (2 - w) of the
-// one-frame variance against 1/n): the tolerance is then a little wider than the
-// variance calls for, and the blur blurs a little more.
-float variance_of_mean(float m2, float frames, vec4 mean) {
-    float n = min(frames + 1.0, max(frame.history_cap, 1.0));
-    float m1 = luma(mean);
-    return n >= MIN_MOMENT_FRAMES ? max(m2 - m1 * m1, 0.0) / n : -1.0;
-}
-
 // Octahedral map of a unit vector to [-1, 1]^2 and back (Meyer et al. 2010).
 vec2 oct_encode(vec3 n) {
     n /= abs(n.x) + abs(n.y) + abs(n.z);
@@ -87,25 +59,15 @@ vec3 oct_decode(vec2 e) {
     return normalize(n);
 }
 
-// The resting view: texel t's history, one frame longer. A length of 0 marks the
-// background (a surface rejected in the last frame has a history of 1, that frame).
-void accumulate_at_rest(ivec2 t) {
-    vec4 ratio = texelFetch(current_ratio, t, 0);
-    vec4 lind = HAS_INDIRECT ? texelFetch(current_lind, t, 0) : vec4(0.0);
-    vec4 meta = texelFetch(history_meta, t, 0);
-    float frames = meta.y;
-    // As below: frames >= 0 and history_cap >= 1, the weight is in (0, 1].
-    float weight = max(1.0 / (frames + 1.0), 1.0 / max(frame.history_cap, 1.0));
-    out_ratio = mix(texelFetch(history_ratio, t, 0), ratio, weight);
-    out_lind = HAS_INDIRECT ? mix(texelFetch(history_lind, t, 0), lind, weight) : lind;
-    out_meta = frames > 0.0 ? vec4(meta.x, min(frames + 1.0, frame.history_cap), meta.zw) : meta;
-    float m2 = second_moment(texelFetch(history_moments, t, 0).x, weight, ratio);
-    out_moments = vec4(m2, variance_of_mean(m2, frames, out_ratio), 0.0, 0.0);
-}
-
 void main() {
     if (!MOVING_VIEW) {
-        accumulate_at_rest(ivec2(gl_FragCoord.xy));
+        ivec2 t = ivec2(gl_FragCoord.xy);
+        vec4 ratio = texelFetch(current_ratio, t, 0);
+        Blended b = blend_at_rest(t, ratio, HAS_INDIRECT ? texelFetch(current_lind, t, 0) : vec4(0.0), HAS_INDIRECT);
+        out_ratio = b.ratio;
+        out_lind = b.lind;
+        out_meta = b.meta;
+        out_moments = b.moments;
         return;
     }
     Pixel q = current_pixel(view_depth);

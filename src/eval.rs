@@ -118,7 +118,8 @@ pub struct EvalRow {
     pub samples: u32,
     /// GPU time of the image: the median whole-frame time (only the frame's two
     /// timestamps), or with `accumulate` the sum of the accumulated frames' times
-    /// (`Renderer::render_accumulated`).
+    /// (`Renderer::render_accumulated`), the median over as many accumulations as a
+    /// single frame's median has frames.
     pub frame_ms: f64,
     pub rmse: f64,
     pub psnr_db: f64,
@@ -253,8 +254,19 @@ fn evaluate_one(
     // from a fresh history, and their GPU time together (the view-invariant passes
     // run once, the passes after the history in the last frame only: each frame
     // timed as it ran). The median frame is that of a moving view.
+    // As one frame's time is the median of `runs.frames` frames, an accumulated image's
+    // is the median of as many accumulations, each from a fresh history (the same image
+    // every time): the sum of one accumulation's frames carries each frame's stall on a
+    // noisy machine (a spike of one frame in eight moved the total by 10 % here).
     let accumulated = s.accumulate.max(1);
-    let frame_ms = if accumulated > 1 { r.render_accumulated(accumulated)?.1 } else { report.frame_ms.median };
+    let frame_ms = if accumulated > 1 {
+        let totals = (0..runs.frames.max(1))
+            .map(|_| r.render_accumulated(accumulated).map(|(_, ms)| ms))
+            .collect::<Result<Vec<f64>>>()?;
+        crate::bench::Stats::of(&totals).median
+    } else {
+        report.frame_ms.median
+    };
     let radiance = r.read_target(crate::render::outputs::target_in(
         crate::render::outputs::find("final").expect("the frame is an output"),
         s.mode,

@@ -81,12 +81,22 @@ fn a_resting_view_converges_within_the_history_cap() {
 /// single precision the difference is rounding (measured: mean 4.5e-8, largest 6.0e-7).
 #[test]
 fn the_history_is_the_mean_of_its_frames() {
+    // With the bounce the temporal pass blends a resting view; without it the DO pass
+    // does, and the temporal pass is left out at rest.
+    history_is_the_mean_of_its_frames(&[], true);
+    history_is_the_mean_of_its_frames(&["bounce=off"], false);
+}
+
+fn history_is_the_mean_of_its_frames(extra: &[&str], with_bounce: bool) {
     use ssdo::render::passes::temporal::{LIND_ACCUMULATED, RATIO_ACCUMULATED};
     let device = device();
     let scene = Scene::builtin().unwrap();
     let (w, h) = (240, 135);
     let frames = 64;
-    let mut r = rendered(&device, &scene, &settings(&scene, &["samples=2x2", "accumulate=64", "blur=off"]), w, h);
+    let args: Vec<&str> = ["samples=2x2", "accumulate=64", "blur=off"].iter().chain(extra).copied().collect();
+    let mut r = rendered(&device, &scene, &settings(&scene, &args), w, h);
+    let temporal = r.plan().passes.iter().find(|p| p.name == "temporal").expect("a temporal pass").clone();
+    assert_eq!(temporal.moving_only, !with_bounce, "{args:?}: which pass blends a resting view");
     r.restart_history();
     let mut ratio_sum: Vec<f64> = Vec::new();
     let mut lind_sum: Vec<f64> = Vec::new();
@@ -106,12 +116,18 @@ fn the_history_is_the_mean_of_its_frames() {
     for _ in 0..frames {
         r.render().unwrap();
         add(&mut ratio_sum, &r.read_target(ImageName::DO_RATIO_HALF).unwrap());
-        add(&mut lind_sum, &r.read_target(ImageName::LIND_HALF).unwrap());
+        if with_bounce {
+            add(&mut lind_sum, &r.read_target(ImageName::LIND_HALF).unwrap());
+        }
     }
     let ratio = r.read_target(RATIO_ACCUMULATED).unwrap();
     let lind = r.read_target(LIND_ACCUMULATED).unwrap();
     drop(r);
-    for (name, sum, accumulated) in [("DO ratio", &ratio_sum, &ratio), ("L_ind", &lind_sum, &lind)] {
+    let mut checked = vec![("DO ratio", &ratio_sum, &ratio)];
+    if with_bounce {
+        checked.push(("L_ind", &lind_sum, &lind));
+    }
+    for (name, sum, accumulated) in checked {
         let values = rgb(accumulated);
         assert_eq!(values.len(), sum.len(), "{name}: the history and the frames have the same texels");
         let n = f64::from(frames);
@@ -121,14 +137,20 @@ fn the_history_is_the_mean_of_its_frames() {
         let scale = sum.iter().sum::<f64>() / (sum.len() as f64 * n);
         let peak = sum.iter().fold(0.0f64, |m, s| m.max(s / n));
         println!(
-            "{name}: mean of the frames {scale:.4} (largest {peak:.4}); history minus it: mean {mean:.2e}, \
-             largest {largest:.2e}"
+            "{args:?} {name}: mean of the frames {scale:.4} (largest {peak:.4}); history minus it: mean \
+             {mean:.2e}, largest {largest:.2e}"
         );
         assert!(scale > 0.0, "{name}: the frames hold something");
         // Rounding of fp32 blends stays near 1e-7 of the values; half a unit of fp16 in
-        // the last place per frame is 2.4e-4 of them.
-        assert!(mean.abs() < 1e-5 * peak, "{name}: the history drifts from its frames' mean by {mean:e}");
-        assert!(largest < 1e-4 * peak, "{name}: a texel's history is {largest:e} off its frames' mean");
+        // the last place per frame is 2.4e-4 of them. Where the DO pass blends, it
+        // blends its ratio before the frame's RGBA16F image rounds it (toward zero on
+        // lavapipe), and the frames read back here are the rounded ones: the history
+        // is then above their mean by up to one half-float unit (2^-11 below 1;
+        // measured 1.0e-4 on average, 4.8e-4 at most), and an fp16 history's drift
+        // (3.7e-3 on average after 64 frames) is still eight times that bound.
+        let (mean_bound, largest_bound) = if with_bounce { (1e-5, 1e-4) } else { (2.5e-4, 4.9e-4) };
+        assert!(mean.abs() < mean_bound * peak, "{name}: the history drifts from its frames' mean by {mean:e}");
+        assert!(largest < largest_bound * peak, "{name}: a texel's history is {largest:e} off its frames' mean");
     }
     assert_clean(&device);
 }

@@ -55,6 +55,9 @@ pub fn passes(args: &PassesArgs) -> Result<()> {
             plan.kept_at_rest
         );
     }
+    for p in plan.passes.iter().filter(|p| p.moving_only) {
+        println!("{}: only while the view moves (at rest an earlier pass makes its outputs)", p.name);
+    }
     if plan.history_passes > 0 && plan.history_passes < plan.passes.len() {
         let last = plan.passes[plan.history_passes - 1].name.as_str();
         println!(

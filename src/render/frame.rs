@@ -152,6 +152,8 @@ pub struct BuildBase<'a> {
 struct CompiledPass {
     name: String,
     uses: Vec<(ImageHandle, Use)>,
+    /// Left out of a resting view's frames (`GraphPass::moving_only`).
+    moving_only: bool,
     pass: Box<dyn Pass>,
 }
 
@@ -306,7 +308,7 @@ impl Frame {
                     }
                     other => other,
                 })?;
-                compiled.push(CompiledPass { name: p.name, uses: p.uses, pass });
+                compiled.push(CompiledPass { name: p.name, uses: p.uses, moving_only: p.moving_only, pass });
             }
         }
         Ok(Frame { plan, passes: compiled, images, exports })
@@ -360,8 +362,10 @@ impl Frame {
         }
     }
 
-    /// Records the passes `work` asks for into `ctx.cmd`, then the exports. A pass left
-    /// out emits no barrier either: its images keep their contents and their state.
+    /// Records the passes `work` asks for into `ctx.cmd`, then the exports; a resting
+    /// view (`ctx.view_resting`) leaves out the passes that run only while it moves. A
+    /// pass left out emits no barrier either: its images keep their contents and their
+    /// state.
     pub fn record(
         &mut self,
         ctx: &RecordCtx<'_>,
@@ -376,7 +380,7 @@ impl Frame {
         let passes = std::mem::take(&mut self.passes);
         let first = if work.keep_view_invariant { self.plan.kept_at_rest } else { 0 };
         let end = if work.output { passes.len() } else { self.plan.history_passes };
-        for p in passes.iter().take(end).skip(first) {
+        for p in passes.iter().take(end).skip(first).filter(|p| !(p.moving_only && ctx.view_resting)) {
             self.transition(ctx.device, ctx.cmd, &p.uses, &mut external);
             ctx.device.begin_label(ctx.cmd, &p.name);
             let start = if per_pass { timestamps.write(ctx.cmd, vk::PipelineStageFlags2::TOP_OF_PIPE) } else { None };

@@ -252,6 +252,9 @@ pub struct GraphImage {
 pub struct GraphPass {
     pub name: String,
     pub uses: Vec<(ImageHandle, Use)>,
+    /// Run only in frames whose view moved (or that have no history): a resting view's
+    /// frame leaves the pass out, because another pass does its work at rest.
+    pub moving_only: bool,
     pub(crate) factory: PassFactory,
 }
 
@@ -326,7 +329,7 @@ impl FrameGraph {
 
     /// Starts a pass named `name`; [`PassBuilder::build`] adds it.
     pub fn pass(&mut self, name: impl Into<String>) -> PassBuilder<'_> {
-        PassBuilder { graph: self, name: name.into(), uses: Vec::new() }
+        PassBuilder { graph: self, name: name.into(), uses: Vec::new(), moving_only: false }
     }
 
     /// Records that the pass `name` is not part of this frame, and why.
@@ -410,6 +413,7 @@ impl FrameGraph {
                 .map(|p| PlannedPass {
                     name: p.name.clone(),
                     io: PassIo { reads: names(p, Use::reads), writes: names(p, Use::writes) },
+                    moving_only: p.moving_only,
                 })
                 .collect(),
             left_out: self.left_out.clone(),
@@ -430,6 +434,7 @@ pub struct PassBuilder<'g> {
     graph: &'g mut FrameGraph,
     name: String,
     uses: Vec<(ImageHandle, Use)>,
+    moving_only: bool,
 }
 
 impl PassBuilder<'_> {
@@ -464,6 +469,13 @@ impl PassBuilder<'_> {
         self.uses(image, Use::DepthWrite)
     }
 
+    /// Left out of a resting view's frames (`GraphPass::moving_only`): an earlier pass
+    /// declares this pass's writes too and makes them itself at rest.
+    pub fn only_while_moving(mut self) -> Self {
+        self.moving_only = true;
+        self
+    }
+
     /// Loaded and written as a colour attachment (read-modify-write).
     pub fn read_write(self, image: ImageHandle) -> Self {
         self.uses(image, Use::ColorReadWrite)
@@ -471,11 +483,11 @@ impl PassBuilder<'_> {
 
     /// Adds the pass; `factory` builds its pipelines once the images exist.
     pub fn build(self, factory: impl FnOnce(&BuildCtx<'_>) -> Result<Box<dyn Pass>> + 'static) {
-        let PassBuilder { graph, name, uses } = self;
+        let PassBuilder { graph, name, uses, moving_only } = self;
         for (h, _) in &uses {
             assert!(h.0 < graph.images.len(), "pass {name} uses an image of another graph");
         }
-        graph.passes.push(GraphPass { name, uses, factory: Box::new(factory) });
+        graph.passes.push(GraphPass { name, uses, moving_only, factory: Box::new(factory) });
     }
 }
 
@@ -491,6 +503,8 @@ pub struct PassIo {
 pub struct PlannedPass {
     pub name: String,
     pub io: PassIo,
+    /// Left out of a resting view's frames (`PassBuilder::only_while_moving`).
+    pub moving_only: bool,
 }
 
 /// One image of the plan.

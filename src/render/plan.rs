@@ -16,6 +16,7 @@ use super::passes::bounce::{self, Sender};
 use super::passes::gbuffer::{self, Gbuffer};
 use super::passes::lighting::{self, LightingVariant};
 use super::passes::ssdo::{self, SsdoConfig};
+use super::passes::temporal::RestingBlend;
 use super::passes::{
     backface, blur, depth_pyramid, display, present, shadow, shadow_map, ssao, temporal, upsample, wide_view,
 };
@@ -182,6 +183,9 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // frames continue the lattice.
             let temporal_on = settings.accumulate > 1;
             let spread = if temporal_on { Spread::Lattice } else { Spread::Independent };
+            // The DO pass writes the ratio alone (no bounce, L_dir not shown): under
+            // accumulation it makes a resting view's temporal blend (below).
+            let blend_in_do = !settings.bounce && settings.output != "ldir_raw";
             let samples = run_do.then(|| sample_directions(g, settings, spread));
             // Shadows come before DO: each light's shadow factor scales that light's own
             // term inside L_dir and L_specular (equation 4 per light), and the bounce
@@ -202,6 +206,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 g.leave_out("lighting", SHADED_IN_ACCUMULATE);
                 None
             };
+            let mut history = None;
             let do_images = match samples {
                 Some(samples) => {
                     let ldir = settings.bounce || settings.output == "ldir_raw";
@@ -226,6 +231,14 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                     let prefilter =
                         settings.bounce && settings.bounce_prefilter && settings.bounce_source == BounceSource::Raw;
                     let ldir_levels = if prefilter { bounce::prefilter_levels(half_resolution) } else { 1 };
+                    // The history, at the size of the temporal pass's texels: half-sized
+                    // at half resolution, unless a blurred-sender bounce has the ratio
+                    // upsampled first (below).
+                    history = temporal_on.then(|| temporal::history(g, half_resolution && !blurred_sender));
+                    // A resting view's temporal blend, where the DO pass writes the ratio
+                    // alone (the temporal pass is then left out at rest). Not in the
+                    // bounce: there its extra fetches and attachments cost more than the
+                    // temporal pass they replace (README, "Temporal accumulation").
                     let c = SsdoConfig {
                         pyramid,
                         shadow,
@@ -233,6 +246,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                         ldir,
                         half_resolution,
                         ldir_levels,
+                        resting_blend: history.filter(|_| blend_in_do).map(|history| RestingBlend { history }),
                     };
                     Some((ssdo::add(g, &gb, samples, c), samples, pyramid))
                 }
@@ -290,7 +304,9 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // Temporal accumulation of what DO (and a raw-sender bounce) wrote this frame.
             let (do_ratio, raw_lind, guide) = match do_images {
                 Some((d, _, _)) if temporal_on => {
-                    let acc = temporal::add(g, &gb, d.do_ratio, raw_lind, upsample_late);
+                    let history = history.expect("the history is made with the DO pass under accumulation");
+                    // Blended at rest by the DO pass (above) where it writes the ratio alone.
+                    let acc = temporal::add(g, &gb, history, d.do_ratio, raw_lind, blend_in_do);
                     (Some(acc.ratio), acc.lind, Some(acc.moments))
                 }
                 _ => {

@@ -3,6 +3,7 @@
 use ash::vk;
 
 use super::gbuffer::Gbuffer;
+use super::temporal::RestingBlend;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
@@ -26,8 +27,13 @@ use crate::vk::mips;
 ///   view needs it, and `occluder_mask` when the bounce runs; at half resolution
 ///   `do_ratio_half` and `ldir_half` instead, and the mask half-sized. L_dir gets its
 ///   mip levels (`SsdoConfig::ldir_levels`) at the pass's end.
+/// - With `SsdoConfig::resting_blend`, a resting view's frame also reads the history and
+///   writes the temporal pass's outputs (`passes/temporal.rs` `RestingBlend`).
 pub struct SsdoPass {
     fullscreen: FullscreenPipeline,
+    /// A resting view's pipeline, which also makes the temporal blend
+    /// (`SsdoConfig::resting_blend`).
+    resting: Option<FullscreenPipeline>,
     /// L_dir's coarser levels, when it has them.
     ldir_chain: Option<mips::MipChain>,
 }
@@ -49,6 +55,10 @@ pub struct SsdoConfig {
     /// (linear blits, each level the mean of the one above), so that the bounce can read
     /// a sender's radiance averaged over its sample's footprint (`bounce_prefilter`).
     pub ldir_levels: u32,
+    /// With accumulation, where the pass writes the ratio alone (no L_dir, no mask):
+    /// a resting view's frame blends it into the history here, and leaves the temporal
+    /// pass out.
+    pub resting_blend: Option<RestingBlend>,
 }
 
 /// The DO pass's images.
@@ -77,10 +87,16 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, c: SsdoCon
     // shader's specialisation constants (USE_BACKFACE, HAS_SHADOWS) then never read them.
     let inputs = [g.view_depth, g.normal, g.albedo, c.pyramid, samples, c.shadow.unwrap_or(g.view_depth)];
     let outputs: Vec<ImageHandle> = [Some(do_ratio), ldir, occluder_mask].into_iter().flatten().collect();
+    // The resting blend's shader writes the ratio alone besides.
+    assert!(c.resting_blend.is_none() || outputs.len() == 1, "the DO pass blends at rest only with the ratio alone");
+    let blend_inputs: Vec<ImageHandle> = c.resting_blend.map(|b| b.inputs().to_vec()).unwrap_or_default();
+    let blend_outputs: Vec<ImageHandle> = c.resting_blend.map(|b| b.outputs().to_vec()).unwrap_or_default();
     graph
         .pass("ssdo")
         .reads(&inputs)
+        .reads(&blend_inputs)
         .writes(&outputs)
+        .writes(&blend_outputs)
         .build(move |ctx| Ok(Box::new(SsdoPass::new(ctx, c, &inputs, &outputs, ldir)?)));
     SsdoImages { do_ratio, ldir, occluder_mask }
 }
@@ -100,23 +116,27 @@ impl SsdoPass {
         } else {
             crate::shaders::SSDO_FRAG
         };
-        let fullscreen = FullscreenPipeline::new(
-            ctx,
-            "ssdo",
-            spirv,
-            inputs,
-            outputs,
-            0,
-            &[
-                (spec::HAS_SHADOWS, c.shadow.is_some() as u32),
-                (spec::DIRECTION_STEPS, ctx.settings.direction_steps),
-                (spec::PYRAMID_LEVELS, ctx.image(inputs[3]).desc.mips),
-                (spec::PYRAMID_HALF_BASE, super::depth_pyramid::half_base(ctx, inputs[3]) as u32),
-                (spec::HALF_RESOLUTION, c.half_resolution as u32),
-                (spec::WIDE_VIEW, super::depth_pyramid::has_wide_view(ctx, inputs[3]) as u32),
-                (spec::SENDER_LEVELS, c.ldir_levels),
-            ],
-        )?;
+        let constants = [
+            (spec::HAS_SHADOWS, c.shadow.is_some() as u32),
+            (spec::DIRECTION_STEPS, ctx.settings.direction_steps),
+            (spec::PYRAMID_LEVELS, ctx.image(inputs[3]).desc.mips),
+            (spec::PYRAMID_HALF_BASE, super::depth_pyramid::half_base(ctx, inputs[3]) as u32),
+            (spec::HALF_RESOLUTION, c.half_resolution as u32),
+            (spec::WIDE_VIEW, super::depth_pyramid::has_wide_view(ctx, inputs[3]) as u32),
+            (spec::SENDER_LEVELS, c.ldir_levels),
+        ];
+        let fullscreen = FullscreenPipeline::new(ctx, "ssdo", spirv, inputs, outputs, 0, &constants)?;
+        // The resting view's: the history after the inputs, the accumulated images after
+        // the ratio (glsl/ssdo_resting.frag).
+        let resting = c
+            .resting_blend
+            .map(|b| {
+                let inputs: Vec<ImageHandle> = inputs.iter().copied().chain(b.inputs()).collect();
+                let outputs: Vec<ImageHandle> = outputs.iter().copied().chain(b.outputs()).collect();
+                let spirv = crate::shaders::SSDO_RESTING_FRAG;
+                FullscreenPipeline::new(ctx, "ssdo (resting, blending)", spirv, &inputs, &outputs, 0, &constants)
+            })
+            .transpose()?;
         let ldir_chain = ldir
             .map(|h| ctx.image(h))
             .filter(|image| image.desc.mips > 1)
@@ -126,13 +146,16 @@ impl SsdoPass {
                 let window = if c.half_resolution { ctx.images.half_visible_rect() } else { ctx.images.visible_rect() };
                 mips::MipChain::of(image).linear().of_window(window)
             });
-        Ok(SsdoPass { fullscreen, ldir_chain })
+        Ok(SsdoPass { fullscreen, resting, ldir_chain })
     }
 }
 
 impl Pass for SsdoPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
-        self.fullscreen.record(ctx, None);
+        match &self.resting {
+            Some(resting) if ctx.view_resting => resting.record(ctx, None),
+            _ => self.fullscreen.record(ctx, None),
+        }
         if let Some(chain) = &self.ldir_chain {
             mips::blit_chain(ctx.device, ctx.cmd, chain);
         }

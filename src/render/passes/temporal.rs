@@ -20,7 +20,9 @@ use crate::render::names::ImageName;
 /// converges to the mean over `accumulate` patterns. See
 /// `glsl/temporal.frag`. A resting view (the last frame's view-projection, with
 /// history) has a pipeline of its own: each texel's history is its own, so it blends
-/// without reprojecting, testing or clamping, and reads no G-buffer.
+/// without reprojecting, testing or clamping, and reads no G-buffer. Where the DO pass
+/// writes the ratio alone (no bounce) it makes that blend itself ([`RestingBlend`]),
+/// and resting frames leave this pass out.
 ///
 /// - Reads: `view_depth`, `normal`, `do_ratio`, `lind_raw` (with the bounce; at half
 ///   resolution `do_ratio_half`, `lind_half`), the history (`history_ratio`,
@@ -31,9 +33,9 @@ use crate::render::names::ImageName;
 ///   moment, and the variance of its accumulated mean that guides the blur).
 pub struct TemporalPass {
     /// Reprojecting and clamping (the view moved), and blending in place (a resting
-    /// view).
+    /// view; none where another pass blends at rest).
     moving: FullscreenPipeline,
-    resting: FullscreenPipeline,
+    resting: Option<FullscreenPipeline>,
 }
 
 /// The accumulated images (what the blur and accumulate read instead of the raw ones).
@@ -58,17 +60,45 @@ const META_NEXT: ImageName = ImageName("history_meta_next");
 pub const HISTORY_MOMENTS: ImageName = ImageName("history_moments");
 const MOMENTS: ImageName = ImageName("do_ratio_moments");
 
-/// Adds the temporal pass and the history copy; returns the accumulated images. With
-/// `half_resolution` the pass runs on the half-sized texels of DO and the bounce, and
-/// its history is half-sized: the blur and the accumulate pass's upsample then run as
-/// they do without accumulation.
-pub fn add(
-    graph: &mut FrameGraph,
-    g: &Gbuffer,
-    ratio: ImageHandle,
-    lind: Option<ImageHandle>,
-    half_resolution: bool,
-) -> Accumulated {
+/// The history and the accumulated images, made before the passes that fill them: a
+/// resting view's blend may be made by the DO pass ([`RestingBlend`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct History {
+    /// Persistent: `history_ratio`, `history_lind`, `history_meta`, `history_moments`
+    /// (`glsl/common/history.glsl` binds them in this order).
+    pub kept: [ImageHandle; 4],
+    /// This frame's: `do_ratio_accumulated`, `lind_accumulated`, `history_meta_next`,
+    /// `do_ratio_moments` (the temporal pass's attachments, in this order).
+    pub accumulated: [ImageHandle; 4],
+    pub half_resolution: bool,
+}
+
+/// A resting view's temporal blend made by the DO pass as it writes the frame's ratio
+/// (`glsl/common/history.glsl`, `glsl/ssdo_resting.frag`): it reads the history (after
+/// its own inputs) and writes the accumulated images (after the ratio), and the
+/// temporal pass is left out of the resting frames. While the view moves the DO pass's
+/// own pipeline runs and the temporal pass makes them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RestingBlend {
+    pub history: History,
+}
+
+impl RestingBlend {
+    /// The images the blend reads: the history, in binding order.
+    pub fn inputs(&self) -> [ImageHandle; 4] {
+        self.history.kept
+    }
+
+    /// The images it writes, in attachment order after the pass's own.
+    pub fn outputs(&self) -> [ImageHandle; 4] {
+        self.history.accumulated
+    }
+}
+
+/// Makes the history (persistent) and the accumulated images. With `half_resolution`
+/// they are half-sized, as DO's and the bounce's texels: the blur and the accumulate
+/// pass's upsample then run as they do without accumulation.
+pub fn history(graph: &mut FrameGraph, half_resolution: bool) -> History {
     let size = if half_resolution { ImageInfo::half_screen } else { ImageInfo::screen };
     // fp32: the history is blended with each frame's 1/n and stored back every frame.
     // Vulkan lets a conversion to a narrower float round to either neighbour (the spec's
@@ -83,14 +113,36 @@ pub fn add(
     let meta = || size(vk::Format::R32G32B32A32_SFLOAT);
     // fp32: the variance is the difference of two near-equal moments.
     let moments = || size(vk::Format::R32G32_SFLOAT);
-    let history_ratio = graph.persistent(HISTORY_RATIO, radiance());
-    let history_lind = graph.persistent(HISTORY_LIND, radiance());
-    let history_meta = graph.persistent(HISTORY_META, meta());
-    let history_moments = graph.persistent(HISTORY_MOMENTS, moments());
-    let ratio_out = graph.create(RATIO_ACCUMULATED, radiance());
-    let lind_out = graph.create(LIND_ACCUMULATED, radiance());
-    let meta_out = graph.create(META_NEXT, meta());
-    let moments_out = graph.create(MOMENTS, moments());
+    let kept = [
+        graph.persistent(HISTORY_RATIO, radiance()),
+        graph.persistent(HISTORY_LIND, radiance()),
+        graph.persistent(HISTORY_META, meta()),
+        graph.persistent(HISTORY_MOMENTS, moments()),
+    ];
+    let accumulated = [
+        graph.create(RATIO_ACCUMULATED, radiance()),
+        graph.create(LIND_ACCUMULATED, radiance()),
+        graph.create(META_NEXT, meta()),
+        graph.create(MOMENTS, moments()),
+    ];
+    History { kept, accumulated, half_resolution }
+}
+
+/// Adds the temporal pass and the history copy to `history`; returns the accumulated
+/// images. `blended_at_rest`: the DO pass that wrote `ratio` was given `history`'s
+/// [`RestingBlend`] and makes a resting view's blend itself, so the temporal pass runs
+/// only while the view moves.
+pub fn add(
+    graph: &mut FrameGraph,
+    g: &Gbuffer,
+    history: History,
+    ratio: ImageHandle,
+    lind: Option<ImageHandle>,
+    blended_at_rest: bool,
+) -> Accumulated {
+    let half_resolution = history.half_resolution;
+    let [history_ratio, history_lind, history_meta, history_moments] = history.kept;
+    let [ratio_out, lind_out, meta_out, moments_out] = history.accumulated;
     let inputs = [
         g.view_depth,
         g.normal,
@@ -101,13 +153,13 @@ pub fn add(
         history_meta,
         history_moments,
     ];
-    let outputs = [ratio_out, lind_out, meta_out, moments_out];
+    let outputs = history.accumulated;
     let indirect = lind.is_some();
-    graph
-        .pass("temporal")
-        .reads(&inputs)
-        .writes(&outputs)
-        .build(move |ctx| Ok(Box::new(TemporalPass::new(ctx, &inputs, &outputs, indirect, half_resolution)?)));
+    let pass = graph.pass("temporal").reads(&inputs).writes(&outputs);
+    let pass = if blended_at_rest { pass.only_while_moving() } else { pass };
+    pass.build(move |ctx| {
+        Ok(Box::new(TemporalPass::new(ctx, &inputs, &outputs, indirect, half_resolution, !blended_at_rest)?))
+    });
     let pairs = [
         (ratio_out, history_ratio),
         (lind_out, history_lind),
@@ -133,6 +185,7 @@ impl TemporalPass {
         outputs: &[ImageHandle; 4],
         indirect: bool,
         half_resolution: bool,
+        resting: bool,
     ) -> Result<TemporalPass> {
         let pipeline = |moving: bool| {
             FullscreenPipeline::new(
@@ -149,13 +202,18 @@ impl TemporalPass {
                 ],
             )
         };
-        Ok(TemporalPass { moving: pipeline(true)?, resting: pipeline(false)? })
+        // Without a resting pipeline (another pass blends at rest), a resting frame
+        // leaves the pass out.
+        Ok(TemporalPass { moving: pipeline(true)?, resting: if resting { Some(pipeline(false)?) } else { None } })
     }
 }
 
 impl Pass for TemporalPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
-        let pipeline = if ctx.view_resting { &self.resting } else { &self.moving };
+        let pipeline = match &self.resting {
+            Some(resting) if ctx.view_resting => resting,
+            _ => &self.moving,
+        };
         pipeline.record(ctx, None);
     }
 }
