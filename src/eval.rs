@@ -116,16 +116,17 @@ pub struct EvalRow {
     pub point: Vec<(String, String)>,
     pub mode: String,
     pub samples: u32,
-    /// GPU time of the image: the median whole-frame time (only the frame's two
-    /// timestamps), or with `accumulate` the sum of the accumulated frames' times
-    /// (`Renderer::render_accumulated`), the median over as many accumulations as a
-    /// single frame's median has frames.
+    /// GPU time of the image: a whole frame's (only the frame's two timestamps), or
+    /// with `accumulate` the sum of the accumulated frames' times
+    /// (`Renderer::render_accumulated`); the median over `EvalRuns::frames` rounds
+    /// that alternate the configurations (`evaluate`).
     pub frame_ms: f64,
     pub rmse: f64,
     pub psnr_db: f64,
     pub flip: f32,
-    /// Pattern seeds the row averages (`seed`, `seed` + 1, ...): the time, RMSE and
-    /// ꟻLIP above are means over them, and the ꟻLIP of the best and worst seed is kept.
+    /// Pattern seeds the row averages (`seed`, `seed` + 1, ...): the RMSE and ꟻLIP
+    /// above are means over them, and the ꟻLIP of the best and worst seed is kept (the
+    /// time is the first seed's: the seed does not change the work).
     pub seeds: u32,
     pub flip_min: f32,
     pub flip_max: f32,
@@ -136,9 +137,10 @@ pub struct EvalRow {
 /// How `evaluate` times and repeats each configuration.
 #[derive(Clone, Copy, Debug)]
 pub struct EvalRuns {
-    /// Timed frames per configuration (and seed).
+    /// Timed rounds: each times every configuration once (a frame, or an accumulation),
+    /// and a configuration's time is the median of its rounds.
     pub frames: u32,
-    /// Untimed frames first.
+    /// Untimed rounds first.
     pub warmup: u32,
     /// Sample-pattern seeds per configuration (at least 1): one seed is one draw of a
     /// random pattern, and two configurations whose error differs by less than the
@@ -146,9 +148,15 @@ pub struct EvalRuns {
     pub seeds: u32,
 }
 
-/// Renders every configuration of `axes` at the reference's size and measures it.
-/// `heatmaps` receives (label, error map) per configuration when given (the first
-/// seed's).
+/// Renders every configuration of `axes` at the reference's size and measures it: first
+/// its image with each seed (the error), then its GPU time in alternated rounds (each
+/// round times every configuration once, in order), so that a drift of the machine
+/// falls on all of them alike: one configuration timed minutes after another on a
+/// noisy machine moved their ratio by 20 % here. `runs.warmup` rounds go untimed (the
+/// shaders compile, the images are first touched), then `runs.frames` rounds are timed
+/// and each configuration's time is their median; each timing follows an untimed frame
+/// of the configuration (the switch rebuilds the frame). `heatmaps` receives (label,
+/// error map) per configuration when given (the first seed's).
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     device: &Arc<Device>,
@@ -162,6 +170,8 @@ pub fn evaluate(
 ) -> Result<Vec<EvalRow>> {
     let reference_srgb = reference.to_srgb8(base.exposure);
     let mut rows = Vec::new();
+    // Each configuration's settings (its first seed) and label, for the timing rounds.
+    let mut configurations: Vec<(Settings, String)> = Vec::new();
     let mut renderer: Option<Renderer> = None;
     for point in combinations(axes) {
         let mut s = base.clone();
@@ -178,41 +188,32 @@ pub fn evaluate(
         }
         let seeds = runs.seeds.max(1);
         let first_seed = s.seed;
-        let (mut ms_sum, mut rmse_sum, mut flip_sum) = (0.0f64, 0.0f64, 0.0f64);
+        let (mut rmse_sum, mut flip_sum) = (0.0f64, 0.0f64);
         let (mut flip_min, mut flip_max) = (f32::INFINITY, f32::NEG_INFINITY);
         for k in 0..seeds {
             s.seed = first_seed.wrapping_add(k as u64);
-            let (frame_ms, e, mean_flip) = evaluate_one(
-                &mut renderer,
-                device,
-                scene,
-                &s,
-                reference,
-                &reference_srgb,
-                runs,
-                &label,
-                progress,
-                &mut |map| {
+            let (e, mean_flip) =
+                image_error(&mut renderer, device, scene, &s, reference, &reference_srgb, &mut |map| {
                     if k == 0 {
                         heatmaps(&label, map)
                     } else {
                         Ok(())
                     }
-                },
-            )?;
-            ms_sum += frame_ms;
+                })?;
+            progress(&label);
             rmse_sum += e;
             flip_sum += mean_flip as f64;
             flip_min = flip_min.min(mean_flip);
             flip_max = flip_max.max(mean_flip);
         }
+        s.seed = first_seed;
         let n = seeds as f64;
         let e = rmse_sum / n;
         rows.push(EvalRow {
             point,
             mode: s.mode.name().to_string(),
             samples: s.sample_count(),
-            frame_ms: ms_sum / n,
+            frame_ms: 0.0,
             rmse: e,
             psnr_db: psnr(e),
             flip: (flip_sum / n) as f32,
@@ -221,26 +222,46 @@ pub fn evaluate(
             flip_max,
             pareto: false,
         });
+        configurations.push((s, label));
+    }
+    if let Some(r) = renderer.as_mut() {
+        let mut times: Vec<Vec<f64>> = vec![Vec::new(); configurations.len()];
+        for round in 0..runs.warmup + runs.frames.max(1) {
+            for ((s, label), t) in configurations.iter().zip(times.iter_mut()) {
+                let ms = time_one(r, s)?;
+                progress(label);
+                if round >= runs.warmup {
+                    t.push(ms);
+                }
+            }
+        }
+        for (row, t) in rows.iter_mut().zip(&times) {
+            row.frame_ms = crate::bench::Stats::of(t).median;
+        }
     }
     mark_pareto(&mut rows);
     Ok(rows)
 }
 
-/// One configuration with one seed: (GPU ms, RMSE, mean ꟻLIP); `heatmap` receives its
-/// ꟻLIP map.
+/// Rounds of timing `evaluate` runs, each of them one timing per configuration: the
+/// progress it reports is one tick per image and one per timing.
+pub fn progress_ticks(configurations: u64, runs: EvalRuns) -> u64 {
+    configurations * (u64::from(runs.seeds.max(1)) + u64::from(runs.warmup + runs.frames.max(1)))
+}
+
+/// The image of one configuration with one seed: (RMSE, mean ꟻLIP); `heatmap` receives
+/// its ꟻLIP map. With `accumulate` N, the image of N frames of the resting view from a
+/// fresh history.
 #[allow(clippy::too_many_arguments)]
-fn evaluate_one(
+fn image_error(
     renderer: &mut Option<Renderer>,
     device: &Arc<Device>,
     scene: &Scene,
     s: &Settings,
     reference: &LinearImage,
     reference_srgb: &[u8],
-    runs: EvalRuns,
-    label: &str,
-    progress: &mut dyn FnMut(&str),
     heatmap: &mut dyn FnMut(&[f32]) -> Result<()>,
-) -> Result<(f64, f64, f32)> {
+) -> Result<(f64, f32)> {
     let (w, h) = (reference.width, reference.height);
     let r = match renderer.as_mut() {
         Some(r) => {
@@ -249,24 +270,13 @@ fn evaluate_one(
         }
         None => renderer.insert(Renderer::new(device.clone(), scene, s, w, h, crate::RendererOptions::default())?),
     };
-    let report = crate::bench::run(r, runs.frames, runs.warmup, false, &mut || progress(label))?;
-    // Temporal accumulation: the image of `accumulate` frames of the resting view
-    // from a fresh history, and their GPU time together (the view-invariant passes
-    // run once, the passes after the history in the last frame only: each frame
-    // timed as it ran). The median frame is that of a moving view.
-    // As one frame's time is the median of `runs.frames` frames, an accumulated image's
-    // is the median of as many accumulations, each from a fresh history (the same image
-    // every time): the sum of one accumulation's frames carries each frame's stall on a
-    // noisy machine (a spike of one frame in eight moved the total by 10 % here).
+    r.set_pass_timestamps(false);
     let accumulated = s.accumulate.max(1);
-    let frame_ms = if accumulated > 1 {
-        let totals = (0..runs.frames.max(1))
-            .map(|_| r.render_accumulated(accumulated).map(|(_, ms)| ms))
-            .collect::<Result<Vec<f64>>>()?;
-        crate::bench::Stats::of(&totals).median
+    if accumulated > 1 {
+        r.render_accumulated(accumulated)?;
     } else {
-        report.frame_ms.median
-    };
+        r.render()?;
+    }
     let radiance = r.read_target(crate::render::outputs::target_in(
         crate::render::outputs::find("final").expect("the frame is an output"),
         s.mode,
@@ -282,7 +292,20 @@ fn evaluate_one(
     let e = rmse(reference, &test);
     let (mean_flip, map) = flip(reference_srgb, &picture, w, h);
     heatmap(&map)?;
-    Ok((frame_ms, e, mean_flip))
+    Ok((e, mean_flip))
+}
+
+/// One timing of the configuration `s`, ms of GPU time, after an untimed frame of it:
+/// one frame's (only its two timestamps: a moving view's frame, every pass run), or
+/// with `accumulate` N the total of N accumulated frames from a fresh history, as they
+/// ran (`Renderer::render_accumulated`: the view-invariant passes in the first frame
+/// only, the passes after the history in the last only).
+fn time_one(r: &mut Renderer, s: &Settings) -> Result<f64> {
+    r.set_settings(s)?;
+    r.set_pass_timestamps(false);
+    r.render()?;
+    let accumulated = s.accumulate.max(1);
+    Ok(if accumulated > 1 { r.render_accumulated(accumulated)?.1 } else { r.render()?.frame_ms })
 }
 
 /// Marks the rows no other row beats in both time and ꟻLIP.

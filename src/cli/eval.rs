@@ -19,10 +19,12 @@ pub struct EvalArgs {
     /// (default: the three modes).
     #[arg(long, value_name = "KEY=V1,V2,...")]
     pub sweep: Vec<String>,
-    /// Timed frames per configuration.
+    /// Timed rounds: each times every configuration once (one frame, or one
+    /// accumulation of `accumulate` frames), alternated so that the machine's drift
+    /// falls on all alike; a configuration's time is its rounds' median.
     #[arg(long, default_value_t = 5)]
     pub frames: u32,
-    /// Untimed frames first.
+    /// Untimed rounds first (shader compilation, first touch of the images).
     #[arg(long, default_value_t = 2)]
     pub warmup: u32,
     /// Render each configuration with this many sample-pattern seeds (the seed setting
@@ -54,7 +56,8 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
     }
     let device = Device::new(&DeviceOptions::headless())?;
     let points = ssdo::bench::combinations(&axes).len() as u64;
-    let bar = progress_bar(points * args.seeds as u64 * (args.warmup + args.frames) as u64);
+    let runs = ssdo::eval::EvalRuns { frames: args.frames, warmup: args.warmup, seeds: args.seeds };
+    let bar = progress_bar(ssdo::eval::progress_ticks(points, runs));
     let (w, h) = (reference.width, reference.height);
     let rows = ssdo::eval::evaluate(
         &device,
@@ -62,7 +65,7 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
         &settings,
         &reference,
         &axes,
-        ssdo::eval::EvalRuns { frames: args.frames, warmup: args.warmup, seeds: args.seeds },
+        runs,
         &mut ticker(&bar),
         &mut |label, map| match &args.heatmap {
             Some(dir) => {
@@ -78,7 +81,7 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
     let spread = args.seeds > 1;
     if spread {
         println!(
-            "means over {} pattern seeds from seed={}; FLIP range: the best and worst seed",
+            "error: means over {} pattern seeds from seed={}; FLIP range: the best and worst seed; time: the first seed's",
             args.seeds, settings.seed
         );
     }
