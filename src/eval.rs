@@ -301,8 +301,8 @@ fn image_error(
 /// ran (`Renderer::render_accumulated`: the view-invariant passes in the first frame
 /// only, the passes after the history in the last only).
 fn time_one(r: &mut Renderer, s: &Settings) -> Result<f64> {
+    // Per-pass stamps are off since `image_error` made the renderer.
     r.set_settings(s)?;
-    r.set_pass_timestamps(false);
     r.render()?;
     let accumulated = s.accumulate.max(1);
     Ok(if accumulated > 1 { r.render_accumulated(accumulated)?.1 } else { r.render()?.frame_ms })

@@ -16,7 +16,6 @@ use super::passes::bounce::{self, Sender};
 use super::passes::gbuffer::{self, Gbuffer};
 use super::passes::lighting::{self, LightingVariant};
 use super::passes::ssdo::{self, SsdoConfig};
-use super::passes::temporal::RestingBlend;
 use super::passes::{
     backface, blur, depth_pyramid, display, present, shadow, shadow_map, ssao, temporal, upsample, wide_view,
 };
@@ -246,7 +245,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                         ldir,
                         half_resolution,
                         ldir_levels,
-                        resting_blend: history.filter(|_| blend_in_do).map(|history| RestingBlend { history }),
+                        resting_blend: history.filter(|_| blend_in_do),
                     };
                     Some((ssdo::add(g, &gb, samples, c), samples, pyramid))
                 }

@@ -3,7 +3,7 @@
 use ash::vk;
 
 use super::gbuffer::Gbuffer;
-use super::temporal::RestingBlend;
+use super::temporal::History;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
@@ -28,7 +28,7 @@ use crate::vk::mips;
 ///   `do_ratio_half` and `ldir_half` instead, and the mask half-sized. L_dir gets its
 ///   mip levels (`SsdoConfig::ldir_levels`) at the pass's end.
 /// - With `SsdoConfig::resting_blend`, a resting view's frame also reads the history and
-///   writes the temporal pass's outputs (`passes/temporal.rs` `RestingBlend`).
+///   writes the temporal pass's outputs (`passes/temporal.rs` `History`).
 pub struct SsdoPass {
     fullscreen: FullscreenPipeline,
     /// A resting view's pipeline, which also makes the temporal blend
@@ -58,7 +58,7 @@ pub struct SsdoConfig {
     /// With accumulation, where the pass writes the ratio alone (no L_dir, no mask):
     /// a resting view's frame blends it into the history here, and leaves the temporal
     /// pass out.
-    pub resting_blend: Option<RestingBlend>,
+    pub resting_blend: Option<History>,
 }
 
 /// The DO pass's images.
@@ -89,8 +89,8 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, c: SsdoCon
     let outputs: Vec<ImageHandle> = [Some(do_ratio), ldir, occluder_mask].into_iter().flatten().collect();
     // The resting blend's shader writes the ratio alone besides.
     assert!(c.resting_blend.is_none() || outputs.len() == 1, "the DO pass blends at rest only with the ratio alone");
-    let blend_inputs: Vec<ImageHandle> = c.resting_blend.map(|b| b.inputs().to_vec()).unwrap_or_default();
-    let blend_outputs: Vec<ImageHandle> = c.resting_blend.map(|b| b.outputs().to_vec()).unwrap_or_default();
+    let blend_inputs: Vec<ImageHandle> = c.resting_blend.map(|h| h.kept.to_vec()).unwrap_or_default();
+    let blend_outputs: Vec<ImageHandle> = c.resting_blend.map(|h| h.accumulated.to_vec()).unwrap_or_default();
     graph
         .pass("ssdo")
         .reads(&inputs)
@@ -131,8 +131,8 @@ impl SsdoPass {
         let resting = c
             .resting_blend
             .map(|b| {
-                let inputs: Vec<ImageHandle> = inputs.iter().copied().chain(b.inputs()).collect();
-                let outputs: Vec<ImageHandle> = outputs.iter().copied().chain(b.outputs()).collect();
+                let inputs: Vec<ImageHandle> = inputs.iter().copied().chain(b.kept).collect();
+                let outputs: Vec<ImageHandle> = outputs.iter().copied().chain(b.accumulated).collect();
                 let spirv = crate::shaders::SSDO_RESTING_FRAG;
                 FullscreenPipeline::new(ctx, "ssdo (resting, blending)", spirv, &inputs, &outputs, 0, &constants)
             })

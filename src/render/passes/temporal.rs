@@ -21,7 +21,7 @@ use crate::render::names::ImageName;
 /// `glsl/temporal.frag`. A resting view (the last frame's view-projection, with
 /// history) has a pipeline of its own: each texel's history is its own, so it blends
 /// without reprojecting, testing or clamping, and reads no G-buffer. Where the DO pass
-/// writes the ratio alone (no bounce) it makes that blend itself ([`RestingBlend`]),
+/// writes the ratio alone (no bounce) it makes that blend itself ([`History`]),
 /// and resting frames leave this pass out.
 ///
 /// - Reads: `view_depth`, `normal`, `do_ratio`, `lind_raw` (with the bounce; at half
@@ -60,8 +60,12 @@ const META_NEXT: ImageName = ImageName("history_meta_next");
 pub const HISTORY_MOMENTS: ImageName = ImageName("history_moments");
 const MOMENTS: ImageName = ImageName("do_ratio_moments");
 
-/// The history and the accumulated images, made before the passes that fill them: a
-/// resting view's blend may be made by the DO pass ([`RestingBlend`]).
+/// The history and the accumulated images, made before the passes that fill them. A
+/// resting view's blend may be made by the DO pass as it writes the frame's ratio
+/// (`SsdoConfig::resting_blend`, `glsl/common/history.glsl`, `glsl/ssdo_resting.frag`):
+/// it then reads `kept` after its own inputs and writes `accumulated` after the ratio,
+/// and the temporal pass is left out of the resting frames; while the view moves the DO
+/// pass's own pipeline runs and the temporal pass makes them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct History {
     /// Persistent: `history_ratio`, `history_lind`, `history_meta`, `history_moments`
@@ -71,28 +75,6 @@ pub struct History {
     /// `do_ratio_moments` (the temporal pass's attachments, in this order).
     pub accumulated: [ImageHandle; 4],
     pub half_resolution: bool,
-}
-
-/// A resting view's temporal blend made by the DO pass as it writes the frame's ratio
-/// (`glsl/common/history.glsl`, `glsl/ssdo_resting.frag`): it reads the history (after
-/// its own inputs) and writes the accumulated images (after the ratio), and the
-/// temporal pass is left out of the resting frames. While the view moves the DO pass's
-/// own pipeline runs and the temporal pass makes them.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct RestingBlend {
-    pub history: History,
-}
-
-impl RestingBlend {
-    /// The images the blend reads: the history, in binding order.
-    pub fn inputs(&self) -> [ImageHandle; 4] {
-        self.history.kept
-    }
-
-    /// The images it writes, in attachment order after the pass's own.
-    pub fn outputs(&self) -> [ImageHandle; 4] {
-        self.history.accumulated
-    }
 }
 
 /// Makes the history (persistent) and the accumulated images. With `half_resolution`
@@ -129,8 +111,8 @@ pub fn history(graph: &mut FrameGraph, half_resolution: bool) -> History {
 }
 
 /// Adds the temporal pass and the history copy to `history`; returns the accumulated
-/// images. `blended_at_rest`: the DO pass that wrote `ratio` was given `history`'s
-/// [`RestingBlend`] and makes a resting view's blend itself, so the temporal pass runs
+/// images. `blended_at_rest`: the DO pass that wrote `ratio` was given `history` and
+/// makes a resting view's blend itself, so the temporal pass runs
 /// only while the view moves.
 pub fn add(
     graph: &mut FrameGraph,
