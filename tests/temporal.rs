@@ -485,3 +485,31 @@ fn only_an_accumulated_kernel_takes_the_lattice() {
     assert_ne!(accumulated, single, "accumulated DO takes the lattice");
     assert_clean(&device);
 }
+
+/// Under accumulation each frame's directions are the lattice continued
+/// (`SamplePattern::generate_frame`), uploaded by the `sample_pattern` pass from the
+/// host into the array the kernels read: read back after each frame, with two frames in
+/// flight (each with its staging buffer), the array is frame k's pattern to the bit, and
+/// no two frames' patterns are the same.
+#[test]
+fn each_accumulated_frame_reads_its_own_pattern() {
+    use ssdo::render::samples::{SamplePattern, Spread};
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let s = settings(&scene, &["accumulate=8", "samples=2x4"]);
+    let options = ssdo::RendererOptions { frames_in_flight: 2, ..Default::default() };
+    let mut r = ssdo::Renderer::new(device.clone(), &scene, &s, 160, 90, options).expect("renderer");
+    r.restart_history();
+    let mut seen: Vec<Vec<f32>> = Vec::new();
+    for k in 0..4u64 {
+        r.render().unwrap();
+        let array = r.read_target(ImageName::SAMPLE_DIRECTIONS).unwrap();
+        let expected =
+            SamplePattern::generate_frame(s.samples_phi, s.samples_theta, s.tile, s.seed, Spread::Lattice, k);
+        let expected: Vec<f32> = expected.as_half().iter().map(|h| h.to_f32()).collect();
+        assert_eq!(array.data, expected, "frame {k}'s directions");
+        assert!(!seen.contains(&array.data), "frame {k} repeats an earlier frame's directions");
+        seen.push(array.data);
+    }
+    assert_clean(&device);
+}

@@ -53,16 +53,13 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     int history_frames;      // frames since the history was last reset (0: it starts now)
     float shadow_normal_offset; // normal offset of the shadow lookup, in shadow-map texels
     float history_cap;       // frames blended per pixel at most (1: no accumulation)
-    float pattern_azimuth;   // this frame's offset of the azimuth within each azimuth stratum, in [0, 1)
-    float pattern_jitter;    // this frame's offset of the steps lambda_i, in [0, 1)
+    uint noise_seed;         // seeds per-pixel random numbers: the pattern's seed, and the frame when accumulating
+    float bounce_cone_frames; // frames the bounce's cone narrows over: the cap at rest or on a fresh history, 1 while moving
     vec4 shadow_light[MAX_SHADOWED_LIGHTS];               // world position of each shadow slot's light
     mat4 shadow_view_proj[MAX_SHADOWED_LIGHTS * 6];       // cube faces +X -X +Y -Y +Z -Z per slot
     PointLight lights[MAX_LIGHTS];
     mat4 reproject;          // current view space to the previous frame's clip space
     float wide_tan_half_fov; // tan(fov_y / 2) of the wide view (0: none)
-    float pattern_elevation; // this frame's offset of cos(theta) within each elevation stratum, in [0, 1)
-    uint noise_seed;         // seeds per-pixel random numbers: the pattern's seed, and the frame when accumulating
-    float bounce_cone_frames; // frames the bounce's cone narrows over: the cap at rest or on a fresh history, 1 while moving
 } frame;
 
 layout(set = 0, binding = 1) uniform sampler2D sky_map;

@@ -70,12 +70,6 @@ struct Kernel {
     float radius;
 };
 
-// Temporal accumulation (src/render/passes/temporal.rs): every frame the pattern's
-// elevations and azimuths move within their strata and its steps shift, so that frames
-// together cover more directions. A constant: without it the pattern is the report's,
-// to the bit.
-layout(constant_id = 11) const bool TEMPORAL = false;
-
 Kernel kernel_at(ivec2 px, vec3 n) {
     Kernel k;
     k.frame_n = tangent_frame(n);
@@ -92,44 +86,12 @@ Kernel kernel_at(ivec2 px, vec3 n) {
     return k;
 }
 
-// Sample i of the kernel's pattern: (lambda_i w_i, lambda_i) in the tangent frame. With
-// temporal accumulation (the tile's pattern is then a lattice in each stratum, with no
-// turn of its own: samples.rs Spread::Lattice) cos(theta) and the azimuth move by this
-// frame's offsets within their strata, and lambda_i within the pattern's range
-// [0.05, 1) (a step of 0 would test P itself).
+// Sample i of the kernel's pattern: (lambda_i w_i, lambda_i) in the tangent frame. Under
+// temporal accumulation the array is this frame's (the sample_pattern pass uploads it:
+// each stratum's lattice continued, the same for every pixel, so it is made once on the
+// host rather than per pixel and sample here).
 vec4 kernel_sample(sampler2DArray directions, Kernel k, int i) {
-    vec4 s = texelFetch(directions, ivec3(k.tile_px, i), 0);
-    if (TEMPORAL) {
-        // The pattern's lambda_i >= 0.05 (samples.rs MIN_STEP): the division is safe.
-        vec3 w = s.xyz / s.w;
-        // Layer i lies in elevation stratum i / theta and azimuth stratum i % theta, each
-        // drawn uniformly (sin^2(theta), cosine-weighted directions: samples.rs
-        // elevation_cos, and the azimuth): where in its stratum the sample lies, moved by
-        // the frame's offset, modulo the stratum. The strata, and so each direction's
-        // weight pi / N, stay.
-        int theta_n = max(frame.samples_theta, 1);
-        float phi = float(frame.samples_phi);
-        float stratum = float(i / theta_n);
-        float u = clamp((1.0 - w.z * w.z) * phi - stratum, 0.0, 1.0);
-        // sin^2 < 1 (the stratum's offset stays below 1): the root is real; max() keeps it
-        // so against rounding.
-        float cos_t = sqrt(max(1.0 - (stratum + fract(u + frame.pattern_elevation)) / phi, 0.0));
-        float sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
-        // atan(0, 0) is undefined: at the pole (no azimuth) any one will do.
-        float len_xy = length(w.xy);
-        float turn = len_xy > 1e-6 ? fract(atan(w.y, w.x) / TAU + 1.0) : 0.0;
-        float sector = float(i % theta_n);
-        float v = clamp(turn * float(theta_n) - sector, 0.0, 1.0);
-        float azimuth = TAU * (sector + fract(v + frame.pattern_azimuth)) / float(theta_n);
-        // The step moves within [0.05, 1), the pattern's range (samples.rs MIN_STEP), so
-        // that it stays uniform there (a shift modulo 1 held at 0.05 put a twentieth of
-        // the steps on 0.05).
-        const float MIN_STEP = 0.05;
-        float u_step = clamp((s.w - MIN_STEP) / (1.0 - MIN_STEP), 0.0, 1.0);
-        float lambda = MIN_STEP + (1.0 - MIN_STEP) * fract(u_step + frame.pattern_jitter);
-        s = vec4(vec3(vec2(cos(azimuth), sin(azimuth)) * sin_t, cos_t) * lambda, lambda);
-    }
-    return s;
+    return texelFetch(directions, ivec3(k.tile_px, i), 0);
 }
 
 #endif

@@ -146,6 +146,7 @@ pub struct BuildBase<'a> {
     pub scene: &'a Scene,
     pub geometry: &'a GpuScene,
     pub store: &'a PipelineStore,
+    pub frames_in_flight: usize,
 }
 
 /// A built pass with its declared uses.
@@ -300,6 +301,7 @@ impl Frame {
                 scene: base.scene,
                 geometry: base.geometry,
                 store: base.store,
+                frames_in_flight: base.frames_in_flight,
             };
             for p in passes {
                 let pass = (p.factory)(&ctx).map_err(|e| match e {

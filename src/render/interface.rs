@@ -35,8 +35,6 @@ pub mod spec {
     pub const SENDER_BLURRED: u32 = 7;
     /// Points tested along each DO direction.
     pub const DIRECTION_STEPS: u32 = 8;
-    /// The sample pattern moves within its strata every frame (temporal accumulation).
-    pub const TEMPORAL: u32 = 11;
     /// The scene's light count (at most `MAX_LIGHTS`): the light loops' bound (DO and
     /// lighting passes).
     pub const LIGHT_SLOTS: u32 = 9;
@@ -84,7 +82,6 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("DIRECTION_STEPS", spec::DIRECTION_STEPS),
     ("LIGHT_SLOTS", spec::LIGHT_SLOTS),
     ("PYRAMID_LEVELS", spec::PYRAMID_LEVELS),
-    ("TEMPORAL", spec::TEMPORAL),
     ("HALF_RESOLUTION", spec::HALF_RESOLUTION),
     ("HALF_RATIO", spec::HALF_RATIO),
     ("HALF_INDIRECT", spec::HALF_INDIRECT),
@@ -179,10 +176,13 @@ pub struct FrameUniforms {
     pub shadow_normal_offset: f32,
     /// Frames blended per pixel at most (temporal accumulation; 1: none).
     pub history_cap: f32,
-    /// This frame's offset of the azimuth within each azimuth stratum, in [0, 1).
-    pub pattern_azimuth: f32,
-    /// This frame's offset of every step λ_i, in [0, 1).
-    pub pattern_jitter: f32,
+    /// Seeds the per-pixel random numbers of the shaders that draw their own (the
+    /// bounce's stochastic lookup): from the pattern's seed, and with temporal
+    /// accumulation from the frame too.
+    pub noise_seed: u32,
+    /// The frames over which the bounce's prefiltered senders narrow their cone (the
+    /// history cap while the view rests or the history starts, 1 while it moves).
+    pub bounce_cone_frames: f32,
     /// World position of each shadow slot's light.
     pub shadow_light: [[f32; 4]; MAX_SHADOWED_LIGHTS],
     /// View-projection of each cube face (+X −X +Y −Y +Z −Z) of each shadow slot.
@@ -192,15 +192,6 @@ pub struct FrameUniforms {
     pub reproject: [f32; 16],
     /// tan(fov_y / 2) of the wide view (the additional camera; 0 without one).
     pub wide_tan_half_fov: f32,
-    /// This frame's offset of cos θ within each elevation stratum, in [0, 1).
-    pub pattern_elevation: f32,
-    /// Seeds the per-pixel random numbers of the shaders that draw their own (the
-    /// bounce's stochastic lookup): from the pattern's seed, and with temporal
-    /// accumulation from the frame too.
-    pub noise_seed: u32,
-    /// The frames over which the bounce's prefiltered senders narrow their cone (the
-    /// history cap while the view rests or the history starts, 1 while it moves).
-    pub bounce_cone_frames: f32,
 }
 
 /// Per-draw push constants, mirrored by `glsl/common/draw.glsl`.
@@ -250,16 +241,13 @@ pub const FRAME_UNIFORMS_LAYOUT: &[(&str, usize)] = &[
     ("history_frames", offset_of!(FrameUniforms, history_frames)),
     ("shadow_normal_offset", offset_of!(FrameUniforms, shadow_normal_offset)),
     ("history_cap", offset_of!(FrameUniforms, history_cap)),
-    ("pattern_azimuth", offset_of!(FrameUniforms, pattern_azimuth)),
-    ("pattern_jitter", offset_of!(FrameUniforms, pattern_jitter)),
+    ("noise_seed", offset_of!(FrameUniforms, noise_seed)),
+    ("bounce_cone_frames", offset_of!(FrameUniforms, bounce_cone_frames)),
     ("shadow_light", offset_of!(FrameUniforms, shadow_light)),
     ("shadow_view_proj", offset_of!(FrameUniforms, shadow_view_proj)),
     ("lights", offset_of!(FrameUniforms, lights)),
     ("reproject", offset_of!(FrameUniforms, reproject)),
     ("wide_tan_half_fov", offset_of!(FrameUniforms, wide_tan_half_fov)),
-    ("pattern_elevation", offset_of!(FrameUniforms, pattern_elevation)),
-    ("noise_seed", offset_of!(FrameUniforms, noise_seed)),
-    ("bounce_cone_frames", offset_of!(FrameUniforms, bounce_cone_frames)),
 ];
 
 /// Byte offset of every member of one light (`PointLight` in GLSL).

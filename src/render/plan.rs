@@ -17,7 +17,8 @@ use super::passes::gbuffer::{self, Gbuffer};
 use super::passes::lighting::{self, LightingVariant};
 use super::passes::ssdo::{self, SsdoConfig};
 use super::passes::{
-    backface, blur, depth_pyramid, display, present, shadow, shadow_map, ssao, temporal, upsample, wide_view,
+    backface, blur, depth_pyramid, display, present, sample_pattern, shadow, shadow_map, ssao, temporal, upsample,
+    wide_view,
 };
 use super::samples::{SamplePattern, Spread};
 use super::uniforms;
@@ -48,13 +49,12 @@ pub struct GraphOptions {
     pub wide_view_hidden: bool,
 }
 
-/// The sample directions of `settings`: M×M×N texels, independent of the window.
-/// `spread`: a lattice where the temporal pass accumulates the kernel's frames, which
-/// continue it (uniforms.rs); a single frame's kernel (SSAO, AO, and DO without
-/// accumulation) keeps the report's independent pattern.
-fn sample_directions(graph: &mut FrameGraph, settings: &Settings, spread: Spread) -> ImageHandle {
-    let pattern =
-        SamplePattern::generate(settings.samples_phi, settings.samples_theta, settings.tile, settings.seed, spread);
+/// The sample directions of `settings`, the same every frame: M×M×N texels, independent
+/// of the window, the report's independent pattern (SSAO, AO, and DO without
+/// accumulation; under accumulation the `sample_pattern` pass uploads each frame's).
+fn sample_directions(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle {
+    let (phi, theta, tile, seed) = (settings.samples_phi, settings.samples_theta, settings.tile, settings.seed);
+    let pattern = SamplePattern::generate(phi, theta, tile, seed, Spread::Independent);
     let info = ImageInfo::fixed_array(vk::Format::R16G16B16A16_SFLOAT, pattern.tile, pattern.tile, pattern.count());
     let bytes = bytemuck::cast_slice(&pattern.as_half()).to_vec();
     graph.upload(ImageName::SAMPLE_DIRECTIONS, info, bytes)
@@ -64,7 +64,7 @@ fn sample_directions(graph: &mut FrameGraph, settings: &Settings, spread: Spread
 /// AO modes).
 fn ambient_occlusion(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings) -> ImageHandle {
     // Nothing accumulates SSAO (the temporal pass runs in SSDO mode alone).
-    let samples = sample_directions(g, settings, Spread::Independent);
+    let samples = sample_directions(g, settings);
     let half = settings.half_resolution;
     let raw = ssao::add(g, gb, samples, half);
     let names = [ImageName::SSAO_BLURRED, ImageName::SSAO_BLURRED_HALF];
@@ -181,11 +181,9 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // With accumulation the temporal pass runs wherever DO does (below), and its
             // frames continue the lattice.
             let temporal_on = settings.accumulate > 1;
-            let spread = if temporal_on { Spread::Lattice } else { Spread::Independent };
             // The DO pass writes the ratio alone (no bounce, L_dir not shown): under
             // accumulation it makes a resting view's temporal blend (below).
             let blend_in_do = !settings.bounce && settings.output != "ldir_raw";
-            let samples = run_do.then(|| sample_directions(g, settings, spread));
             // Shadows come before DO: each light's shadow factor scales that light's own
             // term inside L_dir and L_specular (equation 4 per light), and the bounce
             // then sends shadowed light only.
@@ -206,56 +204,62 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 None
             };
             let mut history = None;
-            let do_images = match samples {
-                Some(samples) => {
-                    let ldir = settings.bounce || settings.output == "ldir_raw";
-                    let levels = if settings.far_field { depth_pyramid::MAX_LEVELS } else { 1 };
-                    let half_resolution = settings.half_resolution;
-                    let wide = settings.wide_view > 0.0 && !options.wide_view_hidden;
-                    let pyramid = depth_pyramid::add(g, &gb, backface, levels, half_resolution, wide);
-                    if wide {
-                        wide_view::add(g, pyramid);
-                    } else if settings.wide_view > 0.0 {
-                        g.leave_out(
-                            "wide_view",
-                            "the scene lies inside the frame's frustum: a wider view sees nothing more",
-                        );
-                    } else {
-                        g.leave_out("wide_view", "wide_view=off");
-                    }
-                    // Everything so far depends on the scene, the view and the settings
-                    // alone; DO on, with accumulation, the frame's shift of the pattern.
-                    g.view_invariant_so_far();
-                    // A raw-sender bounce reading prefiltered radiance needs L_dir's mips.
-                    let prefilter =
-                        settings.bounce && settings.bounce_prefilter && settings.bounce_source == BounceSource::Raw;
-                    let ldir_levels = if prefilter { bounce::prefilter_levels(half_resolution) } else { 1 };
-                    // The history, at the size of the temporal pass's texels: half-sized
-                    // at half resolution, unless a blurred-sender bounce has the ratio
-                    // upsampled first (below).
-                    history = temporal_on.then(|| temporal::history(g, half_resolution && !blurred_sender));
-                    // A resting view's temporal blend, where the DO pass writes the ratio
-                    // alone (the temporal pass is then left out at rest). Not in the
-                    // bounce: there its extra fetches and attachments cost more than the
-                    // temporal pass they replace (README, "Temporal accumulation").
-                    let c = SsdoConfig {
-                        pyramid,
-                        shadow,
-                        occluder_mask: settings.bounce,
-                        ldir,
-                        half_resolution,
-                        ldir_levels,
-                        resting_blend: history.filter(|_| blend_in_do),
-                    };
-                    Some((ssdo::add(g, &gb, samples, c), samples, pyramid))
+            let do_images = if run_do {
+                let ldir = settings.bounce || settings.output == "ldir_raw";
+                let levels = if settings.far_field { depth_pyramid::MAX_LEVELS } else { 1 };
+                let half_resolution = settings.half_resolution;
+                let wide = settings.wide_view > 0.0 && !options.wide_view_hidden;
+                let pyramid = depth_pyramid::add(g, &gb, backface, levels, half_resolution, wide);
+                if wide {
+                    wide_view::add(g, pyramid);
+                } else if settings.wide_view > 0.0 {
+                    g.leave_out(
+                        "wide_view",
+                        "the scene lies inside the frame's frustum: a wider view sees nothing more",
+                    );
+                } else {
+                    g.leave_out("wide_view", "wide_view=off");
                 }
-                None => {
-                    g.leave_out("depth_pyramid", "directional_occlusion=off and bounce=off");
-                    g.leave_out("wide_view", "directional_occlusion=off and bounce=off");
-                    g.leave_out("ssdo", "directional_occlusion=off and bounce=off");
-                    g.leave_out("blur_do", "directional_occlusion=off and bounce=off");
-                    None
-                }
+                // Everything so far depends on the scene, the view and the settings
+                // alone; DO on, with accumulation, the frame's shift of the pattern.
+                g.view_invariant_so_far();
+                // With accumulation every frame uploads its own pattern (a pass,
+                // after the view-invariant ones); without, the report's fixed one.
+                let samples = if temporal_on {
+                    sample_pattern::add(g, settings)
+                } else {
+                    g.leave_out("sample_pattern", "accumulate=1: the fixed pattern is uploaded once");
+                    sample_directions(g, settings)
+                };
+                // A raw-sender bounce reading prefiltered radiance needs L_dir's mips.
+                let prefilter =
+                    settings.bounce && settings.bounce_prefilter && settings.bounce_source == BounceSource::Raw;
+                let ldir_levels = if prefilter { bounce::prefilter_levels(half_resolution) } else { 1 };
+                // The history, at the size of the temporal pass's texels: half-sized
+                // at half resolution, unless a blurred-sender bounce has the ratio
+                // upsampled first (below).
+                history = temporal_on.then(|| temporal::history(g, half_resolution && !blurred_sender));
+                // A resting view's temporal blend, where the DO pass writes the ratio
+                // alone (the temporal pass is then left out at rest). Not in the
+                // bounce: there its extra fetches and attachments cost more than the
+                // temporal pass they replace (README, "Temporal accumulation").
+                let c = SsdoConfig {
+                    pyramid,
+                    shadow,
+                    occluder_mask: settings.bounce,
+                    ldir,
+                    half_resolution,
+                    ldir_levels,
+                    resting_blend: history.filter(|_| blend_in_do),
+                };
+                Some((ssdo::add(g, &gb, samples, c), samples, pyramid))
+            } else {
+                g.leave_out("sample_pattern", "directional_occlusion=off and bounce=off");
+                g.leave_out("depth_pyramid", "directional_occlusion=off and bounce=off");
+                g.leave_out("wide_view", "directional_occlusion=off and bounce=off");
+                g.leave_out("ssdo", "directional_occlusion=off and bounce=off");
+                g.leave_out("blur_do", "directional_occlusion=off and bounce=off");
+                None
             };
             // The bounce first where its senders are raw L_dir: the temporal pass and one
             // blur then take the ratio and L_ind together.
@@ -613,9 +617,10 @@ mod tests {
         let passes = names(&plan).join(" ");
         assert!(passes.contains("bounce temporal history_copy blur_do_bounce_h"), "{passes}");
         assert!(!passes.contains("upsample "), "{passes}");
-        // A resting view keeps everything before DO; the frames of a headless
-        // accumulation before its last stop after the history's copy.
-        assert_eq!(plan.passes[plan.kept_at_rest].name, "ssdo", "{passes}");
+        // A resting view keeps everything before DO but the frame's sample pattern; the
+        // frames of a headless accumulation before its last stop after the history's copy.
+        assert_eq!(plan.passes[plan.kept_at_rest].name, "sample_pattern", "{passes}");
+        assert_eq!(plan.passes[plan.kept_at_rest + 1].name, "ssdo", "{passes}");
         assert_eq!(plan.passes[plan.history_passes - 1].name, "history_copy", "{passes}");
         let history = plan.images.iter().find(|i| i.name == ImageName("history_ratio")).expect("the history");
         assert_eq!(history.info.size, ImageSize::HalfScreen);

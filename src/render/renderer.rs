@@ -81,6 +81,8 @@ struct FrameShared {
     store: PipelineStore,
     /// Images between builds (transient ones to reuse, persistent ones to keep).
     pool: ImagePool,
+    /// Frames in flight (the contexts).
+    frames_in_flight: usize,
 }
 
 /// The renderer: a scene on the GPU, the frame built from the settings, and the frames
@@ -214,6 +216,7 @@ impl Renderer {
             nearest,
             store: PipelineStore::default(),
             pool: ImagePool::default(),
+            frames_in_flight: frames,
         };
         let wide_view = scene_gpu.needs_wide_view(&scene.camera, settings, width, height);
         let graph = Self::graph(&scene_gpu, settings, &options, wide_view)?;
@@ -275,6 +278,7 @@ impl Renderer {
             scene: &scene.info,
             geometry: &scene.geometry,
             store: &shared.store,
+            frames_in_flight: shared.frames_in_flight,
         };
         Frame::compile(graph, &base, &mut shared.pool, FrameSize::new(width, height, settings.guard_band))
     }
@@ -528,6 +532,8 @@ impl Renderer {
             depth_range: scene_depth_range(&self.camera, self.scene.bounds),
             external,
             view_resting,
+            slot: index,
+            pattern_frame: previous.frame_index,
         };
         let target = match (external, external_state) {
             (Some(image), Some(state)) => Some(ExternalTarget { image, state }),

@@ -52,18 +52,15 @@ pub enum Spread {
     Lattice,
 }
 
-/// The shift of frame `frame`'s offsets (elevation, azimuth, step, each a fraction of
-/// its stratum) under `Spread::Lattice` with a tile of `tile_pixels`: the R3 sequence
-/// continued by M² points a frame (0 for frame 0).
-pub fn frame_shift(frame: u64, tile_pixels: u32) -> [f32; 3] {
-    // Modulo 2^24 frames (a week at 30 frames a second): the product stays exact in f64.
-    let k = ((frame % (1 << 24)) * tile_pixels as u64) as f64;
-    R3.map(|a| (k * a).fract() as f32)
+/// Where frame `frame` continues each stratum's R3 sequence under `Spread::Lattice`
+/// with a tile of `tile_pixels`: M² points a frame (0 for frame 0).
+fn frame_start(frame: u64, tile_pixels: u32) -> f64 {
+    // Modulo 2^24 frames (a week at 30 frames a second): k·R3 stays exact to 2^-22 in f64.
+    ((frame % (1 << 24)) * tile_pixels as u64) as f64
 }
 
 /// cos θ of a direction at `u` ∈ [0, 1) within elevation stratum `i` of `phi`: sin²θ is
 /// uniform over the stratum [i/phi, (i+1)/phi) (cosine-weighted directions).
-/// `gbuffer.glsl` `kernel_sample` inverts and shifts it under accumulation.
 pub fn elevation_cos(i: u32, u: f32, phi: u32) -> f32 {
     // sin²θ < 1 for u < 1; max() keeps the root real against rounding.
     (1.0 - (i as f32 + u) / phi.max(1) as f32).max(0.0).sqrt()
@@ -97,6 +94,15 @@ impl SamplePattern {
     /// cosine-distributed directions every weight is π/N, the denominator is exact and
     /// the ratio is the mean visibility: 1 where nothing is occluded, unbiased elsewhere.
     pub fn generate(phi: u32, theta: u32, tile: u32, seed: u64, spread: Spread) -> SamplePattern {
+        Self::generate_frame(phi, theta, tile, seed, spread, 0)
+    }
+
+    /// The pattern of frame `frame` of a temporal accumulation: under `Spread::Lattice`
+    /// each stratum's M² points continue the R3 sequence at M²·frame, so that the tile's
+    /// frames together are the sequence's first points, none repeated (the
+    /// `sample_pattern` pass uploads it every frame). `Spread::Independent` has one
+    /// pattern for every frame.
+    pub fn generate_frame(phi: u32, theta: u32, tile: u32, seed: u64, spread: Spread, frame: u64) -> SamplePattern {
         let (phi, theta, tile) = (phi.max(1), theta.max(1), tile.max(1));
         let n = (phi * theta) as usize;
         let pixels = (tile * tile) as usize;
@@ -107,6 +113,7 @@ impl SamplePattern {
             [sin_t * az.cos() * lambda, sin_t * az.sin() * lambda, cos_t * lambda, lambda]
         };
         if spread == Spread::Lattice {
+            let first = frame_start(frame, tile * tile);
             for i in 0..phi {
                 for j in 0..theta {
                     let start = [rng.next_f32() as f64, rng.next_f32() as f64, rng.next_f32() as f64];
@@ -117,7 +124,7 @@ impl SamplePattern {
                     }
                     let layer = (i * theta + j) as usize;
                     for (p, &k) in rank.iter().enumerate() {
-                        let u = [0, 1, 2].map(|d| (start[d] + k as f64 * R3[d]).fract() as f32);
+                        let u = [0, 1, 2].map(|d| (start[d] + (first + k as f64) * R3[d]).fract() as f32);
                         let cos_t = elevation_cos(i, u[0], phi);
                         let az = TAU * (j as f32 + u[1]) / theta as f32;
                         let lambda = MIN_STEP + (1.0 - MIN_STEP) * u[2];
@@ -199,11 +206,11 @@ mod tests {
     fn the_lattice_and_its_frames_spread_each_stratum_evenly() {
         let (phi, theta, tile) = (2, 2, 4);
         let pixels = (tile * tile) as usize;
-        let p = SamplePattern::generate(phi, theta, tile, 5, Spread::Lattice);
-        for layer in 0..(phi * theta) as usize {
+        // The offsets of the tile's pixels in frame f, read back from its directions.
+        let offsets = |f: u64, layer: usize| -> Vec<[f64; 3]> {
+            let p = SamplePattern::generate_frame(phi, theta, tile, 5, Spread::Lattice, f);
             let (i, j) = ((layer as u32 / theta) as f64, (layer as u32 % theta) as f64);
-            // The offsets of the tile's pixels, as the shader reads them back.
-            let base: Vec<[f64; 3]> = (0..pixels)
+            (0..pixels)
                 .map(|px| {
                     let [x, y, z, l] = p.data[layer * pixels + px].map(f64::from);
                     let turn = (y.atan2(x) / std::f64::consts::TAU).rem_euclid(1.0);
@@ -212,14 +219,11 @@ mod tests {
                     let step = (l - MIN_STEP as f64) / (1.0 - MIN_STEP as f64);
                     [elevation, azimuth, step]
                 })
-                .collect();
+                .collect()
+        };
+        for layer in 0..(phi * theta) as usize {
             for (frames, cells, most_empty) in [(8u64, 4usize, 2usize), (32, 8, 130)] {
-                let points: Vec<[f64; 3]> = (0..frames)
-                    .flat_map(|f| {
-                        let shift = frame_shift(f, pixels as u32).map(f64::from);
-                        base.iter().map(move |b| [0, 1, 2].map(|d| (b[d] + shift[d]).rem_euclid(1.0)))
-                    })
-                    .collect();
+                let points: Vec<[f64; 3]> = (0..frames).flat_map(|f| offsets(f, layer)).collect();
                 let mut filled = vec![false; cells * cells * cells];
                 for q in &points {
                     let c = q.map(|v| ((v * cells as f64) as usize).min(cells - 1));

@@ -120,22 +120,6 @@ impl FrameUniforms {
         let (lo, hi) = bounds;
         let extent = (hi - lo).length().max(1e-6);
         let radius = settings.radius.unwrap_or_else(|| crate::scene::auto_radius(camera, bounds));
-        // With temporal accumulation the tile's pattern is, per stratum, a lattice of
-        // the R3 sequence (samples.rs Spread::Lattice), which frame f continues at M²·f:
-        // every offset moves by that shift, its elevation and azimuth within their
-        // strata (gbuffer.glsl kernel_sample) and its step, so that each of a pixel's
-        // directions sweeps its own stratum over the frames as the tile's pixels cover
-        // it in one. (A turn of the whole pattern by a share of one azimuth stratum left
-        // each of a pixel's strata a window of its own, which overlap and leave gaps: a
-        // bias frozen into the tile, README "Temporal accumulation".) Without
-        // accumulation, the report's fixed pattern.
-        let (pattern_azimuth, pattern_jitter, pattern_elevation) = if settings.accumulate > 1 {
-            let tile_pixels = settings.tile.max(1) * settings.tile.max(1);
-            let [elevation, azimuth, step] = super::samples::frame_shift(history.frame_index, tile_pixels);
-            (azimuth, step, elevation)
-        } else {
-            (0.0, 0.0, 0.0)
-        };
         FrameUniforms {
             view: view.to_cols_array(),
             proj: proj.to_cols_array(),
@@ -177,8 +161,6 @@ impl FrameUniforms {
             history_frames: history.frames.min(i32::MAX as u64) as i32,
             shadow_normal_offset: settings.shadow_normal_offset,
             history_cap: settings.accumulate as f32,
-            pattern_azimuth,
-            pattern_jitter,
             shadow_light,
             shadow_view_proj,
             lights,
@@ -186,7 +168,6 @@ impl FrameUniforms {
             // Read only by a frame that has the wide view (the renderer leaves it out where
             // it would see nothing the frame does not: wide_view_needed); 0 when off.
             wide_tan_half_fov: tan_half_fov * settings.wide_view,
-            pattern_elevation,
             noise_seed: noise_seed(settings.seed, settings.accumulate > 1, history.frame_index),
             // The frames a pixel's history will average: the cap where the view rests
             // (History::rests_at, as the renderer tests it) or the history starts; while
@@ -272,8 +253,9 @@ mod tests {
     #[test]
     fn layout_matches_std140() {
         // 4 mat4, 3 vec4, 9 vec4 (SH), 3 vec4, 3 vec4 (shadow), 4 vec4 (shadow lights),
-        // 24 mat4 (faces), 8 lights of 4 vec4, 1 mat4 (reprojection), 1 vec4 (wide view).
-        let expected = 4 * 64 + 3 * 16 + 9 * 16 + 3 * 16 + 3 * 16 + 4 * 16 + 24 * 64 + MAX_LIGHTS * 64 + 64 + 16;
+        // 24 mat4 (faces), 8 lights of 4 vec4, 1 mat4 (reprojection), 1 float (wide view:
+        // the block ends there, std140 pads only structs nested in it).
+        let expected = 4 * 64 + 3 * 16 + 9 * 16 + 3 * 16 + 3 * 16 + 4 * 16 + 24 * 64 + MAX_LIGHTS * 64 + 64 + 4;
         assert_eq!(std::mem::size_of::<FrameUniforms>(), expected);
         assert_eq!(std::mem::size_of::<GpuLight>(), 64);
     }

@@ -14,6 +14,7 @@ pub mod display;
 pub mod gbuffer;
 pub mod lighting;
 pub mod present;
+pub mod sample_pattern;
 pub mod shadow;
 pub mod shadow_map;
 pub mod ssao;
@@ -54,6 +55,9 @@ pub struct BuildCtx<'a> {
     pub geometry: &'a GpuScene,
     /// Pipelines kept across rebuilds.
     pub store: &'a PipelineStore,
+    /// Frames the renderer may have in flight (`RecordCtx::slot` is below it): a pass
+    /// that writes host memory every frame keeps one buffer per frame.
+    pub frames_in_flight: usize,
 }
 
 impl BuildCtx<'_> {
@@ -72,21 +76,18 @@ impl BuildCtx<'_> {
         self.images.extent()
     }
 
-    /// Specialisation constants every screen-space shader may declare (ids 0, 1, 9 and
-    /// 11 of `glsl/common`): the sky kind, depth peeling, the scene's light count (the
-    /// light loops' bound, lights on or off) and the moving pattern.
+    /// Specialisation constants every screen-space shader may declare (ids 0, 1 and 9 of
+    /// `glsl/common`): the sky kind, depth peeling and the scene's light count (the
+    /// light loops' bound, lights on or off).
     pub fn common_constants(&self) -> Vec<(u32, u32)> {
         let sky_is_map = matches!(self.scene.sky, crate::scene::Sky::Map { .. });
         // Depth peeling where the frame has the back-face pass (the plan may leave it out
         // although `backface` is on, when nothing runs the occluder test).
         let backface = self.images.find(ImageName::BACKFACE_DEPTH).is_some();
-        // The sample pattern moves every frame where the frame accumulates over time.
-        let temporal = self.images.find(temporal::HISTORY_META).is_some();
         vec![
             (spec::SKY_IS_MAP, sky_is_map as u32),
             (spec::USE_BACKFACE, backface as u32),
             (spec::LIGHT_SLOTS, self.scene.lights.len().min(crate::render::interface::MAX_LIGHTS) as u32),
-            (spec::TEMPORAL, temporal as u32),
         ]
     }
 }
@@ -116,6 +117,12 @@ pub struct RecordCtx<'a> {
     /// The view-projection is the previous frame's and the history holds frames: a
     /// resting view (every setting change restarts the history).
     pub view_resting: bool,
+    /// Which frame in flight this is (below `BuildCtx::frames_in_flight`): its host
+    /// memory is free, the renderer having waited for the frame that last used it.
+    pub slot: usize,
+    /// The frame of the sample pattern under temporal accumulation (frames since the
+    /// renderer began, or since the history restarted).
+    pub pattern_frame: u64,
 }
 
 /// A pass of the frame.

@@ -1,0 +1,124 @@
+//! Sample-pattern pass (report §2.1 step 3, §2.2.2, under temporal accumulation).
+
+use std::cell::RefCell;
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use super::{BuildCtx, Pass, RecordCtx};
+use crate::error::Result;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, Use};
+use crate::render::names::ImageName;
+use crate::render::samples::{SamplePattern, Spread};
+use crate::settings::Settings;
+use crate::vk::Buffer;
+
+/// Uploads this frame's sample-direction array: under temporal accumulation every frame
+/// continues each stratum's lattice (`SamplePattern::generate_frame`), so that N frames
+/// together take N times the directions of one, and equations 2 and 3 read the frame's
+/// directions as they read a fixed pattern. The shift is the same for every pixel: made
+/// here once per frame, M²·N directions, rather than by every pixel for every sample
+/// (inverting, shifting and rebuilding each direction cost the DO and bounce passes
+/// about a fifth of an accumulated frame on lavapipe: README, "Temporal accumulation").
+///
+/// - Writes: `sample_directions` (M×M×N, RGBA16F: λ_i·ω_i and λ_i in the tangent frame),
+///   by a copy from a host-visible buffer of the frame in flight (the renderer waits for
+///   that frame's fence before recording it, so the host never overwrites a copy's source
+///   the GPU has yet to read).
+/// - Reads: nothing.
+pub struct SamplePatternPass {
+    image: vk::Image,
+    extent: vk::Extent3D,
+    layers: u32,
+    phi: u32,
+    theta: u32,
+    tile: u32,
+    seed: u64,
+    /// One staging buffer per frame in flight (`RecordCtx::slot`).
+    staging: RefCell<Vec<Buffer>>,
+}
+
+/// Adds the pass and the array it writes every frame; returns the array.
+pub fn add(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle {
+    let (phi, theta, tile) = (settings.samples_phi.max(1), settings.samples_theta.max(1), settings.tile.max(1));
+    let info = ImageInfo::fixed_array(vk::Format::R16G16B16A16_SFLOAT, tile, tile, phi * theta);
+    let image = graph.create(ImageName::SAMPLE_DIRECTIONS, info);
+    let seed = settings.seed;
+    graph
+        .pass("sample_pattern")
+        .uses(image, Use::TransferDst)
+        .build(move |ctx| Ok(Box::new(SamplePatternPass::new(ctx, image, [phi, theta, tile], seed)?)));
+    image
+}
+
+impl SamplePatternPass {
+    pub fn new(ctx: &BuildCtx<'_>, image: ImageHandle, [phi, theta, tile]: [u32; 3], seed: u64) -> Result<Self> {
+        // Eight bytes a texel: four half floats.
+        let bytes = u64::from(tile * tile * phi * theta) * 8;
+        let staging = (0..ctx.frames_in_flight.max(1))
+            .map(|k| {
+                Buffer::new(
+                    ctx.device,
+                    &format!("sample pattern staging {k}"),
+                    bytes,
+                    vk::BufferUsageFlags::TRANSFER_SRC,
+                    MemoryLocation::CpuToGpu,
+                )
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(SamplePatternPass {
+            image: ctx.image(image).raw,
+            extent: vk::Extent3D { width: tile, height: tile, depth: 1 },
+            layers: phi * theta,
+            phi,
+            theta,
+            tile,
+            seed,
+            staging: RefCell::new(staging),
+        })
+    }
+}
+
+impl Pass for SamplePatternPass {
+    fn record(&self, ctx: &RecordCtx<'_>) {
+        let pattern = SamplePattern::generate_frame(
+            self.phi,
+            self.theta,
+            self.tile,
+            self.seed,
+            Spread::Lattice,
+            ctx.pattern_frame,
+        );
+        let mut staging = self.staging.borrow_mut();
+        let slots = staging.len();
+        let buffer = &mut staging[ctx.slot % slots];
+        // The buffer was made for this pattern's size (new): the write cannot overflow,
+        // and it is host-visible (CpuToGpu), so it cannot fail either.
+        if let Err(e) = buffer.write(0, &pattern.as_half()) {
+            log::error!("sample pattern: {e}");
+            return;
+        }
+        let region = vk::BufferImageCopy {
+            buffer_offset: 0,
+            buffer_row_length: 0,
+            buffer_image_height: 0,
+            image_subresource: vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: self.layers,
+            },
+            image_offset: vk::Offset3D::default(),
+            image_extent: self.extent,
+        };
+        unsafe {
+            ctx.device.raw.cmd_copy_buffer_to_image(
+                ctx.cmd,
+                buffer.raw,
+                self.image,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[region],
+            )
+        };
+    }
+}
