@@ -95,6 +95,16 @@ float sender_level(float sender_depth, float dist, float cos_v) {
 
 layout(location = 0) out vec4 out_lind;
 
+// N (the sample array's layers), so that the loops below have bounds the compiler
+// knows and the one over samples past the record, which has none up to 16 samples,
+// compiles away (2 x 2 directions at 640 x 360: the pass 6.3-7.0 against 7.9-8.0 ms in
+// alternated benches; at 2 x 4 no difference could be measured).
+layout(constant_id = 11) const int KERNEL_SAMPLES = 64;
+// The record's 32-bit words that hold the first N samples (one bit, or one nibble with
+// several points per direction, per sample).
+const int RECORDED_IN_USE = KERNEL_SAMPLES < RECORDED_SAMPLES ? KERNEL_SAMPLES : RECORDED_SAMPLES;
+const int RECORD_WORDS = DIRECTION_STEPS == 1 ? (RECORDED_IN_USE + 31) / 32 : (RECORDED_IN_USE + 7) / 8;
+
 // The weight of sample s against a direction uniform in solid angle, the report's: the
 // directions are cosine-distributed (density cos(theta) / pi against 1 / (2 pi):
 // samples.rs), so a sample at cos(theta) stands for 1 / (2 cos(theta)) of the solid
@@ -193,15 +203,15 @@ void main() {
     Kernel kernel = kernel_at(px, n);
     mat3 frame_n = kernel.frame_n;
     ivec2 tile_px = kernel.tile_px;
-    int count = kernel.count;
     float radius = kernel.radius;
     float area = frame.bounce_area;
     uvec2 record = texelFetch(occluder_mask, q.out_px, 0).xy;
     vec3 random = SENDER_LEVELS > 1 ? pixel_random(px) : vec3(0.0);
     vec3 sum = vec3(0.0);
     // Visit only the samples DO recorded as occluded: their pixels are known to hold the
-    // occluder, so no depth test is needed (findLSB walks the set bits or nibbles).
-    for (int word = 0; word < 2; ++word) {
+    // occluder, so no depth test is needed (findLSB walks the set bits or nibbles). Only
+    // the record's words that hold samples are read.
+    for (int word = 0; word < RECORD_WORDS; ++word) {
         uint bits = record[word];
         while (bits != 0u) {
             int low = findLSB(bits);
@@ -229,8 +239,8 @@ void main() {
             sum += sender_contribution(p, n, sender_px, depth, radius, area, weight, sample_random(random, i));
         }
     }
-    // Samples past the record are tested here.
-    for (int i = RECORDED_SAMPLES; i < count; ++i) {
+    // Samples past the record are tested here (none unless N exceeds it).
+    for (int i = RECORDED_SAMPLES; i < KERNEL_SAMPLES; ++i) {
         vec4 s = kernel_sample(sample_directions, kernel, i);
         float weight = sample_weight(s);
         ivec2 sender_px;

@@ -35,6 +35,9 @@ pub mod spec {
     pub const SENDER_BLURRED: u32 = 7;
     /// Points tested along each DO direction.
     pub const DIRECTION_STEPS: u32 = 8;
+    /// The sample count N, where a shader bounds loops by it at compile time (the
+    /// bounce: glsl/bounce.frag).
+    pub const KERNEL_SAMPLES: u32 = 11;
     /// The scene's light count (at most `MAX_LIGHTS`): the light loops' bound (DO and
     /// lighting passes).
     pub const LIGHT_SLOTS: u32 = 9;
@@ -81,6 +84,7 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("SENDER_BLURRED", spec::SENDER_BLURRED),
     ("DIRECTION_STEPS", spec::DIRECTION_STEPS),
     ("LIGHT_SLOTS", spec::LIGHT_SLOTS),
+    ("KERNEL_SAMPLES", spec::KERNEL_SAMPLES),
     ("PYRAMID_LEVELS", spec::PYRAMID_LEVELS),
     ("HALF_RESOLUTION", spec::HALF_RESOLUTION),
     ("HALF_RATIO", spec::HALF_RATIO),

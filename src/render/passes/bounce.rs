@@ -99,6 +99,9 @@ impl BouncePass {
                 (spec::WIDE_VIEW, super::depth_pyramid::has_wide_view(ctx, inputs[6]) as u32),
                 (spec::HALF_RESOLUTION, half_resolution as u32),
                 (spec::SENDER_LEVELS, sender_levels),
+                // N, the array's layers: the loops over the record's words and the
+                // samples past it are bounded at compile time.
+                (spec::KERNEL_SAMPLES, ctx.image(inputs[5]).desc.layers),
             ],
         )?;
         Ok(BouncePass { fullscreen })
