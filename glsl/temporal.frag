@@ -32,6 +32,12 @@ layout(constant_id = 4) const bool HAS_INDIRECT = false;
 // no G-buffer. (The pass has a pipeline for each, chosen per frame: a branch on a
 // uniform cost as much as the clamp on lavapipe.)
 layout(constant_id = 18) const bool MOVING_VIEW = true;
+// The history starts with this frame (frame.history_frames is 0: a fresh accumulation,
+// or the first frame after a setting change): nothing to reproject, test or clamp, so
+// this frame's values become the history, one frame long. Its own pipeline: the moving
+// view's cost three times as much (9 against 3 ms at 640 x 360 on lavapipe), all of it
+// spent on a history whose every texel it then dropped.
+layout(constant_id = 21) const bool FRESH_HISTORY = false;
 
 layout(location = 0) out vec4 out_ratio;
 layout(location = 1) out vec4 out_lind;
@@ -82,6 +88,14 @@ void main() {
         return;
     }
     vec3 n_world = normalize(mat3(frame.inv_view) * texelFetch(normals, q.px, 0).xyz);
+    if (FRESH_HISTORY) {
+        // What the blend below gives with no history (frames = 0, weight 1).
+        out_ratio = ratio;
+        out_lind = lind;
+        out_meta = vec4(q.depth, min(1.0, frame.history_cap), oct_encode(n_world));
+        out_moments = vec4(luma(ratio) * luma(ratio), -1.0, 0.0, 0.0);
+        return;
+    }
     vec3 p = view_position(q.uv, q.depth);
     vec4 clip = frame.reproject * vec4(p, 1.0);
     float frames = 0.0;

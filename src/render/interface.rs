@@ -69,6 +69,9 @@ pub mod spec {
     /// The accumulate pass shades the pixel itself from the G-buffer and the shadow
     /// factors (no lighting pass runs; glsl/accumulate.frag).
     pub const SHADED: u32 = 20;
+    /// The temporal pass's history starts with this frame: it keeps the frame's values
+    /// (glsl/temporal.frag).
+    pub const FRESH_HISTORY: u32 = 21;
 }
 
 /// Every specialisation constant by name, as build.rs checks them.
@@ -92,6 +95,7 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("PYRAMID_HALF_BASE", spec::PYRAMID_HALF_BASE),
     ("HALF_SHADOWS", spec::HALF_SHADOWS),
     ("MOVING_VIEW", spec::MOVING_VIEW),
+    ("FRESH_HISTORY", spec::FRESH_HISTORY),
     ("SENDER_LEVELS", spec::SENDER_LEVELS),
     ("SHADED", spec::SHADED),
 ];

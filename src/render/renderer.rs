@@ -532,6 +532,7 @@ impl Renderer {
             depth_range: scene_depth_range(&self.camera, self.scene.bounds),
             external,
             view_resting,
+            history_fresh: previous.frames == 0,
             slot: index,
             pattern_frame: previous.frame_index,
         };

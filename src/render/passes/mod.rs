@@ -117,6 +117,8 @@ pub struct RecordCtx<'a> {
     /// The view-projection is the previous frame's and the history holds frames: a
     /// resting view (every setting change restarts the history).
     pub view_resting: bool,
+    /// The history starts with this frame (none was kept, or a change restarted it).
+    pub history_fresh: bool,
     /// Which frame in flight this is (below `BuildCtx::frames_in_flight`): its host
     /// memory is free, the renderer having waited for the frame that last used it.
     pub slot: usize,

@@ -20,7 +20,8 @@ use crate::render::names::ImageName;
 /// converges to the mean over `accumulate` patterns. See
 /// `glsl/temporal.frag`. A resting view (the last frame's view-projection, with
 /// history) has a pipeline of its own: each texel's history is its own, so it blends
-/// without reprojecting, testing or clamping, and reads no G-buffer. Where the DO pass
+/// without reprojecting, testing or clamping, and reads no G-buffer; so has a history's
+/// first frame, which the history becomes. Where the DO pass
 /// writes the ratio alone (no bounce) it makes that blend itself ([`History`]),
 /// and resting frames leave this pass out.
 ///
@@ -32,10 +33,12 @@ use crate::render::names::ImageName;
 ///   depth, history length, world normal), `do_ratio_moments` (the ratio's second
 ///   moment, and the variance of its accumulated mean that guides the blur).
 pub struct TemporalPass {
-    /// Reprojecting and clamping (the view moved), and blending in place (a resting
-    /// view; none where another pass blends at rest).
+    /// Reprojecting and clamping (the view moved), blending in place (a resting view;
+    /// none where another pass blends at rest), and keeping the frame as a history one
+    /// frame long (the history starts: `RecordCtx::history_fresh`).
     moving: FullscreenPipeline,
     resting: Option<FullscreenPipeline>,
+    fresh: FullscreenPipeline,
 }
 
 /// The accumulated images (what the blur and accumulate read instead of the raw ones).
@@ -169,7 +172,7 @@ impl TemporalPass {
         half_resolution: bool,
         resting: bool,
     ) -> Result<TemporalPass> {
-        let pipeline = |moving: bool| {
+        let pipeline = |moving: bool, fresh: bool| {
             FullscreenPipeline::new(
                 ctx,
                 "temporal",
@@ -181,18 +184,24 @@ impl TemporalPass {
                     (spec::HAS_INDIRECT, indirect as u32),
                     (spec::HALF_RESOLUTION, half_resolution as u32),
                     (spec::MOVING_VIEW, moving as u32),
+                    (spec::FRESH_HISTORY, fresh as u32),
                 ],
             )
         };
         // Without a resting pipeline (another pass blends at rest), a resting frame
         // leaves the pass out.
-        Ok(TemporalPass { moving: pipeline(true)?, resting: if resting { Some(pipeline(false)?) } else { None } })
+        Ok(TemporalPass {
+            moving: pipeline(true, false)?,
+            resting: if resting { Some(pipeline(false, false)?) } else { None },
+            fresh: pipeline(true, true)?,
+        })
     }
 }
 
 impl Pass for TemporalPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
         let pipeline = match &self.resting {
+            _ if ctx.history_fresh => &self.fresh,
             Some(resting) if ctx.view_resting => resting,
             _ => &self.moving,
         };
