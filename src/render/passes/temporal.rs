@@ -16,7 +16,7 @@ use crate::render::names::ImageName;
 /// clamped to this frame's 3×3 neighbourhood while the view moves, and weighted
 /// 1/(n + 1) for n frames of history, at least
 /// 1/`accumulate`. With the pattern moving within its strata every frame
-/// (`glsl/common/gbuffer.glsl`, `samples.rs` `Spread::Lattice`), a resting view
+/// (`samples.rs` `Spread::Lattice`, uploaded by the `sample_pattern` pass), a resting view
 /// converges to the mean over `accumulate` patterns. See
 /// `glsl/temporal.frag`. A resting view (the last frame's view-projection, with
 /// history) has a pipeline of its own: each texel's history is its own, so it blends
@@ -53,8 +53,8 @@ pub struct Accumulated {
 
 const HISTORY_RATIO: ImageName = ImageName("history_ratio");
 const HISTORY_LIND: ImageName = ImageName("history_lind");
-/// The history's depth, length and normal; its presence makes the pattern turn.
-pub const HISTORY_META: ImageName = ImageName("history_meta");
+/// The history's depth, length and normal.
+const HISTORY_META: ImageName = ImageName("history_meta");
 /// The accumulated DO ratio, what the blur reads instead of the raw one.
 pub const RATIO_ACCUMULATED: ImageName = ImageName("do_ratio_accumulated");
 pub const LIND_ACCUMULATED: ImageName = ImageName("lind_accumulated");
