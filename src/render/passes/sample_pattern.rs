@@ -53,17 +53,21 @@ pub fn add(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle {
 
 impl SamplePatternPass {
     pub fn new(ctx: &BuildCtx<'_>, image: ImageHandle, [phi, theta, tile]: [u32; 3], seed: u64) -> Result<Self> {
-        // Eight bytes a texel: four half floats.
-        let bytes = u64::from(tile * tile * phi * theta) * 8;
+        // Each buffer starts with frame 0's pattern, so that it always holds a whole
+        // pattern (what record copies should a write there ever fail).
+        let first = SamplePattern::generate_frame(phi, theta, tile, seed, Spread::Lattice, 0).as_half();
+        let bytes = std::mem::size_of_val(first.as_slice()) as u64;
         let staging = (0..ctx.frames_in_flight.max(1))
             .map(|k| {
-                Buffer::new(
+                let mut buffer = Buffer::new(
                     ctx.device,
                     &format!("sample pattern staging {k}"),
                     bytes,
                     vk::BufferUsageFlags::TRANSFER_SRC,
                     MemoryLocation::CpuToGpu,
-                )
+                )?;
+                buffer.write(0, &first)?;
+                Ok(buffer)
             })
             .collect::<Result<Vec<_>>>()?;
         Ok(SamplePatternPass {
@@ -92,11 +96,11 @@ impl Pass for SamplePatternPass {
         let mut staging = self.staging.borrow_mut();
         let slots = staging.len();
         let buffer = &mut staging[ctx.slot % slots];
-        // The buffer was made for this pattern's size (new): the write cannot overflow,
-        // and it is host-visible (CpuToGpu), so it cannot fail either.
+        // The buffer was made, and written, for this pattern's size (new): the write
+        // cannot fail. Were it to, the buffer still holds an earlier frame's whole
+        // pattern, which is copied instead.
         if let Err(e) = buffer.write(0, &pattern.as_half()) {
-            log::error!("sample pattern: {e}");
-            return;
+            log::error!("sample pattern of frame {}: {e}", ctx.pattern_frame);
         }
         let region = vk::BufferImageCopy {
             buffer_offset: 0,
