@@ -181,9 +181,12 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // With accumulation the temporal pass runs wherever DO does (below), and its
             // frames continue the lattice.
             let temporal_on = settings.accumulate > 1;
-            // The DO pass writes the ratio alone (no bounce, L_dir not shown): under
-            // accumulation it makes a resting view's temporal blend (below).
-            let blend_in_do = !settings.bounce && settings.output != "ldir_raw";
+            // The DO pass writes L_dir for the bounce's senders and the ldir_raw view
+            // (and the occluder mask with the bounce). Without it the pass writes the
+            // ratio alone, and under accumulation makes a resting view's temporal blend
+            // (below).
+            let ldir = settings.bounce || settings.output == "ldir_raw";
+            let blend_in_do = !ldir;
             // Shadows come before DO: each light's shadow factor scales that light's own
             // term inside L_dir and L_specular (equation 4 per light), and the bounce
             // then sends shadowed light only.
@@ -205,7 +208,6 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             };
             let mut history = None;
             let do_images = if run_do {
-                let ldir = settings.bounce || settings.output == "ldir_raw";
                 let levels = if settings.far_field { depth_pyramid::MAX_LEVELS } else { 1 };
                 let half_resolution = settings.half_resolution;
                 let wide = settings.wide_view > 0.0 && !options.wide_view_hidden;

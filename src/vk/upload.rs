@@ -34,6 +34,28 @@ pub fn buffer(device: &Arc<Device>, name: &str, usage: vk::BufferUsageFlags, byt
     Ok(dst)
 }
 
+/// The copy of a tightly packed buffer at `offset` into every layer of colour image
+/// `image`'s mip level `mip`, whole.
+pub fn level_region(image: &Image, mip: u32, offset: u64) -> vk::BufferImageCopy {
+    vk::BufferImageCopy {
+        buffer_offset: offset,
+        buffer_row_length: 0,
+        buffer_image_height: 0,
+        image_subresource: vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: mip,
+            base_array_layer: 0,
+            layer_count: image.desc.layers,
+        },
+        image_offset: vk::Offset3D::default(),
+        image_extent: vk::Extent3D {
+            width: (image.desc.width >> mip).max(1),
+            height: (image.desc.height >> mip).max(1),
+            depth: 1,
+        },
+    }
+}
+
 /// Fills every mip level and layer of `image` from `levels` (one byte vector per mip,
 /// layers consecutive), leaving it ready for fragment sampling. Returns its state.
 pub fn image(device: &Arc<Device>, image: &Image, levels: &[Vec<u8>]) -> Result<ImageState> {
@@ -57,27 +79,8 @@ pub fn image(device: &Arc<Device>, image: &Image, levels: &[Vec<u8>]) -> Result<
         let to_dst = state.transition(Access::TransferDst, true).expect("first use needs a barrier");
         let barriers = [image_barrier(image.raw, image.full_range(), &to_dst)];
         device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&barriers));
-        let regions: Vec<vk::BufferImageCopy> = offsets
-            .iter()
-            .enumerate()
-            .map(|(mip, off)| vk::BufferImageCopy {
-                buffer_offset: *off,
-                buffer_row_length: 0,
-                buffer_image_height: 0,
-                image_subresource: vk::ImageSubresourceLayers {
-                    aspect_mask: vk::ImageAspectFlags::COLOR,
-                    mip_level: mip as u32,
-                    base_array_layer: 0,
-                    layer_count: image.desc.layers,
-                },
-                image_offset: vk::Offset3D::default(),
-                image_extent: vk::Extent3D {
-                    width: (image.desc.width >> mip).max(1),
-                    height: (image.desc.height >> mip).max(1),
-                    depth: 1,
-                },
-            })
-            .collect();
+        let regions: Vec<vk::BufferImageCopy> =
+            offsets.iter().enumerate().map(|(mip, off)| level_region(image, mip as u32, *off)).collect();
         unsafe {
             device.raw.cmd_copy_buffer_to_image(
                 cmd,

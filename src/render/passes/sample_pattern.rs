@@ -11,7 +11,7 @@ use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, Use};
 use crate::render::names::ImageName;
 use crate::render::samples::{SamplePattern, Spread};
 use crate::settings::Settings;
-use crate::vk::Buffer;
+use crate::vk::{upload, Buffer};
 
 /// Uploads this frame's sample-direction array: under temporal accumulation every frame
 /// continues each stratum's lattice (`SamplePattern::generate_frame`), so that N frames
@@ -28,8 +28,8 @@ use crate::vk::Buffer;
 /// - Reads: nothing.
 pub struct SamplePatternPass {
     image: vk::Image,
-    extent: vk::Extent3D,
-    layers: u32,
+    /// The whole array from a staging buffer.
+    region: vk::BufferImageCopy,
     phi: u32,
     theta: u32,
     tile: u32,
@@ -72,8 +72,7 @@ impl SamplePatternPass {
             .collect::<Result<Vec<_>>>()?;
         Ok(SamplePatternPass {
             image: ctx.image(image).raw,
-            extent: vk::Extent3D { width: tile, height: tile, depth: 1 },
-            layers: phi * theta,
+            region: upload::level_region(ctx.image(image), 0, 0),
             phi,
             theta,
             tile,
@@ -102,26 +101,13 @@ impl Pass for SamplePatternPass {
         if let Err(e) = buffer.write(0, &pattern.as_half()) {
             log::error!("sample pattern of frame {}: {e}", ctx.pattern_frame);
         }
-        let region = vk::BufferImageCopy {
-            buffer_offset: 0,
-            buffer_row_length: 0,
-            buffer_image_height: 0,
-            image_subresource: vk::ImageSubresourceLayers {
-                aspect_mask: vk::ImageAspectFlags::COLOR,
-                mip_level: 0,
-                base_array_layer: 0,
-                layer_count: self.layers,
-            },
-            image_offset: vk::Offset3D::default(),
-            image_extent: self.extent,
-        };
         unsafe {
             ctx.device.raw.cmd_copy_buffer_to_image(
                 ctx.cmd,
                 buffer.raw,
                 self.image,
                 vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &[region],
+                &[self.region],
             )
         };
     }
