@@ -233,9 +233,8 @@ void main() {
             // surface it meets). Inside the G-buffer its pixel holds the sender; outside
             // it, the wide view found it, and its L_dir is unknown: it sends nothing.
             vec3 sender_point = DIRECTION_STEPS == 1 ? p + offset * radius : direction_position(p, offset * (1.0 / s.w), s.w, radius, step);
-            vec2 suv;
-            if (!project_to_screen(sender_point, suv)) continue;
-            ivec2 sender_px = uv_to_pixel(suv);
+            ivec2 sender_px;
+            if (!project_to_pixel(sender_point, sender_px)) continue;
             sum += sender_contribution(p, n, sender_px, depth, radius, area, weight, sample_random(random, i));
         }
     }

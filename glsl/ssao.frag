@@ -48,9 +48,8 @@ void main() {
         float sin_c = length(w.xy);
         vec2 tangential = sin_c > 1e-6 ? w.xy * (sqrt(max(1.0 - cos_u * cos_u, 0.0)) / sin_c) : vec2(0.0);
         vec3 q = p + frame_n * vec3(tangential * s.w, 0.0) * r_far;
-        vec2 quv;
-        if (!project_to_screen(q, quv)) continue;
-        ivec2 qpx = uv_to_pixel(quv);
+        ivec2 qpx;
+        if (!project_to_pixel(q, qpx)) continue;
         float qd = texelFetch(view_depth, qpx, 0).r;
         if (is_empty_depth(qd)) continue;
         vec3 c = view_position(pixel_uv(qpx), qd);

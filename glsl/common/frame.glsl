@@ -86,17 +86,21 @@ vec3 view_position(vec2 uv, float depth) {
 // Direction from the eye through `uv`, view space, unit length.
 vec3 view_ray(vec2 uv) { return normalize(view_position(uv, 1.0)); }
 
-// Projects view-space `p` to screen `uv`. False when `p` is behind the near plane or
-// outside the frustum: report 2.2.3 counts such samples as visible.
-// The inverse of view_position for a symmetric frustum, in a few operations instead of
-// a matrix product (it runs once per sample).
-bool project_to_screen(vec3 p, out vec2 uv) {
-    uv = vec2(-1.0);
-    if (-p.z < frame.camera_near) return false;
-    float inv_depth = -1.0 / p.z;
-    vec2 ndc = vec2(p.x / (frame.tan_half_fov * frame.aspect), -p.y / frame.tan_half_fov) * inv_depth;
-    uv = ndc * 0.5 + 0.5;
-    return all(greaterThanEqual(uv, vec2(0.0))) && all(lessThan(uv, vec2(1.0)));
+// Projects view-space `p` to the pixel it falls in. False when `p` is behind the near
+// plane or outside the frustum: report 2.2.3 counts such samples as visible (`px` is
+// then clamped to the image, never read as a surface). The inverse of view_position for
+// a symmetric frustum, straight to pixel units (ndc * 0.5 + 0.5, times the size, folded
+// into one scale and offset that the compiler hoists out of the sample loops): it runs
+// for every tap, DO's 64 a pixel at the defaults.
+bool project_to_pixel(vec3 p, out ivec2 px) {
+    float depth = -p.z;
+    vec2 half_size = 0.5 * frame.viewport_size;
+    vec2 scale = half_size / vec2(frame.tan_half_fov * frame.aspect, -frame.tan_half_fov);
+    // A point behind the eye would divide by depth <= 0: held at the near plane (the
+    // result is then discarded by the test below).
+    vec2 f = p.xy * scale / max(depth, frame.camera_near) + half_size;
+    px = clamp(ivec2(f), ivec2(0), ivec2(frame.viewport_size) - 1);
+    return depth >= frame.camera_near && all(greaterThanEqual(f, vec2(0.0))) && all(lessThan(f, frame.viewport_size));
 }
 
 // Whether pixel px of a screen-sized image is in the visible part, which every pass but
@@ -105,10 +109,6 @@ bool is_visible_pixel(ivec2 px) {
     ivec2 lo = ivec2(frame.guard_band);
     ivec2 hi = ivec2(frame.viewport_size) - frame.guard_band;
     return all(greaterThanEqual(px, lo)) && all(lessThan(px, hi));
-}
-
-ivec2 uv_to_pixel(vec2 uv) {
-    return clamp(ivec2(uv * frame.viewport_size), ivec2(0), ivec2(frame.viewport_size) - 1);
 }
 
 // World-space direction of a view-space direction.

@@ -19,15 +19,12 @@ float occlusion_bias(float depth, float pixel_slope) {
 
 // Whether view-space sample point s is hidden from the eye by the surface at its pixel.
 // `px` receives the pixel it projects to (valid when this returns true).
-// The early returns stay: a branch-free version (with a branch-free project_to_screen)
+// The early returns stay: a branch-free version (with a branch-free projection)
 // made the DO pass 3 % faster, but under it lavapipe 22.3's resident memory grew by 8 MB
 // over the 10,000-frame soak (tests/soak.rs), against 0.3 MB with this one.
 bool sample_occluded(sampler2D front_depth, sampler2D back_depth, vec3 s, out ivec2 px) {
-    vec2 uv;
-    px = ivec2(0);
     // Report 2.2.3: a sample outside the frustum has no surface point: visible.
-    if (!project_to_screen(s, uv)) return false;
-    px = uv_to_pixel(uv);
+    if (!project_to_pixel(s, px)) return false;
     vec2 front_slope = texelFetch(front_depth, px, 0).rg;
     float front = front_slope.x;
     if (is_empty_depth(front)) return false;
@@ -71,16 +68,19 @@ ivec2 pyramid_size() {
     return PYRAMID_HALF_BASE ? (ivec2(frame.viewport_size) + 1) >> 1 : ivec2(frame.viewport_size);
 }
 
-// The pyramid texel (layer 0) of the tap at screen `uv`, on the level that its distance
-// from P's pixel `p_px` selects; `px` receives the tap's pixel.
-ivec3 pyramid_texel(ivec2 p_px, vec2 uv, out ivec2 px, out int level) {
-    px = uv_to_pixel(uv);
+// The pyramid texel (layer 0) of the tap at pixel `px`, on the level that its distance
+// from P's pixel `p_px` selects.
+ivec3 pyramid_texel(ivec2 p_px, ivec2 px, out int level) {
     level = 0;
     ivec2 texel = px;
     if (PYRAMID_LEVELS > 1 || PYRAMID_HALF_BASE) {
         ivec2 d = abs(px - p_px);
-        // findMSB(0) = -1: P's own pixel reads the finest level.
-        int chain_level = clamp(findMSB(max(d.x, d.y)) - LOG_FULL_RESOLUTION, PYRAMID_BASE, PYRAMID_LEVELS - 1 + PYRAMID_BASE);
+        // floor(log2(m)), findMSB(m), read from the exponent of m as a float (exact: m
+        // is below 2^24): a conversion and a shift, where AVX2 has no vector
+        // count-leading-zeros for llvmpipe's findMSB. m = 0, P's own pixel, gives -127
+        // (findMSB: -1), clamped to the finest level alike.
+        int msb = (floatBitsToInt(float(max(d.x, d.y))) >> 23) - 127;
+        int chain_level = clamp(msb - LOG_FULL_RESOLUTION, PYRAMID_BASE, PYRAMID_LEVELS - 1 + PYRAMID_BASE);
         level = chain_level - PYRAMID_BASE;
         // An odd size rounds down at each level (the half-sized first one rounds up):
         // the last row or column of pixels falls in the level's last texel.
@@ -112,15 +112,13 @@ layout(constant_id = 16) const bool WIDE_VIEW = false;
 // Only the texel's address differs: lavapipe runs both sides of a divergent branch, so
 // one fetch after it serves both.
 bool sample_occluded_far(sampler2DArray pyramid, ivec2 p_px, vec3 s, float reach, out ivec2 px) {
-    vec2 uv;
-    px = ivec2(0);
     float ds = -s.z;
     int level = 0;
     ivec3 texel;
     float wide_slope = 0.0;
-    bool on_screen = project_to_screen(s, uv);
+    bool on_screen = project_to_pixel(s, px);
     if (on_screen) {
-        texel = pyramid_texel(p_px, uv, px, level);
+        texel = pyramid_texel(p_px, px, level);
     } else {
         // Report 2.2.3: without a wide view, a sample outside the frustum has no surface
         // point: visible.
