@@ -99,7 +99,10 @@ bool project_to_pixel(vec3 p, out ivec2 px) {
     // A point behind the eye would divide by depth <= 0: held at the near plane (the
     // result is then discarded by the test below).
     vec2 f = p.xy * scale / max(depth, frame.camera_near) + half_size;
-    px = clamp(ivec2(f), ivec2(0), ivec2(frame.viewport_size) - 1);
+    // Clamped before the conversion, so that a point far outside the frustum never
+    // converts a float beyond int's range; inside it, f in [0, size) truncates to the
+    // pixel unchanged.
+    px = ivec2(clamp(f, vec2(0.0), frame.viewport_size - 1.0));
     return depth >= frame.camera_near && all(greaterThanEqual(f, vec2(0.0))) && all(lessThan(f, frame.viewport_size));
 }
 
