@@ -31,12 +31,10 @@ pub enum Error {
     #[error("{0}")]
     Settings(String),
     /// A file could not be read or written.
-    #[error("{}: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    // The I/O error is part of the message and not a `source`: the binary prints the
+    // chain of sources after the message (`{:#}`), which said it twice.
+    #[error("{}: {error}", path.display())]
+    Io { path: PathBuf, error: std::io::Error },
     /// The validation layer reported errors (only when validation is on).
     #[error("Vulkan validation reported {count} error(s); first: {first}")]
     Validation { count: usize, first: String },

@@ -55,7 +55,7 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<()>) ->
     let ext = path.extension().map(|e| e.to_string_lossy().to_string()).unwrap_or_default();
     let tmp = dir.join(format!(".{name}.{}.tmp.{ext}", std::process::id()));
     let result = write(&tmp)
-        .and_then(|_| std::fs::rename(&tmp, path).map_err(|source| Error::Io { path: path.to_path_buf(), source }));
+        .and_then(|_| std::fs::rename(&tmp, path).map_err(|error| Error::Io { path: path.to_path_buf(), error }));
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }

@@ -316,3 +316,55 @@ fn bench_against_alternates_two_frames_and_states_their_ratio() {
         assert!(!text(&o).contains("panicked"), "{args:?} panicked");
     }
 }
+
+/// `ssdo bench --against-binary`: this build's frames alternated with another build's,
+/// served by it in a process of its own (here the same binary); both timed and the pairs'
+/// ratio summed up (the numbers' order and finiteness, never their size). A path that
+/// is no program, a program that serves no frames and a second comparison beside it
+/// fail clearly.
+#[test]
+fn bench_against_binary_alternates_with_another_build() {
+    let me = env!("CARGO_BIN_EXE_ssdo");
+    let o = ssdo(&[
+        "bench",
+        "--size",
+        "96x54",
+        "--frames",
+        "3",
+        "--warmup",
+        "1",
+        "--samples",
+        "2x2",
+        "--against-binary",
+        me,
+    ]);
+    let out = text(&o);
+    assert!(o.status.success(), "{out}");
+    assert!(out.contains("against another build"), "{out}");
+    let against = out.lines().find(|l| l.starts_with("against ")).unwrap_or_else(|| panic!("no against line:\n{out}"));
+    assert!(against.ends_with(&format!("the build at {me}")), "{against}");
+    let ms: Vec<f64> = against.split_whitespace().skip(1).take(3).filter_map(|w| w.parse().ok()).collect();
+    assert!(
+        ms.len() == 3 && ms.iter().all(|x| x.is_finite() && *x > 0.0) && ms[1] <= ms[0] && ms[0] <= ms[2],
+        "{against}"
+    );
+    let ratio = out.lines().find(|l| l.starts_with("ratio ")).unwrap_or_else(|| panic!("no ratio line:\n{out}"));
+    assert!(ratio.starts_with("ratio this / against over 3 alternated pairs: median "), "{ratio}");
+    let dir = scratch("against-binary");
+    let missing = dir.join("no-such-ssdo");
+    let missing = missing.to_str().unwrap();
+    for (args, expect) in [
+        (vec!["--against-binary", missing], "cannot run it"),
+        (vec!["--against-binary", "/bin/false"], "before replying"),
+        (vec!["--against-binary", me, "--against", "mode=ao"], "one at a time"),
+        (vec!["--against-binary", me, "--json", "x.json"], "writes no JSON"),
+    ] {
+        let mut full = vec!["bench", "--size", "64x36", "--frames", "1", "--warmup", "0"];
+        full.extend_from_slice(&args);
+        let o = ssdo(&full);
+        assert!(!o.status.success(), "{args:?} should fail");
+        assert!(text(&o).contains(expect), "{args:?}: should mention \"{expect}\":\n{}", text(&o));
+        assert!(!text(&o).contains("panicked"), "{args:?} panicked");
+    }
+    assert!(leftovers(&dir).is_empty(), "nothing written");
+}

@@ -185,14 +185,26 @@ pub struct Alternated {
     pub pairs: u32,
 }
 
+/// A frame on request and its whole-frame GPU time in ms: a [`Renderer`] of this process
+/// (see [`renderer_frames`]), or another build of ssdo serving its frames
+/// (`ssdo bench --against-binary`).
+pub type TimedFrames<'a> = dyn FnMut() -> Result<f64> + 'a;
+
+/// `renderer`'s frames for [`alternate`], with frame timestamps only (each mid-frame
+/// timestamp flushes lavapipe).
+pub fn renderer_frames(renderer: &mut Renderer) -> impl FnMut() -> Result<f64> + '_ {
+    renderer.set_pass_timestamps(false);
+    move || Ok(renderer.render()?.frame_ms)
+}
+
 /// Times `this` against `against` with their frames alternated (`warmup` of each first,
-/// untimed, then `pairs` pairs), with frame timestamps only: drift of a noisy machine
-/// over seconds falls on both alike, and each pair's ratio is of two frames rendered
-/// back to back. Both renderers share one device and queue; each frame completes before
-/// the next is submitted.
+/// untimed, then `pairs` pairs): drift of a noisy machine over seconds falls on both
+/// alike, and each pair's ratio is of two frames rendered back to back. Each frame
+/// completes before the next is asked for (two renderers share one device and queue;
+/// another process renders only when asked).
 pub fn alternate(
-    this: &mut Renderer,
-    against: &mut Renderer,
+    this: &mut TimedFrames<'_>,
+    against: &mut TimedFrames<'_>,
     pairs: u32,
     warmup: u32,
     progress: &mut dyn FnMut(),
@@ -200,12 +212,9 @@ pub fn alternate(
     if pairs == 0 {
         return Err(Error::Settings("--frames must be at least 1".into()));
     }
-    for r in [&mut *this, &mut *against] {
-        r.set_pass_timestamps(false);
-    }
     for _ in 0..warmup {
-        this.render()?;
-        against.render()?;
+        this()?;
+        against()?;
         progress();
     }
     let (mut a, mut b, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
@@ -213,11 +222,11 @@ pub fn alternate(
         // Which goes first alternates too, so that neither always follows the other's
         // frame (its caches, the driver's state).
         let (ta, tb) = if k % 2 == 0 {
-            let ta = this.render()?.frame_ms;
-            (ta, against.render()?.frame_ms)
+            let ta = this()?;
+            (ta, against()?)
         } else {
-            let tb = against.render()?.frame_ms;
-            (this.render()?.frame_ms, tb)
+            let tb = against()?;
+            (this()?, tb)
         };
         a.push(ta);
         b.push(tb);

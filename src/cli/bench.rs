@@ -42,6 +42,17 @@ pub struct BenchArgs {
     /// each pair (--frames pairs after --warmup of each).
     #[arg(long, value_name = "KEY=VALUE")]
     pub against: Vec<String>,
+    /// Time the frame against another build of ssdo (the path of its binary): the same
+    /// scene, settings and size, that process rendering its frames in turn with this
+    /// one's (--frames pairs after --warmup of each), for changes that no setting
+    /// switches (a shader's code). The other build must have this option too (it serves
+    /// its frames through `bench --serve`).
+    #[arg(long, value_name = "PATH")]
+    pub against_binary: Option<PathBuf>,
+    /// Serve frames to another process's `--against-binary`: print "ready", then render
+    /// a frame for each line "frame" on standard input and print its GPU ms.
+    #[arg(long, hide = true)]
+    pub serve: bool,
 }
 
 pub fn bench(args: &BenchArgs) -> Result<()> {
@@ -52,6 +63,18 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     let axes = args.sweep.iter().map(|s| ssdo::bench::SweepAxis::parse(s)).collect::<ssdo::Result<Vec<_>>>()?;
     if let Some(j) = &args.json {
         check_writable(j)?;
+    }
+    if args.serve {
+        return serve(&scene, &settings, width, height);
+    }
+    if let Some(path) = &args.against_binary {
+        if !args.against.is_empty() || !axes.is_empty() {
+            anyhow::bail!("--against-binary, --against and --sweep: one at a time");
+        }
+        if args.json.is_some() {
+            anyhow::bail!("--against-binary writes no JSON: time the frames alone for that");
+        }
+        return against_binary(args, path, &scene, &settings, width, height);
     }
     let against = if args.against.is_empty() {
         None
@@ -75,7 +98,13 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         let mut this = Renderer::new(device.clone(), &scene, &settings, width, height, options())?;
         let mut that = Renderer::new(device.clone(), &scene, &other, width, height, options())?;
         let bar = progress_bar((args.warmup + args.frames) as u64);
-        let report = ssdo::bench::alternate(&mut this, &mut that, args.frames, args.warmup, &mut || bar.inc(1))?;
+        let report = ssdo::bench::alternate(
+            &mut ssdo::bench::renderer_frames(&mut this),
+            &mut ssdo::bench::renderer_frames(&mut that),
+            args.frames,
+            args.warmup,
+            &mut || bar.inc(1),
+        )?;
         bar.finish_and_clear();
         drop((this, that));
         device.check_validation()?;
@@ -105,7 +134,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         print_sweep(&rows);
         ssdo::write_atomically(&args.csv, |tmp| {
             std::fs::write(tmp, ssdo::bench::sweep_csv(&rows))
-                .map_err(|source| ssdo::Error::Io { path: args.csv.clone(), source })
+                .map_err(|error| ssdo::Error::Io { path: args.csv.clone(), error })
         })?;
         plot_sweep(&rows, &args.plot)?;
         println!("wrote {} and {}", args.csv.display(), args.plot.display());
@@ -124,11 +153,195 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&report).context("JSON")?;
         ssdo::write_atomically(path, |tmp| {
-            std::fs::write(tmp, text.as_bytes()).map_err(|source| ssdo::Error::Io { path: path.clone(), source })
+            std::fs::write(tmp, text.as_bytes()).map_err(|error| ssdo::Error::Io { path: path.clone(), error })
         })?;
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// `ssdo bench --against-binary`: this build's frames alternated with another build's,
+/// which renders the same scene, settings and size in a process of its own (`bench
+/// --serve`), one frame at a time when asked, so that the two never render at once.
+fn against_binary(
+    args: &BenchArgs,
+    path: &Path,
+    scene: &ssdo::Scene,
+    settings: &ssdo::Settings,
+    width: u32,
+    height: u32,
+) -> Result<()> {
+    let mut other = OtherBuild::start(path, args)?;
+    let device = Device::new(&DeviceOptions::headless())?;
+    let mut this = Renderer::new(device.clone(), scene, settings, width, height, RendererOptions::default())?;
+    let bar = progress_bar((args.warmup + args.frames) as u64);
+    let report = ssdo::bench::alternate(
+        &mut ssdo::bench::renderer_frames(&mut this),
+        &mut || other.frame(),
+        args.frames,
+        args.warmup,
+        &mut || bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    drop(this);
+    other.finish()?;
+    device.check_validation()?;
+    println!(
+        "{} at {width}x{height}, {} pairs of frames after {} warm-up, against another build",
+        device.description, args.frames, args.warmup
+    );
+    print!("{}", report.table(&described(&args.frame), &format!("the build at {}", path.display())));
+    Ok(())
+}
+
+/// `ssdo bench --serve`: frames on request for another process's `--against-binary`.
+fn serve(scene: &ssdo::Scene, settings: &ssdo::Settings, width: u32, height: u32) -> Result<()> {
+    use std::io::{BufRead, Write};
+    let device = Device::new(&DeviceOptions::headless())?;
+    let mut renderer = Renderer::new(device.clone(), scene, settings, width, height, RendererOptions::default())?;
+    {
+        let mut frames = ssdo::bench::renderer_frames(&mut renderer);
+        let mut out = std::io::stdout().lock();
+        writeln!(out, "ready").and_then(|_| out.flush()).context("bench --serve: standard output")?;
+        for line in std::io::stdin().lock().lines() {
+            let line = line.context("bench --serve: standard input")?;
+            if line.trim() != "frame" {
+                anyhow::bail!("bench --serve: expected \"frame\", got \"{line}\"");
+            }
+            let ms = frames()?;
+            writeln!(out, "{ms}").and_then(|_| out.flush()).context("bench --serve: standard output")?;
+        }
+    }
+    drop(renderer);
+    device.check_validation()?;
+    Ok(())
+}
+
+/// The other build of `--against-binary`, serving frames in a process of its own. Its
+/// standard error is this one's, so that what it reports (a bad flag, validation)
+/// shows; it is stopped if this one fails first.
+struct OtherBuild {
+    path: PathBuf,
+    child: std::process::Child,
+    requests: Option<std::process::ChildStdin>,
+    replies: std::io::BufReader<std::process::ChildStdout>,
+}
+
+impl OtherBuild {
+    fn start(path: &Path, args: &BenchArgs) -> Result<OtherBuild> {
+        use std::process::{Command, Stdio};
+        let mut child = Command::new(path)
+            .arg("bench")
+            .args(frame_flags(args))
+            .arg("--serve")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .with_context(|| format!("--against-binary {}: cannot run it", path.display()))?;
+        let (Some(requests), Some(replies)) = (child.stdin.take(), child.stdout.take()) else {
+            anyhow::bail!("--against-binary {}: no pipes to it", path.display());
+        };
+        let mut other = OtherBuild {
+            path: path.to_path_buf(),
+            child,
+            requests: Some(requests),
+            replies: std::io::BufReader::new(replies),
+        };
+        let first = other.reply().map_err(anyhow::Error::new)?;
+        if first != "ready" {
+            anyhow::bail!(
+                "--against-binary {}: expected \"ready\" from its bench --serve, got \"{first}\"",
+                path.display()
+            );
+        }
+        Ok(other)
+    }
+
+    /// The next line it prints; its end (it stopped) says how it ended, and that a build
+    /// older than `bench --serve` cannot serve.
+    fn reply(&mut self) -> ssdo::Result<String> {
+        use std::io::BufRead;
+        let mut line = String::new();
+        let read = self.replies.read_line(&mut line).map_err(|source| self.error(source))?;
+        if read == 0 {
+            let status = self.child.wait().map(|s| s.to_string()).unwrap_or_else(|e| e.to_string());
+            return Err(self.error(std::io::Error::other(format!(
+                "it stopped ({status}) before replying; a build without `bench --serve` cannot serve frames"
+            ))));
+        }
+        Ok(line.trim().to_string())
+    }
+
+    fn error(&self, source: std::io::Error) -> ssdo::Error {
+        ssdo::Error::Io { path: self.path.clone(), error: source }
+    }
+
+    /// One frame, rendered there, and its GPU ms.
+    fn frame(&mut self) -> ssdo::Result<f64> {
+        use std::io::Write;
+        let Some(requests) = self.requests.as_mut() else {
+            return Err(self.error(std::io::Error::other("already finished")));
+        };
+        if let Err(source) = writeln!(requests, "frame").and_then(|_| requests.flush()) {
+            return Err(self.error(source));
+        }
+        let reply = self.reply()?;
+        match reply.parse::<f64>() {
+            Ok(ms) if ms.is_finite() && ms >= 0.0 => Ok(ms),
+            _ => Err(self.error(std::io::Error::other(format!("expected a frame's ms, got \"{reply}\"")))),
+        }
+    }
+
+    /// Closes its input, so that it checks its validation and exits; its exit status.
+    fn finish(mut self) -> Result<()> {
+        drop(self.requests.take());
+        let status = self.child.wait().with_context(|| format!("--against-binary {}", self.path.display()))?;
+        if !status.success() {
+            anyhow::bail!("--against-binary {}: it failed ({status})", self.path.display());
+        }
+        Ok(())
+    }
+}
+
+impl Drop for OtherBuild {
+    fn drop(&mut self) {
+        // Still running only where this process failed first: stop it rather than leave it
+        // waiting on a pipe.
+        if let Ok(None) = self.child.try_wait() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
+}
+
+/// The flags that make another build render this frame: the scene, the frame's settings
+/// as given and the size.
+fn frame_flags(args: &BenchArgs) -> Vec<String> {
+    let f = &args.frame;
+    let mut out = Vec::new();
+    if let Some(scene) = &f.scene {
+        out.push(scene.display().to_string());
+    }
+    let options = [
+        ("--mode", &f.mode),
+        ("--samples", &f.samples),
+        ("--radius", &f.radius),
+        ("--accumulate", &f.accumulate),
+        ("--eye", &f.eye),
+        ("--target", &f.target),
+        ("--fov", &f.fov),
+    ];
+    for (flag, value) in options {
+        if let Some(v) = value {
+            out.push(format!("{flag}={v}"));
+        }
+    }
+    for s in &f.set {
+        out.push(format!("--set={s}"));
+    }
+    out.push(format!("--size={}", args.size));
+    out
 }
 
 /// The frame's settings as given on the command line (the scene's and the defaults

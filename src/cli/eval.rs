@@ -101,7 +101,7 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
         );
     }
     ssdo::write_atomically(&args.csv, |tmp| {
-        std::fs::write(tmp, ssdo::eval::csv(&rows)).map_err(|source| ssdo::Error::Io { path: args.csv.clone(), source })
+        std::fs::write(tmp, ssdo::eval::csv(&rows)).map_err(|error| ssdo::Error::Io { path: args.csv.clone(), error })
     })?;
     let title = format!("Error against GPU time: {}", scene.source.display());
     ssdo::eval::plot(&rows, &args.plot, &title)?;

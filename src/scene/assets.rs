@@ -28,7 +28,7 @@ impl Files {
     /// Reads `path` whole.
     pub fn read(&self, path: &Path) -> Result<Vec<u8>> {
         match self {
-            Files::Disk => std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), source }),
+            Files::Disk => std::fs::read(path).map_err(|error| Error::Io { path: path.to_path_buf(), error }),
             Files::Builtin => {
                 let key = normalise(path);
                 EMBEDDED
