@@ -30,7 +30,8 @@ pub enum Error {
     /// A setting, flag or output name is wrong.
     #[error("{0}")]
     Settings(String),
-    /// A file could not be read or written.
+    /// A file could not be read or written (or another program's pipe: `ssdo bench
+    /// --against-binary`).
     // The I/O error is part of the message and not a `source`: the binary prints the
     // chain of sources after the message (`{:#}`), which said it twice.
     #[error("{}: {error}", path.display())]
