@@ -67,24 +67,27 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     if args.serve {
         return serve(&scene, &settings, width, height);
     }
-    if let Some(path) = &args.against_binary {
-        if !args.against.is_empty() || !axes.is_empty() {
-            anyhow::bail!("--against-binary, --against and --sweep: one at a time");
+    // The comparisons: other settings in this process, or another build.
+    let comparing = match (args.against.is_empty(), &args.against_binary) {
+        (true, None) => None,
+        (false, None) => Some("--against"),
+        (true, Some(_)) => Some("--against-binary"),
+        (false, Some(_)) => anyhow::bail!("--against-binary and --against: one at a time"),
+    };
+    if let Some(flag) = comparing {
+        if !axes.is_empty() {
+            anyhow::bail!("{flag} and --sweep: one at a time");
         }
         if args.json.is_some() {
-            anyhow::bail!("--against-binary writes no JSON: time the frames alone for that");
+            anyhow::bail!("{flag} writes no JSON: time the frames alone for that");
         }
+    }
+    if let Some(path) = &args.against_binary {
         return against_binary(args, path, &scene, &settings, width, height);
     }
     let against = if args.against.is_empty() {
         None
     } else {
-        if !axes.is_empty() {
-            anyhow::bail!("--against and --sweep: one at a time");
-        }
-        if args.json.is_some() {
-            anyhow::bail!("--against writes no JSON: time the frames alone for that");
-        }
         let mut s = settings.clone();
         for a in &args.against {
             s.apply(a).map_err(|e| anyhow::anyhow!("--against {a}: {e}"))?;
@@ -97,22 +100,10 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         let options = RendererOptions::default;
         let mut this = Renderer::new(device.clone(), &scene, &settings, width, height, options())?;
         let mut that = Renderer::new(device.clone(), &scene, &other, width, height, options())?;
-        let bar = progress_bar((args.warmup + args.frames) as u64);
-        let report = ssdo::bench::alternate(
-            &mut ssdo::bench::renderer_frames(&mut this),
-            &mut ssdo::bench::renderer_frames(&mut that),
-            args.frames,
-            args.warmup,
-            &mut || bar.inc(1),
-        )?;
-        bar.finish_and_clear();
+        let report = alternated(args, &mut this, &mut ssdo::bench::renderer_frames(&mut that))?;
         drop((this, that));
         device.check_validation()?;
-        println!(
-            "{} at {width}x{height}, {} pairs of frames after {} warm-up",
-            device.description, args.frames, args.warmup
-        );
-        print!("{}", report.table(&described(&args.frame), &args.against.join(" ")));
+        print_comparison(args, &device, (width, height), &report, &args.against.join(" "), "");
         return Ok(());
     }
     if !axes.is_empty() {
@@ -174,24 +165,52 @@ fn against_binary(
     let mut other = OtherBuild::start(path, args)?;
     let device = Device::new(&DeviceOptions::headless())?;
     let mut this = Renderer::new(device.clone(), scene, settings, width, height, RendererOptions::default())?;
+    let report = alternated(args, &mut this, &mut || other.frame())?;
+    drop(this);
+    other.finish()?;
+    device.check_validation()?;
+    print_comparison(
+        args,
+        &device,
+        (width, height),
+        &report,
+        &format!("the build at {}", path.display()),
+        ", against another build",
+    );
+    Ok(())
+}
+
+/// This renderer's frames alternated with `against`'s, with the progress bar.
+fn alternated(
+    args: &BenchArgs,
+    this: &mut Renderer,
+    against: &mut ssdo::bench::TimedFrames<'_>,
+) -> Result<ssdo::bench::Alternated> {
     let bar = progress_bar((args.warmup + args.frames) as u64);
     let report = ssdo::bench::alternate(
-        &mut ssdo::bench::renderer_frames(&mut this),
-        &mut || other.frame(),
+        &mut ssdo::bench::renderer_frames(this),
+        against,
         args.frames,
         args.warmup,
         &mut || bar.inc(1),
     )?;
     bar.finish_and_clear();
-    drop(this);
-    other.finish()?;
-    device.check_validation()?;
+    Ok(report)
+}
+
+fn print_comparison(
+    args: &BenchArgs,
+    device: &Device,
+    (width, height): (u32, u32),
+    report: &ssdo::bench::Alternated,
+    against: &str,
+    what: &str,
+) {
     println!(
-        "{} at {width}x{height}, {} pairs of frames after {} warm-up, against another build",
+        "{} at {width}x{height}, {} pairs of frames after {} warm-up{what}",
         device.description, args.frames, args.warmup
     );
-    print!("{}", report.table(&described(&args.frame), &format!("the build at {}", path.display())));
-    Ok(())
+    print!("{}", report.table(&described(&args.frame), against));
 }
 
 /// `ssdo bench --serve`: frames on request for another process's `--against-binary`.
@@ -323,23 +342,8 @@ fn frame_flags(args: &BenchArgs) -> Vec<String> {
     if let Some(scene) = &f.scene {
         out.push(scene.display().to_string());
     }
-    let options = [
-        ("--mode", &f.mode),
-        ("--samples", &f.samples),
-        ("--radius", &f.radius),
-        ("--accumulate", &f.accumulate),
-        ("--eye", &f.eye),
-        ("--target", &f.target),
-        ("--fov", &f.fov),
-    ];
-    for (flag, value) in options {
-        if let Some(v) = value {
-            out.push(format!("{flag}={v}"));
-        }
-    }
-    for s in &f.set {
-        out.push(format!("--set={s}"));
-    }
+    out.extend(given_flags(f).map(|(flag, value)| format!("--{flag}={value}")));
+    out.extend(f.set.iter().map(|s| format!("--set={s}")));
     out.push(format!("--size={}", args.size));
     out
 }
@@ -347,19 +351,28 @@ fn frame_flags(args: &BenchArgs) -> Vec<String> {
 /// The frame's settings as given on the command line (the scene's and the defaults
 /// otherwise).
 fn described(frame: &FrameArgs) -> String {
-    let flags = [
-        ("mode", &frame.mode),
-        ("samples", &frame.samples),
-        ("radius", &frame.radius),
-        ("accumulate", &frame.accumulate),
-    ];
-    let mut parts: Vec<String> = flags.iter().filter_map(|(k, v)| v.as_ref().map(|v| format!("{k}={v}"))).collect();
+    let mut parts: Vec<String> = given_flags(frame).map(|(k, v)| format!("{k}={v}")).collect();
     parts.extend(frame.set.iter().cloned());
     if parts.is_empty() {
         "the scene's settings".into()
     } else {
         parts.join(" ")
     }
+}
+
+/// The frame's flags given on the command line (but `--set`), by name, with their values.
+fn given_flags(frame: &FrameArgs) -> impl Iterator<Item = (&'static str, &String)> {
+    [
+        ("mode", &frame.mode),
+        ("samples", &frame.samples),
+        ("radius", &frame.radius),
+        ("accumulate", &frame.accumulate),
+        ("eye", &frame.eye),
+        ("target", &frame.target),
+        ("fov", &frame.fov),
+    ]
+    .into_iter()
+    .filter_map(|(k, v)| v.as_ref().map(|v| (k, v)))
 }
 
 fn print_sweep(rows: &[ssdo::bench::SweepRow]) {
