@@ -8,6 +8,7 @@ packages=(
     libshaderc-dev glslang-dev spirv-tools                                   # shaderc's static libraries
     pkg-config build-essential                                               # C/C++ toolchain for -sys crates
     xvfb xdotool x11-apps imagemagick x11-utils                              # viewer tests: display, keys, screenshots
+    python3                                                                  # scripts/results.py, tools/reference
 )
 
 missing=()

@@ -22,7 +22,7 @@ pub struct BenchArgs {
     /// Frames rendered first and not timed (shader compilation, caches).
     #[arg(long, default_value_t = 3)]
     pub warmup: u32,
-    /// Also write the report as JSON (schema in the README).
+    /// Also write the report as JSON (schema in docs/user/bench-json.md).
     #[arg(long)]
     pub json: Option<PathBuf>,
     /// Time only whole frames (no timestamp between passes).
@@ -103,7 +103,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         let report = alternated(args, &mut this, &mut ssdo::bench::renderer_frames(&mut that))?;
         drop((this, that));
         device.check_validation()?;
-        print_comparison(args, &device, (width, height), &report, &args.against.join(" "), "");
+        print_comparison(args, &device, (width, height), &report, &args.against.join(" "), "")?;
         return Ok(());
     }
     if !axes.is_empty() {
@@ -122,13 +122,13 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             &mut ticker(&bar),
         )?;
         bar.finish_and_clear();
-        print_sweep(&rows);
+        print_sweep(&rows)?;
         ssdo::write_atomically(&args.csv, |tmp| {
             std::fs::write(tmp, ssdo::bench::sweep_csv(&rows))
                 .map_err(|error| ssdo::Error::Io { path: args.csv.clone(), error })
         })?;
         plot_sweep(&rows, &args.plot)?;
-        println!("wrote {} and {}", args.csv.display(), args.plot.display());
+        outln!("wrote {} and {}", args.csv.display(), args.plot.display());
         device.check_validation()?;
         return Ok(());
     }
@@ -140,13 +140,13 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     bar.finish_and_clear();
     drop(renderer);
     device.check_validation()?;
-    print!("{}", report.table());
+    out!("{}", report.table());
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&report).context("JSON")?;
         ssdo::write_atomically(path, |tmp| {
             std::fs::write(tmp, text.as_bytes()).map_err(|error| ssdo::Error::Io { path: path.clone(), error })
         })?;
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     Ok(())
 }
@@ -176,8 +176,7 @@ fn against_binary(
         &report,
         &format!("the build at {}", path.display()),
         ", against another build",
-    );
-    Ok(())
+    )
 }
 
 /// This renderer's frames alternated with `against`'s, with the progress bar.
@@ -205,12 +204,15 @@ fn print_comparison(
     report: &ssdo::bench::Alternated,
     against: &str,
     what: &str,
-) {
-    println!(
+) -> Result<()> {
+    outln!(
         "{} at {width}x{height}, {} pairs of frames after {} warm-up{what}",
-        device.description, args.frames, args.warmup
+        device.description,
+        args.frames,
+        args.warmup
     );
-    print!("{}", report.table(&described(&args.frame), against));
+    out!("{}", report.table(&described(&args.frame), against));
+    Ok(())
 }
 
 /// `ssdo bench --serve`: frames on request for another process's `--against-binary`.
@@ -375,12 +377,12 @@ fn given_flags(frame: &FrameArgs) -> impl Iterator<Item = (&'static str, &String
     .filter_map(|(k, v)| v.as_ref().map(|v| (k, v)))
 }
 
-fn print_sweep(rows: &[ssdo::bench::SweepRow]) {
+fn print_sweep(rows: &[ssdo::bench::SweepRow]) -> Result<()> {
     let opt = |v: Option<f64>| v.map(|x| format!("{x:9.2}")).unwrap_or_else(|| format!("{:>9}", "-"));
-    println!("{:40} {:>10} {:>12} {:>9} {:>9}", "configuration", "frame ms", "no-stamps ms", "DO ms", "bounce ms");
+    outln!("{:40} {:>10} {:>12} {:>9} {:>9}", "configuration", "frame ms", "no-stamps ms", "DO ms", "bounce ms");
     for r in rows {
         let label = r.point.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ");
-        println!(
+        outln!(
             "{label:40} {:10.2} {:12.2} {} {}",
             r.frame_ms,
             r.frame_ms_without_pass_timestamps,
@@ -393,9 +395,11 @@ fn print_sweep(rows: &[ssdo::bench::SweepRow]) {
         .map(|r| ((r.width as f64 * r.height as f64 * r.samples as f64) / 1e6, r.frame_ms_without_pass_timestamps))
         .collect();
     if let Some(f) = ssdo::bench::fit_line(&points) {
-        println!(
+        outln!(
             "frame cost = {:.2} ms + {:.3} ms per million pixel-samples (pixels x N), R^2 = {:.3}",
-            f.intercept, f.slope, f.r2
+            f.intercept,
+            f.slope,
+            f.r2
         );
     }
     let do_points: Vec<(f64, f64)> = rows
@@ -403,11 +407,9 @@ fn print_sweep(rows: &[ssdo::bench::SweepRow]) {
         .filter_map(|r| r.ssdo_ms.map(|ms| ((r.width as f64 * r.height as f64 * r.samples as f64) / 1e6, ms)))
         .collect();
     if let Some(f) = ssdo::bench::fit_line(&do_points) {
-        println!(
-            "DO pass cost = {:.2} ms + {:.3} ms per million pixel-samples, R^2 = {:.3}",
-            f.intercept, f.slope, f.r2
-        );
+        outln!("DO pass cost = {:.2} ms + {:.3} ms per million pixel-samples, R^2 = {:.3}", f.intercept, f.slope, f.r2);
     }
+    Ok(())
 }
 
 /// Frame ms against N, one series per size (or per other swept values).

@@ -80,18 +80,18 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
     device.check_validation()?;
     let spread = args.seeds > 1;
     if spread {
-        println!(
+        outln!(
             "error: means over {} pattern seeds from seed={}; FLIP range: the best and worst seed; time: the first seed's",
             args.seeds, settings.seed
         );
     }
-    print!("{:44} {:>9} {:>9} {:>8} {:>7}", "configuration", "frame ms", "RMSE", "PSNR dB", "FLIP");
-    println!("{}  front", if spread { format!(" {:>15}", "FLIP range") } else { String::new() });
+    out!("{:44} {:>9} {:>9} {:>8} {:>7}", "configuration", "frame ms", "RMSE", "PSNR dB", "FLIP");
+    outln!("{}  front", if spread { format!(" {:>15}", "FLIP range") } else { String::new() });
     for r in &rows {
         let label = r.point.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ");
         let range =
             if spread { format!(" {:>15}", format!("{:.4}-{:.4}", r.flip_min, r.flip_max)) } else { String::new() };
-        println!(
+        outln!(
             "{label:44} {:9.2} {:9.5} {:8.2} {:7.4}{range}  {}",
             r.frame_ms,
             r.rmse,
@@ -105,6 +105,6 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
     })?;
     let title = format!("Error against GPU time: {}", scene.source.display());
     ssdo::eval::plot(&rows, &args.plot, &title)?;
-    println!("wrote {} and {}", args.csv.display(), args.plot.display());
+    outln!("wrote {} and {}", args.csv.display(), args.plot.display());
     Ok(())
 }

@@ -1,10 +1,28 @@
 //! The `ssdo` command line: one module per subcommand, and the arguments they share.
 
+/// `println!` that returns the write's error instead of panicking: on a closed pipe
+/// (`ssdo passes | head -3`) the command stops and `main` exits quietly.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout(), $($arg)*)?
+    }};
+}
+
+/// `print!` that returns the write's error instead of panicking (see `outln!`).
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout(), $($arg)*)?
+    }};
+}
+
 pub mod args;
 pub mod bench;
 pub mod eval;
 pub mod passes;
 pub mod render;
+pub mod settings;
 pub mod view;
 
 use std::path::PathBuf;
@@ -17,6 +35,7 @@ use self::bench::BenchArgs;
 use self::eval::EvalArgs;
 use self::passes::PassesArgs;
 use self::render::RenderArgs;
+use self::settings::SettingsArgs;
 use self::view::ViewArgs;
 
 #[derive(Parser)]
@@ -45,6 +64,8 @@ pub enum Command {
     Passes(PassesArgs),
     /// Measure image error against a path-traced reference, and GPU time, over a sweep.
     Eval(EvalArgs),
+    /// List every setting (`--set`, `--sweep`, `[settings]`): default, values, meaning.
+    Settings(SettingsArgs),
 }
 
 pub fn run() -> Result<()> {
@@ -54,6 +75,7 @@ pub fn run() -> Result<()> {
         Some(Command::Bench(args)) => bench::bench(&args),
         Some(Command::Passes(args)) => passes::passes(&args),
         Some(Command::Eval(args)) => eval::eval(&args),
+        Some(Command::Settings(args)) => settings::settings(&args),
         Some(Command::View(args)) => {
             if !ssdo::viewer::display_available() {
                 bail!("no display to open a window on (DISPLAY and WAYLAND_DISPLAY are unset); use `ssdo render`");
@@ -75,8 +97,25 @@ pub fn run() -> Result<()> {
                 list_outputs: false,
                 warmup: 1,
             };
-            println!("no display to open the viewer on: rendering the scene headless to ssdo.png instead");
+            outln!("no display to open the viewer on: rendering the scene headless to ssdo.png instead");
             render::render(&args)
         }
     }
+}
+
+/// Writes `text` to standard output (see `outln!` for a closed pipe).
+pub fn print_out(text: &str) -> Result<()> {
+    use std::io::Write as _;
+    let mut stdout = std::io::stdout().lock();
+    stdout.write_all(text.as_bytes())?;
+    stdout.flush()?;
+    Ok(())
+}
+
+/// Whether `error` is a write to a pipe whose reader has gone: the output was cut short
+/// on purpose (`| head`), which is no failure to report.
+pub fn is_closed_pipe(error: &anyhow::Error) -> bool {
+    error
+        .chain()
+        .any(|cause| cause.downcast_ref::<std::io::Error>().is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe))
 }

@@ -22,7 +22,7 @@ pub fn passes(args: &PassesArgs) -> Result<()> {
     let plan = ssdo::plan_for_scene(&scene, &settings)?;
     let frame = ssdo::render::graph::FrameSize::new(width, height, settings.guard_band);
     let (rw, rh) = frame.render();
-    println!(
+    outln!(
         "frame of {} at {width}x{height} (rendered {rw}x{rh}: {} px of guard band): {}",
         scene.source.display(),
         frame.guard,
@@ -38,7 +38,7 @@ pub fn passes(args: &PassesArgs) -> Result<()> {
     };
     let width_name = plan.passes.iter().map(|p| p.name.len()).max().unwrap_or(8);
     for (i, p) in plan.passes.iter().enumerate() {
-        println!(
+        outln!(
             "{:2}. {:width_name$}  reads: {}
     {:width_name$}  writes: {}",
             i + 1,
@@ -50,34 +50,34 @@ pub fn passes(args: &PassesArgs) -> Result<()> {
     }
     if plan.kept_at_rest > 0 {
         let kept = plan.passes[plan.kept_at_rest - 1].name.as_str();
-        println!(
+        outln!(
             "a resting view (viewer, accumulation) keeps passes 1 to {} ({kept}) from the frame before",
             plan.kept_at_rest
         );
     }
     for p in plan.passes.iter().filter(|p| p.moving_only) {
-        println!("{}: only while the view moves (at rest an earlier pass makes its outputs)", p.name);
+        outln!("{}: only while the view moves (at rest an earlier pass makes its outputs)", p.name);
     }
     if plan.history_passes > 0 && plan.history_passes < plan.passes.len() {
         let last = plan.passes[plan.history_passes - 1].name.as_str();
-        println!(
+        outln!(
             "accumulated frames before the last run passes up to {} ({last}): nobody reads their image",
             plan.history_passes
         );
     }
     if !plan.left_out.is_empty() {
-        println!("left out:");
+        outln!("left out:");
         for l in &plan.left_out {
-            println!("    {:20} {}", l.name, l.reason);
+            outln!("    {:20} {}", l.name, l.reason);
         }
     }
-    println!("images:");
+    outln!("images:");
     let mut total = 0;
     for image in &plan.images {
         let bytes = image.info.bytes(frame);
         let (w, h) = image.info.extent(frame);
         let size = if image.info.layers > 1 { format!("{w}x{h}x{}", image.info.layers) } else { format!("{w}x{h}") };
-        println!(
+        outln!(
             "    {:20} {:24} {:14} {:10} {:>12}",
             image.name.name(),
             format!("{:?}", image.info.format),
@@ -87,6 +87,6 @@ pub fn passes(args: &PassesArgs) -> Result<()> {
         );
         total += bytes;
     }
-    println!("    {:20} {:24} {:14} {:10} {:>12}", "total", "", "", "", ssdo::bench::human_bytes(total));
+    outln!("    {:20} {:24} {:14} {:10} {:>12}", "total", "", "", "", ssdo::bench::human_bytes(total));
     Ok(())
 }

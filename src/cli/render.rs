@@ -36,18 +36,19 @@ pub struct RenderArgs {
     pub warmup: u32,
 }
 
-pub fn print_timings(timings: &ssdo::FrameTimings) {
+pub fn print_timings(timings: &ssdo::FrameTimings) -> Result<()> {
     let width = timings.passes.iter().map(|(n, _)| n.len()).max().unwrap_or(5).max(5);
-    println!("{:width$}  {:>9}", "pass", "GPU ms");
+    outln!("{:width$}  {:>9}", "pass", "GPU ms");
     for (name, ms) in &timings.passes {
-        println!("{name:width$}  {ms:9.3}");
+        outln!("{name:width$}  {ms:9.3}");
     }
-    println!("{:width$}  {:9.3}", "frame", timings.frame_ms);
+    outln!("{:width$}  {:9.3}", "frame", timings.frame_ms);
+    Ok(())
 }
 
 pub fn render(args: &RenderArgs) -> Result<()> {
     if args.list_outputs {
-        println!("{}", outputs::listing());
+        outln!("{}", outputs::listing());
         return Ok(());
     }
     let (width, height) = parse_size(&args.size)?;
@@ -90,7 +91,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     if let (Some(path), Some(px)) = (&args.exr, exr_pixels) {
         write_exr(path, &px)?;
     }
-    println!(
+    outln!(
         "rendered {} ({}x{}, mode {}, output {}) on {}",
         args.out.display(),
         width,
@@ -99,11 +100,12 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         settings.output,
         device.description
     );
-    print_timings(&timings);
+    print_timings(&timings)?;
     if let Some(total) = accumulated_ms {
-        println!(
+        outln!(
             "{:20} {total:.3} ({} frames; the passes above are the last frame's)",
-            "accumulated", settings.accumulate
+            "accumulated",
+            settings.accumulate
         );
     }
     Ok(())

@@ -177,7 +177,7 @@ pub const OUTPUTS: &[Output] = &[
         target: ImageName::SHADOW_RAW,
         view: View::Color,
         description:
-            "shadow factor per shadow-casting light (slots 0, 1, 2 in red, green, blue), bias and DO correction",
+            "shadow factor per shadow-casting light, 1 where in shadow and 0 where lit (slots 0, 1, 2 in red, green, blue), after the bias and the DO correction",
         needs: "mode=ssdo, shadows=on",
         gain: 1.0,
     },
@@ -185,7 +185,7 @@ pub const OUTPUTS: &[Output] = &[
         name: "shadow_blurred",
         target: ImageName::SHADOW_BLURRED,
         view: View::Color,
-        description: "per-light shadow factors after the geometry-aware blur",
+        description: "per-light shadow factors (1 where in shadow) after the geometry-aware blur",
         needs: "mode=ssdo, shadows=on, blur=on",
         gain: 1.0,
     },

@@ -1,6 +1,10 @@
 //! Renderer settings: the same names in a scene file's `[settings]` table and in `--set`.
 
+mod known;
+
 use std::fmt;
+
+pub use self::known::{listing, reference_markdown, SettingDoc, KNOWN, RECORD_TIME};
 
 /// How the frame is shaded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -252,48 +256,6 @@ impl Default for Settings {
     }
 }
 
-/// The known setting names, with a line of help each, in the order `--set` lists them.
-pub const KNOWN: &[(&str, &str)] = &[
-    ("mode", "ssdo | ssao | ao | pbr (ao: AO on the sky term, lights through shadow maps)"),
-    ("samples", "PHIxTHETA, e.g. 4x4 (N = PHI*THETA directions)"),
-    ("radius", "sampling radius r_max in scene units (> 0), or auto: the view's height at the target, at most the scene's diagonal"),
-    ("blur", "on | off: geometry-aware blur"),
-    ("directional_occlusion", "on | off: direct light with DO (equation 2), or unoccluded L_pbr"),
-    ("bounce", "on | off: indirect bounce (equation 3)"),
-    ("shadows", "on | off: shadow maps"),
-    ("shadow_correction", "on | off: DO correction of Peter Panning"),
-    ("lights", "all | none | comma-separated light indices, e.g. 0,2"),
-    ("seed", "seed of the sample pattern (integer)"),
-    ("tile", "side M of the interleaved MxM sample pattern (1..=16)"),
-    ("backface", "on | off: depth peeling with back-face depth"),
-    ("backface_proxy", "on | off: back faces drawn from each mesh's simplified proxy (within 0.1 % of its extent)"),
-    ("direction_steps", "points tested along each DO direction, multiple sampling of report 1.2.2 (1..=8)"),
-    ("accumulate", "temporal accumulation: frames blended per pixel at most, 1 off (1..=256); render/eval run that many frames"),
-    ("guard_band", "G-buffer margin beyond the view on each side, fraction of the height (0..=0.5)"),
-    ("wide_view", "off, or tan(fov/2) of an additional wider view from the eye over the frame's (1.5..=8): DO's occluders beyond the G-buffer"),
-    ("far_field", "on | off: distant occluder taps read a depth mip pyramid (SAO); off: all at full resolution"),
-    ("half_resolution", "on | off: DO, bounce, shadow result and SSAO (and their blurs) at half width and height, upsampled by depth and normal"),
-    ("exposure", "scale of radiance before sRGB encoding (> 0)"),
-    ("blur_radius", "blur half-width in pixels (0..=16)"),
-    ("shadow_blur_radius", "the shadow factors' blur half-width in pixels (0..=16; 0 leaves that blur out)"),
-    ("blur_depth_sigma", "the blur's tolerance of a tap's distance from the centre's tangent plane, relative to its depth (> 0)"),
-    ("blur_normal_power", "exponent of the blur's normal weight (>= 0)"),
-    ("blur_variance_sigma", "with accumulate > 1: the DO blur's tolerance of a tap's luminance difference, in standard deviations of the accumulated mean, its variance averaged over 3x3 texels (>= 0; 0 ignores luminance)"),
-    ("ssao_offset", "SSAO view-direction offset, fraction of the radius (>= 0)"),
-    ("bounce_area", "A_s of equation 3 with bounce_patch=fixed, scene units squared (>= 0)"),
-    ("bounce_patch", "solid_angle | disc | fixed: what an occluded sample's sender stands for in equation 3"),
-    ("bounce_source", "raw | blurred: which L_dir the bounce reads"),
-    ("bounce_prefilter", "on | off: a raw sender's L_dir averaged over the area its sample's solid angle covers (a mip level)"),
-    ("shadow_bias_min", "bias_min of the shadow test, in units of the light's range (>= 0)"),
-    ("shadow_slope_bias", "scale of the slope-scaled bias term (0 = off)"),
-    ("shadow_normal_offset", "normal offset of the shadow lookup in shadow-map texels (0..=8; 0 = slope bias alone)"),
-    ("shadow_map_size", "cube face side in texels (16..=4096)"),
-    ("shadow_cache", "on | off: keep the shadow maps across frames, drawn again only after a rebuild or a turn of the main model"),
-    ("shadow_samples", "K samples of the DO shadow correction (1..=32)"),
-    ("output", "buffer to show (see --list-outputs)"),
-    ("main_rotation", "rotation of the main model in degrees"),
-];
-
 /// What changing a setting makes the renderer redo.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Invalidation {
@@ -303,25 +265,6 @@ pub enum Invalidation {
     /// fit are reused).
     Frame,
 }
-
-/// The settings the renderer reads when it records a frame (uniforms and push
-/// constants): changing one allocates and builds nothing.
-pub const RECORD_TIME: &[&str] = &[
-    "radius",
-    "exposure",
-    "blur_radius",
-    "blur_depth_sigma",
-    "blur_normal_power",
-    "blur_variance_sigma",
-    "ssao_offset",
-    "bounce_area",
-    "bounce_patch",
-    "shadow_bias_min",
-    "shadow_slope_bias",
-    "shadow_normal_offset",
-    "shadow_samples",
-    "main_rotation",
-];
 
 /// What changing `key` invalidates.
 pub fn invalidation_of(key: &str) -> Invalidation {
@@ -393,7 +336,7 @@ impl Settings {
             }
             "samples" => (self.samples_phi, self.samples_theta) = parse_samples(value)?,
             // Radii below 1e-6 vanish against depth precision; above 1e6 every sample
-            // leaves the frustum. Both ends still render (issue: extreme cases).
+            // leaves the frustum. Both ends still render (tests/extreme.rs).
             "radius" => {
                 self.radius = if value.trim() == "auto" { None } else { Some(parse_f32(key, value, 1e-6, 1e6)?) }
             }
@@ -472,7 +415,7 @@ impl Settings {
             "output" => self.output = value.trim().to_string(),
             "main_rotation" => self.main_rotation = parse_f32(key, value, -1e6, 1e6)?,
             _ => {
-                let known: Vec<&str> = KNOWN.iter().map(|(k, _)| *k).collect();
+                let known: Vec<&str> = KNOWN.iter().map(|d| d.key).collect();
                 return Err(format!("unknown setting \"{key}\"; known settings: {}", known.join(", ")));
             }
         }
@@ -488,7 +431,7 @@ impl Settings {
 
     /// What going from these settings to `new` invalidates: the most any changed key does.
     pub fn invalidation(&self, new: &Settings) -> Invalidation {
-        let changed = KNOWN.iter().map(|(k, _)| *k).filter(|k| self.get(k) != new.get(k));
+        let changed = KNOWN.iter().map(|d| d.key).filter(|k| self.get(k) != new.get(k));
         if changed.map(invalidation_of).any(|i| i == Invalidation::Frame) {
             Invalidation::Frame
         } else {
@@ -567,7 +510,8 @@ impl Settings {
 
 impl fmt::Display for Settings {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let parts: Vec<String> = KNOWN.iter().filter_map(|(k, _)| self.get(k).map(|v| format!("{k}={v}"))).collect();
+        let parts: Vec<String> =
+            KNOWN.iter().filter_map(|d| self.get(d.key).map(|v| format!("{}={v}", d.key))).collect();
         write!(f, "{}", parts.join(" "))
     }
 }
@@ -579,7 +523,7 @@ mod tests {
     #[test]
     fn every_known_key_round_trips() {
         let defaults = Settings::default();
-        for (key, _) in KNOWN {
+        for SettingDoc { key, .. } in KNOWN {
             let value = defaults.get(key).expect("every known key has a value");
             let mut s = Settings::default();
             s.set(key, &value).unwrap_or_else(|e| panic!("{key}={value}: {e}"));
@@ -600,7 +544,7 @@ mod tests {
             b.set(key, value).unwrap();
             assert_eq!(a.invalidation(&b), Invalidation::Frame, "{key}");
         }
-        assert!(RECORD_TIME.iter().all(|k| KNOWN.iter().any(|(n, _)| n == k)), "every record-time key is a setting");
+        assert!(RECORD_TIME.iter().all(|k| KNOWN.iter().any(|d| d.key == *k)), "every record-time key is a setting");
     }
 
     #[test]
