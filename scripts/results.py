@@ -66,7 +66,9 @@ def num(text):
 
 
 def ms(value):
-    return "–" if value is None else f"{value:.1f}"
+    if value is None:
+        return "–"
+    return f"{value:.2f}" if value < 1 else f"{value:.1f}"
 
 
 def flip(value):
@@ -82,7 +84,10 @@ def swept_keys(rows, fixed):
 
 
 def label(row, keys):
-    """A configuration's name: its mode in capitals, then its other swept values."""
+    """A configuration's name: its mode in capitals, then its other swept values (none
+    for PBR, which neither samples nor blurs)."""
+    if row.get("run_mode") == "pbr":
+        return "PBR"
     parts = []
     for k in keys:
         if k == "mode":
@@ -182,16 +187,37 @@ def full_table(entry, dflt):
     keys = swept_keys(rows, EVAL_FIXED)
     out = [f"### {entry['title']}\n", code(entry["command"]) + f" ([CSV](../eval/{name}.csv))\n"]
     body = []
+    bold = False
     for r in rows:
         cells = [r[k] for k in keys]
         if is_default(r, keys, dflt):
             cells = [f"**{c}**" for c in cells]
+            bold = True
         body.append(cells + [ms(r["frame_ms"]), flip_cell(r), f"{r['rmse']:.4f}"])
     seeds = max((r["seeds"] for r in rows), default=1)
     flip_head = f"FLIP, mean of {seeds} seeds (best–worst)" if seeds > 1 else "FLIP"
-    out.append(table(keys + ["frame ms", flip_head, "RMSE"], body, ["---"] * len(keys) + ["---:"] * 3))
-    out.append("\nThe row in bold has every swept setting at its default.\n")
+    time_head = "GPU ms (all frames)" if "accumulate" in keys or dflt.get("accumulate") != "1" else "frame ms"
+    out.append(table(keys + [time_head, flip_head, "RMSE"], body, ["---"] * len(keys) + ["---:"] * 3))
+    if bold:
+        out.append("\nThe row in bold has every swept setting at its default.\n")
+    if "accumulate" in keys and "samples" in keys:
+        out.append(accumulation_summary(rows))
     return "\n".join(out)
+
+
+def accumulation_summary(rows):
+    """The fewest directions over the most frames against the most directions in one."""
+    by = {(r["samples"], r["accumulate"]): r for r in rows}
+    samples = sorted({r["samples"] for r in rows}, key=lambda s: math.prod(int(x) for x in s.split("x")))
+    frames = sorted({int(r["accumulate"]) for r in rows})
+    few = by.get((samples[0], str(frames[-1])))
+    many = by.get((samples[-1], str(frames[0])))
+    if not few or not many:
+        return ""
+    verdict = "lower" if few["flip"] < many["flip"] else "not lower"
+    return (f"\n{samples[0]} over {frames[-1]} frames against {samples[-1]} in {frames[0]}: FLIP "
+            f"{flip(few['flip'])} against {flip(many['flip'])} ({verdict}), for {few['frame_ms'] / many['frame_ms']:.2f}× "
+            f"the GPU time.\n")
 
 
 def accuracy(args, device, dflt):
@@ -215,7 +241,10 @@ def accuracy(args, device, dflt):
         "frame at the reference's size (640×360). `ssdo eval` measures RMSE on linear radiance and mean "
         "FLIP on sRGB; times are medians of rounds that alternate the configurations. Depth 2 is direct "
         "light with exact visibility (equations 2 and 4), depth 3 adds one diffuse bounce (equation 3). "
-        "How the error and the references are measured is in [the algorithm](../design/algorithm.md#evaluation).\n\n"
+        "How the error and the references are measured is in [the algorithm](../design/algorithm.md#evaluation). "
+        "The references' materials are Lambertian: the default scene's spheres and bunny have a GGX "
+        "lobe (F0 0.04) in every mode of ssdo that the path tracer does not render, so part of every "
+        "mode's error there is that lobe.\n\n"
         "## Overview\n\n"
         "SSDO at its defaults against the best setting of each baseline at any cost (FLIP, frame ms):\n\n"
         + table(["scene", "SSDO defaults", "best AO", "best SSAO", "PBR", "SSDO on the front"], overview,
@@ -244,7 +273,7 @@ def against_section(entry):
     if not m:
         fail(f"docs/perf/{entry['file']}.txt: no ratio line")
     return [entry["title"], f"**{m.group(1)}**", f"{m.group(2)}–{m.group(3)}", f"{m.group(4)}–{m.group(5)}",
-            f"{medians.get('this', '?')} / {medians.get('against', '?')}", code(entry["command"])]
+            " / ".join(ms(num(medians.get(k))) for k in ("this", "against")), code(entry["command"])]
 
 
 def bench_table(entry):
@@ -328,7 +357,11 @@ def performance(args, device):
                  "all of them, and each side's median frame in ms:\n\n"
                  + table(["ratio", "median", "middle half", "all", "medians, ms", "command"], against,
                          ["---", "---:", "---:", "---:", "---:", "---"]))
-    text += "\n## Sweeps\n\n" + "\n".join(bench_table(e) for e in entries if e["kind"] == "sweep")
+    text += ("\n## Sweeps\n\nEach row is a bench of its own, one after another: rows that render the same frame (SSAO "
+             "and AO ignore `bounce`) differ by the machine's drift over the run, which is why the ratios "
+             "above are measured in alternated pairs instead. \"frame ms\" is timed without per-pass "
+             "timestamps, the DO, bounce and SSAO columns with them.\n\n"
+             + "\n".join(bench_table(e) for e in entries if e["kind"] == "sweep"))
     text += "\n" + "\n".join(scaling_section(e) for e in entries if e["kind"] == "scaling")
     (OUT / "performance.md").write_text(text, encoding="utf-8")
     return report["device"]
