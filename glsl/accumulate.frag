@@ -11,6 +11,8 @@
 // 0: SSDO, 1: SSAO, 2: SSDO with DO off (the report's key 4: L_pbr for L_dir + L_spec),
 // 3: AO, the fair baseline: the lights' diffuse terms (shadowed) + L_specular +
 //    (1 - occlusion) * the sky's diffuse light.
+// 4: GTAO, as engines light a sky with it: the same, with the sky's diffuse light at the
+//    bent normal b (binding 0's xyz) times the visibility V (its w): rho/pi E_sky(b) V.
 layout(constant_id = 2) const int MODE = 0;
 // SSDO with the bounce: binding 3 holds L_ind.
 layout(constant_id = 4) const bool HAS_INDIRECT = false;
@@ -27,6 +29,8 @@ layout(constant_id = 14) const bool HALF_INDIRECT = false;
 // shadows, the ratio and L_ind.
 layout(constant_id = 20) const bool SHADED = false;
 layout(constant_id = 17) const bool HALF_SHADOWS = false;
+// GTAO: the multi-bounce fit of Jimenez et al. 2016 (albedo at binding 6).
+layout(constant_id = 24) const bool MULTIBOUNCE = false;
 
 // SSDO: 0 = DO ratio, 1 = unoccluded diffuse, 2 = L_specular, 3 = L_ind.
 // SSAO: 0 = occlusion, 1 = L_pbr. AO: 0 = occlusion, 1 = the lights' diffuse terms,
@@ -51,7 +55,7 @@ DirectTerms lit_terms(ivec2 px, UpsampleTaps taps) {
     if (!SHADED) {
         t.diffuse = texelFetch(diffuse_or_pbr, px, 0).rgb;
         t.specular = MODE == 1 ? vec3(0.0) : texelFetch(specular, px, 0).rgb;
-        t.sky = MODE == 3 ? texelFetch(indirect, px, 0).rgb : vec3(0.0);
+        t.sky = MODE >= 3 ? texelFetch(indirect, px, 0).rgb : vec3(0.0);
         return t;
     }
     Pixel q = current_pixel(view_depth);
@@ -72,7 +76,25 @@ DirectTerms lit_terms(ivec2 px, UpsampleTaps taps) {
         return t;
     }
     vec4 shadows = HAS_SHADOWS && HALF_SHADOWS ? upsampled(shadow_factors, taps) : shadow_factors_at(shadow_factors, px);
-    return direct_terms(s, shadows, MODE == 3);
+    return direct_terms(s, shadows, MODE >= 3);
+}
+
+// GTAO's multi-bounce fit (Jimenez et al. 2016, their cubic in V per albedo channel): the
+// light the occluders reflect, for occluders of the surface's own albedo.
+vec3 multibounce(float v, vec3 rho) {
+    vec3 a = 2.0404 * rho - 0.3324;
+    vec3 b = -4.7951 * rho + 0.6417;
+    vec3 c = 2.7552 * rho + 0.6903;
+    return max(vec3(v), ((v * a + b) * v + c) * v);
+}
+
+// The sky's diffuse light of the pixel at the bent normal b: the lighting's term at the
+// normal n, rho/pi E(n), rescaled by E(b)/E(n) (the SH9 irradiance, world space). Where
+// E(n) vanishes so does the term, and the rescaled one stays at most rho/pi E(b).
+vec3 sky_at_bent_normal(vec3 sky_at_n, vec3 n, vec3 b) {
+    vec3 e_n = sky_irradiance(to_world_dir(n));
+    vec3 e_b = sky_irradiance(to_world_dir(b));
+    return sky_at_n * e_b / max(e_n, vec3(1e-6));
 }
 
 void main() {
@@ -88,6 +110,15 @@ void main() {
     } else if (MODE == 3) {
         float occlusion = ratio.r;
         color = lit.diffuse + lit.specular + clamp(1.0 - occlusion, 0.0, 1.0) * lit.sky;
+    } else if (MODE == 4) {
+        // The blur and the upsample average visibilities and bent normals: V clamped to
+        // [0, 1] only now (a slice alone can exceed 1), b renormalised.
+        float v = clamp(ratio.w, 0.0, 1.0);
+        vec3 n = texelFetch(normals, px, 0).xyz;
+        vec3 b = dot(ratio.xyz, ratio.xyz) > 1e-8 ? normalize(ratio.xyz) : n;
+        vec3 sky = sky_at_bent_normal(lit.sky, n, b);
+        vec3 occlusion = MULTIBOUNCE ? multibounce(v, texelFetch(albedo, px, 0).rgb) : vec3(v);
+        color = lit.diffuse + lit.specular + occlusion * sky;
     } else {
         vec3 diffuse = lit.diffuse;
         if (MODE == 0) diffuse *= ratio.rgb;

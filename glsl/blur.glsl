@@ -5,7 +5,7 @@
 // to the centre's depth z; max(0, n.n')^p on normals. The plane distance, not the depth
 // difference: on a floor seen at a grazing angle the depth changes fast from row to
 // row, and a depth weight blurred it along the rows only (FLIP 0.0001-0.0005 lower on
-// six of eight references, README "Error against run time").
+// six of eight references, docs/design/algorithm.md).
 // Used for L_dir, SSAO, L_ind and shadows, once per direction. The wrappers blur.frag
 // and blur2.frag set SOURCES: with 2, two buffers share one set of weights (L_dir and
 // L_ind together), so the depth and normal taps are fetched once for both. At half

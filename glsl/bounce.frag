@@ -78,7 +78,7 @@ vec3 sample_random(vec3 pixel, int i) {
 // the sample's solid angle meets the sender in an ellipse that the view foreshortens by
 // cos_v across the surface), so that a texel does not reach past a surface seen at a
 // grazing angle onto what lies beside it: the cone's width alone brightened the default
-// scene's back wall, already too bright, with its side walls' hot spots (README). The
+// scene's back wall, already too bright, with its side walls' hot spots (docs/design/algorithm.md). The
 // level is fractional: the lookup draws between the two around it, so that neighbouring
 // receivers whose footprints differ a little read radiance that differs a little.
 float sender_level(float sender_depth, float dist, float cos_v) {
@@ -160,7 +160,7 @@ vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float rad
         // probabilities of the trilinear weights, so that its expectation is the
         // trilinear lookup's (the blur averages the rest) at the cost of one fetch (a
         // trilinear textureLod made the bounce pass about 40 ms slower at 1280 x 720 on
-        // lavapipe, for a little less error: README).
+        // lavapipe, for a little less error: docs/design/algorithm.md).
         // lod <= SENDER_LEVELS - 1, and fract is 0 there: the level stays in the chain.
         int level = int(lod) + (u.z < fract(lod) ? 1 : 0);
         // The levels are made of the part of level 0 the DO pass wrote (its window: the

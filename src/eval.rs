@@ -168,7 +168,6 @@ pub fn evaluate(
     progress: &mut dyn FnMut(&str),
     heatmaps: &mut dyn FnMut(&str, &[f32]) -> Result<()>,
 ) -> Result<Vec<EvalRow>> {
-    let reference_srgb = reference.to_srgb8(base.exposure);
     let mut rows = Vec::new();
     // Each configuration's settings (its first seed) and label, for the timing rounds.
     let mut configurations: Vec<(Settings, String)> = Vec::new();
@@ -192,14 +191,13 @@ pub fn evaluate(
         let (mut flip_min, mut flip_max) = (f32::INFINITY, f32::NEG_INFINITY);
         for k in 0..seeds {
             s.seed = first_seed.wrapping_add(k as u64);
-            let (e, mean_flip) =
-                image_error(&mut renderer, device, scene, &s, reference, &reference_srgb, &mut |map| {
-                    if k == 0 {
-                        heatmaps(&label, map)
-                    } else {
-                        Ok(())
-                    }
-                })?;
+            let (e, mean_flip) = image_error(&mut renderer, device, scene, &s, reference, &mut |map| {
+                if k == 0 {
+                    heatmaps(&label, map)
+                } else {
+                    Ok(())
+                }
+            })?;
             progress(&label);
             rmse_sum += e;
             flip_sum += mean_flip as f64;
@@ -259,7 +257,6 @@ fn image_error(
     scene: &Scene,
     s: &Settings,
     reference: &LinearImage,
-    reference_srgb: &[u8],
     heatmap: &mut dyn FnMut(&[f32]) -> Result<()>,
 ) -> Result<(f64, f32)> {
     let (w, h) = (reference.width, reference.height);
@@ -285,12 +282,14 @@ fn image_error(
     // The sRGB picture FLIP compares is encoded here from the read-back radiance, by
     // the same function as the reference's. The display pass's sRGB attachment is
     // encoded by the driver, and its rounding is not the exact curve: for the dim
-    // sky-lit default scene at exposure 4, PBR's mean FLIP was 0.3802 through the
-    // attachment (0.3695 in an earlier session's run of the same images) and is
-    // 0.3568 this way. The metric should measure the renderer, not the driver.
+    // sky-lit default scene at exposure 4, PBR's mean FLIP was 0.3695 to 0.3802 through
+    // the attachment and is 0.3568 this way. The metric should measure the renderer, not
+    // the driver. Both pictures are encoded at this configuration's exposure, so that an
+    // exposure sweep compares like with like (tone is not method).
     let picture = test.to_srgb8(s.exposure);
+    let reference_srgb = reference.to_srgb8(s.exposure);
     let e = rmse(reference, &test);
-    let (mean_flip, map) = flip(reference_srgb, &picture, w, h);
+    let (mean_flip, map) = flip(&reference_srgb, &picture, w, h);
     heatmap(&map)?;
     Ok((e, mean_flip))
 }

@@ -1,7 +1,7 @@
-//! Bad input (issue: robustness): every case in tests/bad_input/ is one file. Each
-//! `.toml` scene and each `.args` command line must fail with a clear message (its first
-//! line says what the message contains: file and line where possible), a non-zero exit,
-//! no panic, and no output file left behind.
+//! Bad input: every case in tests/bad_input/ is one file. Each `.toml` scene and each
+//! `.args` command line must fail with a clear message (its first line says what the
+//! message contains: file and line where possible), a non-zero exit, no panic, and no
+//! output file left behind.
 
 mod common;
 

@@ -1,5 +1,5 @@
-//! Indirect bounce, shadow maps, the DO shadow correction and several lights (issue:
-//! passes 7-11), on lavapipe with validation and synchronization validation on.
+//! Indirect bounce, shadow maps, the DO shadow correction and several lights (the
+//! report's passes 7-11), on lavapipe with validation and synchronization validation on.
 
 mod common;
 
@@ -19,7 +19,7 @@ fn redness(t: &[f32]) -> f32 {
 /// Colour bleeding: with the bounce, the floor and the white back wall next to the red
 /// wall turn redder; a patch of floor far from any coloured surface changes little. At
 /// r_max = 1.5 (a quarter of the room): the patch area follows r_max (π r_max² / N), so
-/// at the scene's small default radius the bounce is faint (issue 12's far field).
+/// at the scene's small default radius the bounce is faint (the far field).
 #[test]
 fn the_bounce_bleeds_colour_from_the_red_wall() {
     let device = device();
@@ -267,7 +267,7 @@ fn the_do_correction_closes_the_peter_panning_gap() {
     assert_clean(&device);
 }
 
-/// Shadow acne at grazing light (issue 15): a wall and a floor lit at grazing angles by
+/// Shadow acne at grazing light: a wall and a floor lit at grazing angles by
 /// a light beside them, and a ball on the floor. With the default normal offset no
 /// pixel that the light sees is shadowed, while the ball's shadow (its contact
 /// included) stays; the report's slope bias alone (normal offset 0) shows the acne, so
@@ -359,7 +359,7 @@ fn full_pipeline_is_finite_and_right_from_the_first_frame() {
 }
 
 /// A point light with a shadow map gets its visibility from the map alone: DO does not
-/// occlude it a second time (issue 12). Lit by that light only (no sky), the frame with
+/// occlude it a second time. Lit by that light only (no sky), the frame with
 /// DO equals the frame without it; the same light without a shadow map is occluded by DO.
 #[test]
 fn a_shadow_mapped_light_is_not_darkened_by_do() {
@@ -398,7 +398,7 @@ fn a_shadow_mapped_light_is_not_darkened_by_do() {
     assert_clean(&device);
 }
 
-/// The bounce's patch area follows r_max (A_s = π r_max² / N, issue 12): on the Cornell
+/// The bounce's patch area follows r_max (A_s = π r_max² / N): on the Cornell
 /// box the mean L_ind rises with the radius towards the path tracer's one-bounce light
 /// (depth-3 minus depth-2 references, mean luminance 0.0665), reaching half of it at
 /// room scale (measured: 3, 16, 52, 101 % at r_max 0.6, 2, 4, 6); with the report's

@@ -117,7 +117,7 @@ fn bad_flags_are_rejected_without_writing_anything() {
         (&["--size", "100000x100000"], "100000x100000"),
         (&["--size", "wide"], "WxH"),
         (&["--samples", "0x0"], "at least 1"),
-        (&["--mode", "fast"], "ssdo, ssao, ao or pbr"),
+        (&["--mode", "fast"], "ssdo, ssao, ao, gtao or pbr"),
         (&["--set", "radiuss=1"], "known settings"),
         (&["--set", "blur"], "key=value"),
         (&["--output", "nothing"], "unknown output"),
@@ -169,7 +169,7 @@ fn write_room_obj(path: &Path) {
 
 /// The camera flags put the eye inside a bare OBJ of a room (framed from outside by
 /// default): every pixel then sees a wall, at a depth no larger than the room's
-/// diagonal; the two-channel view depth writes as an EXR without a panic (issue 15).
+/// diagonal; the two-channel view depth writes as an EXR without a panic.
 #[test]
 fn camera_flags_look_inside_a_bare_obj_and_view_depth_writes_as_exr() {
     let dir = scratch("camera");
@@ -211,7 +211,7 @@ fn camera_flags_look_inside_a_bare_obj_and_view_depth_writes_as_exr() {
 }
 
 /// An albedo above 1 would create energy: it renders, clamped, with a warning that
-/// names the material, the value and the scene line (issue 15).
+/// names the material, the value and the scene line.
 #[test]
 fn an_albedo_above_one_is_clamped_with_a_warning() {
     let dir = scratch("albedo");
@@ -236,7 +236,7 @@ fn an_albedo_above_one_is_clamped_with_a_warning() {
 }
 
 /// `eval` takes a reference of linear radiance: an 8-bit sRGB PNG is refused by name
-/// before anything renders or is written (issue 15).
+/// before anything renders or is written.
 #[test]
 fn eval_refuses_an_srgb_png_as_reference() {
     let dir = scratch("eval-png");
@@ -367,4 +367,49 @@ fn bench_against_binary_alternates_with_another_build() {
         assert!(!text(&o).contains("panicked"), "{args:?} panicked");
     }
     assert!(leftovers(&dir).is_empty(), "nothing written");
+}
+
+/// A reader that stops early (`ssdo passes | head -3`) closes the pipe: the command
+/// stops writing and exits quietly, with no panic and no error, as Unix tools do. The
+/// read end is closed before the command writes its first line, so every write fails.
+#[test]
+fn a_closed_pipe_ends_a_command_quietly() {
+    common::setup();
+    for args in [&["passes"][..], &["settings"], &["render", "--list-outputs"]] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_ssdo"))
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("run ssdo");
+        drop(child.stdout.take());
+        let o = child.wait_with_output().expect("wait for ssdo");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "ssdo {args:?} on a closed pipe: {:?}\n{err}", o.status);
+        assert!(
+            !err.contains("panicked") && !err.contains("Broken pipe") && err.trim().is_empty(),
+            "ssdo {args:?}: {err}"
+        );
+    }
+}
+
+/// `ssdo settings` lists every setting with its default, and `--markdown` is the
+/// reference the docs hold.
+#[test]
+fn settings_lists_every_setting_with_its_default() {
+    let o = ssdo(&["settings"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let listing = String::from_utf8_lossy(&o.stdout);
+    let defaults = ssdo::Settings::default();
+    for d in ssdo::settings::KNOWN {
+        let line = format!("= {}  ({})", defaults.get(d.key).unwrap(), d.values);
+        assert!(
+            listing.lines().any(|l| l.starts_with(d.key) && l.ends_with(&line)),
+            "{} missing from:\n{listing}",
+            d.key
+        );
+    }
+    let md = ssdo(&["settings", "--markdown"]);
+    assert!(md.status.success(), "{}", text(&md));
+    assert_eq!(String::from_utf8_lossy(&md.stdout), ssdo::settings::reference_markdown());
 }

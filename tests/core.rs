@@ -1,5 +1,5 @@
-//! The core renderer (issue: headless SSDO direct lighting) on lavapipe, with the
-//! Khronos validation layer and synchronization validation on in every test.
+//! The core renderer on lavapipe, with the Khronos validation layer and synchronization
+//! validation on in every test.
 
 mod common;
 
@@ -304,7 +304,7 @@ fn a_light_switched_off_gives_the_frame_of_a_scene_without_it() {
     assert_clean(&device);
 }
 
-/// The AO mode, the fair baseline (issue 12): AO scales the sky's diffuse light only,
+/// The AO mode, the fair baseline: AO scales the sky's diffuse light only,
 /// and the point lights are shadowed by the same shadow maps as in SSDO mode. Lit by the
 /// lights alone it is SSDO with DO and the bounce off; lit by the sky alone it is never
 /// brighter than the unoccluded PBR frame, and darker in the room's creases.
@@ -371,7 +371,7 @@ fn border_visibility(
     ((mean(without, &left), mean(with, &left)), (mean(without, &right), mean(with, &right)))
 }
 
-/// The guard band (issue 12): the G-buffer covers a margin beyond the view, so that the
+/// The guard band: the G-buffer covers a margin beyond the view, so that the
 /// floor at the left border finds the wall standing just outside it
 /// (tests/scenes/guard_band.toml). Without the band those samples leave the frustum and
 /// count as open sky (report §2.2.3). The right border, with nothing beyond it, keeps

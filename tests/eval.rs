@@ -1,6 +1,6 @@
-//! Error against path-traced references (issue: error against run time), on lavapipe
-//! with validation on. The references in tests/references/ come from
-//! tools/reference/make_references.sh (Mitsuba 3, 2048 spp).
+//! Error against path-traced references, on lavapipe with validation on. The references
+//! in tests/references/ come from tools/reference/make_references.sh (Mitsuba 3, 2048
+//! spp).
 
 mod common;
 
@@ -43,6 +43,19 @@ fn pbr_matches_the_path_tracer_when_nothing_occludes() {
     assert!(r.flip < 0.008, "FLIP {} against the depth-2 reference", r.flip);
 }
 
+/// An exposure sweep compares like with like: the reference is encoded at each
+/// configuration's exposure, as the rendered image is, so PBR in the calibration scene
+/// stays as close to the path tracer at exposure 4 as at 1. (Encoded at the base
+/// exposure alone, the reference at 1 against the image at 4 differs by FLIP > 0.2.)
+#[test]
+fn an_exposure_sweep_encodes_the_reference_at_each_exposure() {
+    let rows =
+        run("tests/scenes/calibration.toml", "tests/references/calibration_d2.exr", &["mode=pbr"], &["exposure=1,4"]);
+    let (one, four) = (row(&rows, &[("exposure", "1")]), row(&rows, &[("exposure", "4")]));
+    assert!(one.flip < 0.008 && four.flip < 0.02, "FLIP at exposure 1: {}, at 4: {}", one.flip, four.flip);
+    assert_eq!(one.rmse, four.rmse, "RMSE is on linear radiance: exposure does not move it");
+}
+
 /// The Cornell box, sky and one light (bounce off, depth-2 reference): SSDO at its
 /// defaults has a lower error than the unoccluded PBR mode and than both baselines, SSAO
 /// (equation 1) and AO (the same kernel on the sky term, lights through the same shadow
@@ -71,7 +84,7 @@ fn ssdo_at_its_defaults_beats_the_baselines_under_the_sky() {
     }
 }
 
-/// Issue 12: lit by the sky alone, the default scene's room is dark but for its open
+/// Lit by the sky alone, the default scene's room is dark but for its open
 /// side. With the far field (a radius from the scene, points over the whole radius, the
 /// depth pyramid, the guard band) SSDO's FLIP at its defaults is at most 0.6x what it
 /// was with the report's local sampling (0.349).
@@ -84,7 +97,7 @@ fn the_far_field_darkens_the_sky_lit_room() {
 
 /// The bounce lowers the error against one bounce of path tracing, at the defaults, in
 /// the default scene, the Cornell box and the arcade, each by at least a tenth of the
-/// Cornell box's bounce-off error (issue 12). Measured: default scene 0.146 -> 0.081
+/// Cornell box's bounce-off error. Measured: default scene 0.146 -> 0.081
 /// (every surface sending; 0.113 with the report's coloured senders alone), Cornell box
 /// 0.180 -> 0.106, arcade 0.135 -> 0.111 (with the wide view: without it the roof and
 /// the floor in front, off screen, do not occlude, and the bounce raised the error,

@@ -1,7 +1,7 @@
-//! Numerical stability on stiff and extreme cases (issue: robustness), headless on
-//! lavapipe with validation on. For every case, every buffer of the frame is finite,
-//! visibility, occlusion and shadow factors lie in [0, 1], and radiance is non-negative
-//! and below what the scene can physically send.
+//! Numerical stability on stiff and extreme cases, headless on lavapipe with validation
+//! on. For every case, every buffer of the frame is finite, visibility, occlusion and
+//! shadow factors lie in [0, 1], and radiance is non-negative and below what the scene
+//! can physically send.
 
 mod common;
 
@@ -70,6 +70,15 @@ fn check_buffers(label: &str, scene: &Scene, r: &mut Renderer) {
             | ImageName::DO_RATIO_BLURRED => {
                 assert!(min >= 0.0 && max <= 1.0, "{label}: {name} in [{min}, {max}], not in [0, 1]");
             }
+            // GTAO: visibility in [0, pi/2] (a slice's arc before the blur averages the
+            // slices), the bent normal a unit vector.
+            ImageName::GTAO_RAW | ImageName::GTAO_RAW_HALF | ImageName::GTAO_BLURRED | ImageName::GTAO_BLURRED_HALF => {
+                for t in px.data.chunks(4) {
+                    assert!((0.0..=1.571).contains(&t[3]), "{label}: {name}'s visibility {}", t[3]);
+                    let len = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+                    assert!(len <= 1.01, "{label}: {name}'s bent normal of length {len}");
+                }
+            }
             // The accumulated DO ratio is a mean of ratios in [0, 1]; the moments' second
             // moment is a mean of squares of luminances in [0, 1], the variance -1
             // (unknown) or at least 0.
@@ -87,6 +96,14 @@ fn check_buffers(label: &str, scene: &Scene, r: &mut Renderer) {
         checked += 1;
     }
     assert!(checked >= 5, "{label}: only {checked} buffers");
+}
+
+fn settings_with(pairs: &[(&str, &str)]) -> Settings {
+    let mut s = Settings::default();
+    for (k, v) in pairs {
+        s.set(k, v).unwrap();
+    }
+    s
 }
 
 fn scene(text: &str) -> Scene {
@@ -119,6 +136,69 @@ fn depth_precision_and_degenerate_viewpoints() {
     for (label, camera) in cases {
         let sc = scene(&basic(camera, LIGHT));
         check(&device, label, &sc, &s, 96, 54);
+    }
+    assert_clean(&device);
+}
+
+/// Geometry 70,000 units away and 1 unit away in one frame: beyond 65,504 a half float
+/// is Inf, and the normal target keeps a half-precision copy of the depth for the blurs
+/// and the upsample. Every buffer stays finite, and the far wall, lit by the sky, is not
+/// turned black (an Inf depth made the blur divide Inf by Inf there).
+#[test]
+fn geometry_beyond_the_half_float_range_stays_lit() {
+    let device = device();
+    let text = "[camera]\neye = [0, 0, 0]\ntarget = [0, 0, -1]\nnear = 0.05\nfar = 2e5\n[sky]\nradiance = 0.4\n\
+        [[quad]]\norigin = [-1e5, -1e5, -7e4]\nedge_u = [2e5, 0, 0]\nedge_v = [0, 2e5, 0]\nalbedo = 0.5\n\
+        [[sphere]]\ncenter = [0, 0, -1.5]\nradius = 0.5\nalbedo = 0.6\n";
+    let sc = scene(text);
+    for half in ["on", "off"] {
+        let label = format!("geometry at 70,000 and at 1 unit, half_resolution={half}");
+        let s = settings_with(&[("half_resolution", half)]);
+        let mut r = Renderer::new(device.clone(), &sc, &s, 96, 54, RendererOptions::default()).unwrap();
+        r.render().unwrap();
+        check_buffers(&label, &sc, &mut r);
+        let frame = r.read_target(ImageName::FINAL).unwrap();
+        for (x, y) in [(2, 2), (93, 2), (2, 51), (93, 51)] {
+            let t = frame.texel(x, y);
+            let lum = (t[0] + t[1] + t[2]) / 3.0;
+            assert!(lum > 0.02, "{label}: the far wall at ({x}, {y}) has radiance {lum}");
+        }
+    }
+    assert_clean(&device);
+}
+
+/// A labelled case: the camera's table, settings on top of `mode=gtao`, the size.
+type StiffCase<'a> = (&'a str, &'a str, &'a [(&'a str, &'a str)], (u32, u32));
+
+/// GTAO on the stiff cases: depth range, the camera in and on geometry, a grazing view,
+/// radii from 1e-5 to 1e3, every quality preset, one pixel and a thin frame, both
+/// resolutions.
+#[test]
+fn gtao_stays_finite_on_stiff_cases() {
+    let device = device();
+    let near_far = "[camera]\neye = [0, 2, 6]\ntarget = [0, 0.5, 0]\nnear = 1e-4\nfar = 1e5\n";
+    let inside = "[camera]\neye = [0, 1, 0]\ntarget = [1, 1, 0]\n";
+    let grazing = "[camera]\neye = [0, 0.001, 4.9]\ntarget = [0, 0.0, -5]\nnear = 1e-4\n";
+    let cases: [StiffCase; 8] = [
+        ("gtao, near 1e-4 far 1e5", near_far, &[], (96, 54)),
+        ("gtao, camera inside the sphere", inside, &[], (96, 54)),
+        ("gtao, grazing view", grazing, &[("half_resolution", "off")], (96, 54)),
+        ("gtao, radius 1e-5", CAMERA, &[("radius", "1e-5")], (96, 54)),
+        ("gtao, radius 1e3", CAMERA, &[("radius", "1e3"), ("gtao_quality", "ultra")], (96, 54)),
+        (
+            "gtao, low, thick, multibounce",
+            CAMERA,
+            &[("gtao_quality", "low"), ("gtao_thickness", "4"), ("gtao_multibounce", "on")],
+            (96, 54),
+        ),
+        ("gtao, one pixel", CAMERA, &[], (1, 1)),
+        ("gtao, a thin frame", CAMERA, &[("blur", "off")], (257, 3)),
+    ];
+    for (label, camera, extra, (w, h)) in cases {
+        let sc = scene(&basic(camera, LIGHT));
+        let mut pairs = vec![("mode", "gtao")];
+        pairs.extend_from_slice(extra);
+        check(&device, label, &sc, &settings_with(&pairs), w, h);
     }
     assert_clean(&device);
 }

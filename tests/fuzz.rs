@@ -1,5 +1,4 @@
-//! Property-based fuzzing of the scene-file, OBJ/MTL and glTF loading paths (issues:
-//! robustness, glTF):
+//! Property-based fuzzing of the scene-file, OBJ/MTL and glTF loading paths:
 //! random and mutated inputs must load or fail with an error naming the file, never
 //! panic. Bounded: a fixed number of cases per property (PROPTEST_CASES overrides).
 
@@ -248,7 +247,7 @@ fn the_fuzzed_gltf_documents_load_unchanged() {
     }
 }
 
-/// The fuzzer's find (CI, this round): one byte of the MTL's `Kd 0.5 0.2 0.1` turned into
+/// The fuzzer's find (in CI): one byte of the MTL's `Kd 0.5 0.2 0.1` turned into
 /// a line break leaves `Kd 0`, a black in the MTL format's one-number grey, on which tobj
 /// 4.0 panicked (it unwraps three numbers). It loads now, as that grey.
 #[test]

@@ -1,5 +1,5 @@
-//! glTF 2.0 scenes (issue 16), on lavapipe with validation and synchronization
-//! validation on. The tests write their glTF files (tests/common/gltf_writer.rs).
+//! glTF 2.0 scenes, on lavapipe with validation and synchronization validation on. The
+//! tests write their glTF files (tests/common/gltf_writer.rs).
 
 mod common;
 
@@ -159,7 +159,7 @@ fn checker_png() -> Vec<u8> {
 }
 
 /// A floor with a base-colour texture, a coloured point light and a camera looking down
-/// at 45°: each is used (issue 16).
+/// at 45°: each is used.
 fn textured_floor() -> GltfWriter {
     let mut g = GltfWriter::new();
     let texture = g.texture_png(&checker_png());

@@ -1,6 +1,6 @@
-//! The frame graph (issue 11): a post pass added from outside in one call, persistent
-//! images, rebuilds that allocate only what changed, settings that rebuild nothing. On
-//! lavapipe with validation and synchronization validation on.
+//! The frame graph: a post pass added from outside in one call, persistent images,
+//! rebuilds that allocate only what changed, settings that rebuild nothing. On lavapipe
+//! with validation and synchronization validation on.
 
 mod common;
 
@@ -14,7 +14,7 @@ use ssdo::render::passes::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use ssdo::render::plan::{FrameExtension, Stages};
 use ssdo::{Renderer, RendererOptions, Scene};
 
-/// The example post pass of the README: the luminance of the frame's radiance. This
+/// The example post pass of docs/design/architecture.md: the luminance of the frame's radiance. This
 /// struct, its `add`, and `glsl/examples/luminance.frag` are all a new pass needs.
 struct LuminancePass {
     fullscreen: FullscreenPipeline,

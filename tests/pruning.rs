@@ -1,6 +1,5 @@
-//! Leaving out what a scene does not need (issue: GPU timing and pruning): a pruned
-//! frame gives the image of the full frame with that effect's contribution zeroed, and
-//! allocates less.
+//! Leaving out what a scene does not need: a pruned frame gives the image of the full
+//! frame with that effect's contribution zeroed, and allocates less.
 
 mod common;
 

@@ -1,15 +1,14 @@
-//! A long run (issue: robustness): 10,000 frames headless at low resolution, toggling
-//! every feature (temporal accumulation too: its history images are kept across frames;
-//! half resolution; the kept shadow maps, drawn again every frame since the model turns)
-//! and rotating the main model every frame, with steady memory: resident
-//! memory and GPU allocations at the end within 1 % of those after frame 100, both
-//! measured in the starting configuration.
+//! A long run: 10,000 frames headless at low resolution, toggling every feature (temporal
+//! accumulation too: its history images are kept across frames; half resolution; the kept
+//! shadow maps, drawn again every frame since the model turns) and rotating the main
+//! model every frame, with steady memory: resident memory and GPU allocations at the end
+//! within 1 % of those after frame 100, both measured in the starting configuration.
 //!
 //! The toggles cycle through the features; two cycles bring every feature back, so the
-//! run visits 32 configurations over and over. The first 100 frames toggle every 3
-//! frames and so visit each once (the renderer keeps the pipelines of a configuration it
-//! has built: that memory is a cache, filled once); after that, one toggle every 100
-//! frames revisits them for the rest of the run.
+//! run visits 32 configurations over and over. The first 100 frames toggle every 3 frames
+//! and so visit each once (the renderer keeps the pipelines of a configuration it has
+//! built: that memory is a cache, filled once); after that, one toggle every 100 frames
+//! revisits them for the rest of the run.
 
 mod common;
 

@@ -1,6 +1,6 @@
-//! Temporal accumulation (issue 13) on lavapipe, validation on: a resting view
-//! converges towards the image of many more samples, and a moving camera leaves no
-//! ghost where it uncovers a surface.
+//! Temporal accumulation on lavapipe, validation on: a resting view converges towards the
+//! image of many more samples, and a moving camera leaves no ghost where it uncovers a
+//! surface.
 
 mod common;
 

@@ -60,6 +60,8 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     PointLight lights[MAX_LIGHTS];
     mat4 reproject;          // current view space to the previous frame's clip space
     float wide_tan_half_fov; // tan(fov_y / 2) of the wide view (0: none)
+    float gtao_falloff_range; // GTAO: distance over which an occluder's weight falls to 0 at r_max
+    float gtao_depth_scale;  // GTAO: 1 + the thin-occluder compensation, on depth differences
 } frame;
 
 layout(set = 0, binding = 1) uniform sampler2D sky_map;

@@ -49,7 +49,12 @@ Pixel current_pixel(sampler2D view_depth) {
 // bounce read normal and depth in one fetch), negative where the surface sends no
 // indirect light (the per-object bounce flag of equation 3), 0 for the background.
 float encode_normal_w(float depth, bool sends_indirect) {
-    return sends_indirect ? depth : -depth;
+    // Beyond 65504, the largest finite half, the conversion gives Inf, and a blur weight
+    // would divide Inf by Inf: clamp to it. Surfaces that far then compare as one depth
+    // in the blurs and the upsample, which read this copy; the occluder tests read the
+    // full-precision view depth.
+    float d = min(depth, 65504.0);
+    return sends_indirect ? d : -d;
 }
 
 float depth_of(vec4 normal_texel) {

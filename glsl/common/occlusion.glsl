@@ -41,7 +41,7 @@ bool sample_occluded(sampler2D front_depth, sampler2D back_depth, vec3 s, out iv
 
 // Distance from P, as a fraction of r_max, of point k of K along a direction whose
 // sample has step lambda: the K points stratify [0, 1], jittered by lambda. (Spaced
-// quadratically, densest near P, they did worse: README, "Error against run time".)
+// quadratically, densest near P, they did worse: docs/design/algorithm.md.)
 float direction_point(int k, int count, float lambda) {
     return (float(k) + lambda) / float(count);
 }

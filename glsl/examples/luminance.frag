@@ -1,5 +1,5 @@
 #version 450
-// Example post pass (README "How it works", tests/graph.rs): the Rec. 709 luminance of
+// Example post pass (docs/design/architecture.md, "Adding a pass", tests/graph.rs): the Rec. 709 luminance of
 // the frame's radiance. It reads one image and writes a new one, the shape of any
 // post-processing pass added after accumulate.
 #include "frame.glsl"

@@ -75,7 +75,7 @@ pub struct MemoryJson {
     pub bytes: u64,
 }
 
-/// Everything `ssdo bench` reports; `--json` writes exactly this (schema in the README).
+/// Everything `ssdo bench` reports; `--json` writes exactly this (schema in docs/user/bench-json.md).
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchReport {
     pub device: String,

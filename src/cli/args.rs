@@ -13,7 +13,7 @@ use ssdo::{Scene, Settings};
 pub struct FrameArgs {
     /// A .toml scene file, a bare .obj, or a glTF (.gltf, .glb) (default: the built-in scene).
     pub scene: Option<PathBuf>,
-    /// ssdo | ssao | ao | pbr
+    /// ssdo | ssao | ao | gtao | pbr
     #[arg(long)]
     pub mode: Option<String>,
     /// Sample directions as PHIxTHETA, e.g. 4x4.
@@ -26,7 +26,7 @@ pub struct FrameArgs {
     /// render N frames of the static camera and keep the accumulated image.
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub accumulate: Option<String>,
-    /// Any setting as key=value (repeatable); see the README for the list.
+    /// Any setting as key=value (repeatable); `ssdo settings` lists them.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     /// Camera position, replacing the scene's (near and far widen to keep the scene).

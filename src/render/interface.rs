@@ -21,7 +21,7 @@ pub mod spec {
     pub const SKY_IS_MAP: u32 = 0;
     /// Depth peeling with the back-face depth (glsl/common/occlusion.glsl).
     pub const USE_BACKFACE: u32 = 1;
-    /// Accumulate: 0 SSDO, 1 SSAO, 2 SSDO with DO off.
+    /// Accumulate: 0 SSDO, 1 SSAO, 2 SSDO with DO off, 3 AO, 4 GTAO.
     pub const MODE: u32 = 2;
     /// The frame has shadow maps (glsl/common/shadow.glsl).
     pub const HAS_SHADOWS: u32 = 3;
@@ -72,6 +72,12 @@ pub mod spec {
     /// The temporal pass's history starts with this frame: it keeps the frame's values
     /// (glsl/temporal.frag).
     pub const FRESH_HISTORY: u32 = 21;
+    /// GTAO's slices per pixel (glsl/gtao.frag).
+    pub const GTAO_SLICES: u32 = 22;
+    /// GTAO's steps per side of each slice (glsl/gtao.frag).
+    pub const GTAO_STEPS: u32 = 23;
+    /// The accumulate pass applies GTAO's multi-bounce fit to the visibility.
+    pub const MULTIBOUNCE: u32 = 24;
 }
 
 /// Every specialisation constant by name, as build.rs checks them.
@@ -98,6 +104,9 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("FRESH_HISTORY", spec::FRESH_HISTORY),
     ("SENDER_LEVELS", spec::SENDER_LEVELS),
     ("SHADED", spec::SHADED),
+    ("GTAO_SLICES", spec::GTAO_SLICES),
+    ("GTAO_STEPS", spec::GTAO_STEPS),
+    ("MULTIBOUNCE", spec::MULTIBOUNCE),
 ];
 
 /// Set 0 of every pass: (binding, the name of its variable or block in GLSL).
@@ -200,6 +209,12 @@ pub struct FrameUniforms {
     pub reproject: [f32; 16],
     /// tan(fov_y / 2) of the wide view (the additional camera; 0 without one).
     pub wide_tan_half_fov: f32,
+    /// GTAO: the distance over which an occluder's weight falls to 0 at the radius,
+    /// scene units (the falloff fraction times r_max).
+    pub gtao_falloff_range: f32,
+    /// GTAO's thin-occluder compensation: the factor 1 + thickness on an occluder's
+    /// view-depth difference in its falloff distance.
+    pub gtao_depth_scale: f32,
 }
 
 /// Per-draw push constants, mirrored by `glsl/common/draw.glsl`.
@@ -256,6 +271,8 @@ pub const FRAME_UNIFORMS_LAYOUT: &[(&str, usize)] = &[
     ("lights", offset_of!(FrameUniforms, lights)),
     ("reproject", offset_of!(FrameUniforms, reproject)),
     ("wide_tan_half_fov", offset_of!(FrameUniforms, wide_tan_half_fov)),
+    ("gtao_falloff_range", offset_of!(FrameUniforms, gtao_falloff_range)),
+    ("gtao_depth_scale", offset_of!(FrameUniforms, gtao_depth_scale)),
 ];
 
 /// Byte offset of every member of one light (`PointLight` in GLSL).

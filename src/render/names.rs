@@ -70,6 +70,14 @@ impl ImageName {
     /// The same at half resolution (half_resolution), before the upsample.
     pub const SSAO_RAW_HALF: ImageName = ImageName("ssao_raw_half");
     pub const SSAO_BLURRED_HALF: ImageName = ImageName("ssao_blurred_half");
+    /// GTAO's bent normal (xyz, view space, unit) and visibility (w, the slices' mean
+    /// cosine-weighted visible arc; up to π/2 per slice on a tilted plane before the
+    /// blur averages the slices' directions).
+    pub const GTAO_RAW: ImageName = ImageName("gtao_raw");
+    pub const GTAO_RAW_HALF: ImageName = ImageName("gtao_raw_half");
+    /// GTAO's bent normal and visibility after the geometry-aware blur.
+    pub const GTAO_BLURRED: ImageName = ImageName("gtao_blurred");
+    pub const GTAO_BLURRED_HALF: ImageName = ImageName("gtao_blurred_half");
     /// The half-way result of every separable blur (after the horizontal pass), shared:
     /// the blurs run one after another.
     pub const BLUR_SCRATCH: ImageName = ImageName("blur_scratch");
@@ -90,7 +98,7 @@ impl ImageName {
     /// The half-sized image (half_resolution) that stands for this full-sized one, which
     /// a view of it upsamples: `do_ratio_half` for `do_ratio`, and so on.
     pub fn half_sized(self) -> Option<ImageName> {
-        const PAIRS: [(ImageName, ImageName); 9] = [
+        const PAIRS: [(ImageName, ImageName); 11] = [
             (ImageName::DO_RATIO_HALF, ImageName::DO_RATIO),
             (ImageName::LDIR_HALF, ImageName::LDIR_RAW),
             (ImageName::LIND_HALF, ImageName::LIND_RAW),
@@ -100,6 +108,8 @@ impl ImageName {
             (ImageName::SHADOW_BLURRED_HALF, ImageName::SHADOW_BLURRED),
             (ImageName::SSAO_RAW_HALF, ImageName::SSAO_RAW),
             (ImageName::SSAO_BLURRED_HALF, ImageName::SSAO_BLURRED),
+            (ImageName::GTAO_RAW_HALF, ImageName::GTAO_RAW),
+            (ImageName::GTAO_BLURRED_HALF, ImageName::GTAO_BLURRED),
         ];
         PAIRS.iter().find(|(_, full)| *full == self).map(|(half, _)| *half)
     }

@@ -17,8 +17,8 @@ use super::passes::gbuffer::{self, Gbuffer};
 use super::passes::lighting::{self, LightingVariant};
 use super::passes::ssdo::{self, SsdoConfig};
 use super::passes::{
-    backface, blur, depth_pyramid, display, present, sample_pattern, shadow, shadow_map, ssao, temporal, upsample,
-    wide_view,
+    backface, blur, depth_pyramid, display, gtao, present, sample_pattern, shadow, shadow_map, ssao, temporal,
+    upsample, wide_view,
 };
 use super::samples::{SamplePattern, Spread};
 use super::uniforms;
@@ -89,7 +89,7 @@ enum Upsample {
     /// The accumulate pass, its only reader.
     InAccumulate,
     /// The lighting pass, its only full-sized reader (an upsample pass of the shadow
-    /// factors cost 45-52 ms at 1280x720; the lighting pass grew by less: README).
+    /// factors cost 45-52 ms at 1280x720; the lighting pass grew by less: docs/design/algorithm.md).
     InLighting,
 }
 
@@ -244,7 +244,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 // A resting view's temporal blend, where the DO pass writes the ratio
                 // alone (the temporal pass is then left out at rest). Not in the
                 // bounce: there its extra fetches and attachments cost more than the
-                // temporal pass they replace (README, "Temporal accumulation").
+                // temporal pass they replace (docs/design/algorithm.md, "Temporal accumulation").
                 let c = SsdoConfig {
                     pyramid,
                     shadow,
@@ -406,6 +406,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             let lit = light.map_or(Lit::Here { shadow }, Lit::Read);
             let acc = AccumulateInputs::Ssdo { direct, indirect, lit };
             g.leave_out("ssao", "mode=ssdo");
+            g.leave_out("gtao", "mode=ssdo");
             accumulate::add(g, acc, &gb)
         }
         Mode::Ssao => {
@@ -414,6 +415,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             {
                 g.leave_out(name, "mode=ssao: equation 1 has no shadow, DO or bounce term");
             }
+            g.leave_out("gtao", "mode=ssao");
             let occlusion = ambient_occlusion(g, &gb, settings);
             // L_pbr is needed apart only to be shown; else the accumulate pass shades.
             let lit = if lighting_shown(settings) {
@@ -429,6 +431,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             for name in ["depth_pyramid", "wide_view", "ssdo", "bounce", "upsample", "temporal"] {
                 g.leave_out(name, "mode=ao: ambient occlusion has no DO or bounce term");
             }
+            g.leave_out("gtao", "mode=ao: the SSAO kernel occludes");
             // The same shadow maps as SSDO mode (their DO correction without depth peeling).
             let shadow = shadows(g, &gb, settings, shadowed_lights, None);
             let occlusion = ambient_occlusion(g, &gb, settings);
@@ -442,6 +445,25 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             };
             accumulate::add(g, AccumulateInputs::Ao { occlusion, lit }, &gb)
         }
+        Mode::Gtao => {
+            g.leave_out("backface", "mode=gtao: the horizon search uses no back-face depth");
+            for name in ["depth_pyramid", "wide_view", "ssdo", "ssao", "bounce", "upsample", "temporal"] {
+                g.leave_out(name, "mode=gtao: ambient occlusion has no DO or bounce term");
+            }
+            // The same shadow maps as SSDO mode (their DO correction without depth peeling).
+            let shadow = shadows(g, &gb, settings, shadowed_lights, None);
+            let raw = gtao::add(g, &gb, settings.gtao_quality, settings.half_resolution);
+            let names = [ImageName::GTAO_BLURRED, ImageName::GTAO_BLURRED_HALF];
+            // Half-sized, the accumulate pass upsamples it.
+            let occlusion = blurred(g, &gb, settings, Reach::Pattern, "gtao", raw, names, Upsample::InAccumulate);
+            let lit = if lighting_shown(settings) {
+                Lit::Read(lighting::add(g, &gb, LightingVariant::SkyApart { shadow }))
+            } else {
+                g.leave_out("lighting", SHADED_IN_ACCUMULATE);
+                Lit::Here { shadow }
+            };
+            accumulate::add(g, AccumulateInputs::Gtao { occlusion, lit, multibounce: settings.gtao_multibounce }, &gb)
+        }
         Mode::Pbr => {
             for name in [
                 "backface",
@@ -451,6 +473,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 "wide_view",
                 "ssdo",
                 "ssao",
+                "gtao",
                 "bounce",
                 "upsample",
                 "temporal",

@@ -41,14 +41,14 @@ pub const R3: [f64; 3] = [0.819_172_513_396_164_4, 0.671_043_606_703_789_2, 0.54
 pub enum Spread {
     /// Independently at random, each pixel with its own rotation: the report's pattern,
     /// and the single frame's (a lattice leaves, where the blur's box is cut, a residual
-    /// periodic with the tile: README "Temporal accumulation").
+    /// periodic with the tile: docs/design/algorithm.md, "Temporal accumulation").
     Independent,
     /// With temporal accumulation: per stratum, the M² pixels take M² consecutive points
     /// of the R3 sequence (in a shuffled order, from a random start), so that together
     /// they cover the stratum's elevations, azimuths and steps evenly; frame f continues
     /// the sequence at M²·f (`frame_shift`), so that the tile's frames together are the
     /// sequence's first points, none repeated. Each pixel's own frames are the sequence
-    /// at a stride of M², less even (README "Temporal accumulation").
+    /// at a stride of M², less even (docs/design/algorithm.md, "Temporal accumulation").
     Lattice,
 }
 

@@ -11,7 +11,7 @@ pub use super::interface::{FrameUniforms, GpuLight, MAX_LIGHTS, MAX_SHADOWED_LIG
 /// The scene lights that get a shadow map with `settings`: on, casting shadows, with
 /// shadows on in SSDO mode; at most [`MAX_SHADOWED_LIGHTS`], in scene order.
 pub fn shadowed_lights(scene: &Scene, settings: &Settings) -> Vec<usize> {
-    if !settings.shadows || !matches!(settings.mode, Mode::Ssdo | Mode::Ao) {
+    if !settings.shadows || !matches!(settings.mode, Mode::Ssdo | Mode::Ao | Mode::Gtao) {
         return Vec::new();
     }
     let on: Vec<usize> = enabled_lights(scene, settings);
@@ -168,6 +168,8 @@ impl FrameUniforms {
             // Read only by a frame that has the wide view (the renderer leaves it out where
             // it would see nothing the frame does not: wide_view_needed); 0 when off.
             wide_tan_half_fov: tan_half_fov * settings.wide_view,
+            gtao_falloff_range: settings.gtao_falloff * radius,
+            gtao_depth_scale: 1.0 + settings.gtao_thickness,
             noise_seed: noise_seed(settings.seed, settings.accumulate > 1, history.frame_index),
             // The frames a pixel's history will average: the cap where the view rests
             // (History::rests_at, as the renderer tests it) or the history starts; while
@@ -253,9 +255,10 @@ mod tests {
     #[test]
     fn layout_matches_std140() {
         // 4 mat4, 3 vec4, 9 vec4 (SH), 3 vec4, 3 vec4 (shadow), 4 vec4 (shadow lights),
-        // 24 mat4 (faces), 8 lights of 4 vec4, 1 mat4 (reprojection), 1 float (wide view:
-        // the block ends there, std140 pads only structs nested in it).
-        let expected = 4 * 64 + 3 * 16 + 9 * 16 + 3 * 16 + 3 * 16 + 4 * 16 + 24 * 64 + MAX_LIGHTS * 64 + 64 + 4;
+        // 24 mat4 (faces), 8 lights of 4 vec4, 1 mat4 (reprojection), 3 floats (wide view,
+        // GTAO's falloff and depth scale: the block ends there, std140 pads only structs
+        // nested in it).
+        let expected = 4 * 64 + 3 * 16 + 9 * 16 + 3 * 16 + 3 * 16 + 4 * 16 + 24 * 64 + MAX_LIGHTS * 64 + 64 + 12;
         assert_eq!(std::mem::size_of::<FrameUniforms>(), expected);
         assert_eq!(std::mem::size_of::<GpuLight>(), 64);
     }

@@ -21,7 +21,7 @@ const fn doc(key: &'static str, values: &'static str, meaning: &'static str) -> 
 
 /// Every setting, in the order `--set` lists them and the settings reference shows them.
 pub const KNOWN: &[SettingDoc] = &[
-    doc("mode", "ssdo, ssao, ao, pbr", "what shades the frame: `ssdo` (equations 2-4), `ssao` (equation 1, no shadow maps), `ao` (the fair baseline: the SSAO kernel occludes the sky's diffuse light only, the lights are shadowed by the same shadow maps as SSDO's) or `pbr` (no occlusion)"),
+    doc("mode", "ssdo, ssao, ao, gtao, pbr", "what shades the frame: `ssdo` (equations 2-4), `ssao` (equation 1, no shadow maps), `ao` (the SSAO kernel occludes the sky's diffuse light only, the lights are shadowed by the same shadow maps as SSDO's), `gtao` (ground-truth AO with a bent normal, the sky's diffuse light looked up at the bent normal times the visibility, the lights through the same shadow maps) or `pbr` (no occlusion)"),
     doc("samples", "PHIxTHETA, N = PHI·THETA ≤ 2048", "samplingPhi × samplingTheta sample directions N, e.g. `4x4` (at most 2048, the array-layer limit)"),
     doc("radius", "auto, or 1e-6 to 1e6", "r_max (SSAO: r_far) in scene units; `auto`: the view's height at the camera target's distance, at most the scene's diagonal (`scene::auto_radius`)"),
     doc("blur", "on, off", "the geometry-aware blur of the DO ratio, L_ind, the shadow factors and AO"),
@@ -59,6 +59,10 @@ pub const KNOWN: &[SettingDoc] = &[
     doc("shadow_samples", "1 to 32", "K, the samples of the DO shadow correction between P and P + b·l"),
     doc("output", "a name from `ssdo render --list-outputs`", "the buffer shown (the report's test rendering); `final` is the frame"),
     doc("main_rotation", "degrees, -1e6 to 1e6", "rotation of the scene's main model about its vertical axis"),
+    doc("gtao_quality", "low, medium, high, ultra", "GTAO's slices × steps per side, XeGTAO's presets: 1×2, 2×2, 3×3, 9×3"),
+    doc("gtao_falloff", "0.01 to 1", "GTAO: the fraction of the radius, ending at the radius, over which an occluder's weight falls to 0 (XeGTAO's falloff range)"),
+    doc("gtao_thickness", "0 to 4", "GTAO's thin-occluder compensation: an occluder's depth difference counts 1 + this much in its distance falloff, so that thin objects occlude less (XeGTAO's; 0 is off)"),
+    doc("gtao_multibounce", "on, off", "GTAO's multi-bounce fit (Jimenez et al. 2016): the visibility raised towards 1 by the surface's albedo, standing for light the occluders reflect"),
 ];
 
 /// The settings the renderer reads when it records a frame (uniforms and push
@@ -78,6 +82,8 @@ pub const RECORD_TIME: &[&str] = &[
     "shadow_normal_offset",
     "shadow_samples",
     "main_rotation",
+    "gtao_falloff",
+    "gtao_thickness",
 ];
 
 /// What a change of `key` redoes, in words.

@@ -19,6 +19,11 @@ pub enum Mode {
     Ao,
     /// Physically based shading with no occlusion (the reference of the report's test rendering).
     Pbr,
+    /// Ground-truth ambient occlusion (Jimenez et al. 2016), the baseline engines ship:
+    /// the visible arc of each slice's horizons integrated against the cosine, and the
+    /// sky's diffuse light looked up at the bent normal times the visibility; the point
+    /// lights through the same shadow maps as SSDO's.
+    Gtao,
 }
 
 impl Mode {
@@ -29,6 +34,7 @@ impl Mode {
             Mode::Ssao => "ssao",
             Mode::Ao => "ao",
             Mode::Pbr => "pbr",
+            Mode::Gtao => "gtao",
         }
     }
 }
@@ -89,6 +95,40 @@ pub enum BouncePatch {
     Fixed,
 }
 
+/// GTAO's slices × steps per side, XeGTAO's quality presets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GtaoQuality {
+    /// 1 slice, 2 steps per side.
+    Low,
+    /// 2 slices, 2 steps.
+    Medium,
+    /// 3 slices, 3 steps.
+    High,
+    /// 9 slices, 3 steps.
+    Ultra,
+}
+
+impl GtaoQuality {
+    /// (slices, steps per side).
+    pub fn slices_steps(self) -> (u32, u32) {
+        match self {
+            GtaoQuality::Low => (1, 2),
+            GtaoQuality::Medium => (2, 2),
+            GtaoQuality::High => (3, 3),
+            GtaoQuality::Ultra => (9, 3),
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            GtaoQuality::Low => "low",
+            GtaoQuality::Medium => "medium",
+            GtaoQuality::High => "high",
+            GtaoQuality::Ultra => "ultra",
+        }
+    }
+}
+
 /// Where the bounce pass reads the sender's L_dir from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BounceSource {
@@ -98,7 +138,7 @@ pub enum BounceSource {
 
 /// Every setting of the renderer. `Default` is the report's configuration with the
 /// deficiencies of its conclusion fixed, and what measured best against the path
-/// tracer for its cost (README, "Defaults"): 2×4 directions with 8 points each over a
+/// tracer for its cost (docs/design/algorithm.md, "Evaluation"): 2×4 directions with 8 points each over a
 /// radius from the scene (far-field taps from the depth pyramid), a guard band of 0.1
 /// and a wide view 3 times wider.
 #[derive(Clone, Debug, PartialEq)]
@@ -208,6 +248,17 @@ pub struct Settings {
     pub output: String,
     /// Rotation of the scene's main model about its vertical axis, in degrees.
     pub main_rotation: f32,
+    /// GTAO's slices and steps per side.
+    pub gtao_quality: GtaoQuality,
+    /// GTAO: the fraction of the radius over which an occluder's weight falls to 0
+    /// towards the radius (XeGTAO's falloff range).
+    pub gtao_falloff: f32,
+    /// GTAO's thin-occluder compensation: an occluder's depth difference counts this
+    /// much more in its distance falloff, so that thin objects occlude less (XeGTAO's).
+    pub gtao_thickness: f32,
+    /// GTAO's multi-bounce fit (Jimenez et al. 2016): the visibility raised towards 1
+    /// by the surface's albedo, standing for the light the occluders reflect.
+    pub gtao_multibounce: bool,
 }
 
 impl Default for Settings {
@@ -252,6 +303,10 @@ impl Default for Settings {
             shadow_samples: 4,
             output: "final".into(),
             main_rotation: 0.0,
+            gtao_quality: GtaoQuality::High,
+            gtao_falloff: 0.615,
+            gtao_thickness: 0.0,
+            gtao_multibounce: false,
         }
     }
 }
@@ -331,7 +386,8 @@ impl Settings {
                     "ssao" => Mode::Ssao,
                     "ao" => Mode::Ao,
                     "pbr" => Mode::Pbr,
-                    other => return Err(format!("mode: expected ssdo, ssao, ao or pbr, got \"{other}\"")),
+                    "gtao" => Mode::Gtao,
+                    other => return Err(format!("mode: expected ssdo, ssao, ao, gtao or pbr, got \"{other}\"")),
                 }
             }
             "samples" => (self.samples_phi, self.samples_theta) = parse_samples(value)?,
@@ -414,6 +470,18 @@ impl Settings {
             "shadow_samples" => self.shadow_samples = parse_u32(key, value, 1, 32)?,
             "output" => self.output = value.trim().to_string(),
             "main_rotation" => self.main_rotation = parse_f32(key, value, -1e6, 1e6)?,
+            "gtao_quality" => {
+                self.gtao_quality = match value.trim().to_ascii_lowercase().as_str() {
+                    "low" => GtaoQuality::Low,
+                    "medium" => GtaoQuality::Medium,
+                    "high" => GtaoQuality::High,
+                    "ultra" => GtaoQuality::Ultra,
+                    other => return Err(format!("gtao_quality: expected low, medium, high or ultra, got \"{other}\"")),
+                }
+            }
+            "gtao_falloff" => self.gtao_falloff = parse_f32(key, value, 0.01, 1.0)?,
+            "gtao_thickness" => self.gtao_thickness = parse_f32(key, value, 0.0, 4.0)?,
+            "gtao_multibounce" => self.gtao_multibounce = parse_bool(key, value)?,
             _ => {
                 let known: Vec<&str> = KNOWN.iter().map(|d| d.key).collect();
                 return Err(format!("unknown setting \"{key}\"; known settings: {}", known.join(", ")));
@@ -503,6 +571,10 @@ impl Settings {
             "shadow_samples" => self.shadow_samples.to_string(),
             "output" => self.output.clone(),
             "main_rotation" => self.main_rotation.to_string(),
+            "gtao_quality" => self.gtao_quality.name().into(),
+            "gtao_falloff" => self.gtao_falloff.to_string(),
+            "gtao_thickness" => self.gtao_thickness.to_string(),
+            "gtao_multibounce" => onoff(self.gtao_multibounce),
             _ => return None,
         })
     }

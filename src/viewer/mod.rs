@@ -268,6 +268,7 @@ fn map_key(key: &WinitKey) -> Option<Key> {
         WinitKey::Character(c) => match c.to_lowercase().as_str() {
             "x" => Key::X,
             "o" => Key::O,
+            "g" => Key::G,
             "r" => Key::R,
             "t" => Key::T,
             "[" => Key::FewerSamples,

@@ -11,11 +11,13 @@ pub enum Key {
     X,
     /// O: SSAO rendering (equation 1) or back to SSDO.
     O,
+    /// G: GTAO rendering or back to SSDO.
+    G,
     /// Left / right: enter test rendering, step through the outputs (wrapping).
     Left,
     Right,
     /// 1..=9: lights 0..=2 (1–3), DO (4), bounce (5), shadows (6), DO shadow
-    /// correction (7), blur (8).
+    /// correction (7), blur (8), AO rendering or back to SSDO (9).
     Digit(u8),
     /// R: rotate the main model.
     R,
@@ -42,7 +44,7 @@ pub struct ViewerState {
     pub test_output: Option<usize>,
     pub rotate: bool,
     pub light_count: usize,
-    /// Rendering mode to return to from PBR (X) or SSAO (O).
+    /// Rendering mode to return to from PBR (X), SSAO (O) or AO (9).
     occluding_mode: Mode,
     /// r_max the scene gets with `radius = auto` (where - and = start from).
     pub auto_radius: f32,
@@ -108,6 +110,14 @@ impl ViewerState {
             Key::Digit(6) => s.shadows = !s.shadows,
             Key::Digit(7) => s.shadow_correction = !s.shadow_correction,
             Key::Digit(8) => s.blur = !s.blur,
+            Key::Digit(9) => {
+                s.mode = if s.mode == Mode::Ao { Mode::Ssdo } else { Mode::Ao };
+                self.occluding_mode = s.mode;
+            }
+            Key::G => {
+                s.mode = if s.mode == Mode::Gtao { Mode::Ssdo } else { Mode::Gtao };
+                self.occluding_mode = s.mode;
+            }
             Key::Digit(_) => {}
             Key::R => self.rotate = !self.rotate,
             Key::T => {
@@ -154,6 +164,8 @@ impl ViewerState {
             format!("SSDO rendering - enable status: {} [Press key X to switch]", st(!testing && s.mode == Mode::Ssdo)),
             format!("PBR rendering - enable status: {} [Press key X to switch]", st(!testing && s.mode == Mode::Pbr)),
             format!("SSAO rendering - enable status: {} [Press key O to switch]", st(!testing && s.mode == Mode::Ssao)),
+            format!("AO rendering - enable status: {} [Press key 9 to switch]", st(!testing && s.mode == Mode::Ao)),
+            format!("GTAO rendering - enable status: {} [Press key G to switch]", st(!testing && s.mode == Mode::Gtao)),
             format!("Test rendering - enable status: {} [Press key left/right to switch]", st(testing)),
         ];
         if let Some(i) = self.test_output {
@@ -277,5 +289,28 @@ mod tests {
         assert_eq!(v.settings.mode, Mode::Pbr);
         v.press(Key::X, &all);
         assert_eq!(v.settings.mode, Mode::Ssao, "X returns to the occluding mode it left");
+    }
+
+    /// 9 switches to the AO baseline and G to GTAO, and back, each with its own console
+    /// line; X returns to AO from PBR.
+    #[test]
+    fn nine_switches_to_ao() {
+        let mut v = ViewerState::new(Settings::default(), 3, 2.0);
+        assert!(v.console().iter().any(|l| l == "[ssdo] AO rendering - enable status: false [Press key 9 to switch]"));
+        assert!(v.press(Key::Digit(9), &all));
+        assert_eq!(v.settings.mode, Mode::Ao);
+        assert!(v.console().iter().any(|l| l == "[ssdo] AO rendering - enable status: true [Press key 9 to switch]"));
+        assert!(v.console()[0].contains("SSDO rendering - enable status: false"));
+        v.press(Key::X, &all);
+        assert_eq!(v.settings.mode, Mode::Pbr);
+        v.press(Key::X, &all);
+        assert_eq!(v.settings.mode, Mode::Ao, "X returns to AO");
+        v.press(Key::Digit(9), &all);
+        assert_eq!(v.settings.mode, Mode::Ssdo);
+        v.press(Key::G, &all);
+        assert_eq!(v.settings.mode, Mode::Gtao);
+        assert!(v.console().iter().any(|l| l == "[ssdo] GTAO rendering - enable status: true [Press key G to switch]"));
+        v.press(Key::G, &all);
+        assert_eq!(v.settings.mode, Mode::Ssdo);
     }
 }

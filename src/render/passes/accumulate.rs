@@ -18,6 +18,10 @@ use crate::render::names::ImageName;
 ///   `ldiffuse`, `lspecular`, and L_ind (blurred or raw) when the bounce runs.
 /// - SSAO, equation 1: fColor = (1 − occlusion)·L_pbr; reads the occlusion (blurred or
 ///   raw) and `lpbr`.
+/// - AO: the lights' diffuse and specular terms (shadowed) + (1 − occlusion)·the sky's
+///   diffuse light.
+/// - GTAO: the same with the sky's diffuse light at the bent normal b times the
+///   visibility V: ρ/π·E_sky(b)·V (V through the multi-bounce fit if asked).
 ///
 /// At half resolution the ratio (or occlusion) and L_ind may be half-sized: the pass
 /// then upsamples them by depth and normal (`normal`) as it sums.
@@ -61,6 +65,9 @@ pub enum AccumulateInputs {
     Ssao { occlusion: ImageHandle, lit: Lit },
     /// The AO mode: the occlusion scales the sky's diffuse light only.
     Ao { occlusion: ImageHandle, lit: Lit },
+    /// The GTAO mode: the sky's diffuse light at the bent normal (xyz of `occlusion`)
+    /// times the visibility (w), optionally through the multi-bounce fit.
+    Gtao { occlusion: ImageHandle, lit: Lit, multibounce: bool },
 }
 
 impl AccumulateInputs {
@@ -68,7 +75,8 @@ impl AccumulateInputs {
         match *self {
             AccumulateInputs::Ssdo { lit, .. }
             | AccumulateInputs::Ssao { lit, .. }
-            | AccumulateInputs::Ao { lit, .. } => lit,
+            | AccumulateInputs::Ao { lit, .. }
+            | AccumulateInputs::Gtao { lit, .. } => lit,
         }
     }
 }
@@ -89,7 +97,7 @@ pub fn add(graph: &mut FrameGraph, a: AccumulateInputs, g: &Gbuffer) -> ImageHan
             [read(l.ldiffuse, "ldiffuse"), read(l.lspecular, "lspecular"), stand_in]
         }
         (Lit::Read(l), AccumulateInputs::Ssao { .. }) => [read(l.lpbr, "lpbr"), stand_in, stand_in],
-        (Lit::Read(l), AccumulateInputs::Ao { .. }) => {
+        (Lit::Read(l), AccumulateInputs::Ao { .. } | AccumulateInputs::Gtao { .. }) => {
             [read(l.ldiffuse, "ldiffuse"), read(l.lspecular, "lspecular"), read(l.lsky, "lsky")]
         }
     };
@@ -102,13 +110,15 @@ pub fn add(graph: &mut FrameGraph, a: AccumulateInputs, g: &Gbuffer) -> ImageHan
             indirect.unwrap_or(stand_in),
         ),
         AccumulateInputs::Ssao { occlusion, .. } => (occlusion, stand_in),
-        // The AO mode's sky term sits at L_ind's binding.
-        AccumulateInputs::Ao { occlusion, .. } => (occlusion, sky),
+        // The AO and GTAO modes' sky term sits at L_ind's binding.
+        AccumulateInputs::Ao { occlusion, .. } | AccumulateInputs::Gtao { occlusion, .. } => (occlusion, sky),
     };
-    // Bindings 5-8: what the pass shades from (stand-ins when it reads the lighting).
-    let (shaded, shadow) = match lit {
-        Lit::Here { shadow } => ([g.view_depth, g.albedo, g.material], shadow),
-        Lit::Read(_) => ([stand_in; 3], None),
+    // Bindings 5-8: what the pass shades from (stand-ins when it reads the lighting; the
+    // multi-bounce fit reads the albedo either way).
+    let (shaded, shadow) = match (lit, a) {
+        (Lit::Here { shadow }, _) => ([g.view_depth, g.albedo, g.material], shadow),
+        (Lit::Read(_), AccumulateInputs::Gtao { multibounce: true, .. }) => ([stand_in, g.albedo, stand_in], None),
+        (Lit::Read(_), _) => ([stand_in; 3], None),
     };
     let inputs =
         [ratio, diffuse, specular, indirect, g.normal, shaded[0], shaded[1], shaded[2], shadow.unwrap_or(stand_in)];
@@ -147,7 +157,9 @@ impl AccumulatePass {
             AccumulateInputs::Ssdo { direct: DirectTerm::Unoccluded, indirect, .. } => (2, indirect.is_some()),
             AccumulateInputs::Ssao { .. } => (1, false),
             AccumulateInputs::Ao { .. } => (3, false),
+            AccumulateInputs::Gtao { .. } => (4, false),
         };
+        let multibounce = matches!(a, AccumulateInputs::Gtao { multibounce: true, .. });
         let fullscreen = FullscreenPipeline::new(
             ctx,
             "accumulate",
@@ -163,6 +175,7 @@ impl AccumulatePass {
                 (spec::SHADED, shaded as u32),
                 (spec::HAS_SHADOWS, has_shadows as u32),
                 (spec::HALF_SHADOWS, (has_shadows && halves.shadows) as u32),
+                (spec::MULTIBOUNCE, multibounce as u32),
             ],
         )?;
         Ok(AccumulatePass { fullscreen })

@@ -12,6 +12,7 @@ pub mod bounce;
 pub mod depth_pyramid;
 pub mod display;
 pub mod gbuffer;
+pub mod gtao;
 pub mod lighting;
 pub mod present;
 pub mod sample_pattern;

@@ -19,7 +19,7 @@ use crate::vk::{upload, Buffer};
 /// directions as they read a fixed pattern. The shift is the same for every pixel: made
 /// here once per frame, M²·N directions, rather than by every pixel for every sample
 /// (inverting, shifting and rebuilding each direction cost the DO and bounce passes
-/// about a fifth of an accumulated frame on lavapipe: README, "Temporal accumulation").
+/// about a fifth of an accumulated frame on lavapipe: docs/design/algorithm.md, "Temporal accumulation").
 ///
 /// - Writes: `sample_directions` (M×M×N, RGBA16F: λ_i·ω_i and λ_i in the tangent frame),
 ///   by a copy from a host-visible buffer of the frame in flight (the renderer waits for

@@ -1,4 +1,4 @@
-//! Temporal accumulation (issue 13): this frame's DO ratio and L_ind blended with the
+//! Temporal accumulation: this frame's DO ratio and L_ind blended with the
 //! reprojected history, which a copy pass then keeps for the next frame.
 
 use ash::vk;

@@ -1,0 +1,68 @@
+//! GTAO pass: ground-truth ambient occlusion with a bent normal (Jimenez, Wu, Pesce and
+//! Jarabo 2016, "Practical Realtime Strategies for Accurate Indirect Occlusion").
+
+use ash::vk;
+
+use super::gbuffer::Gbuffer;
+use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
+use crate::error::Result;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
+use crate::render::interface::spec;
+use crate::render::names::ImageName;
+use crate::settings::GtaoQuality;
+
+/// The baseline engines ship for sky occlusion. Per pixel, a few slices through the view
+/// direction, each turned by the pixel's place in the interleaved tile; along each, the
+/// horizon on both sides within r_max (the G-buffer's depths, an occluder's weight
+/// falling to 0 over `gtao_falloff` of the radius), then in closed form the
+/// cosine-weighted integral of the arc between the two horizons about the normal
+/// projected into the slice (the paper's equation 10), and the mean direction of that
+/// arc, the bent normal. The accumulate pass lights the sky's diffuse term with the
+/// irradiance at the bent normal times the visibility, as engines light a sky with GTAO.
+///
+/// - Reads: `view_depth`, `normal`.
+/// - Writes: `gtao_raw` (xyz: the bent normal in view space; w: the visibility).
+pub struct GtaoPass {
+    fullscreen: FullscreenPipeline,
+}
+
+/// Adds the GTAO pass; returns its bent normal and visibility.
+pub fn add(graph: &mut FrameGraph, g: &Gbuffer, quality: GtaoQuality, half_resolution: bool) -> ImageHandle {
+    let format = vk::Format::R16G16B16A16_SFLOAT;
+    let raw = if half_resolution {
+        graph.create(ImageName::GTAO_RAW_HALF, ImageInfo::half_screen(format))
+    } else {
+        graph.create(ImageName::GTAO_RAW, ImageInfo::screen(format))
+    };
+    let inputs = [g.view_depth, g.normal];
+    graph
+        .pass("gtao")
+        .read(inputs[0])
+        .read(inputs[1])
+        .write(raw)
+        .build(move |ctx| Ok(Box::new(GtaoPass::new(ctx, &inputs, raw, quality, half_resolution)?)));
+    raw
+}
+
+impl GtaoPass {
+    pub fn new(
+        ctx: &BuildCtx<'_>,
+        inputs: &[ImageHandle; 2],
+        output: ImageHandle,
+        quality: GtaoQuality,
+        half_resolution: bool,
+    ) -> Result<GtaoPass> {
+        let (slices, steps) = quality.slices_steps();
+        let constants =
+            [(spec::HALF_RESOLUTION, half_resolution as u32), (spec::GTAO_SLICES, slices), (spec::GTAO_STEPS, steps)];
+        let fullscreen =
+            FullscreenPipeline::new(ctx, "gtao", crate::shaders::GTAO_FRAG, inputs, &[output], 0, &constants)?;
+        Ok(GtaoPass { fullscreen })
+    }
+}
+
+impl Pass for GtaoPass {
+    fn record(&self, ctx: &RecordCtx<'_>) {
+        self.fullscreen.record(ctx, None);
+    }
+}
