@@ -11,6 +11,9 @@
 // 0: SSDO, 1: SSAO, 2: SSDO with DO off (the report's key 4: L_pbr for L_dir + L_spec),
 // 3: AO, the fair baseline: the lights' diffuse terms (shadowed) + L_specular +
 //    (1 - occlusion) * the sky's diffuse light.
+// 5: SSDO's visibility as scalar AO (the ablation of DO's directional part): as 3, with
+//    the DO ratio's alpha, the mean visibility of the same taps, for the occlusion, and
+//    L_ind added. Always SHADED.
 // 4: GTAO, as engines light a sky with it: the same, with the sky's diffuse light at the
 //    bent normal b (binding 0's xyz) times the visibility V (its w): rho/pi E_sky(b) V.
 layout(constant_id = 2) const int MODE = 0;
@@ -55,7 +58,7 @@ DirectTerms lit_terms(ivec2 px, UpsampleTaps taps) {
     if (!SHADED) {
         t.diffuse = texelFetch(diffuse_or_pbr, px, 0).rgb;
         t.specular = MODE == 1 ? vec3(0.0) : texelFetch(specular, px, 0).rgb;
-        t.sky = MODE >= 3 ? texelFetch(indirect, px, 0).rgb : vec3(0.0);
+        t.sky = (MODE == 3 || MODE == 4) ? texelFetch(indirect, px, 0).rgb : vec3(0.0);
         return t;
     }
     Pixel q = current_pixel(view_depth);
@@ -110,6 +113,10 @@ void main() {
     } else if (MODE == 3) {
         float occlusion = ratio.r;
         color = lit.diffuse + lit.specular + clamp(1.0 - occlusion, 0.0, 1.0) * lit.sky;
+    } else if (MODE == 5) {
+        float visibility = clamp(ratio.a, 0.0, 1.0);
+        color = lit.diffuse + lit.specular + visibility * lit.sky;
+        if (HAS_INDIRECT) color += (HALF_INDIRECT ? upsampled(indirect, taps) : texelFetch(indirect, px, 0)).rgb;
     } else if (MODE == 4) {
         // The blur and the upsample average visibilities and bent normals: V clamped to
         // [0, 1] only now (a slice alone can exceed 1), b renormalised.

@@ -85,16 +85,17 @@ def swept_keys(rows, fixed):
 
 def label(row, keys):
     """A configuration's name: its mode in capitals, then its other swept values (none
-    for PBR, which neither samples nor blurs)."""
-    if row.get("run_mode") == "pbr":
+    for PBR, which neither samples nor blurs, nor samples for GTAO, which has no use for
+    them)."""
+    mode = row.get("run_mode", "")
+    if mode == "pbr":
         return "PBR"
-    parts = []
+    parts = [mode.upper()]
     for k in keys:
-        if k == "mode":
-            parts.insert(0, row[k].upper())
-        else:
-            parts.append(f"{k}={row[k]}")
-    return " ".join(parts) if parts else "as given"
+        if k == "mode" or (mode == "gtao" and k == "samples"):
+            continue
+        parts.append(f"{k}={row[k]}")
+    return " ".join(parts)
 
 
 def is_default(row, keys, dflt):
@@ -131,47 +132,71 @@ def flip_cell(r):
     return flip(r["flip"])
 
 
-def front_section(entry, dflt):
-    name = entry["file"]
-    rows = eval_rows(name)
-    keys = swept_keys(rows, EVAL_FIXED)
-    out = [f"### {entry['title']}\n", code(entry["command"]) + f" ([CSV](../eval/{name}.csv))\n",
-           f"![Error against GPU time: {entry['title']}](../images/eval/{name}.png)\n"]
-    front = sorted((r for r in rows if r["pareto"]), key=lambda r: r["frame_ms"])
+def pareto(rows):
+    """The rows no cheaper row beats: sorted by time, each with lower FLIP than all before."""
+    front, best = [], math.inf
+    for r in sorted(rows, key=lambda r: r["frame_ms"]):
+        if r["flip"] < best:
+            front.append(r)
+            best = r["flip"]
+    return front
+
+
+def front_section(entries, dflt):
+    """One scene's front over the rows of all its evals (they share a title)."""
+    title = entries[0]["title"]
+    rows = []
+    for e in entries:
+        part = eval_rows(e["file"])
+        keys = swept_keys(part, EVAL_FIXED)
+        for r in part:
+            r["keys"] = keys
+        rows += part
+    first = entries[0]["file"]
+    csvs = ", ".join(f"[{e['file']}](../eval/{e['file']}.csv)" for e in entries)
+    out = [f"### {title}\n", "\n".join(f"- {code(e['command'])}" for e in entries) + "\n",
+           f"CSV: {csvs}.\n", f"![Error against GPU time: {title}](../images/eval/{first}.png)\n"]
     body = []
-    for r in front:
-        text = label(r, keys)
-        if r["run_mode"] == "ssdo" and is_default(r, keys, dflt):
+    for r in pareto(rows):
+        text = label(r, r["keys"])
+        if r["run_mode"] == "ssdo" and is_default(r, r["keys"], dflt):
             text = f"**{text} (defaults)**"
         body.append([text, ms(r["frame_ms"]), flip(r["flip"]), f"{r['rmse']:.4f}"])
-    out.append(table(["Pareto front", "frame ms", "FLIP", "RMSE"], body, ["---", "---:", "---:", "---:"]))
-    summary = summarise(rows, keys, dflt)
+    out.append(table(["Pareto front over every eval of the scene", "frame ms", "FLIP", "RMSE"], body,
+                     ["---", "---:", "---:", "---:"]))
+    summary = summarise(rows, dflt)
     out.append("\n" + summary["text"] + "\n")
     return "\n".join(out), summary
 
 
-def summarise(rows, keys, dflt):
-    """SSDO at its defaults against the best baseline, at any cost and at no more cost."""
-    ssdo = [r for r in rows if r["run_mode"] == "ssdo" and is_default(r, keys, dflt)]
+def summarise(rows, dflt):
+    """SSDO at its defaults against each baseline's best, at any cost and at no more cost,
+    and GTAO's best among the settings that cost at least as much as SSDO's frame."""
+    ssdo = [r for r in rows if r["run_mode"] == "ssdo" and is_default(r, r["keys"], dflt)]
     if not ssdo:
         return {"text": "SSDO's default configuration is not in this sweep.", "row": None}
     d = ssdo[0]
+    on_front = any(r is d for r in pareto(rows))
     lines = [f"SSDO at its defaults: FLIP {flip(d['flip'])} at {ms(d['frame_ms'])} ms, "
-             f"{'on' if d['pareto'] else '**not** on'} the Pareto front."]
-    summary = {"row": d}
-    for mode in ("ao", "ssao"):
+             f"{'on' if on_front else '**not** on'} the Pareto front."]
+    summary = {"row": d, "on_front": on_front}
+    for mode in ("gtao", "ao", "ssao"):
         others = [r for r in rows if r["run_mode"] == mode]
         if not others:
             continue
         best = min(others, key=lambda r: r["flip"])
         cheap = [r for r in others if r["frame_ms"] <= d["frame_ms"]]
-        best_cheap = min(cheap, key=lambda r: r["flip"]) if cheap else None
+        dear = [r for r in others if r["frame_ms"] >= d["frame_ms"]]
         summary[mode] = best
-        text = (f"Best {mode.upper()} at any cost: FLIP {flip(best['flip'])} ({label(best, keys)}, "
+        text = (f"Best {mode.upper()} at any cost: FLIP {flip(best['flip'])} ({label(best, best['keys'])}, "
                 f"{ms(best['frame_ms'])} ms); SSDO's is {d['flip'] / best['flip']:.2f}× that.")
-        if best_cheap:
-            text += (f" Best {mode.upper()} at no more cost than SSDO's: {flip(best_cheap['flip'])} "
-                     f"({label(best_cheap, keys)}).")
+        if cheap:
+            b = min(cheap, key=lambda r: r["flip"])
+            text += f" At no more cost than SSDO's frame: {flip(b['flip'])} ({label(b, b['keys'])})."
+        if dear:
+            b = min(dear, key=lambda r: r["flip"])
+            summary[f"{mode}_dear"] = b
+            text += f" Among those costing at least as much: {flip(b['flip'])} ({label(b, b['keys'])})."
         lines.append(text)
     pbr = [r for r in rows if r["run_mode"] == "pbr"]
     if pbr:
@@ -222,19 +247,23 @@ def accumulation_summary(rows):
 
 def accuracy(args, device, dflt):
     entries = index(EVAL)
-    fronts = [e for e in entries if e["page"] == "front"]
+    groups = {}
+    for e in entries:
+        if e["page"] == "front":
+            groups.setdefault(e["title"], []).append(e)
     rest = [e for e in entries if e["page"] == "accuracy"]
     sections, overview = [], []
-    for e in fronts:
-        text, s = front_section(e, dflt)
+    for title, group in groups.items():
+        text, s = front_section(group, dflt)
         sections.append(text)
         d = s.get("row")
         if d is None:
             continue
-        overview.append([e["title"], f"{flip(d['flip'])} ({ms(d['frame_ms'])} ms)",
-                         *(f"{flip(s[m]['flip'])} ({ms(s[m]['frame_ms'])} ms)" if m in s else "–"
-                           for m in ("ao", "ssao", "pbr")),
-                         "yes" if d["pareto"] else "no"])
+        cell = lambda r: f"{flip(r['flip'])} ({ms(r['frame_ms'])} ms)" if r else "–"
+        gtao_dear = s.get("gtao_dear")
+        overview.append([title, cell(d), *(cell(s.get(m)) for m in ("gtao", "ao", "ssao", "pbr")), cell(gtao_dear),
+                         f"{d['flip'] / s['gtao']['flip']:.2f}" if "gtao" in s else "–",
+                         "yes" if s["on_front"] else "no"])
     intro = (
         "Image error of each mode against the path-traced references of `tests/references/` (Mitsuba 3, "
         "see [the reference tool](../../tools/reference/render_reference.py)), against the GPU time of the "
@@ -246,9 +275,13 @@ def accuracy(args, device, dflt):
         "lobe (F0 0.04) in every mode of ssdo that the path tracer does not render, so part of every "
         "mode's error there is that lobe.\n\n"
         "## Overview\n\n"
-        "SSDO at its defaults against the best setting of each baseline at any cost (FLIP, frame ms):\n\n"
-        + table(["scene", "SSDO defaults", "best AO", "best SSAO", "PBR", "SSDO on the front"], overview,
-                ["---", "---:", "---:", "---:", "---:", "---"]))
+        "SSDO at its defaults against the best setting of each baseline at any cost (FLIP, frame ms), "
+        "the best GTAO setting among those whose frame costs at least as much as SSDO's, and SSDO's FLIP "
+        "over the best GTAO's at any cost. The times of a scene's three evals are each alternated within "
+        "their eval, not across them.\n\n"
+        + table(["scene", "SSDO defaults", "best GTAO", "best AO", "best SSAO", "PBR", "best GTAO costing ≥ SSDO",
+                 "SSDO / best GTAO", "SSDO on the front"], overview,
+                ["---", "---:", "---:", "---:", "---:", "---:", "---:", "---:", "---"]))
     text = page_header("Accuracy: error against run time", args, device, intro)
     text += "\n## Error against time, every mode\n\n" + "\n".join(sections)
     text += "\n## The parts of the method\n\n" + "\n".join(full_table(e, dflt) for e in rest)

@@ -56,6 +56,65 @@ fn an_exposure_sweep_encodes_the_reference_at_each_exposure() {
     assert_eq!(one.rmse, four.rmse, "RMSE is on linear radiance: exposure does not move it");
 }
 
+/// Each pixel's radiance in the frame of `scene` rendered at the reference's size, the
+/// reference's, and whether the pixel shows the background.
+fn frame_against_reference(scene: &str, reference: &str, set: &[&str]) -> Vec<([f32; 3], [f32; 3], bool)> {
+    let device = device();
+    let sc = Scene::load(&asset(scene)).unwrap();
+    let reference = LinearImage::load_exr(&asset(reference)).unwrap();
+    let s = settings(&sc, set);
+    let mut r = rendered(&device, &sc, &s, reference.width, reference.height);
+    let pos = world_positions(&mut r);
+    let shown = ssdo::render::outputs::find("final").unwrap();
+    let frame = r.read_target(ssdo::render::outputs::target_in(shown, s.mode)).unwrap();
+    assert_clean(&device);
+    (0..reference.rgb.len())
+        .map(|i| {
+            let t = frame.texel(i as u32 % reference.width, i as u32 / reference.width);
+            ([t[0], t[1], t[2]], reference.rgb[i], pos[i].is_none())
+        })
+        .collect()
+}
+
+/// The reference tool turns a sky map as the renderer does: a lone sphere under a map
+/// with a coloured lobe towards each axis (red +X, green +Y, blue +Z), where PBR mode is
+/// exact, lights the same side with the same colour (FLIP 0.017 measured; a quarter turn
+/// off gave RMSE 0.9 here), and the map seen behind it is the same map: the background
+/// pixels, the red lobe among them, agree to a few per cent of its peak.
+#[test]
+fn the_reference_turns_a_sky_map_as_the_renderer_does() {
+    let (scene, reference) = ("tests/scenes/orientation.toml", "tests/references/orientation_d2.exr");
+    let rows = run(scene, reference, &[], &["mode=pbr"]);
+    assert!(rows[0].flip <= 0.03, "PBR against the path tracer under a sky map: FLIP {}", rows[0].flip);
+    let pixels = frame_against_reference(scene, reference, &["mode=pbr"]);
+    let background: Vec<_> = pixels.iter().filter(|p| p.2).collect();
+    let red = background.iter().filter(|p| p.1[0] > 1.0).count();
+    assert!(red > 1000, "the red lobe is behind the sphere in the reference: {red} pixels");
+    let mean_diff =
+        background.iter().map(|(a, b, _)| (0..3).map(|c| (a[c] - b[c]).abs()).sum::<f32>() / 3.0).sum::<f32>()
+            / background.len() as f32;
+    assert!(mean_diff < 0.05, "the background differs by {mean_diff} on average (the lobe's peak is 3)");
+}
+
+/// A mesh wound inwards is lit in the reference as in the renderer: both shade both
+/// sides of a face. One-sided, the path tracer's sphere was black. Measured: the
+/// sphere's mean radiance in the reference 0.475 (SSDO's frame 0.500), SSDO's FLIP 0.059.
+#[test]
+fn an_inward_wound_mesh_is_lit_in_the_reference() {
+    let (scene, reference) = ("tests/scenes/inward.toml", "tests/references/inward_d2.exr");
+    let pixels = frame_against_reference(scene, reference, &[]);
+    // The sphere's pixels: those the frame shows brighter than the floor's 0.5 * sky.
+    let sphere: Vec<_> = pixels.iter().filter(|p| !p.2 && luminance(&p.0) > 0.42).collect();
+    assert!(sphere.len() > 2000, "the sphere covers {} pixels", sphere.len());
+    let mean =
+        |f: &dyn Fn(&([f32; 3], [f32; 3], bool)) -> f32| sphere.iter().map(|p| f(p)).sum::<f32>() / sphere.len() as f32;
+    let (ours, theirs) = (mean(&|p| luminance(&p.0)), mean(&|p| luminance(&p.1)));
+    println!("the inward-wound sphere: ssdo {ours:.3}, reference {theirs:.3}");
+    assert!(theirs > 0.8 * ours, "the reference lights the inward-wound sphere: {theirs} against ssdo's {ours}");
+    let rows = run(scene, reference, &[], &["mode=ssdo"]);
+    assert!(rows[0].flip < 0.08, "SSDO against the reference: FLIP {}", rows[0].flip);
+}
+
 /// The Cornell box, sky and one light (bounce off, depth-2 reference): SSDO at its
 /// defaults has a lower error than the unoccluded PBR mode and than both baselines, SSAO
 /// (equation 1) and AO (the same kernel on the sky term, lights through the same shadow

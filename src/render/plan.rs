@@ -400,10 +400,16 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             };
             // Key 4: the DO ratio times the diffuse term, or the diffuse term alone.
             let direct = match ratio {
+                Some(ratio) if settings.directional_occlusion && settings.do_scalar => DirectTerm::Scalar(ratio),
                 Some(ratio) if settings.directional_occlusion => DirectTerm::Occluded(ratio),
                 _ => DirectTerm::Unoccluded,
             };
-            let lit = light.map_or(Lit::Here { shadow }, Lit::Read);
+            // The ablation shades the sky's diffuse term apart, which only the accumulate
+            // pass's own shading does in SSDO mode.
+            let lit = match direct {
+                DirectTerm::Scalar(_) => Lit::Here { shadow },
+                _ => light.map_or(Lit::Here { shadow }, Lit::Read),
+            };
             let acc = AccumulateInputs::Ssdo { direct, indirect, lit };
             g.leave_out("ssao", "mode=ssdo");
             g.leave_out("gtao", "mode=ssdo");

@@ -248,6 +248,9 @@ pub struct Settings {
     pub output: String,
     /// Rotation of the scene's main model about its vertical axis, in degrees.
     pub main_rotation: f32,
+    /// The ablation of DO's directional part: the DO pass's mean visibility as scalar AO
+    /// on the sky's diffuse light instead of the per-direction sum of equation 2.
+    pub do_scalar: bool,
     /// GTAO's slices and steps per side.
     pub gtao_quality: GtaoQuality,
     /// GTAO: the fraction of the radius over which an occluder's weight falls to 0
@@ -303,6 +306,7 @@ impl Default for Settings {
             shadow_samples: 4,
             output: "final".into(),
             main_rotation: 0.0,
+            do_scalar: false,
             gtao_quality: GtaoQuality::High,
             gtao_falloff: 0.615,
             gtao_thickness: 0.0,
@@ -482,6 +486,7 @@ impl Settings {
             "gtao_falloff" => self.gtao_falloff = parse_f32(key, value, 0.01, 1.0)?,
             "gtao_thickness" => self.gtao_thickness = parse_f32(key, value, 0.0, 4.0)?,
             "gtao_multibounce" => self.gtao_multibounce = parse_bool(key, value)?,
+            "do_scalar" => self.do_scalar = parse_bool(key, value)?,
             _ => {
                 let known: Vec<&str> = KNOWN.iter().map(|d| d.key).collect();
                 return Err(format!("unknown setting \"{key}\"; known settings: {}", known.join(", ")));
@@ -575,6 +580,7 @@ impl Settings {
             "gtao_falloff" => self.gtao_falloff.to_string(),
             "gtao_thickness" => self.gtao_thickness.to_string(),
             "gtao_multibounce" => onoff(self.gtao_multibounce),
+            "do_scalar" => onoff(self.do_scalar),
             _ => return None,
         })
     }

@@ -23,3 +23,9 @@ render assets/default.toml "$out/default_d3.exr" --depth 3
 render assets/default.toml "$out/default_sky_d2.exr" --depth 2 --lights none
 render tests/scenes/arcade.toml "$out/arcade_d2.exr" --depth 2
 render tests/scenes/arcade.toml "$out/arcade_d3.exr" --depth 3
+render tests/scenes/orientation.toml "$out/orientation_d2.exr" --depth 2
+render tests/scenes/inward.toml "$out/inward_d2.exr" --depth 2
+for sky in sky_sun sky_window sky_colour; do
+    render "tests/scenes/$sky.toml" "$out/${sky}_d2.exr" --depth 2
+    render "tests/scenes/$sky.toml" "$out/${sky}_d3.exr" --depth 3
+done

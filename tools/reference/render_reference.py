@@ -8,7 +8,8 @@ perspective camera and KHR_lights_punctual point lights, framed and lit as ssdo 
 bare model where it has none), and renders it
 with Mitsuba's path tracer: max_depth 2 is direct light with exact visibility, max_depth
 3 adds one diffuse bounce. Every surface is Lambertian with the scene's albedo (MTL Ks
-and roughness are ignored: the references are for the diffuse terms ssdo approximates).
+and roughness are ignored: the references are for the diffuse terms ssdo approximates)
+and two-sided, as ssdo shades it. Sky maps are turned to ssdo's orientation.
 Writes a linear half-float EXR and a JSON sidecar saying how it was made.
 
     render_reference.py SCENE.toml|SCENE.gltf|SCENE.glb OUT.exr [--width 640] [--height 360] [--depth 2]
@@ -28,6 +29,15 @@ import tomllib
 import numpy as np
 import struct
 import urllib.parse
+
+
+# ssdo's equirectangular convention (glsl/common/sky.glsl, src/scene/sky.rs): u = 0.5
+# looks down -Z and u grows towards +X, v = 0 is +Y. Mitsuba 3's envmap maps a local
+# direction d to u = atan2(d.x, -d.z) / 2 pi, wrapped to [0, 1): u = 0 looks down -Z.
+# The map's texel u therefore lies half a turn apart in the two, and the emitter's
+# to_world turns it about +Y by this much (tests/eval.rs checks it on
+# tests/scenes/orientation.toml, whose map has a coloured lobe towards each axis).
+ENVMAP_TURN_DEGREES = 180.0
 
 
 def rgb(value, default):
@@ -339,7 +349,7 @@ def gltf_shapes(parts, tmp, prefix, albedo_of):
                 "filter_type": "bilinear",
                 "wrap_mode": "repeat",
             }
-            bsdf = {"type": "diffuse", "reflectance": reflectance}
+            bsdf = two_sided({"type": "diffuse", "reflectance": reflectance})
         else:
             write_ply(path, part["positions"], part["faces"])
             bsdf = diffuse(albedo)
@@ -393,7 +403,14 @@ def bare_gltf_scene(path, tmp):
 
 
 def diffuse(albedo):
-    return {"type": "diffuse", "reflectance": {"type": "rgb", "value": albedo}}
+    return two_sided({"type": "diffuse", "reflectance": {"type": "rgb", "value": albedo}})
+
+
+def two_sided(bsdf):
+    """ssdo shades both sides of every surface (a face seen from behind takes the flipped
+    normal), so a mesh wound inwards, common in downloaded OBJ files, is lit as wound
+    outwards; Mitsuba's BSDFs are one-sided (black from behind) unless wrapped."""
+    return {"type": "twosided", "bsdf": bsdf}
 
 
 def is_gltf(path):
@@ -438,13 +455,11 @@ def build_scene(scene_path, width, height, depth, light_filter):
     if "radiance" in sky:
         result["sky"] = {"type": "constant", "radiance": {"type": "rgb", "value": rgb(sky["radiance"], (0, 0, 0))}}
     elif "map" in sky:
-        # ssdo's equirectangular convention: u = 0.5 looks down -Z and grows towards +X,
-        # v = 0 is +Y. Mitsuba's envmap puts u = 0.5 at +X... (see README: sky maps).
         result["sky"] = {
             "type": "envmap",
             "filename": os.path.join(base, sky["map"]),
             "scale": float(sky.get("scale", 1.0)),
-            "to_world": mi.ScalarTransform4f.rotate([0, 1, 0], 90),
+            "to_world": mi.ScalarTransform4f.rotate([0, 1, 0], ENVMAP_TURN_DEGREES),
         }
     for i, light in enumerate(scene.get("light", [])):
         if light_filter is not None and i not in light_filter:

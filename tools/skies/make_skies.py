@@ -5,7 +5,9 @@ Each map is made here from a few analytic regions, so that nothing is downloaded
 every texel's value is known: a blue dome with a dark ground and a low, warm sun about
 25 degrees wide (sun.hdr); a dark surround with one bright window patch low over the
 horizon (window.hdr); a strongly coloured environment, red, green and blue by direction
-(coloured.hdr). Radiance RGBE files, flat scanlines, 256 x 128 texels, in ssdo's
+(coloured.hdr); and, to test that the renderer and the path tracer turn a map alike, a
+dim grey with a red, a green and a blue lobe towards +X, +Y and +Z (axes.hdr). Radiance
+RGBE files, flat scanlines, 256 x 128 texels, in ssdo's
 convention (glsl/common/sky.glsl): u = 0.5 looks down -Z and grows towards +X, v = 0 is
 the zenith. Standard library only.
 
@@ -89,6 +91,17 @@ def coloured(d):
     return mix((0.18, 0.04, 0.14), sky, smoothstep(-0.05, 0.05, d[1]))
 
 
+def axes(d):
+    """A dim grey (0.05) with three coloured lobes about 50 degrees wide: red towards +X,
+    green towards +Y, blue towards +Z. Any turn or mirror of the map shows."""
+    def lobe(axis):
+        return 1.0 - smoothstep(20.0, 30.0, math.degrees(angle_between(d, axis)))
+    c = (0.05, 0.05, 0.05)
+    c = add(c, scale((3.0, 0.2, 0.1), lobe((1.0, 0.0, 0.0))))
+    c = add(c, scale((0.1, 2.5, 0.2), lobe((0.0, 1.0, 0.0))))
+    return add(c, scale((0.1, 0.3, 3.0), lobe((0.0, 0.0, 1.0))))
+
+
 def rgbe(c):
     """One texel as Radiance RGBE bytes (Ward's shared exponent)."""
     m = max(c)
@@ -122,7 +135,7 @@ def write_hdr(path, radiance):
 def main():
     out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "..", "tests", "scenes", "skies")
     os.makedirs(out, exist_ok=True)
-    for name, fn in (("sun.hdr", sun_sky), ("window.hdr", window), ("coloured.hdr", coloured)):
+    for name, fn in (("sun.hdr", sun_sky), ("window.hdr", window), ("coloured.hdr", coloured), ("axes.hdr", axes)):
         write_hdr(os.path.join(out, name), fn)
         print(f"wrote {os.path.join(out, name)}", file=sys.stderr)
 

@@ -44,6 +44,10 @@ pub enum DirectTerm {
     Occluded(ImageHandle),
     /// `ldiffuse` + `lspecular` with no DO: the report's key 4 switched off.
     Unoccluded,
+    /// The ablation of DO's directional part (`do_scalar`): the DO pass's mean visibility
+    /// (the ratio's alpha, the same taps with their directions thrown away) as scalar AO
+    /// on the sky's diffuse light, the lights' terms as in AO mode. Always shaded here.
+    Scalar(ImageHandle),
 }
 
 /// Where the lighting pass's terms come from.
@@ -104,7 +108,7 @@ pub fn add(graph: &mut FrameGraph, a: AccumulateInputs, g: &Gbuffer) -> ImageHan
     let (ratio, indirect) = match a {
         AccumulateInputs::Ssdo { direct, indirect, .. } => (
             match direct {
-                DirectTerm::Occluded(ratio) => ratio,
+                DirectTerm::Occluded(ratio) | DirectTerm::Scalar(ratio) => ratio,
                 DirectTerm::Unoccluded => stand_in,
             },
             indirect.unwrap_or(stand_in),
@@ -155,6 +159,7 @@ impl AccumulatePass {
         let (mode, indirect) = match a {
             AccumulateInputs::Ssdo { direct: DirectTerm::Occluded(_), indirect, .. } => (0, indirect.is_some()),
             AccumulateInputs::Ssdo { direct: DirectTerm::Unoccluded, indirect, .. } => (2, indirect.is_some()),
+            AccumulateInputs::Ssdo { direct: DirectTerm::Scalar(_), indirect, .. } => (5, indirect.is_some()),
             AccumulateInputs::Ssao { .. } => (1, false),
             AccumulateInputs::Ao { .. } => (3, false),
             AccumulateInputs::Gtao { .. } => (4, false),
