@@ -56,9 +56,12 @@ fn an_exposure_sweep_encodes_the_reference_at_each_exposure() {
     assert_eq!(one.rmse, four.rmse, "RMSE is on linear radiance: exposure does not move it");
 }
 
-/// Each pixel's radiance in the frame of `scene` rendered at the reference's size, the
-/// reference's, and whether the pixel shows the background.
-fn frame_against_reference(scene: &str, reference: &str, set: &[&str]) -> Vec<([f32; 3], [f32; 3], bool)> {
+/// One pixel: the frame's radiance, the reference's, and whether it shows the background.
+type PixelPair = ([f32; 3], [f32; 3], bool);
+
+/// Each pixel of the frame of `scene` rendered at the reference's size, against the
+/// reference's.
+fn frame_against_reference(scene: &str, reference: &str, set: &[&str]) -> Vec<PixelPair> {
     let device = device();
     let sc = Scene::load(&asset(scene)).unwrap();
     let reference = LinearImage::load_exr(&asset(reference)).unwrap();
@@ -106,8 +109,7 @@ fn an_inward_wound_mesh_is_lit_in_the_reference() {
     // The sphere's pixels: those the frame shows brighter than the floor's 0.5 * sky.
     let sphere: Vec<_> = pixels.iter().filter(|p| !p.2 && luminance(&p.0) > 0.42).collect();
     assert!(sphere.len() > 2000, "the sphere covers {} pixels", sphere.len());
-    let mean =
-        |f: &dyn Fn(&([f32; 3], [f32; 3], bool)) -> f32| sphere.iter().map(|p| f(p)).sum::<f32>() / sphere.len() as f32;
+    let mean = |f: &dyn Fn(&PixelPair) -> f32| sphere.iter().map(|p| f(p)).sum::<f32>() / sphere.len() as f32;
     let (ours, theirs) = (mean(&|p| luminance(&p.0)), mean(&|p| luminance(&p.1)));
     println!("the inward-wound sphere: ssdo {ours:.3}, reference {theirs:.3}");
     assert!(theirs > 0.8 * ours, "the reference lights the inward-wound sphere: {theirs} against ssdo's {ours}");
