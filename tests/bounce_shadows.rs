@@ -400,14 +400,26 @@ fn a_shadow_mapped_light_is_not_darkened_by_do() {
 
 /// The bounce's patch area follows r_max (A_s = π r_max² / N): on the Cornell
 /// box the mean L_ind rises with the radius towards the path tracer's one-bounce light
-/// (depth-3 minus depth-2 references, mean luminance 0.0665), reaching half of it at
-/// room scale (measured: 3, 16, 52, 101 % at r_max 0.6, 2, 4, 6); with the report's
+/// (depth-3 minus depth-2 references, read from their EXRs: mean luminance 0.0665), reaching half of it at
+/// room scale (measured: 3, 15, 46, 85 % at r_max 0.6, 2, 4, 6); with the report's
 /// fixed A_s it stays near zero.
 #[test]
 fn the_bounce_grows_with_the_radius_towards_the_path_tracers() {
     let device = device();
     let scene = Scene::load(&asset("tests/scenes/cornell.toml")).unwrap();
-    let reference = 0.0665;
+    // The path tracer's one-bounce light: its depth-3 image minus its depth-2 image.
+    let load = |name: &str| ssdo::eval::LinearImage::load_exr(&asset(&format!("tests/references/{name}.exr"))).unwrap();
+    let (d3, d2) = (load("cornell_d3"), load("cornell_d2"));
+    let reference = d3
+        .rgb
+        .iter()
+        .zip(&d2.rgb)
+        .map(|(a, b)| luminance(&[a[0] - b[0], a[1] - b[1], a[2] - b[2]]) as f64)
+        .sum::<f64>()
+        / d3.rgb.len() as f64;
+    let reference = reference as f32;
+    println!("the path tracer's one-bounce light: mean luminance {reference:.4}");
+    assert!((0.05..0.09).contains(&reference), "the references' one-bounce light {reference}");
     let (w, h) = (240, 135);
     // The lind_raw view: at half resolution, the raw L_ind upsampled.
     let mean_lind = |cfg: &[&str]| {
@@ -425,7 +437,7 @@ fn the_bounce_grows_with_the_radius_towards_the_path_tracers() {
             100.0 * m / reference
         );
         assert!(m > last, "mean L_ind should rise with r_max: {last} -> {m}");
-        // At r_max 6 (a room of 5.5) the estimate meets the path tracer's (101 % here):
+        // At r_max 6 (a room of 5.5) the estimate nears the path tracer's (85 % here):
         // the bound allows for the reference's noise and the estimate's, not for a
         // bounce that grows without limit.
         assert!(m < 1.2 * reference, "the bounce should not exceed the path tracer's one-bounce light ({m})");

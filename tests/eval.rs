@@ -11,12 +11,18 @@ use ssdo::render::names::ImageName;
 use ssdo::Scene;
 
 fn run(scene: &str, reference: &str, base: &[&str], sweeps: &[&str]) -> Vec<EvalRow> {
+    run_seeds(scene, reference, base, sweeps, 1)
+}
+
+/// `run` with each configuration's FLIP and RMSE the mean over `seeds` sample patterns:
+/// one seed is one draw of a random pattern, and the guards below hold over two.
+fn run_seeds(scene: &str, reference: &str, base: &[&str], sweeps: &[&str], seeds: u32) -> Vec<EvalRow> {
     let device = device();
     let scene = if scene == "builtin" { Scene::builtin().unwrap() } else { Scene::load(&asset(scene)).unwrap() };
     let reference = LinearImage::load_exr(&asset(reference)).unwrap();
     let axes: Vec<SweepAxis> = sweeps.iter().map(|s| SweepAxis::parse(s).unwrap()).collect();
     let s = settings(&scene, base);
-    let runs = EvalRuns { frames: 1, warmup: 0, seeds: 1 };
+    let runs = EvalRuns { frames: 1, warmup: 0, seeds };
     let rows = evaluate(&device, &scene, &s, &reference, &axes, runs, &mut |_| {}, &mut |_, _| Ok(())).unwrap();
     for r in &rows {
         println!("{:?}: RMSE {:.5} PSNR {:.2} dB FLIP {:.4}", r.point, r.rmse, r.psnr_db, r.flip);
@@ -118,42 +124,57 @@ fn an_inward_wound_mesh_is_lit_in_the_reference() {
 }
 
 /// The Cornell box, sky and one light (bounce off, depth-2 reference): SSDO at its
-/// defaults has a lower error than the unoccluded PBR mode and than both baselines, SSAO
-/// (equation 1) and AO (the same kernel on the sky term, lights through the same shadow
-/// maps), at every sample count tried, at the derived radius and at a local one.
-/// Measured here: SSDO 0.107; AO 0.141 at 4x4 and the derived radius, 0.213 at r 0.5.
+/// defaults has a lower error than the unoccluded PBR mode and than the baselines, SSAO
+/// (equation 1), AO (the same kernel on the sky term, lights through the same shadow
+/// maps) and GTAO, at every sample count or preset tried, at the derived radius and at a
+/// local one. And it does not regress: measured (seeds 1 and 2) SSDO 0.106, the best
+/// AO setting's 0.137 and GTAO's 0.174 (seed 1); the guard fails at a rise of 0.005.
 #[test]
-fn ssdo_at_its_defaults_beats_pbr_ssao_and_ao_in_the_cornell_box() {
+fn ssdo_at_its_defaults_beats_pbr_ssao_ao_and_gtao_in_the_cornell_box() {
     let cornell = ("tests/scenes/cornell.toml", "tests/references/cornell_d2.exr");
-    let ssdo = &run(cornell.0, cornell.1, &["bounce=off"], &["mode=ssdo"])[0];
+    let ssdo = &run_seeds(cornell.0, cornell.1, &["bounce=off"], &["mode=ssdo"], 2)[0];
+    println!("SSDO at its defaults, seeds 1-2: FLIP {:.4}", ssdo.flip);
+    assert!(ssdo.flip < 0.106 + 0.005, "SSDO's FLIP {} regressed (measured 0.106)", ssdo.flip);
     let rows = run(cornell.0, cornell.1, &["bounce=off"], &["mode=pbr,ssao,ao", "samples=2x4,8x8", "radius=auto,0.5"]);
-    for other in &rows {
+    let gtao = run(cornell.0, cornell.1, &["bounce=off", "mode=gtao"], &["gtao_quality=high,ultra", "radius=auto,0.5"]);
+    for other in rows.iter().chain(&gtao) {
         assert!(ssdo.flip < other.flip - 0.005, "SSDO FLIP {} vs {:?} {}", ssdo.flip, other.point, other.flip);
     }
 }
 
-/// The bunny under a constant sky: SSDO at its defaults is below PBR, SSAO and AO at
-/// every sample count and radius tried (measured: SSDO 0.050; the best baseline, AO at
-/// 2x4 and the derived radius, 0.065).
+/// The bunny under a constant sky: SSDO at its defaults is below PBR, SSAO, AO and GTAO
+/// at every sample count, preset and radius tried, and does not regress (measured, seeds
+/// 1 and 2: SSDO 0.034; the best baselines, GTAO at the derived radius 0.063 and AO at
+/// 2x4 0.065, seed 1; the guard fails at a rise of 0.004).
 #[test]
 fn ssdo_at_its_defaults_beats_the_baselines_under_the_sky() {
     let bunny = ("tests/scenes/bunny_sky.toml", "tests/references/bunny_sky_d2.exr");
-    let ssdo = &run(bunny.0, bunny.1, &[], &["mode=ssdo"])[0];
+    let ssdo = &run_seeds(bunny.0, bunny.1, &[], &["mode=ssdo"], 2)[0];
+    println!("SSDO at its defaults, seeds 1-2: FLIP {:.4}", ssdo.flip);
+    assert!(ssdo.flip < 0.034 + 0.004, "SSDO's FLIP {} regressed (measured 0.034)", ssdo.flip);
     let rows = run(bunny.0, bunny.1, &[], &["mode=pbr,ssao,ao", "samples=2x4,8x8", "radius=auto,0.35"]);
-    for other in &rows {
+    let gtao = run(bunny.0, bunny.1, &["mode=gtao"], &["gtao_quality=high,ultra", "radius=auto,0.35"]);
+    for other in rows.iter().chain(&gtao) {
         assert!(ssdo.flip < other.flip - 0.003, "SSDO FLIP {} vs {:?} {}", ssdo.flip, other.point, other.flip);
     }
 }
 
-/// Lit by the sky alone, the default scene's room is dark but for its open
-/// side. With the far field (a radius from the scene, points over the whole radius, the
-/// depth pyramid, the guard band) SSDO's FLIP at its defaults is at most 0.6x what it
-/// was with the report's local sampling (0.349).
+/// Lit by the sky alone, the default scene's room is dark but for its open side. With
+/// the far field (a radius from the scene, points over the whole radius, the depth
+/// pyramid, the guard band, the wide view) SSDO's FLIP at its defaults is at most 0.6x
+/// the report's local sampling's (radius 0.6, one point per direction, measured here
+/// in the same run, 0.348), and does not regress (measured, seeds 1 and 2: 0.152; the guard
+/// fails at a rise of 0.006).
 #[test]
 fn the_far_field_darkens_the_sky_lit_room() {
     let base = ["bounce=off", "lights=none", "exposure=4"];
-    let rows = run("builtin", "tests/references/default_sky_d2.exr", &base, &["mode=ssdo"]);
-    assert!(rows[0].flip <= 0.6 * 0.349, "sky-lit FLIP {}", rows[0].flip);
+    let reference = "tests/references/default_sky_d2.exr";
+    let ssdo = &run_seeds("builtin", reference, &base, &["mode=ssdo"], 2)[0];
+    let local =
+        &run("builtin", reference, &[&base[..], &["radius=0.6", "direction_steps=1"]].concat(), &["mode=ssdo"])[0];
+    println!("sky-lit FLIP {:.4} at the defaults, {:.4} with the report's local sampling", ssdo.flip, local.flip);
+    assert!(ssdo.flip <= 0.6 * local.flip, "sky-lit FLIP {} against {} locally", ssdo.flip, local.flip);
+    assert!(ssdo.flip < 0.152 + 0.006, "sky-lit FLIP {} regressed (measured 0.152)", ssdo.flip);
 }
 
 /// The bounce lowers the error against one bounce of path tracing, at the defaults, in
