@@ -167,6 +167,29 @@ fn geometry_beyond_the_half_float_range_stays_lit() {
     assert_clean(&device);
 }
 
+/// Depth precision: two quads 1 mm apart facing the camera at 1,000 units, with near
+/// at 0.001 and far at 2,000 (a ratio of 2·10⁶). With standard depth a 32-bit float
+/// cannot tell them apart (the farther one, drawn last, showed through on every pixel
+/// here); with reversed depth the nearer one covers every pixel.
+#[test]
+fn surfaces_a_millimetre_apart_at_a_thousand_units_are_resolved() {
+    let device = device();
+    let text = "[camera]\neye = [0, 0, 0]\ntarget = [0, 0, -1]\nnear = 0.001\nfar = 2000\n[sky]\nradiance = 1\n\
+        [[quad]]\norigin = [-2000, -2000, -1000]\nedge_u = [4000, 0, 0]\nedge_v = [0, 4000, 0]\nalbedo = [0.8, 0.1, 0.1]\n\
+        [[quad]]\norigin = [-2000, -2000, -1000.001]\nedge_u = [4000, 0, 0]\nedge_v = [0, 4000, 0]\nalbedo = [0.1, 0.8, 0.1]\n";
+    let sc = scene(text);
+    for mode in ["ssdo", "pbr"] {
+        let mut r =
+            Renderer::new(device.clone(), &sc, &settings_with(&[("mode", mode)]), 160, 90, RendererOptions::default())
+                .unwrap();
+        r.render().unwrap();
+        let albedo = r.read_target(ImageName::ALBEDO).unwrap();
+        let far_shows = albedo.data.chunks(4).filter(|t| t[1] > t[0]).count();
+        assert_eq!(far_shows, 0, "mode={mode}: the farther quad shows through on {far_shows} of {} pixels", 160 * 90);
+    }
+    assert_clean(&device);
+}
+
 /// A labelled case: the camera's table, settings on top of `mode=gtao`, the size.
 type StiffCase<'a> = (&'a str, &'a str, &'a [(&'a str, &'a str)], (u32, u32));
 

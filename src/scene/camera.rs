@@ -56,8 +56,10 @@ impl Camera {
         Mat4::look_at_rh(self.eye, self.target, self.up)
     }
 
-    /// View to Vulkan clip space: depth in [0, 1], Y pointing down in NDC so that the
-    /// image comes out upright.
+    /// View to Vulkan clip space: reversed depth (1 at near, 0 at far: the depth test
+    /// keeps the greater, and a float depth buffer resolves two surfaces 1 mm apart at
+    /// 1,000 units with near at 0.001, which standard depth cannot), Y pointing down in
+    /// NDC so that the image comes out upright.
     pub fn projection(&self, aspect: f32) -> Mat4 {
         self.projection_widened(1.0, aspect)
     }
@@ -66,7 +68,9 @@ impl Camera {
     /// and centre), of `aspect`: the visible image with a guard band around it.
     pub fn projection_widened(&self, scale: f32, aspect: f32) -> Mat4 {
         let fov = 2.0 * (self.tan_half_fov() * scale).atan();
-        let mut p = Mat4::perspective_rh(fov, aspect, self.near, self.far);
+        // glam's right-handed projection with near and far swapped maps near to 1 and far
+        // to 0.
+        let mut p = Mat4::perspective_rh(fov, aspect, self.far, self.near);
         p.y_axis.y = -p.y_axis.y;
         p
     }
@@ -139,6 +143,11 @@ mod tests {
         let centre = vp.project_point3(c.target);
         assert!(centre.x.abs() < 1e-5 && centre.y.abs() < 1e-5);
         assert!(centre.z > 0.0 && centre.z < 1.0);
+        // Reversed depth: the near plane at 1, the far plane at 0, nearer points greater.
+        let forward = (c.target - c.eye).normalize();
+        let at = |d: f32| vp.project_point3(c.eye + forward * d).z;
+        assert!((at(c.near) - 1.0).abs() < 1e-5 && at(c.far).abs() < 1e-5, "{} {}", at(c.near), at(c.far));
+        assert!(at(1.0) > at(2.0));
         let above = vp.project_point3(c.target + Vec3::Y * 0.5);
         assert!(above.y < 0.0, "Vulkan NDC y points down: above the target is negative, got {}", above.y);
     }

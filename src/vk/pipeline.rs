@@ -294,6 +294,9 @@ pub struct GraphicsDesc<'a> {
     pub cull: vk::CullModeFlags,
     pub depth_test: bool,
     pub depth_write: bool,
+    /// Which fragment the depth test keeps: `LESS_OR_EQUAL` for the nearest with
+    /// standard depth, `GREATER_OR_EQUAL` with reversed depth (1 at near, 0 at far).
+    pub depth_compare: vk::CompareOp,
     /// (constant factor, slope factor) of hardware depth bias.
     pub depth_bias: Option<(f32, f32)>,
     /// Fragment specialisation constants: (constant id, value).
@@ -383,7 +386,7 @@ impl Pipeline {
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(desc.depth_test)
             .depth_write_enable(desc.depth_write)
-            .depth_compare_op(vk::CompareOp::LESS_OR_EQUAL);
+            .depth_compare_op(desc.depth_compare);
         let blend_attachments: Vec<_> = (0..desc.color_count)
             .map(|_| {
                 let state = vk::PipelineColorBlendAttachmentState::default().color_write_mask(desc.color_write_mask);

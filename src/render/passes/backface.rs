@@ -47,6 +47,7 @@ impl BackfacePass {
                 fragment_spirv: Some(crate::shaders::BACKFACE_FRAG),
                 colors: &[(ctx.format(backface), [far, 0.0, 0.0, 0.0])],
                 depth_format: Some(ctx.format(depth)),
+                reversed_depth: true,
                 blend: crate::vk::Blend::None,
                 framebuffers: &[views],
                 extent: ctx.extent(),

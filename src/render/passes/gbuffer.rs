@@ -69,6 +69,7 @@ impl GbufferPass {
                 fragment_spirv: Some(crate::shaders::GBUFFER_FRAG),
                 colors: &colors,
                 depth_format: Some(ctx.format(g.depth)),
+                reversed_depth: true,
                 blend: crate::vk::Blend::None,
                 framebuffers: &[views],
                 extent: ctx.extent(),

@@ -292,6 +292,7 @@ impl FullscreenPipeline {
                         cull: vk::CullModeFlags::NONE,
                         depth_test: false,
                         depth_write: false,
+                        depth_compare: vk::CompareOp::ALWAYS,
                         depth_bias: None,
                         specialization: &variant_constants,
                         color_write_mask: mask,
@@ -407,6 +408,12 @@ pub struct MeshDesc<'a> {
     /// The depth attachment's format; `None`: no depth test, every fragment blends
     /// (`blend`) into the colours.
     pub depth_format: Option<vk::Format>,
+    /// The depth attachment holds reversed depth, as the camera's projection writes it (1
+    /// at near, 0 at far; cleared to 0, the test keeps the greater): a float depth buffer
+    /// then resolves about the same fraction of the distance at every distance, where
+    /// standard depth spends its precision near the near plane. False: standard depth
+    /// (the shadow maps' linear distance over the light's range).
+    pub reversed_depth: bool,
     pub blend: Blend,
     /// One list of views (colours, then depth) per framebuffer.
     pub framebuffers: &'a [Vec<vk::ImageView>],
@@ -476,6 +483,11 @@ impl MeshPipeline {
                     cull: desc.cull,
                     depth_test: depth.is_some(),
                     depth_write: depth.is_some(),
+                    depth_compare: if desc.reversed_depth {
+                        vk::CompareOp::GREATER_OR_EQUAL
+                    } else {
+                        vk::CompareOp::LESS_OR_EQUAL
+                    },
                     depth_bias: desc.depth_bias,
                     specialization: &[],
                     color_write_mask: vk::ColorComponentFlags::RGBA,
@@ -501,7 +513,8 @@ impl MeshPipeline {
         let mut clears: Vec<vk::ClearValue> =
             desc.colors.iter().map(|(_, c)| vk::ClearValue { color: vk::ClearColorValue { float32: *c } }).collect();
         if desc.depth_format.is_some() {
-            clears.push(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } });
+            let far = if desc.reversed_depth { 0.0 } else { 1.0 };
+            clears.push(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: far, stencil: 0 } });
         }
         Ok(MeshPipeline {
             shared,

@@ -76,6 +76,7 @@ impl ShadowMapPass {
                 fragment_spirv: Some(crate::shaders::SHADOW_MAP_FRAG),
                 colors: &[],
                 depth_format: Some(ctx.format(map)),
+                reversed_depth: false,
                 blend: crate::vk::Blend::None,
                 framebuffers: &framebuffers,
                 extent: image.extent(),

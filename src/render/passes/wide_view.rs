@@ -57,6 +57,7 @@ impl WideViewPass {
                 fragment_spirv: Some(crate::shaders::WIDE_VIEW_FRAG),
                 colors: &[(format, [far; 4])],
                 depth_format: None,
+                reversed_depth: false,
                 blend: Blend::Min,
                 framebuffers: &[vec![layer]],
                 extent,
