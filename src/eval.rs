@@ -175,6 +175,9 @@ pub fn evaluate(
     for point in combinations(axes) {
         let mut s = base.clone();
         s.output = "final".into();
+        // The references are Lambertian (tools/reference): the renderer's GGX lobes would
+        // count as error of every mode alike, so each configuration renders without them.
+        s.specular = false;
         for (k, v) in &point {
             if k == "size" {
                 return Err(Error::Settings("eval renders at the reference's size: size cannot be swept".into()));

@@ -564,3 +564,25 @@ fn a_wall_thinner_than_a_step_occludes_as_a_thick_one() {
     }
     assert_clean(&device);
 }
+
+/// `specular=off` takes every surface's GGX lobe away (the spheres and the bunny of the
+/// built-in scene have F0 0.04): L_specular is zero everywhere, the diffuse term is
+/// unchanged. `ssdo eval` renders so, since the path tracer's references are Lambertian.
+#[test]
+fn specular_off_leaves_the_lambertian_terms_alone() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let read = |specular: &str, target: ImageName, output: &str| {
+        let s = settings(&scene, &[&format!("specular={specular}"), &format!("output={output}")]);
+        rendered(&device, &scene, &s, 160, 90).read_target(target).unwrap()
+    };
+    let (spec_on, spec_off) =
+        (read("on", ImageName::LSPECULAR, "lspecular"), read("off", ImageName::LSPECULAR, "lspecular"));
+    let peak = |t: &ssdo::TargetPixels| t.data.chunks(4).map(luminance).fold(0.0f32, f32::max);
+    assert!(peak(&spec_on) > 0.01, "the built-in scene has specular highlights: {}", peak(&spec_on));
+    assert_eq!(peak(&spec_off), 0.0, "specular=off leaves no GGX term");
+    let (diffuse_on, diffuse_off) =
+        (read("on", ImageName::LDIFFUSE, "ldiffuse"), read("off", ImageName::LDIFFUSE, "ldiffuse"));
+    assert_eq!(diffuse_on.data, diffuse_off.data, "the diffuse term does not depend on the specular lobe");
+    assert_clean(&device);
+}

@@ -79,6 +79,9 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
     bar.finish_and_clear();
     device.check_validation()?;
     let spread = args.seeds > 1;
+    if !args.sweep.iter().any(|a| a.starts_with("specular=")) {
+        outln!("rendered with specular=off: the references are Lambertian (docs/design/algorithm.md, \"Evaluation\")");
+    }
     if spread {
         outln!(
             "error: means over {} pattern seeds from seed={}; FLIP range: the best and worst seed; time: the first seed's",

@@ -225,6 +225,7 @@ impl GpuScene {
 
     /// Binds the vertex and index buffers and records every draw, binding each texture
     /// set at `texture_set_index` when given (the G-buffer) or none (depth-only passes).
+    /// `specular` off draws every surface with F0 = 0 (the Lambertian terms alone).
     /// `view_slot` goes to the vertex shader in `flags.y` (e.g. a cube-map face); draws
     /// for which `visible` is false are skipped; `triangles` picks each mesh's own or its
     /// proxy's.
@@ -237,6 +238,7 @@ impl GpuScene {
         triangles: Triangles,
         texture_set_index: Option<u32>,
         main_rotation_deg: f32,
+        specular: bool,
         view_slot: u32,
         visible: &dyn Fn(&Draw) -> bool,
     ) {
@@ -256,6 +258,11 @@ impl GpuScene {
                 }
                 let mut push = self.push_for(d, main_rotation_deg);
                 push.flags[1] = view_slot as f32;
+                if !specular {
+                    // F0 = 0: every GGX term skips the surface (has_specular), Fresnel's
+                    // grazing rise included; the roughness in w is kept.
+                    push.specular[..3].fill(0.0);
+                }
                 device.raw.cmd_push_constants(
                     cmd,
                     layout,

@@ -59,6 +59,7 @@ pub const KNOWN: &[SettingDoc] = &[
     doc("shadow_samples", "1 to 32", "K, the samples of the DO shadow correction between P and P + b·l"),
     doc("output", "a name from `ssdo render --list-outputs`", "the buffer shown (the report's test rendering); `final` is the frame"),
     doc("main_rotation", "degrees, -1e6 to 1e6", "rotation of the scene's main model about its vertical axis"),
+    doc("specular", "on, off", "the GGX lobes of every surface (lights and sky); off renders the Lambertian terms alone (every F0 taken as 0), as `ssdo eval` does: the path tracer's references are Lambertian"),
     doc("do_scalar", "on, off", "the ablation of DO's directional part: the DO pass's mean visibility (the same taps, their directions thrown away) as scalar AO on the sky's diffuse light, the lights' terms as in AO mode, instead of equation 2's per-direction sum"),
     doc("gtao_quality", "low, medium, high, ultra", "GTAO's slices × steps per side, XeGTAO's presets: 1×2, 2×2, 3×3, 9×3"),
     doc("gtao_falloff", "0.01 to 1", "GTAO: the fraction of the radius, ending at the radius, over which an occluder's weight falls to 0 (XeGTAO's falloff range)"),
@@ -85,6 +86,7 @@ pub const RECORD_TIME: &[&str] = &[
     "main_rotation",
     "gtao_falloff",
     "gtao_thickness",
+    "specular",
 ];
 
 /// What a change of `key` redoes, in words.

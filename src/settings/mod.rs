@@ -248,6 +248,9 @@ pub struct Settings {
     pub output: String,
     /// Rotation of the scene's main model about its vertical axis, in degrees.
     pub main_rotation: f32,
+    /// The GGX lobes of every surface; off: the Lambertian terms alone (each surface's F0
+    /// taken as 0), what `ssdo eval` compares with the path tracer's Lambertian references.
+    pub specular: bool,
     /// The ablation of DO's directional part: the DO pass's mean visibility as scalar AO
     /// on the sky's diffuse light instead of the per-direction sum of equation 2.
     pub do_scalar: bool,
@@ -306,6 +309,7 @@ impl Default for Settings {
             shadow_samples: 4,
             output: "final".into(),
             main_rotation: 0.0,
+            specular: true,
             do_scalar: false,
             gtao_quality: GtaoQuality::High,
             gtao_falloff: 0.615,
@@ -487,6 +491,7 @@ impl Settings {
             "gtao_thickness" => self.gtao_thickness = parse_f32(key, value, 0.0, 4.0)?,
             "gtao_multibounce" => self.gtao_multibounce = parse_bool(key, value)?,
             "do_scalar" => self.do_scalar = parse_bool(key, value)?,
+            "specular" => self.specular = parse_bool(key, value)?,
             _ => {
                 let known: Vec<&str> = KNOWN.iter().map(|d| d.key).collect();
                 return Err(format!("unknown setting \"{key}\"; known settings: {}", known.join(", ")));
@@ -581,6 +586,7 @@ impl Settings {
             "gtao_thickness" => self.gtao_thickness.to_string(),
             "gtao_multibounce" => onoff(self.gtao_multibounce),
             "do_scalar" => onoff(self.do_scalar),
+            "specular" => onoff(self.specular),
             _ => return None,
         })
     }

@@ -555,6 +555,7 @@ impl MeshPipeline {
             self.triangles,
             self.textured.then_some(1),
             ctx.settings.main_rotation,
+            ctx.settings.specular,
             view_slot,
             visible,
         );
