@@ -12,6 +12,11 @@ use std::time::{Duration, Instant};
 use common::*;
 use ssdo::{Renderer, RendererOptions, Scene};
 
+/// The viewer tests run one at a time: each starts an X server and a viewer that renders
+/// as fast as lavapipe lets it, and two at once on two cores starve each other's
+/// presentation (a window was once left showing the frame before a switch).
+static ONE_VIEWER_AT_A_TIME: Mutex<()> = Mutex::new(());
+
 /// Fails with what to install when a tool is missing (scripts/test installs them).
 fn require(tool: &str) {
     let found = Command::new("sh").arg("-c").arg(format!("command -v {tool}")).output().map(|o| o.status.success());
@@ -169,8 +174,10 @@ impl Viewer {
                 if !within_tolerance(difference(&shot, expected)) {
                     // What the viewer said meanwhile (which state lines, how many frames).
                     let out = self.output();
-                    let tail: Vec<&str> = out.lines().rev().take(40).collect();
-                    eprintln!("viewer output, last lines first:\n{}", tail.join("\n"));
+                    let frames = out.lines().filter(|l| l.ends_with("presented")).count();
+                    let said: Vec<&str> = out.lines().filter(|l| !l.ends_with("presented")).collect();
+                    let tail = &said[said.len().saturating_sub(40)..];
+                    eprintln!("viewer output ({frames} frames presented), its other lines:\n{}", tail.join("\n"));
                 }
                 assert_matches(&shot, expected, what);
                 return shot;
@@ -292,6 +299,7 @@ fn assert_matches(window: &image::RgbaImage, expected: &image::RgbaImage, what: 
 
 #[test]
 fn the_viewer_shows_what_the_headless_renderer_renders_and_follows_the_keys() {
+    let _one = ONE_VIEWER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     setup();
     let x = Xvfb::start();
     let mut v = Viewer::start(&x, "320x180");
@@ -361,6 +369,7 @@ fn the_viewer_shows_what_the_headless_renderer_renders_and_follows_the_keys() {
 /// error, and the viewer still quits cleanly.
 #[test]
 fn a_hundred_swapchain_recreations() {
+    let _one = ONE_VIEWER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     setup();
     let x = Xvfb::start();
     let mut v = Viewer::start(&x, "160x90");
