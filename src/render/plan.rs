@@ -78,6 +78,18 @@ fn lighting_shown(settings: &Settings) -> bool {
     matches!(settings.output.as_str(), "ldiffuse" | "lspecular" | "lpbr" | "lsky")
 }
 
+/// The lighting of the AO and GTAO modes, whose occlusion scales the sky's diffuse light
+/// alone: as in SSDO mode, without a history to keep it at rest, the accumulate pass
+/// shades unless the lighting pass's images are shown.
+fn sky_apart(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings, shadow: Option<ImageHandle>) -> Lit {
+    if lighting_shown(settings) {
+        Lit::Read(lighting::add(g, gb, LightingVariant::SkyApart { shadow }))
+    } else {
+        g.leave_out("lighting", SHADED_IN_ACCUMULATE);
+        Lit::Here { shadow }
+    }
+}
+
 /// Why the lighting pass is left out where the accumulate pass shades.
 const SHADED_IN_ACCUMULATE: &str =
     "the accumulate pass shades: nothing else reads the lighting and no resting view keeps it";
@@ -441,14 +453,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // The same shadow maps as SSDO mode (their DO correction without depth peeling).
             let shadow = shadows(g, &gb, settings, shadowed_lights, None);
             let occlusion = ambient_occlusion(g, &gb, settings);
-            // As in SSDO mode, without a history to keep it at rest: the accumulate pass
-            // shades unless the lighting pass's images are shown.
-            let lit = if lighting_shown(settings) {
-                Lit::Read(lighting::add(g, &gb, LightingVariant::SkyApart { shadow }))
-            } else {
-                g.leave_out("lighting", SHADED_IN_ACCUMULATE);
-                Lit::Here { shadow }
-            };
+            let lit = sky_apart(g, &gb, settings, shadow);
             accumulate::add(g, AccumulateInputs::Ao { occlusion, lit }, &gb)
         }
         Mode::Gtao => {
@@ -462,12 +467,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             let names = [ImageName::GTAO_BLURRED, ImageName::GTAO_BLURRED_HALF];
             // Half-sized, the accumulate pass upsamples it.
             let occlusion = blurred(g, &gb, settings, Reach::Pattern, "gtao", raw, names, Upsample::InAccumulate);
-            let lit = if lighting_shown(settings) {
-                Lit::Read(lighting::add(g, &gb, LightingVariant::SkyApart { shadow }))
-            } else {
-                g.leave_out("lighting", SHADED_IN_ACCUMULATE);
-                Lit::Here { shadow }
-            };
+            let lit = sky_apart(g, &gb, settings, shadow);
             accumulate::add(g, AccumulateInputs::Gtao { occlusion, lit, multibounce: settings.gtao_multibounce }, &gb)
         }
         Mode::Pbr => {
