@@ -764,6 +764,38 @@ mod tests {
         assert_eq!(names(&plan), ["gbuffer", "ssao", "blur_ssao_h", "blur_ssao_v", "accumulate", "display"]);
     }
 
+    /// GTAO mode: the shadow path of AO mode, its own pass and blur, no sample array, no
+    /// back-face pass; the blur left out with blur=off; `do_scalar` changes no pass of
+    /// SSDO's frame.
+    #[test]
+    fn gtao_mode_runs_its_pass_with_the_shadow_maps() {
+        let mut s = Settings::default();
+        s.mode = Mode::Gtao;
+        let plan = plan_frame(&s, 3).unwrap();
+        assert_eq!(
+            names(&plan),
+            [
+                "gbuffer",
+                "shadow_map",
+                "shadow",
+                "blur_shadow_h",
+                "blur_shadow_v",
+                "gtao",
+                "blur_gtao_h",
+                "blur_gtao_v",
+                "accumulate",
+                "display"
+            ]
+        );
+        assert!(!plan.images.iter().any(|i| i.name == ImageName::SAMPLE_DIRECTIONS));
+        // No blur, and no shadow-casting light on (what shadows=off makes of the scene's).
+        s.blur = false;
+        assert_eq!(names(&plan_frame(&s, 0).unwrap()), ["gbuffer", "gtao", "accumulate", "display"]);
+        let ssdo = Settings::default();
+        let scalar = Settings { do_scalar: true, ..Settings::default() };
+        assert_eq!(names(&plan_frame(&ssdo, 3).unwrap()), names(&plan_frame(&scalar, 3).unwrap()));
+    }
+
     #[test]
     fn the_blurs_share_one_scratch_image_and_blurred_images_keep_their_source_format() {
         let mut s = Settings::default();
