@@ -28,7 +28,7 @@ pub const KNOWN: &[SettingDoc] = &[
     doc("directional_occlusion", "on, off", "the DO term itself; off: L_dir unoccluded (the viewer's key 4)"),
     doc("bounce", "on, off", "the indirect bounce of equation 3"),
     doc("shadows", "on, off", "shadow maps for the shadow-casting lights"),
-    doc("shadow_correction", "on, off", "the DO correction of Peter Panning (report §1.2.4)"),
+    doc("shadow_correction", "on, off", "the DO correction of Peter Panning (report §1.2.4): K points between P and P + b·l tested with DO's occluder test; off by default, since with the normal offset the default bias leaves no gap for it to close (the viewer's key 7 switches it)"),
     doc("lights", "all, none, or indices such as 0,2", "which of the scene's lights are on"),
     doc("seed", "integer", "seed of the random sample pattern"),
     doc("tile", "1 to 16", "side M of the interleaved M×M sample pattern"),

@@ -278,7 +278,9 @@ impl Default for Settings {
             directional_occlusion: true,
             bounce: true,
             shadows: true,
-            shadow_correction: true,
+            // Off: at the default bias it has nothing to correct (docs/design/algorithm.md,
+            // "Shadows"), and it cost the default frame 8.7 %.
+            shadow_correction: false,
             lights: LightSelection::All,
             seed: 1,
             tile: 4,
