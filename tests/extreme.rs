@@ -121,6 +121,11 @@ fn basic(camera: &str, light: &str) -> String {
 }
 
 const CAMERA: &str = "[camera]\neye = [0, 2, 6]\ntarget = [0, 0.5, 0]\n";
+/// The stiff cameras several tests share: a depth range of 10⁹, the eye inside the
+/// sphere, a view grazing the floor.
+const NEAR_FAR: &str = "[camera]\neye = [0, 2, 6]\ntarget = [0, 0.5, 0]\nnear = 1e-4\nfar = 1e5\n";
+const INSIDE: &str = "[camera]\neye = [0, 1, 0]\ntarget = [1, 1, 0]\n";
+const GRAZING: &str = "[camera]\neye = [0, 0.001, 4.9]\ntarget = [0, 0.0, -5]\nnear = 1e-4\n";
 const LIGHT: &str = "[[light]]\nposition = [2, 4, 2]\nintensity = 20\n";
 
 #[test]
@@ -128,10 +133,10 @@ fn depth_precision_and_degenerate_viewpoints() {
     let device = device();
     let s = Settings::default();
     let cases = [
-        ("near 1e-4 far 1e5", "[camera]\neye = [0, 2, 6]\ntarget = [0, 0.5, 0]\nnear = 1e-4\nfar = 1e5\n"),
-        ("camera inside the sphere", "[camera]\neye = [0, 1, 0]\ntarget = [1, 1, 0]\n"),
+        ("near 1e-4 far 1e5", NEAR_FAR),
+        ("camera inside the sphere", INSIDE),
         ("camera on the floor", "[camera]\neye = [0, 0, 4]\ntarget = [0, 0, 0]\n"),
-        ("grazing view of the floor", "[camera]\neye = [0, 0.001, 4.9]\ntarget = [0, 0.0, -5]\nnear = 1e-4\n"),
+        ("grazing view of the floor", GRAZING),
     ];
     for (label, camera) in cases {
         let sc = scene(&basic(camera, LIGHT));
@@ -199,13 +204,10 @@ type StiffCase<'a> = (&'a str, &'a str, &'a [(&'a str, &'a str)], (u32, u32));
 #[test]
 fn gtao_stays_finite_on_stiff_cases() {
     let device = device();
-    let near_far = "[camera]\neye = [0, 2, 6]\ntarget = [0, 0.5, 0]\nnear = 1e-4\nfar = 1e5\n";
-    let inside = "[camera]\neye = [0, 1, 0]\ntarget = [1, 1, 0]\n";
-    let grazing = "[camera]\neye = [0, 0.001, 4.9]\ntarget = [0, 0.0, -5]\nnear = 1e-4\n";
     let cases: [StiffCase; 8] = [
-        ("gtao, near 1e-4 far 1e5", near_far, &[], (96, 54)),
-        ("gtao, camera inside the sphere", inside, &[], (96, 54)),
-        ("gtao, grazing view", grazing, &[("half_resolution", "off")], (96, 54)),
+        ("gtao, near 1e-4 far 1e5", NEAR_FAR, &[], (96, 54)),
+        ("gtao, camera inside the sphere", INSIDE, &[], (96, 54)),
+        ("gtao, grazing view", GRAZING, &[("half_resolution", "off")], (96, 54)),
         ("gtao, radius 1e-5", CAMERA, &[("radius", "1e-5")], (96, 54)),
         ("gtao, radius 1e3", CAMERA, &[("radius", "1e3"), ("gtao_quality", "ultra")], (96, 54)),
         (
@@ -275,12 +277,10 @@ fn window_sizes_from_one_pixel_to_4096() {
 #[test]
 fn accumulation_stays_finite_on_stiff_cases() {
     let device = device();
-    let near_far = "[camera]\neye = [0, 2, 6]\ntarget = [0, 0.5, 0]\nnear = 1e-4\nfar = 1e5\n";
-    let grazing = "[camera]\neye = [0, 0.001, 4.9]\ntarget = [0, 0.0, -5]\nnear = 1e-4\n";
     let bright = "[[light]]\nposition = [2, 4, 2]\nintensity = 1e6\n";
     for (label, camera, light, sets) in [
-        ("accumulated, near 1e-4 far 1e5", near_far, LIGHT, vec![]),
-        ("accumulated, grazing view of the floor", grazing, LIGHT, vec![]),
+        ("accumulated, near 1e-4 far 1e5", NEAR_FAR, LIGHT, vec![]),
+        ("accumulated, grazing view of the floor", GRAZING, LIGHT, vec![]),
         ("accumulated, radius 1e-5", CAMERA, LIGHT, vec!["radius=1e-5"]),
         ("accumulated, radius 1e3, samples 1x1", CAMERA, LIGHT, vec!["radius=1e3", "samples=1x1"]),
         ("accumulated, light intensity 1e6", CAMERA, bright, vec![]),
