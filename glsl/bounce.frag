@@ -9,6 +9,15 @@
 // point per direction, 16 with several) are tested here. An occluder only the wide
 // view sees (wide_view) sends nothing in either case: its L_dir is unknown.
 //
+// Occluders no view of the eye contains: where the sky cameras (SKY_VISIBILITY) close a
+// direction that the screen-space test left open, the occluder is real but unseen, and
+// its radiance unknown. It is taken as the mean radiance of the visible senders around
+// P (the coarsest level of the prefiltered L_dir, 1/32 of the frame: SENDER_LEVELS > 1),
+// the ambient assumption of radiosity's ambient term (Cohen et al. 1988): an unseen
+// surface is lit like the seen ones near it. Each such direction then adds that
+// radiance times its share pi / N of the cosine-weighted hemisphere. Without the
+// prefiltered levels (a blurred sender, bounce_prefilter off) nothing stands in for it.
+//
 // Clamps: d is clamped to at most r_max (the report's d in [0, 1], in units of r_max),
 // and the patch's solid angle A_s cos(theta_s) / d^2 to at most the solid angle one
 // sample stands for, 2 pi / N (before its weight against the cosine-distributed
@@ -18,6 +27,7 @@
 #include "color.glsl"
 #include "tangent.glsl"
 #include "occlusion.glsl"
+#include "sky_cameras.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2D view_depth;
 layout(set = 1, binding = 1) uniform sampler2D normals;
@@ -31,6 +41,8 @@ layout(set = 1, binding = 5) uniform sampler2DArray sample_directions;
 // The occluder test's depths (as the DO pass reads them).
 layout(set = 1, binding = 6) uniform sampler2DArray depth_pyramid;
 layout(set = 1, binding = 7) uniform sampler2D sender_diffuse;
+// The sky cameras (SKY_VISIBILITY; the pyramid stands in, unread, without them).
+layout(set = 1, binding = 8) uniform sampler2DArray sky_depths;
 
 // Prefiltered senders (bounce_prefilter): with SENDER_LEVELS > 1 a raw sender's L_dir
 // has mip levels (each the mean of the one above, premultiplied by the coverage of
@@ -119,6 +131,8 @@ float sample_weight(vec4 s) {
     return 0.5 / max(cos_theta, 0.125);
 }
 
+vec3 sender_radiance_at(ivec2 sender_px, vec4 sender_n, vec3 sender, float dist, vec3 u);
+
 // Radiance times solid angle times cos(theta_r) that the surface at sender_px sends to P.
 // `u`: the sample's random numbers (sample_random), for the prefiltered lookup.
 vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float radius, float area, float weight, vec3 u) {
@@ -148,13 +162,21 @@ vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float rad
     float facing = cos_s > 0.0 ? 1.0 : 0.0;
     float max_solid_angle = frame.delta_omega;
     float solid_angle = weight * mix(min(area * cos_s / d2_clamped, max_solid_angle), max_solid_angle * facing, frame.bounce_solid_angle);
+    return sender_radiance_at(sender_px, sender_n, sender, sqrt(d2), u) * (solid_angle * cos_r);
+}
+
+// The L_dir the sender at sender_px (its normal texel sender_n, its view position
+// `sender`, a distance `dist` from P) sends: its texel's, or with prefiltered senders the
+// mean over the sample's footprint there.
+vec3 sender_radiance_at(ivec2 sender_px, vec4 sender_n, vec3 sender, float dist, vec3 u) {
+    float sender_depth = depth_of(sender_n);
     vec3 l_pixel;
     if (SENDER_LEVELS > 1 && !SENDER_BLURRED) {
         // The sender pixel's centre in the image: a half-sized texel (x, y) holds pixel
         // (2x, 2y), so pixel p lies at texel coordinate p / 2 + 1/2.
         vec2 texel_pos = HALF_RESOLUTION ? vec2(sender_px) * 0.5 + 0.5 : vec2(sender_px) + 0.5;
         float cos_v = max(dot(sender_n.xyz, normalize(-sender)), 0.0);
-        float lod = sender_level(sender_depth, sqrt(d2), cos_v);
+        float lod = sender_level(sender_depth, dist, cos_v);
         // Stochastic trilinear filtering (Pharr et al., "Filtering after Shading with
         // Stochastic Texture Filtering", I3D 2024): one texel, drawn with the
         // probabilities of the trilinear weights, so that its expectation is the
@@ -185,7 +207,71 @@ vec3 sender_contribution(vec3 p, vec3 n, ivec2 sender_px, float depth, float rad
         l_pixel = texelFetch(sender_radiance, sender_texel, 0).rgb;
     }
     if (SENDER_BLURRED) l_pixel *= texelFetch(sender_diffuse, sender_px, 0).rgb;
-    return l_pixel * (solid_angle * cos_r);
+    return l_pixel;
+}
+
+// The unseen occluders' term needs the sky cameras and the prefiltered senders.
+const bool FILL_UNSEEN = SKY_VISIBILITY && SENDER_LEVELS > 1 && !SENDER_BLURRED;
+
+// The mean L_dir of the senders in the texel of prefiltered level `level` that holds
+// pixel px (the levels cover the window the DO pass wrote, from its origin).
+vec3 sender_mean(ivec2 px, int level) {
+    vec2 texel_pos = HALF_RESOLUTION ? vec2(px) * 0.5 + 0.5 : vec2(px) + 0.5;
+    ivec2 origin = HALF_RESOLUTION ? first_half_texel() : ivec2(frame.guard_band);
+    ivec2 window = HALF_RESOLUTION ? last_half_texel() + 1 - origin : ivec2(frame.viewport_size) - 2 * frame.guard_band;
+    ivec2 size = max(window >> level, ivec2(1));
+    ivec2 texel = clamp(ivec2((texel_pos - vec2(origin)) * (vec2(size) / vec2(window))), ivec2(0), size - 1);
+    vec4 t = texelFetch(sender_radiance, texel + (level == 0 ? origin : ivec2(0)), level);
+    return t.a > 1e-3 ? t.rgb / t.a : vec3(0.0);
+}
+
+// What an unseen occluder is taken to send: the mean L_dir of the senders in the
+// coarsest level's texel around pixel px (1/32 of the frame).
+vec3 ambient_radiance(ivec2 px) {
+    return sender_mean(px, SENDER_LEVELS - 1);
+}
+
+// What sample i sends to P (view position p, normal n) when the sky cameras close its
+// direction and the screen-space test found nothing (tested again with the DO pass's
+// jitter, sky_camera_test): zero if the cameras find it open after all. The occluder
+// the camera found is the surface nearest the sky on the line through P along its
+// direction d. Where the eye sees it, facing P, it sends its own L_dir; a surface that
+// sends no indirect light sends nothing; elsewhere (hidden from the eye, outside the
+// view, or its far side: a roof's top seen from under its gallery) the ambient radiance
+// stands in. Either way for the direction's share pi / N of the cosine-weighted
+// hemisphere.
+vec3 unseen_occluder(vec3 p, vec3 n, Kernel kernel, ivec2 px, int i, vec3 ambient) {
+    vec4 s = kernel_sample(sample_directions, kernel, i);
+    vec3 p_world = (frame.inv_view * vec4(p, 1.0)).xyz;
+    vec3 n_world = to_world_dir(n);
+    vec3 w_world = to_world_dir(kernel.frame_n * (s.xyz / s.w));
+    vec3 d;
+    float gap;
+    if (sky_camera_test(sky_depths, p_world, n_world, w_world, sky_hash2(uint(px.x) * 64u + uint(i), uint(px.y)), d, gap) > 0.5) {
+        return vec3(0.0);
+    }
+    vec3 lifted = p_world + n_world * frame.sky_camera_offset;
+    vec3 occluder = (frame.view * vec4(lifted + d * gap, 1.0)).xyz;
+    // A surface the eye sees within two sky-camera texels (2R / texels wide) of the
+    // occluder is taken as that occluder.
+    float tolerance = 4.0 * frame.sky_sphere.w / frame.sky_camera_texels;
+    vec3 l = ambient;
+    ivec2 occluder_px;
+    if (project_to_pixel(occluder, occluder_px) && is_visible_pixel(occluder_px)) {
+        vec4 occluder_n = texelFetch(normals, occluder_px, 0);
+        bool same = abs(depth_of(occluder_n) - (-occluder.z)) < tolerance;
+        if (same && !sends_indirect(occluder_n)) {
+            l = vec3(0.0);
+        } else if (same && dot(occluder_n.xyz, p - occluder) > 0.0) {
+            // Its L_dir at the coarsest level of the prefiltered chain, as the ambient's:
+            // one drawn direction stands for all the hidden ones (below), and a finer
+            // level's hot spot, times their count, made fireflies the blur could not
+            // remove (the Cornell box against depth 3: FLIP 0.1196 at level 2 of 4,
+            // 0.1045 at the coarsest).
+            l = sender_mean(occluder_px, SENDER_LEVELS - 1);
+        }
+    }
+    return l * (PI / float(KERNEL_SAMPLES));
 }
 
 void main() {
@@ -208,11 +294,23 @@ void main() {
     uvec2 record = texelFetch(occluder_mask, q.out_px, 0).xy;
     vec3 random = SENDER_LEVELS > 1 ? pixel_random(px) : vec3(0.0);
     vec3 sum = vec3(0.0);
+    vec3 ambient = FILL_UNSEEN ? ambient_radiance(px) : vec3(0.0);
+    uvec2 hidden_bits = uvec2(0u);
+    // The samples the screen-space test found occluded, for the unseen occluders' term
+    // (bit i: sample i, the first 64).
+    uvec2 screen_occluded = uvec2(0u);
     // Visit only the samples DO recorded as occluded: their pixels are known to hold the
     // occluder, so no depth test is needed (findLSB walks the set bits or nibbles). Only
     // the record's words that hold samples are read.
     for (int word = 0; word < RECORD_WORDS; ++word) {
         uint bits = record[word];
+        if (DIRECTION_STEPS > 1) {
+            // The hidden samples apart (nibble HIDDEN, all four bits set: bit 4k of
+            // hidden_bits for nibble k), for the one drawn below.
+            uint hidden = bits & (bits >> 1) & (bits >> 2) & (bits >> 3) & 0x11111111u;
+            hidden_bits[word] = hidden;
+            bits &= ~(hidden * 15u);
+        }
         while (bits != 0u) {
             int low = findLSB(bits);
             int i;
@@ -226,6 +324,7 @@ void main() {
                 step = int((bits >> uint(4 * nibble)) & 15u) - 1;
                 bits &= ~(15u << uint(4 * nibble));
             }
+            screen_occluded[i >> 5] |= 1u << uint(i & 31);
             vec4 s = kernel_sample(sample_directions, kernel, i);
             float weight = sample_weight(s);
             vec3 offset = frame_n * s.xyz;
@@ -238,6 +337,23 @@ void main() {
             sum += sender_contribution(p, n, sender_px, depth, radius, area, weight, sample_random(random, i));
         }
     }
+    if (FILL_UNSEEN && DIRECTION_STEPS > 1) {
+        // One of the hidden samples the DO pass recorded, drawn uniformly, stands for
+        // all of them (its term times their count: the same expectation), so that the
+        // pass looks one unseen occluder up per pixel, not one per hidden direction (the
+        // default frame's bounce pass took 56 ms against 44, the blur and the tile
+        // average the rest).
+        int count0 = bitCount(hidden_bits.x);
+        int total = count0 + bitCount(hidden_bits.y);
+        if (total > 0) {
+            int pick = min(int(sample_random(random, 61).x * float(total)), total - 1);
+            int word = pick < count0 ? 0 : 1;
+            uint bits = hidden_bits[word];
+            for (int k = word == 0 ? pick : pick - count0; k > 0; --k) bits &= bits - 1u;
+            int i = (findLSB(bits) >> 2) + 8 * word;
+            sum += float(total) * unseen_occluder(p, n, kernel, px, i, ambient);
+        }
+    }
     // Samples past the record are tested here (none unless N exceeds it).
     for (int i = RECORDED_SAMPLES; i < KERNEL_SAMPLES; ++i) {
         vec4 s = kernel_sample(sample_directions, kernel, i);
@@ -245,8 +361,20 @@ void main() {
         ivec2 sender_px;
         int step;
         // A sender only the wide view sees (pixel -1) sends nothing.
-        if (direction_occluded(depth_pyramid, px, p, frame_n * s.xyz, s.w, radius, sender_px, step) && sender_px.x >= 0) {
-            sum += sender_contribution(p, n, sender_px, depth, radius, area, weight, sample_random(random, i));
+        if (direction_occluded(depth_pyramid, px, p, frame_n * s.xyz, s.w, radius, sender_px, step)) {
+            if (i < 64) screen_occluded[i >> 5] |= 1u << uint(i & 31);
+            if (sender_px.x >= 0) sum += sender_contribution(p, n, sender_px, depth, radius, area, weight, sample_random(random, i));
+        } else if (FILL_UNSEEN && DIRECTION_STEPS > 1) {
+            // Past the record DO marked no hidden samples: tested here.
+            sum += unseen_occluder(p, n, kernel, px, i, ambient);
+        }
+    }
+    if (FILL_UNSEEN && DIRECTION_STEPS == 1) {
+        // One point per direction records no hidden samples: the first 64 the screen
+        // test left open are tested against the sky cameras here.
+        for (int i = 0; i < KERNEL_SAMPLES && i < 64; ++i) {
+            if ((screen_occluded[i >> 5] & (1u << uint(i & 31))) != 0u) continue;
+            sum += unseen_occluder(p, n, kernel, px, i, ambient);
         }
     }
     out_lind = vec4(safe_radiance(rho / PI * sum), 1.0);

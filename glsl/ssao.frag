@@ -10,10 +10,14 @@
 #include "frame.glsl"
 #include "gbuffer.glsl"
 #include "tangent.glsl"
+#include "sky_cameras.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2D view_depth;
 layout(set = 1, binding = 1) uniform sampler2D normals;
 layout(set = 1, binding = 2) uniform sampler2DArray sample_directions;
+// The sky cameras (AO mode, when the frame has them; SKY_VISIBILITY): the occlusion then
+// also holds what they hide of the sky. Without them another array stands in, unread.
+layout(set = 1, binding = 3) uniform sampler2DArray sky_depths;
 
 layout(location = 0) out float out_occlusion;
 
@@ -64,5 +68,10 @@ void main() {
         occlusion += cap * max(dot(n, pc / dist), 0.0);
     }
     // The cosine-weighted hemisphere integrates to pi: full occlusion is pi.
-    out_occlusion = clamp(occlusion / PI, 0.0, 1.0);
+    float visibility = 1.0 - clamp(occlusion / PI, 0.0, 1.0);
+    if (SKY_VISIBILITY) {
+        vec3 p_world = (frame.inv_view * vec4(p, 1.0)).xyz;
+        visibility *= sky_visibility_cosine(sky_depths, p_world, to_world_dir(n), px, SKY_DIRECTIONS);
+    }
+    out_occlusion = 1.0 - visibility;
 }

@@ -23,6 +23,7 @@
 #include "tangent.glsl"
 #include "occlusion.glsl"
 #include "shadow.glsl"
+#include "sky_cameras.glsl"
 
 // The wrappers define WRITE_LDIR (L_dir itself, for the bounce's senders and the
 // ldir_raw view) and WRITE_OCCLUDER_MASK (for the bounce): ssdo.frag neither,
@@ -43,6 +44,9 @@ layout(set = 1, binding = 2) uniform sampler2D albedo;
 layout(set = 1, binding = 3) uniform sampler2DArray depth_pyramid;
 layout(set = 1, binding = 4) uniform sampler2DArray sample_directions;
 layout(set = 1, binding = 5) uniform sampler2D shadow_factors;
+// The sky cameras (SKY_VISIBILITY): a direction is open to the sky only where they see
+// nothing between P and the sky either. Without them the pyramid stands in, unread.
+layout(set = 1, binding = 6) uniform sampler2DArray sky_depths;
 
 #if WRITE_LDIR
 // rgb: L_dir, a: visibility. With SENDER_LEVELS > 1 (bounce_prefilter) the bounce reads
@@ -65,7 +69,7 @@ layout(location = 0) out vec4 out_ratio;
 // (history.glsl; ssdo_resting.frag, the ratio alone): the accumulated ratio, L_ind (none
 // here: zero), the history's meta and the moments, the temporal pass's outputs, which
 // the frame then leaves out.
-#define HISTORY_BINDING 6
+#define HISTORY_BINDING 7
 #include "history.glsl"
 layout(location = 1) out vec4 out_accumulated_ratio;
 layout(location = 2) out vec4 out_accumulated_lind;
@@ -111,6 +115,9 @@ void main() {
     vec4 normal_texel = texelFetch(normals, px, 0);
     vec3 n = normal_texel.xyz;
     vec3 p = view_position(uv, depth);
+    // World position and normal, for the sky cameras' test.
+    vec3 p_world = (frame.inv_view * vec4(p, 1.0)).xyz;
+    vec3 n_world = to_world_dir(n);
     Kernel kernel = kernel_at(px, n);
     mat3 frame_n = kernel.frame_n;
     ivec2 tile_px = kernel.tile_px;
@@ -156,14 +163,27 @@ void main() {
         int step;
         bool occluded = direction_occluded(depth_pyramid, px, p, offset, s.w, radius, hit, step);
         float v = occluded ? 0.0 : 1.0;
-        visible += v;
 #if WRITE_OCCLUDER_MASK
         record_occluder(occluders, i, occluded, step);
 #endif
+        vec3 w_world = to_world_dir(w);
+        // Open to the sky: the screen-space test and the sky camera nearest w both see
+        // nothing in the way (the camera jittered per pixel and sample: sky_camera_open). The
+        // lights keep the screen-space test alone: a point light stands inside the scene,
+        // and a sky camera's occluder may lie beyond it.
+        float v_sky = v;
+        if (SKY_VISIBILITY && !occluded) {
+            v_sky = sky_camera_open(sky_depths, p_world, n_world, w_world, sky_hash2(uint(px.x) * 64u + uint(i), uint(px.y)));
+#if WRITE_OCCLUDER_MASK
+            // Closed by an occluder the eye does not see: the bounce's unseen sender.
+            if (v_sky == 0.0) record_hidden(occluders, i);
+#endif
+        }
+        visible += v_sky;
         if (SKY_IS_MAP) {
             // The direction's cosine is in its density: the radiance alone.
-            vec3 sky_in = sky_radiance_sample(to_world_dir(w));
-            sky_sum += sky_in * v;
+            vec3 sky_in = sky_radiance_sample(w_world);
+            sky_sum += sky_in * v_sky;
             sky_open += sky_in;
         }
         // The absorb weights max(0, w . l) for four lights at once (w's cos(theta) is in

@@ -25,10 +25,13 @@ fn the_bounce_bleeds_colour_from_the_red_wall() {
     let device = device();
     let scene = Scene::builtin().unwrap();
     let (w, h) = (480, 270);
-    let mut on = rendered(&device, &scene, &settings(&scene, &["bounce=on", "radius=1.5"]), w, h);
+    // The screen-space senders alone: with the sky cameras the open floor also receives
+    // the light of the room's far walls and ceiling, its unseen occluders.
+    let mut on = rendered(&device, &scene, &settings(&scene, &["bounce=on", "radius=1.5", "sky_visibility=off"]), w, h);
     let pos = world_positions(&mut on);
     let with = on.read_target(ImageName::FINAL).unwrap();
-    let mut off = rendered(&device, &scene, &settings(&scene, &["bounce=off", "radius=1.5"]), w, h);
+    let mut off =
+        rendered(&device, &scene, &settings(&scene, &["bounce=off", "radius=1.5", "sky_visibility=off"]), w, h);
     let without = off.read_target(ImageName::FINAL).unwrap();
 
     // The red wall is the plane x = 5.52 (scaled from the Cornell box's millimetres).
@@ -398,11 +401,15 @@ fn a_shadow_mapped_light_is_not_darkened_by_do() {
     assert_clean(&device);
 }
 
-/// The bounce's patch area follows r_max (A_s = π r_max² / N): on the Cornell
-/// box the mean L_ind rises with the radius towards the path tracer's one-bounce light
-/// (depth-3 minus depth-2 references, read from their EXRs: mean luminance 0.0665), reaching half of it at
-/// room scale (measured: 3, 15, 46, 85 % at r_max 0.6, 2, 4, 6); with the report's
-/// fixed A_s it stays near zero.
+/// The bounce's patch area follows r_max (A_s = π r_max² / N): on the Cornell box, with
+/// the screen-space senders alone (sky_visibility=off), the mean L_ind rises with the
+/// radius towards the path tracer's one-bounce light (depth-3 minus depth-2 references,
+/// read from their EXRs: mean luminance 0.0665), reaching half of it at room scale
+/// (measured: 3, 15, 46, 85 % at r_max 0.6, 2, 4, 6); with the report's fixed A_s it
+/// stays near zero. With the sky cameras (the default) the directions the screen-space
+/// test leaves open but the cameras close send their occluders' light: the bounce no
+/// longer depends on the radius so, and stays between 60 % and 120 % of the path
+/// tracer's at every radius.
 #[test]
 fn the_bounce_grows_with_the_radius_towards_the_path_tracers() {
     let device = device();
@@ -430,8 +437,8 @@ fn the_bounce_grows_with_the_radius_towards_the_path_tracers() {
     let mut last = 0.0;
     for r in ["0.6", "2", "4", "6"] {
         let radius = format!("radius={r}");
-        let m = mean_lind(&[&radius]);
-        let fixed = mean_lind(&[&radius, "bounce_patch=fixed"]);
+        let m = mean_lind(&[&radius, "sky_visibility=off"]);
+        let fixed = mean_lind(&[&radius, "bounce_patch=fixed", "sky_visibility=off"]);
         println!(
             "r_max {r}: mean L_ind {m:.5} ({:.0} % of the path tracer's); fixed A_s {fixed:.5}",
             100.0 * m / reference
@@ -444,6 +451,14 @@ fn the_bounce_grows_with_the_radius_towards_the_path_tracers() {
         last = m;
     }
     assert!(last > 0.5 * reference, "at room scale the bounce reaches half the path tracer's ({last})");
+    for r in ["0.6", "2", "auto", "6"] {
+        let m = mean_lind(&[&format!("radius={r}")]);
+        println!("with the sky cameras, r_max {r}: mean L_ind {m:.5} ({:.0} %)", 100.0 * m / reference);
+        assert!(
+            m > 0.6 * reference && m < 1.2 * reference,
+            "r_max {r}: with the sky cameras the bounce {m} should be near the path tracer's {reference}"
+        );
+    }
     assert_clean(&device);
 }
 

@@ -23,7 +23,10 @@ fn ssdo_darkens_creases_and_contacts_but_not_open_floor() {
     let device = device();
     let scene = Scene::builtin().unwrap();
     let (w, h) = (480, 270);
-    let mut ssdo_r = rendered(&device, &scene, &settings(&scene, &["mode=ssdo", "radius=0.6"]), w, h);
+    // The screen-space near field alone: the sky cameras would occlude the open floor by
+    // the room's far walls and ceiling, as the path tracer does (tests/sky_visibility.rs).
+    let near_field = ["mode=ssdo", "radius=0.6", "sky_visibility=off"];
+    let mut ssdo_r = rendered(&device, &scene, &settings(&scene, &near_field), w, h);
     let pos = world_positions(&mut ssdo_r);
     let ssdo_final = ssdo_r.read_target(ImageName::FINAL).unwrap();
     let mut pbr_r = rendered(&device, &scene, &settings(&scene, &["mode=pbr"]), w, h);
@@ -386,7 +389,13 @@ fn the_guard_band_finds_an_occluder_just_outside_the_view() {
         let guard = format!("guard_band={guard}");
         let half = format!("half_resolution={half}");
         // The band alone: the wide view (on by default) would find the wall too.
-        let s = settings(&scene, &["blur=off", "output=do_ratio_raw", "wide_view=off", &guard, &half]);
+        // The sky cameras off: they see the wall beyond the border whatever the band. The
+        // radius the view's height at the target (the scene was laid out for it; its mean
+        // free path, 8, spreads a direction's points past the wall's foot).
+        let s = settings(
+            &scene,
+            &["blur=off", "output=do_ratio_raw", "wide_view=off", "sky_visibility=off", "radius=4.88", &guard, &half],
+        );
         let mut r = rendered(&device, &scene, &s, w, h);
         let pos = world_positions(&mut r);
         let ratio = r.read_target(ImageName::DO_RATIO).unwrap();

@@ -120,7 +120,9 @@ fn a_gltf_room_renders_as_the_equivalent_toml_scene() {
     let reference = Scene::load(&dir.join("room_obj.toml")).unwrap();
     let (w, h) = (240, 135);
     let picture = |scene: &Scene| {
-        let mut r = rendered(&device, scene, &settings(scene, &["radius=0.6"]), w, h);
+        // Without the sky cameras: their test of each direction is binary, and the
+        // formats' last-bit differences in the bounds they frame flip single samples.
+        let mut r = rendered(&device, scene, &settings(scene, &["radius=0.6", "sky_visibility=off"]), w, h);
         r.read_display().unwrap()
     };
     let expected = picture(&reference);

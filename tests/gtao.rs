@@ -73,7 +73,10 @@ fn the_crease_at_a_walls_foot_approaches_one_half() {
         [[quad]]\norigin = [-20, 0, 20]\nedge_u = [40, 0, 0]\nedge_v = [0, 0, -40]\nalbedo = 0.5\n\
         [[quad]]\norigin = [-20, 0, 0]\nedge_u = [40, 0, 0]\nedge_v = [0, 8, 0]\nalbedo = 0.5\n";
     let sc = scene(text);
-    let s = settings(&sc, &["mode=gtao", "radius=1.5", "half_resolution=off", "gtao_quality=ultra"]);
+    // GTAO's own estimate: the sky cameras' factor would count the wall beyond the
+    // radius a second time (an engine's product of the two does).
+    let s =
+        settings(&sc, &["mode=gtao", "radius=1.5", "half_resolution=off", "gtao_quality=ultra", "sky_visibility=off"]);
     let mut r = rendered(&device, &sc, &s, 512, 288);
     let pos = world_positions(&mut r);
     // Unblurred: the blur would average the foot with rows farther from the wall.

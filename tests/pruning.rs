@@ -57,13 +57,14 @@ fn check(
 fn pruned_frames_equal_full_frames_with_the_effect_zeroed() {
     let device = device();
     let scene = Scene::builtin().unwrap();
-    // Bounce off = the bounce with a fixed A_s = 0 (L_ind = 0).
+    // Bounce off = the bounce with a fixed A_s = 0 (L_ind = 0), without the sky cameras'
+    // unseen occluders (their term stands for a direction's solid angle, not for A_s).
     check(
         &device,
         &scene,
         &scene,
-        &["bounce=off"],
-        &["bounce_patch=fixed", "bounce_area=0"],
+        &["bounce=off", "sky_visibility=off"],
+        &["bounce_patch=fixed", "bounce_area=0", "sky_visibility=off"],
         &["bounce", "blur_do_bounce_h"],
     );
     // Shadows off = shadow maps whose bias is the whole range (nothing shadowed). With DO

@@ -62,6 +62,11 @@ layout(std140, set = 0, binding = 0) uniform FrameUniforms {
     float wide_tan_half_fov; // tan(fov_y / 2) of the wide view (0: none)
     float gtao_falloff_range; // GTAO: distance over which an occluder's weight falls to 0 at r_max
     float gtao_depth_scale;  // GTAO: 1 + the thin-occluder compensation, on depth differences
+    float sky_camera_side;   // S: the sky cameras are the S x S cells of an octahedral map (sky_cameras.glsl)
+    vec4 sky_sphere;         // xyz: world centre, w: radius of the sphere the sky cameras frame
+    float sky_camera_texels; // texels per side of each sky camera's depth image
+    float sky_camera_offset; // world distance a lookup moves off its surface along the normal
+    float sky_camera_depth_bias; // depth tolerance of a lookup, in the cameras' depth units
 } frame;
 
 layout(set = 0, binding = 1) uniform sampler2D sky_map;

@@ -190,6 +190,16 @@ bool direction_occluded(sampler2DArray pyramid, ivec2 p_px, vec3 p, vec3 offset,
 // Samples past the record are tested by the bounce itself.
 const int RECORDED_SAMPLES = DIRECTION_STEPS == 1 ? 64 : 16;
 
+// With K > 1 points, nibble value HIDDEN (above any step's 1 + k <= 8) marks a sample
+// whose direction the screen-space test left open and the sky cameras closed
+// (record_hidden): its occluder is one no view of the eye contains.
+const uint HIDDEN = 15u;
+
+void record_hidden(inout uvec2 record, int i) {
+    if (DIRECTION_STEPS == 1 || i >= RECORDED_SAMPLES) return;
+    record[i >> 3] |= HIDDEN << uint(4 * (i & 7));
+}
+
 void record_occluder(inout uvec2 record, int i, bool occluded, int step) {
     if (!occluded || i >= RECORDED_SAMPLES) return;
     if (DIRECTION_STEPS == 1) {

@@ -78,6 +78,11 @@ pub mod spec {
     pub const GTAO_STEPS: u32 = 23;
     /// The accumulate pass applies GTAO's multi-bounce fit to the visibility.
     pub const MULTIBOUNCE: u32 = 24;
+    /// The frame has the sky cameras: DO, AO and GTAO test the sky's directions in world
+    /// space too (glsl/common/sky_cameras.glsl).
+    pub const SKY_VISIBILITY: u32 = 25;
+    /// Directions of AO's and GTAO's world-space sky visibility: N, DO's sample count.
+    pub const SKY_DIRECTIONS: u32 = 26;
 }
 
 /// Every specialisation constant by name, as build.rs checks them.
@@ -107,6 +112,8 @@ pub const SPEC_CONSTANTS: &[(&str, u32)] = &[
     ("GTAO_SLICES", spec::GTAO_SLICES),
     ("GTAO_STEPS", spec::GTAO_STEPS),
     ("MULTIBOUNCE", spec::MULTIBOUNCE),
+    ("SKY_VISIBILITY", spec::SKY_VISIBILITY),
+    ("SKY_DIRECTIONS", spec::SKY_DIRECTIONS),
 ];
 
 /// Set 0 of every pass: (binding, the name of its variable or block in GLSL).
@@ -215,6 +222,18 @@ pub struct FrameUniforms {
     /// GTAO's thin-occluder compensation: the factor 1 + thickness on an occluder's
     /// view-depth difference in its falloff distance.
     pub gtao_depth_scale: f32,
+    /// S: the sky cameras are the S×S cells of an octahedral map of the sphere
+    /// (glsl/common/sky_cameras.glsl); 0 without them.
+    pub sky_camera_side: f32,
+    /// xyz: world centre, w: radius of the sphere every sky camera frames.
+    pub sky_sphere: [f32; 4],
+    /// Texels per side of each sky camera's depth image.
+    pub sky_camera_texels: f32,
+    /// World distance a sky-camera lookup moves off its surface along the normal.
+    pub sky_camera_offset: f32,
+    /// Depth tolerance of a sky-camera lookup, in the cameras' depth units (the sphere's
+    /// diameter is 1).
+    pub sky_camera_depth_bias: f32,
 }
 
 /// Per-draw push constants, mirrored by `glsl/common/draw.glsl`.
@@ -273,6 +292,11 @@ pub const FRAME_UNIFORMS_LAYOUT: &[(&str, usize)] = &[
     ("wide_tan_half_fov", offset_of!(FrameUniforms, wide_tan_half_fov)),
     ("gtao_falloff_range", offset_of!(FrameUniforms, gtao_falloff_range)),
     ("gtao_depth_scale", offset_of!(FrameUniforms, gtao_depth_scale)),
+    ("sky_camera_side", offset_of!(FrameUniforms, sky_camera_side)),
+    ("sky_sphere", offset_of!(FrameUniforms, sky_sphere)),
+    ("sky_camera_texels", offset_of!(FrameUniforms, sky_camera_texels)),
+    ("sky_camera_offset", offset_of!(FrameUniforms, sky_camera_offset)),
+    ("sky_camera_depth_bias", offset_of!(FrameUniforms, sky_camera_depth_bias)),
 ];
 
 /// Byte offset of every member of one light (`PointLight` in GLSL).

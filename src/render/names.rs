@@ -58,6 +58,8 @@ impl ImageName {
     pub const LIND_BLURRED: ImageName = ImageName("lind_blurred");
     /// Cube shadow maps: six layers per shadow-casting light, light distance / range.
     pub const SHADOW_MAP: ImageName = ImageName("shadow_map");
+    /// The sky cameras' depths: one layer per direction (passes/sky_cameras.rs).
+    pub const SKY_CAMERAS: ImageName = ImageName("sky_cameras");
     /// Per-light shadow factor (channel = shadow slot; 1 = in shadow).
     pub const SHADOW_RAW: ImageName = ImageName("shadow_raw");
     pub const SHADOW_BLURRED: ImageName = ImageName("shadow_blurred");

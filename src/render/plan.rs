@@ -17,8 +17,8 @@ use super::passes::gbuffer::{self, Gbuffer};
 use super::passes::lighting::{self, LightingVariant};
 use super::passes::ssdo::{self, SsdoConfig};
 use super::passes::{
-    backface, blur, depth_pyramid, display, gtao, present, sample_pattern, shadow, shadow_map, ssao, temporal,
-    upsample, wide_view,
+    backface, blur, depth_pyramid, display, gtao, present, sample_pattern, shadow, shadow_map, sky_cameras, ssao,
+    temporal, upsample, wide_view,
 };
 use super::samples::{SamplePattern, Spread};
 use super::uniforms;
@@ -47,6 +47,9 @@ pub struct GraphOptions {
     /// The renderer's camera sees the whole scene inside the frame's frustum: a wide view
     /// would add nothing (`uniforms::wide_view_needed`), so it is left out.
     pub wide_view_hidden: bool,
+    /// The scene's sky is black (no radiance anywhere): the sky cameras would find no
+    /// light to occlude, so they are left out.
+    pub sky_black: bool,
 }
 
 /// The sample directions of `settings`, the same every frame: M×M×N texels, independent
@@ -60,13 +63,27 @@ fn sample_directions(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle
     graph.upload(ImageName::SAMPLE_DIRECTIONS, info, bytes)
 }
 
+/// The sky cameras of world-space sky visibility, or None (and the pass left out) where
+/// `sky_visibility` is off or the sky is black.
+fn sky_cameras(g: &mut FrameGraph, settings: &Settings, options: &GraphOptions) -> Option<ImageHandle> {
+    if !settings.sky_visibility {
+        g.leave_out("sky_cameras", "sky_visibility=off");
+        None
+    } else if options.sky_black {
+        g.leave_out("sky_cameras", "the sky is black: no sky light to occlude");
+        None
+    } else {
+        Some(sky_cameras::add(g, settings.sky_cameras, settings.sky_camera_size))
+    }
+}
+
 /// The SSAO kernel's occlusion (equation 1's), blurred unless the blur is off (SSAO and
-/// AO modes).
-fn ambient_occlusion(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings) -> ImageHandle {
+/// AO modes), with what the sky cameras hide of the sky where given (AO mode).
+fn ambient_occlusion(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings, sky: Option<ImageHandle>) -> ImageHandle {
     // Nothing accumulates SSAO (the temporal pass runs in SSDO mode alone).
     let samples = sample_directions(g, settings);
     let half = settings.half_resolution;
-    let raw = ssao::add(g, gb, samples, half);
+    let raw = ssao::add(g, gb, samples, sky, half);
     let names = [ImageName::SSAO_BLURRED, ImageName::SSAO_BLURRED_HALF];
     // Half-sized, the accumulate pass upsamples it.
     blurred(g, gb, settings, Reach::Pattern, "ssao", raw, names, Upsample::InAccumulate)
@@ -220,6 +237,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             };
             let mut history = None;
             let do_images = if run_do {
+                let sky = sky_cameras(g, settings, options);
                 let levels = if settings.far_field { depth_pyramid::MAX_LEVELS } else { 1 };
                 let half_resolution = settings.half_resolution;
                 let wide = settings.wide_view > 0.0 && !options.wide_view_hidden;
@@ -260,14 +278,16 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 let c = SsdoConfig {
                     pyramid,
                     shadow,
+                    sky,
                     occluder_mask: settings.bounce,
                     ldir,
                     half_resolution,
                     ldir_levels,
                     resting_blend: history.filter(|_| blend_in_do),
                 };
-                Some((ssdo::add(g, &gb, samples, c), samples, pyramid))
+                Some((ssdo::add(g, &gb, samples, c), samples, pyramid, sky))
             } else {
+                g.leave_out("sky_cameras", "directional_occlusion=off and bounce=off");
                 g.leave_out("sample_pattern", "directional_occlusion=off and bounce=off");
                 g.leave_out("depth_pyramid", "directional_occlusion=off and bounce=off");
                 g.leave_out("wide_view", "directional_occlusion=off and bounce=off");
@@ -279,10 +299,10 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // blur then take the ratio and L_ind together.
             let raw_sender = settings.bounce && settings.bounce_source == BounceSource::Raw;
             let raw_lind = match do_images {
-                Some((d, samples, pyramid)) if raw_sender => {
+                Some((d, samples, pyramid, sky)) if raw_sender => {
                     let mask = d.occluder_mask.expect("the DO pass writes the mask when the bounce runs");
                     let sender = Sender::Raw(d.ldir.expect("the DO pass writes L_dir for the bounce"));
-                    Some(bounce::add(g, &gb, sender, mask, samples, pyramid))
+                    Some(bounce::add(g, &gb, sender, mask, samples, pyramid, sky))
                 }
                 _ => None,
             };
@@ -295,7 +315,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             let upsample_late = half && !blurred_sender;
             let upsample_first = half && !upsample_late;
             let (do_images, raw_lind) = match do_images {
-                Some((mut d, samples, pyramid)) if upsample_first => {
+                Some((mut d, samples, pyramid, sky)) if upsample_first => {
                     let full = match raw_lind {
                         Some(lind) => {
                             let names = [ImageName::DO_RATIO, ImageName::LIND_RAW];
@@ -304,7 +324,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                         None => upsample::add(g, "upsample", &[d.do_ratio], &[ImageName::DO_RATIO], gb.normal),
                     };
                     d.do_ratio = full[0];
-                    (Some((d, samples, pyramid)), full.get(1).copied())
+                    (Some((d, samples, pyramid, sky)), full.get(1).copied())
                 }
                 _ => {
                     if !upsample_first {
@@ -320,7 +340,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             };
             // Temporal accumulation of what DO (and a raw-sender bounce) wrote this frame.
             let (do_ratio, raw_lind, guide) = match do_images {
-                Some((d, _, _)) if temporal_on => {
+                Some((d, _, _, _)) if temporal_on => {
                     let history = history.expect("the history is made with the DO pass under accumulation");
                     // Blended at rest by the DO pass (above) where it writes the ratio alone.
                     let acc = temporal::add(g, &gb, history, d.do_ratio, raw_lind, blend_in_do);
@@ -330,7 +350,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                     let reason = if temporal_on { "no DO pass" } else { "accumulate=1" };
                     g.leave_out("temporal", reason);
                     g.leave_out("history_copy", reason);
-                    (do_images.map(|(d, _, _)| d.do_ratio), raw_lind, None)
+                    (do_images.map(|(d, _, _, _)| d.do_ratio), raw_lind, None)
                 }
             };
             // The blurs' outputs: full-sized, or half-sized and upsampled after.
@@ -354,13 +374,13 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             }
             let lind = match (do_images, raw_lind) {
                 (_, Some(lind)) => Some(lind),
-                (Some((d, samples, pyramid)), None) if settings.bounce => {
+                (Some((d, samples, pyramid, sky)), None) if settings.bounce => {
                     let mask = d.occluder_mask.expect("the DO pass writes the mask when the bounce runs");
                     // A blurred sender is its blurred ratio times its diffuse term.
                     let ldiffuse =
                         light.and_then(|l| l.ldiffuse).expect("a blurred-sender bounce keeps the lighting pass");
                     let sender = Sender::Blurred { ratio: ratio.unwrap_or(d.do_ratio), diffuse: ldiffuse };
-                    let lind = bounce::add(g, &gb, sender, mask, samples, pyramid);
+                    let lind = bounce::add(g, &gb, sender, mask, samples, pyramid, sky);
                     if half {
                         Some(upsample::add(g, "upsample_bounce", &[lind], &[ImageName::LIND_RAW], gb.normal)[0])
                     } else {
@@ -434,7 +454,8 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 g.leave_out(name, "mode=ssao: equation 1 has no shadow, DO or bounce term");
             }
             g.leave_out("gtao", "mode=ssao");
-            let occlusion = ambient_occlusion(g, &gb, settings);
+            g.leave_out("sky_cameras", "mode=ssao: equation 1 alone");
+            let occlusion = ambient_occlusion(g, &gb, settings, None);
             // L_pbr is needed apart only to be shown; else the accumulate pass shades.
             let lit = if lighting_shown(settings) {
                 Lit::Read(lighting::add(g, &gb, LightingVariant::PbrOnly))
@@ -452,7 +473,8 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             g.leave_out("gtao", "mode=ao: the SSAO kernel occludes");
             // The same shadow maps as SSDO mode (their DO correction without depth peeling).
             let shadow = shadows(g, &gb, settings, shadowed_lights, None);
-            let occlusion = ambient_occlusion(g, &gb, settings);
+            let sky = sky_cameras(g, settings, options);
+            let occlusion = ambient_occlusion(g, &gb, settings, sky);
             let lit = sky_apart(g, &gb, settings, shadow);
             accumulate::add(g, AccumulateInputs::Ao { occlusion, lit }, &gb)
         }
@@ -463,7 +485,8 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             }
             // The same shadow maps as SSDO mode (their DO correction without depth peeling).
             let shadow = shadows(g, &gb, settings, shadowed_lights, None);
-            let raw = gtao::add(g, &gb, settings.gtao_quality, settings.half_resolution);
+            let sky = sky_cameras(g, settings, options);
+            let raw = gtao::add(g, &gb, sky, settings.gtao_quality, settings.half_resolution);
             let names = [ImageName::GTAO_BLURRED, ImageName::GTAO_BLURRED_HALF];
             // Half-sized, the accumulate pass upsamples it.
             let occlusion = blurred(g, &gb, settings, Reach::Pattern, "gtao", raw, names, Upsample::InAccumulate);
@@ -480,6 +503,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 "ssdo",
                 "ssao",
                 "gtao",
+                "sky_cameras",
                 "bounce",
                 "upsample",
                 "temporal",
@@ -536,7 +560,8 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
 /// The plan of `settings` for `scene` (which lights get shadow maps).
 pub fn plan_for_scene(scene: &Scene, settings: &Settings) -> Result<FramePlan> {
     settings.lights.check(scene.lights.len()).map_err(Error::Settings)?;
-    plan_frame(settings, uniforms::shadowed_lights(scene, settings).len())
+    let options = GraphOptions { sky_black: scene.sky.is_black(), ..GraphOptions::default() };
+    Ok(build_graph(settings, uniforms::shadowed_lights(scene, settings).len(), &options)?.plan())
 }
 
 #[cfg(test)]
@@ -562,6 +587,7 @@ mod tests {
                 "shadow",
                 "blur_shadow_h",
                 "blur_shadow_v",
+                "sky_cameras",
                 "depth_pyramid",
                 "wide_view",
                 "ssdo",
@@ -587,6 +613,7 @@ mod tests {
                 "shadow",
                 "blur_shadow_h",
                 "blur_shadow_v",
+                "sky_cameras",
                 "depth_pyramid",
                 "wide_view",
                 "ssdo",
@@ -670,6 +697,7 @@ mod tests {
                 "gbuffer",
                 "shadow_map",
                 "shadow",
+                "sky_cameras",
                 "depth_pyramid",
                 "wide_view",
                 "ssdo",
@@ -685,7 +713,10 @@ mod tests {
 
         s.bounce = false;
         let plan = plan_frame(&s, 0).unwrap();
-        assert_eq!(names(&plan), ["gbuffer", "depth_pyramid", "wide_view", "ssdo", "accumulate", "display"]);
+        assert_eq!(
+            names(&plan),
+            ["gbuffer", "sky_cameras", "depth_pyramid", "wide_view", "ssdo", "accumulate", "display"]
+        );
         for t in [ImageName::SHADOW_MAP, ImageName::SHADOW_RAW, ImageName::OCCLUDER_MASK, ImageName::LIND_RAW] {
             assert!(!has(&plan, t), "{t}");
         }
@@ -700,13 +731,16 @@ mod tests {
         let plan = plan_frame(&s, 3).unwrap();
         let passes = names(&plan).join(" ");
         assert!(!passes.contains("blur_shadow"), "{passes}");
-        assert!(passes.contains("shadow depth_pyramid"), "the raw shadow factors are read as they are: {passes}");
+        assert!(
+            passes.contains("shadow sky_cameras depth_pyramid"),
+            "the raw shadow factors are read as they are: {passes}"
+        );
         assert!(passes.contains("blur_do_bounce_h blur_do_bounce_v"), "the DO blur stays: {passes}");
         assert!(!plan.images.iter().any(|i| i.name == ImageName::SHADOW_BLURRED_HALF));
         assert!(plan.left_out.iter().any(|l| l.name == "blur_shadow" && l.reason == "shadow_blur_radius=0"));
         s.shadow_blur_radius = 2;
         let passes = names(&plan_frame(&s, 3).unwrap()).join(" ");
-        assert!(passes.contains("shadow blur_shadow_h blur_shadow_v depth_pyramid"), "{passes}");
+        assert!(passes.contains("shadow blur_shadow_h blur_shadow_v sky_cameras depth_pyramid"), "{passes}");
     }
 
     #[test]
@@ -780,6 +814,7 @@ mod tests {
                 "shadow",
                 "blur_shadow_h",
                 "blur_shadow_v",
+                "sky_cameras",
                 "gtao",
                 "blur_gtao_h",
                 "blur_gtao_v",
@@ -790,7 +825,7 @@ mod tests {
         assert!(!plan.images.iter().any(|i| i.name == ImageName::SAMPLE_DIRECTIONS));
         // No blur, and no shadow-casting light on (what shadows=off makes of the scene's).
         s.blur = false;
-        assert_eq!(names(&plan_frame(&s, 0).unwrap()), ["gbuffer", "gtao", "accumulate", "display"]);
+        assert_eq!(names(&plan_frame(&s, 0).unwrap()), ["gbuffer", "sky_cameras", "gtao", "accumulate", "display"]);
         let ssdo = Settings::default();
         let scalar = Settings { do_scalar: true, ..Settings::default() };
         assert_eq!(names(&plan_frame(&ssdo, 3).unwrap()), names(&plan_frame(&scalar, 3).unwrap()));

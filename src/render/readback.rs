@@ -138,6 +138,9 @@ fn decode(format: vk::Format, bytes: &[u8]) -> Option<(u32, Vec<f32>)> {
     Some(match format {
         vk::Format::R32_SFLOAT | vk::Format::D32_SFLOAT => (1, bytes.chunks_exact(4).map(f32v).collect()),
         vk::Format::R16_SFLOAT => (1, bytes.chunks_exact(2).map(f16).collect()),
+        vk::Format::D16_UNORM => {
+            (1, bytes.chunks_exact(2).map(|b| u16::from_le_bytes([b[0], b[1]]) as f32 / 65535.0).collect())
+        }
         vk::Format::R32G32_SFLOAT => (2, bytes.chunks_exact(4).map(f32v).collect()),
         vk::Format::R32_UINT => (1, bytes.chunks_exact(4).map(u32v).collect()),
         vk::Format::R32G32_UINT => (2, bytes.chunks_exact(4).map(u32v).collect()),

@@ -16,11 +16,11 @@ use super::frame::{BuildBase, ExternalTarget, Frame, FrameStamps, FrameTimings, 
 use super::geometry::GpuScene;
 use super::graph::{FrameGraph, FramePlan, FrameSize};
 use super::names::ImageName;
-use super::passes::{ExternalImage, RecordCtx};
+use super::passes::{ExternalImage, RecordCtx, ViewsDrawn};
 use super::pipelines::PipelineStore;
 use super::plan::{build_graph, FrameExtension, GraphOptions};
 use super::scene_gpu::{scene_depth_range, sky_sample_lod, upload_sky, SceneOnGpu};
-use super::uniforms::{self, FrameUniforms, History};
+use super::uniforms::{self, FrameUniforms, History, SceneExtent};
 use crate::error::{Error, Result};
 use crate::scene::{Camera, Scene};
 use crate::settings::{Invalidation, Settings};
@@ -105,6 +105,8 @@ pub struct Renderer {
     /// built for): submit_frame rebuilds when that changes.
     wide_view: bool,
     last_timings: Option<FrameTimings>,
+    /// Depth views the kept-depth passes have drawn.
+    views_drawn: ViewsDrawn,
     /// Frame count and last view-projection, for temporal accumulation.
     history: History,
     /// The frame was built since the last frame ran: its images hold nothing a resting
@@ -204,6 +206,7 @@ impl Renderer {
             info,
             bounds: scene.bounds(),
             bounds_any_turn: bounds_at_any_turn(scene.bounds(), &geometry),
+            auto_radius: scene.auto_radius(),
             geometry,
             sky_image,
             sky_sampler,
@@ -235,6 +238,7 @@ impl Renderer {
             height,
             wide_view,
             last_timings: None,
+            views_drawn: ViewsDrawn::default(),
             history: History::default(),
             fresh_frame: true,
         };
@@ -256,6 +260,7 @@ impl Renderer {
             present: options.present,
             extension: options.extension.clone(),
             wide_view_hidden: !wide_view,
+            sky_black: scene.info.sky.is_black(),
         };
         build_graph(settings, shadowed, &graph_options)
     }
@@ -428,6 +433,12 @@ impl Renderer {
     }
 
     /// GPU timings of the last frame that completed.
+    /// The depth views the shadow-map and sky-camera passes have drawn since the
+    /// renderer began (cube faces, sky cameras): a static scene draws them once.
+    pub fn views_drawn(&self) -> (u64, u64) {
+        (self.views_drawn.shadow_faces.get(), self.views_drawn.sky_cameras.get())
+    }
+
     pub fn last_timings(&self) -> Option<&FrameTimings> {
         self.last_timings.as_ref()
     }
@@ -496,11 +507,18 @@ impl Renderer {
                 self.last_timings = Some(stamps.resolve(&ns));
             }
         }
-        let sky_lod = sky_sample_lod(self.scene.sky_base_texels, self.settings.sample_count());
+        let sky_lod = sky_sample_lod(
+            self.scene.sky_base_texels,
+            self.settings.sample_count() * self.settings.tile * self.settings.tile,
+        );
         let previous = self.history;
         let uniforms = FrameUniforms::new(
             &self.scene.info,
-            self.scene.bounds,
+            SceneExtent {
+                bounds: self.scene.bounds,
+                bounds_any_turn: self.scene.bounds_any_turn,
+                auto_radius: self.scene.auto_radius,
+            },
             &self.camera,
             &self.settings,
             self.frame.images.size(),
@@ -523,6 +541,7 @@ impl Renderer {
             None => (None, None),
         };
         let ctx = RecordCtx {
+            views_drawn: &self.views_drawn,
             device: &self.device,
             cmd: c.cmd,
             frame_set: c.set,

@@ -21,6 +21,8 @@ pub(super) struct SceneOnGpu {
     /// The same holding the main model at every turn (its draws' bounding spheres): what
     /// decides whether the frame needs the wide view, so that turning the model does not.
     pub(super) bounds_any_turn: (glam::Vec3, glam::Vec3),
+    /// r_max where the settings name none (`Scene::auto_radius`), from the geometry.
+    pub(super) auto_radius: f32,
     pub(super) geometry: GpuScene,
     pub(super) sky_image: Image,
     pub(super) sky_sampler: Sampler,

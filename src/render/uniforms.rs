@@ -67,6 +67,17 @@ impl History {
     }
 }
 
+/// What the uniforms need of the scene's extent, computed once from its geometry.
+#[derive(Clone, Copy, Debug)]
+pub struct SceneExtent {
+    /// The scene's bounds.
+    pub bounds: (Vec3, Vec3),
+    /// The same holding the main model at every turn.
+    pub bounds_any_turn: (Vec3, Vec3),
+    /// r_max where the settings name none (`Scene::auto_radius`).
+    pub auto_radius: f32,
+}
+
 impl FrameUniforms {
     /// Fills the uniforms for `camera` in a frame of `size` (the frustum widened to its
     /// guard band), with the scene lights that
@@ -75,7 +86,7 @@ impl FrameUniforms {
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         scene: &Scene,
-        bounds: (Vec3, Vec3),
+        extent: SceneExtent,
         camera: &Camera,
         settings: &Settings,
         size: FrameSize,
@@ -83,6 +94,7 @@ impl FrameUniforms {
         sky_sh: &[Vec3; 9],
         history: &History,
     ) -> FrameUniforms {
+        let SceneExtent { bounds, bounds_any_turn, auto_radius } = extent;
         let (width, height) = size.render();
         let RenderedFrustum { widen, tan_half_fov, aspect } = RenderedFrustum::new(camera, size);
         let view = camera.view();
@@ -119,7 +131,13 @@ impl FrameUniforms {
         }
         let (lo, hi) = bounds;
         let extent = (hi - lo).length().max(1e-6);
-        let radius = settings.radius.unwrap_or_else(|| crate::scene::auto_radius(camera, bounds));
+        let radius = settings.radius.unwrap_or(auto_radius);
+        // The sphere every sky camera frames: around the bounds at every turn of the main
+        // model, so that a turn redraws the cameras but never moves them.
+        let (sky_lo, sky_hi) = bounds_any_turn;
+        let sky_radius = ((sky_hi - sky_lo).length() * 0.5).max(1e-6);
+        let sky_centre = (sky_lo + sky_hi) * 0.5;
+        let sky_texels = settings.sky_camera_size as f32;
         FrameUniforms {
             view: view.to_cols_array(),
             proj: proj.to_cols_array(),
@@ -170,6 +188,15 @@ impl FrameUniforms {
             wide_tan_half_fov: tan_half_fov * settings.wide_view,
             gtao_falloff_range: settings.gtao_falloff * radius,
             gtao_depth_scale: 1.0 + settings.gtao_thickness,
+            sky_camera_side: settings.sky_cameras as f32,
+            sky_sphere: sky_centre.extend(sky_radius).to_array(),
+            sky_camera_texels: sky_texels,
+            // A texel is 2R / texels wide. The lookup moves off its surface by 1.5 of them
+            // (the shadow lookup's normal offset) and tolerates one texel's depth (the
+            // depth a surface at 45 degrees to the camera changes by across a texel);
+            // depths are in units of the sphere's diameter 2R.
+            sky_camera_offset: 1.5 * 2.0 * sky_radius / sky_texels,
+            sky_camera_depth_bias: 1.0 / sky_texels,
             noise_seed: noise_seed(settings.seed, settings.accumulate > 1, history.frame_index),
             // The frames a pixel's history will average: the cap where the view rests
             // (History::rests_at, as the renderer tests it) or the history starts; while
@@ -255,10 +282,12 @@ mod tests {
     #[test]
     fn layout_matches_std140() {
         // 4 mat4, 3 vec4, 9 vec4 (SH), 3 vec4, 3 vec4 (shadow), 4 vec4 (shadow lights),
-        // 24 mat4 (faces), 8 lights of 4 vec4, 1 mat4 (reprojection), 3 floats (wide view,
-        // GTAO's falloff and depth scale: the block ends there, std140 pads only structs
-        // nested in it).
-        let expected = 4 * 64 + 3 * 16 + 9 * 16 + 3 * 16 + 3 * 16 + 4 * 16 + 24 * 64 + MAX_LIGHTS * 64 + 64 + 12;
+        // 24 mat4 (faces), 8 lights of 4 vec4, 1 mat4 (reprojection), 4 floats (wide view,
+        // GTAO's falloff and depth scale, the sky cameras' side), 1 vec4 (their sphere), 3
+        // floats (their texels, offset and bias: the block ends there, std140 pads only
+        // structs nested in it).
+        let expected =
+            4 * 64 + 3 * 16 + 9 * 16 + 3 * 16 + 3 * 16 + 4 * 16 + 24 * 64 + MAX_LIGHTS * 64 + 64 + 16 + 16 + 12;
         assert_eq!(std::mem::size_of::<FrameUniforms>(), expected);
         assert_eq!(std::mem::size_of::<GpuLight>(), 64);
     }

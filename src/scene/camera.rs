@@ -81,32 +81,6 @@ impl Camera {
     }
 }
 
-/// The sampling radius r_max a scene gets when its settings do not name one: the
-/// height of the view at the target's distance, at most the diagonal of the scene's
-/// bounds `(lo, hi)`.
-///
-/// Occlusion of the sky has no range: a wall shades a floor at any distance. What
-/// limits a screen-space estimate is what the screen shows, and the largest scale it
-/// resolves is the view itself; beyond the scene's own size there is nothing to find.
-/// Measured before this was chosen (FLIP against the path tracer, 2x4 samples, 8
-/// points per direction, guard band 0.1): the default scene under the sky 0.348 at
-/// r_max 0.6, 0.221 at 4.76 (half its diagonal), 0.199 at 5.5, 0.149 at 7.8 (its view
-/// height); the Cornell box 0.118 at 4.76, 0.107 at 5.7 (its view height); the bunny
-/// under a sky 0.046 at 1.4, 0.048 at 2.8 (its view height is 2.7), 0.060 at 5.6.
-pub fn auto_radius(camera: &Camera, (lo, hi): (Vec3, Vec3)) -> f32 {
-    let distance = (camera.target - camera.eye).length();
-    let view_height = 2.0 * distance * camera.tan_half_fov();
-    let scene = (hi - lo).length();
-    // A scene of one point has no size: the view alone decides. A checked camera gives a
-    // positive, finite view height; 1 is only a last resort, never NaN.
-    let r = if scene > 1e-6 { view_height.min(scene) } else { view_height };
-    if r.is_finite() && r > 1e-6 {
-        r.min(1e6)
-    } else {
-        1.0
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -150,25 +124,5 @@ mod tests {
         assert!(at(1.0) > at(2.0));
         let above = vp.project_point3(c.target + Vec3::Y * 0.5);
         assert!(above.y < 0.0, "Vulkan NDC y points down: above the target is negative, got {}", above.y);
-    }
-
-    #[test]
-    fn the_derived_radius_is_the_view_height_at_most_the_scene() {
-        let c = Camera {
-            eye: Vec3::new(0.0, 0.0, 10.0),
-            target: Vec3::ZERO,
-            up: Vec3::Y,
-            fov_y_deg: 90.0,
-            near: 0.1,
-            far: 100.0,
-        };
-        // The view is 20 high at the target: a scene 100 across allows it all.
-        let big = (Vec3::splat(-50.0), Vec3::splat(50.0));
-        assert!((auto_radius(&c, big) - 20.0).abs() < 1e-3);
-        // A scene of diagonal 3 caps it.
-        let small = (Vec3::ZERO, Vec3::new(1.0, 2.0, 2.0));
-        assert!((auto_radius(&c, small) - 3.0).abs() < 1e-5);
-        // A single point: the view decides.
-        assert!((auto_radius(&c, (Vec3::ONE, Vec3::ONE)) - 20.0).abs() < 1e-3);
     }
 }

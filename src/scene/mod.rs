@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use glam::{Mat4, Vec3};
 
 pub use assets::{Files, BUILTIN_SCENE_NAME};
-pub use camera::{auto_radius, Camera};
+pub use camera::Camera;
 pub use sky::{Sky, SkyMap, MAX_SKY_RADIANCE};
 
 use crate::error::{Error, Result};
@@ -190,6 +190,42 @@ impl Scene {
         }
     }
 
+    /// The sampling radius r_max a scene gets when its settings do not name one: its
+    /// mean free path 4V/S, the mean distance a ray travels between two of its surfaces
+    /// (V the volume of its bounds, S the area of its triangles; Sabine's mean free path
+    /// of a room, Cauchy's mean chord of a convex body). It depends on the scene alone,
+    /// never on the view: zooming or orbiting changes no occlusion, no occluder
+    /// tolerance (1 % of r_max) and no bounce area (∝ r_max²).
+    ///
+    /// With the sky cameras (`sky_visibility`) the far field is tested in world space,
+    /// so the screen-space radius is the near field's reach: the distance over which a
+    /// surface's neighbours typically hide its sky and send it light, what 4V/S is.
+    /// Clamped to the bounds' diagonal (no ray inside them travels farther) and to 1 %
+    /// of it (a flat scene has no volume, and still a relief to resolve); a scene of
+    /// one point gets 1.
+    pub fn auto_radius(&self) -> f32 {
+        let (lo, hi) = self.bounds();
+        let size = hi - lo;
+        let diagonal = size.length();
+        if !(diagonal > 1e-6 && diagonal.is_finite()) {
+            return 1.0;
+        }
+        let volume = size.x as f64 * size.y as f64 * size.z as f64;
+        let area: f64 = self
+            .meshes
+            .iter()
+            .map(|m| {
+                let p = |i: u32| m.transform.transform_point3(Vec3::from(m.vertices[i as usize].position));
+                m.indices
+                    .chunks_exact(3)
+                    .map(|t| 0.5 * (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0])).length() as f64)
+                    .sum::<f64>()
+            })
+            .sum();
+        let mean_free_path = if area > 0.0 { (4.0 * volume / area) as f32 } else { diagonal };
+        mean_free_path.clamp(0.01 * diagonal, diagonal)
+    }
+
     /// Moves the camera to `eye` and/or `target` and sets its field of view, as the
     /// command line's `--eye`, `--target` and `--fov` do. Where the new eye would leave
     /// part of the scene outside the depth range (an eye moved inside a building framed
@@ -333,6 +369,43 @@ mod tests {
                 assert!((n.length() - 1.0).abs() < 1e-3, "{}: {:?}", m.name, n);
             }
         }
+    }
+
+    /// A scene file of quads, at `path`.
+    fn quads(quads: &[([f32; 3], [f32; 3], [f32; 3])]) -> Scene {
+        let mut text = String::from("[camera]\neye = [0, 1, 9]\ntarget = [0, 1, 0]\n");
+        for (o, u, v) in quads {
+            text += &format!("[[quad]]\norigin = {o:?}\nedge_u = {u:?}\nedge_v = {v:?}\n");
+        }
+        Scene::from_toml_str(&text, Path::new("quads.toml")).expect("the quads load")
+    }
+
+    #[test]
+    fn the_derived_radius_is_the_mean_free_path_of_the_scene_whatever_the_view() {
+        // A closed cube of side 2: 4V/S = 4 * 8 / 24.
+        let cube = [
+            ([-1.0, -1.0, -1.0], [2.0, 0.0, 0.0], [0.0, 0.0, 2.0]),
+            ([-1.0, 1.0, -1.0], [0.0, 0.0, 2.0], [2.0, 0.0, 0.0]),
+            ([-1.0, -1.0, -1.0], [0.0, 2.0, 0.0], [2.0, 0.0, 0.0]),
+            ([-1.0, -1.0, 1.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0]),
+            ([-1.0, -1.0, -1.0], [0.0, 0.0, 2.0], [0.0, 2.0, 0.0]),
+            ([1.0, -1.0, -1.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]),
+        ];
+        let mut s = quads(&cube);
+        assert!((s.auto_radius() - 4.0 / 3.0).abs() < 1e-4, "{}", s.auto_radius());
+        // The camera has no say.
+        s.set_view(Some(Vec3::new(0.3, 0.2, 0.5)), Some(Vec3::new(0.0, -0.5, 0.0)), Some(20.0)).unwrap();
+        assert!((s.auto_radius() - 4.0 / 3.0).abs() < 1e-4);
+        // A flat floor has no volume: 1 % of its diagonal.
+        let floor = quads(&[([-5.0, 0.0, 5.0], [10.0, 0.0, 0.0], [0.0, 0.0, -10.0])]);
+        let diagonal = 200f32.sqrt();
+        assert!((floor.auto_radius() - 0.01 * diagonal).abs() < 1e-4, "{}", floor.auto_radius());
+        // Two far-apart parallel plates: the mean free path, capped at the diagonal.
+        let plates = quads(&[
+            ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
+            ([0.0, 50.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]),
+        ]);
+        assert!((plates.auto_radius() - (2.0f32 + 2500.0).sqrt()).abs() < 1e-2, "{}", plates.auto_radius());
     }
 
     #[test]

@@ -32,6 +32,15 @@ pub enum Sky {
 }
 
 impl Sky {
+    /// Whether no direction has any radiance (a constant or a scale of zero): nothing
+    /// of the sky can be occluded.
+    pub fn is_black(&self) -> bool {
+        match self {
+            Sky::Constant(c) => c.max_element() <= 0.0,
+            Sky::Map { scale, .. } => *scale <= 0.0,
+        }
+    }
+
     /// Radiance from world direction `d` (unit).
     pub fn radiance(&self, d: Vec3) -> Vec3 {
         match self {

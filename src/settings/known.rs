@@ -23,7 +23,7 @@ const fn doc(key: &'static str, values: &'static str, meaning: &'static str) -> 
 pub const KNOWN: &[SettingDoc] = &[
     doc("mode", "ssdo, ssao, ao, gtao, pbr", "what shades the frame: `ssdo` (equations 2-4), `ssao` (equation 1, no shadow maps), `ao` (the SSAO kernel occludes the sky's diffuse light only, the lights are shadowed by the same shadow maps as SSDO's), `gtao` (ground-truth AO with a bent normal, the sky's diffuse light looked up at the bent normal times the visibility, the lights through the same shadow maps) or `pbr` (no occlusion)"),
     doc("samples", "PHIxTHETA, N = PHI·THETA ≤ 2048", "samplingPhi × samplingTheta sample directions N, e.g. `4x4` (at most 2048, the array-layer limit)"),
-    doc("radius", "auto, or 1e-6 to 1e6", "r_max (SSAO: r_far) in scene units; `auto`: the view's height at the camera target's distance, at most the scene's diagonal (`scene::auto_radius`)"),
+    doc("radius", "auto, or 1e-6 to 1e6", "r_max (SSAO: r_far) in scene units; `auto`: the scene's mean free path 4V/S (V the volume of its bounds, S the area of its surfaces), the same from every view (`Scene::auto_radius`)"),
     doc("blur", "on, off", "the geometry-aware blur of the DO ratio, L_ind, the shadow factors and AO"),
     doc("directional_occlusion", "on, off", "the DO term itself; off: L_dir unoccluded (the viewer's key 4)"),
     doc("bounce", "on, off", "the indirect bounce of equation 3"),
@@ -38,6 +38,9 @@ pub const KNOWN: &[SettingDoc] = &[
     doc("accumulate", "1 to 256", "temporal accumulation: frames blended per pixel at most (1 is off; the viewer starts with 16); `render` and `eval` render that many frames of the static camera, the view-invariant passes in the first only and the output passes in the last only"),
     doc("guard_band", "0 to 0.5", "the G-buffer's margin beyond the view on each side, as a fraction of the image height"),
     doc("wide_view", "off, or 1.5 to 8", "the additional camera: a second view from the eye whose tan(fov/2) is this many times the frame's, where DO tests the points that fall outside the G-buffer; left out where the scene lies inside the frame's frustum"),
+    doc("sky_visibility", "on, off", "world-space sky visibility: each DO direction is open only if the screen-space test and the sky camera nearest it both say so; AO and GTAO multiply by the cameras' cosine-weighted visibility (over as many directions as DO's N); left out where the sky is black"),
+    doc("sky_cameras", "2 to 32", "side S of the sky cameras' octahedral grid: S² orthographic depth views over the whole sphere, drawn once and kept (again after a turn of the main model)"),
+    doc("sky_camera_size", "16 to 2048", "texels per side of each sky camera's depth image (16 bits)"),
     doc("far_field", "on, off", "distant taps of the occluder test read a depth pyramid's coarse levels (SAO); off: every tap at full resolution"),
     doc("half_resolution", "on, off", "DO, the bounce, the shadow result and SSAO, and their blurs, on half-width, half-height texels (each the top-left pixel of its 2×2 block), brought to full size by a depth- and normal-aware upsample"),
     doc("exposure", "1e-6 to 1e6", "radiance scale before sRGB encoding"),

@@ -149,7 +149,7 @@ pub struct Settings {
     /// samplingTheta: strata in azimuth.
     pub samples_theta: u32,
     /// r_max: the sampling radius in scene units (SSAO's r_far too); `None` derives it
-    /// from the scene's bounds and the camera ([`crate::scene::auto_radius`]).
+    /// from the scene alone ([`crate::scene::Scene::auto_radius`]).
     pub radius: Option<f32>,
     /// Geometry-aware blur of L_dir / AO (and of L_ind and shadows).
     pub blur: bool,
@@ -195,6 +195,14 @@ pub struct Settings {
     /// 0 is off. 3, the default, reaches one derived radius (the view's height at the
     /// target) beyond every border at the target's distance.
     pub wide_view: f32,
+    /// World-space sky visibility: DO tests each sky direction against the sky cameras
+    /// too, and AO and GTAO multiply by their cosine-weighted visibility (left out where
+    /// the sky is black).
+    pub sky_visibility: bool,
+    /// Side S of the sky cameras' octahedral grid: S² directions over the sphere.
+    pub sky_cameras: u32,
+    /// Texels per side of each sky camera's depth image.
+    pub sky_camera_size: u32,
     /// Temporal accumulation: frames blended per pixel at most (reprojected history of
     /// the DO ratio and L_ind; the tile's pattern a lattice that every frame moves within
     /// its strata); 1 is off. A headless render of N > 1 renders N frames of its static
@@ -291,6 +299,9 @@ impl Default for Settings {
             half_resolution: true,
             guard_band: 0.1,
             wide_view: 3.0,
+            sky_visibility: true,
+            sky_cameras: 16,
+            sky_camera_size: 256,
             accumulate: 1,
             exposure: 1.0,
             blur_radius: 4,
@@ -448,6 +459,9 @@ impl Settings {
                     v => parse_f32(key, v, 1.5, 8.0)?,
                 }
             }
+            "sky_visibility" => self.sky_visibility = parse_bool(key, value)?,
+            "sky_cameras" => self.sky_cameras = parse_u32(key, value, 2, 32)?,
+            "sky_camera_size" => self.sky_camera_size = parse_u32(key, value, 16, 2048)?,
             "accumulate" => self.accumulate = parse_u32(key, value, 1, 256)?,
             "exposure" => self.exposure = parse_f32(key, value, 1e-6, 1e6)?,
             "blur_radius" => self.blur_radius = parse_u32(key, value, 0, 16)?,
@@ -557,6 +571,9 @@ impl Settings {
                     "off".into()
                 }
             }
+            "sky_visibility" => onoff(self.sky_visibility),
+            "sky_cameras" => self.sky_cameras.to_string(),
+            "sky_camera_size" => self.sky_camera_size.to_string(),
             "accumulate" => self.accumulate.to_string(),
             "exposure" => self.exposure.to_string(),
             "blur_radius" => self.blur_radius.to_string(),

@@ -49,8 +49,7 @@ pub fn run(scene: Scene, settings: Settings, options: ViewerOptions) -> Result<(
     let (lo, hi) = scene.bounds();
     let mut app = App {
         controls: CameraControl::new(scene.camera, (hi - lo).length()),
-        state: ViewerState::new(settings, light_count, crate::scene::auto_radius(&scene.camera, (lo, hi))),
-        bounds: (lo, hi),
+        state: ViewerState::new(settings, light_count, scene.auto_radius()),
         scene,
         options,
         window: None,
@@ -94,8 +93,6 @@ struct App {
     scene: Scene,
     state: ViewerState,
     controls: CameraControl,
-    /// The scene's bounds (radius = auto is derived from them and the camera).
-    bounds: (glam::Vec3, glam::Vec3),
     options: ViewerOptions,
     window: Option<Arc<Window>>,
     gpu: Option<Gpu>,
@@ -198,8 +195,6 @@ impl App {
             gpu.renderer.set_main_rotation(self.state.settings.main_rotation + self.angle);
         }
         gpu.renderer.set_camera(self.controls.camera());
-        // radius = auto follows the view, as the renderer derives it each frame.
-        self.state.auto_radius = crate::scene::auto_radius(&self.controls.camera(), self.bounds);
         let slot = gpu.renderer.wait_next_slot()?;
         let index = match gpu.swapchain.acquire(gpu.acquire[slot].raw)? {
             Acquired::Image(i) => i,

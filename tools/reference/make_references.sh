@@ -25,7 +25,7 @@ render tests/scenes/arcade.toml "$out/arcade_d2.exr" --depth 2
 render tests/scenes/arcade.toml "$out/arcade_d3.exr" --depth 3
 render tests/scenes/orientation.toml "$out/orientation_d2.exr" --depth 2
 render tests/scenes/inward.toml "$out/inward_d2.exr" --depth 2
-for sky in sky_sun sky_window sky_colour; do
-    render "tests/scenes/$sky.toml" "$out/${sky}_d2.exr" --depth 2
-    render "tests/scenes/$sky.toml" "$out/${sky}_d3.exr" --depth 3
+for scene in sky_sun sky_window sky_colour interior_room interior_courtyard; do
+    render "tests/scenes/$scene.toml" "$out/${scene}_d2.exr" --depth 2
+    render "tests/scenes/$scene.toml" "$out/${scene}_d3.exr" --depth 3
 done

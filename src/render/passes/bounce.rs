@@ -49,6 +49,7 @@ pub fn add(
     occluder_mask: ImageHandle,
     samples: ImageHandle,
     pyramid: ImageHandle,
+    sky: Option<ImageHandle>,
 ) -> ImageHandle {
     // At the size of the occluder record it reads: half-sized at half resolution.
     let half = graph.image(occluder_mask).info.size == ImageSize::HalfScreen;
@@ -63,23 +64,27 @@ pub fn add(
         Sender::Raw(ldir) => (ldir, g.view_depth),
         Sender::Blurred { ratio, diffuse } => (ratio, diffuse),
     };
-    let inputs = [g.view_depth, g.normal, g.albedo, radiance, occluder_mask, samples, pyramid, diffuse];
+    // Without the sky cameras the pyramid stands in for them (unread: SKY_VISIBILITY).
+    let inputs =
+        [g.view_depth, g.normal, g.albedo, radiance, occluder_mask, samples, pyramid, diffuse, sky.unwrap_or(pyramid)];
+    let has_sky = sky.is_some();
     let blurred = matches!(sender, Sender::Blurred { .. });
     graph
         .pass("bounce")
         .reads(&inputs)
         .write(lind)
-        .build(move |ctx| Ok(Box::new(BouncePass::new(ctx, &inputs, lind, blurred, half)?)));
+        .build(move |ctx| Ok(Box::new(BouncePass::new(ctx, &inputs, lind, blurred, half, has_sky)?)));
     lind
 }
 
 impl BouncePass {
     pub fn new(
         ctx: &BuildCtx<'_>,
-        inputs: &[ImageHandle; 8],
+        inputs: &[ImageHandle; 9],
         output: ImageHandle,
         blurred: bool,
         half_resolution: bool,
+        sky: bool,
     ) -> Result<BouncePass> {
         // A blurred sender is read at its pixel (its ratio has one level); a raw one with
         // levels at its sample's footprint (bounce_prefilter).
@@ -102,6 +107,7 @@ impl BouncePass {
                 // N, the array's layers: the loops over the record's words and the
                 // samples past it are bounded at compile time.
                 (spec::KERNEL_SAMPLES, ctx.image(inputs[5]).desc.layers),
+                (spec::SKY_VISIBILITY, sky as u32),
             ],
         )?;
         Ok(BouncePass { fullscreen })

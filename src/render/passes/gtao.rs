@@ -20,25 +20,32 @@ use crate::settings::GtaoQuality;
 /// arc, the bent normal. The accumulate pass lights the sky's diffuse term with the
 /// irradiance at the bent normal times the visibility, as engines light a sky with GTAO.
 ///
-/// - Reads: `view_depth`, `normal`.
+/// - Reads: `view_depth`, `normal`; the sky cameras when the frame has them (the
+///   visibility is then also multiplied by theirs, cosine-weighted over N directions as DO's,
+///   as an engine multiplies its screen-space AO by a world-space sky visibility).
 /// - Writes: `gtao_raw` (xyz: the bent normal in view space; w: the visibility).
 pub struct GtaoPass {
     fullscreen: FullscreenPipeline,
 }
 
 /// Adds the GTAO pass; returns its bent normal and visibility.
-pub fn add(graph: &mut FrameGraph, g: &Gbuffer, quality: GtaoQuality, half_resolution: bool) -> ImageHandle {
+pub fn add(
+    graph: &mut FrameGraph,
+    g: &Gbuffer,
+    sky: Option<ImageHandle>,
+    quality: GtaoQuality,
+    half_resolution: bool,
+) -> ImageHandle {
     let format = vk::Format::R16G16B16A16_SFLOAT;
     let raw = if half_resolution {
         graph.create(ImageName::GTAO_RAW_HALF, ImageInfo::half_screen(format))
     } else {
         graph.create(ImageName::GTAO_RAW, ImageInfo::screen(format))
     };
-    let inputs = [g.view_depth, g.normal];
+    let inputs: Vec<ImageHandle> = [Some(g.view_depth), Some(g.normal), sky].into_iter().flatten().collect();
     graph
         .pass("gtao")
-        .read(inputs[0])
-        .read(inputs[1])
+        .reads(&inputs)
         .write(raw)
         .build(move |ctx| Ok(Box::new(GtaoPass::new(ctx, &inputs, raw, quality, half_resolution)?)));
     raw
@@ -47,16 +54,24 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, quality: GtaoQuality, half_resol
 impl GtaoPass {
     pub fn new(
         ctx: &BuildCtx<'_>,
-        inputs: &[ImageHandle; 2],
+        inputs: &[ImageHandle],
         output: ImageHandle,
         quality: GtaoQuality,
         half_resolution: bool,
     ) -> Result<GtaoPass> {
         let (slices, steps) = quality.slices_steps();
-        let constants =
-            [(spec::HALF_RESOLUTION, half_resolution as u32), (spec::GTAO_SLICES, slices), (spec::GTAO_STEPS, steps)];
-        let fullscreen =
-            FullscreenPipeline::new(ctx, "gtao", crate::shaders::GTAO_FRAG, inputs, &[output], 0, &constants)?;
+        // The third input, when present, is the sky cameras: the shader that reads them
+        // (GTAO's has no other 2D-array input to bind in their place).
+        let sky = inputs.len() > 2;
+        let constants = [
+            (spec::HALF_RESOLUTION, half_resolution as u32),
+            (spec::GTAO_SLICES, slices),
+            (spec::GTAO_STEPS, steps),
+            (spec::SKY_VISIBILITY, sky as u32),
+            (spec::SKY_DIRECTIONS, ctx.settings.sample_count()),
+        ];
+        let spirv = if sky { crate::shaders::GTAO_SKY_FRAG } else { crate::shaders::GTAO_FRAG };
+        let fullscreen = FullscreenPipeline::new(ctx, "gtao", spirv, inputs, &[output], 0, &constants)?;
         Ok(GtaoPass { fullscreen })
     }
 }

@@ -18,6 +18,7 @@ pub mod present;
 pub mod sample_pattern;
 pub mod shadow;
 pub mod shadow_map;
+pub mod sky_cameras;
 pub mod ssao;
 pub mod ssdo;
 pub mod temporal;
@@ -100,8 +101,20 @@ pub struct ExternalImage {
     pub extent: vk::Extent2D,
 }
 
+/// Views drawn by the passes that keep their depths across frames, since the renderer
+/// began: what shows that a static scene draws them once.
+#[derive(Debug, Default)]
+pub struct ViewsDrawn {
+    /// Cube faces of the shadow maps.
+    pub shadow_faces: std::cell::Cell<u64>,
+    /// Sky cameras.
+    pub sky_cameras: std::cell::Cell<u64>,
+}
+
 /// Everything a pass needs to record itself into a frame.
 pub struct RecordCtx<'a> {
+    /// The renderer's count of the depth views drawn (`ViewsDrawn`).
+    pub views_drawn: &'a ViewsDrawn,
     pub device: &'a Device,
     pub cmd: vk::CommandBuffer,
     /// Set 0 of this frame in flight.

@@ -112,6 +112,8 @@ impl Pass for ShadowMapPass {
             let face = view % 6;
             self.meshes.record(ctx, view, view as u32, &|d| sphere_meets_face(light, face, d.bounds.0, d.bounds.1));
         }
+        let drawn = &ctx.views_drawn.shadow_faces;
+        drawn.set(drawn.get() + self.meshes.views() as u64);
     }
 }
 

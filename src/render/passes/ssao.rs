@@ -15,39 +15,54 @@ use crate::render::names::ImageName;
 /// The accumulate pass applies equation 1, fColor = (1 − occlusion)·colorResponse.
 ///
 /// - Reads: `view_depth`, `normal`, `sample_directions` (the same array as DO, so that
-///   SSAO and SSDO compare at equal sample counts).
+///   SSAO and SSDO compare at equal sample counts); in AO mode the sky cameras, when the
+///   frame has them: the occlusion then also holds what they hide of the sky (1 − the
+///   screen-space visibility times theirs, cosine-weighted over N directions as DO's), as an
+///   engine multiplies its screen-space AO by a world-space sky visibility.
 /// - Writes: `ssao_raw` (occlusion in [0, 1]).
 pub struct SsaoPass {
     fullscreen: FullscreenPipeline,
 }
 
 /// Adds the SSAO pass; returns the occlusion.
-pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, half_resolution: bool) -> ImageHandle {
+pub fn add(
+    graph: &mut FrameGraph,
+    g: &Gbuffer,
+    samples: ImageHandle,
+    sky: Option<ImageHandle>,
+    half_resolution: bool,
+) -> ImageHandle {
     let format = vk::Format::R16_SFLOAT;
     let raw = if half_resolution {
         graph.create(ImageName::SSAO_RAW_HALF, ImageInfo::half_screen(format))
     } else {
         graph.create(ImageName::SSAO_RAW, ImageInfo::screen(format))
     };
-    let inputs = [g.view_depth, g.normal, samples];
+    // Without the sky cameras the sample array stands in for them (an image of the same
+    // type, never read: SKY_VISIBILITY is off).
+    let inputs = [g.view_depth, g.normal, samples, sky.unwrap_or(samples)];
+    let has_sky = sky.is_some();
     graph
         .pass("ssao")
-        .read(inputs[0])
-        .read(inputs[1])
-        .read(inputs[2])
+        .reads(&inputs)
         .write(raw)
-        .build(move |ctx| Ok(Box::new(SsaoPass::new(ctx, &inputs, raw, half_resolution)?)));
+        .build(move |ctx| Ok(Box::new(SsaoPass::new(ctx, &inputs, raw, half_resolution, has_sky)?)));
     raw
 }
 
 impl SsaoPass {
     pub fn new(
         ctx: &BuildCtx<'_>,
-        inputs: &[ImageHandle; 3],
+        inputs: &[ImageHandle; 4],
         output: ImageHandle,
         half_resolution: bool,
+        sky: bool,
     ) -> Result<SsaoPass> {
-        let constants = [(spec::HALF_RESOLUTION, half_resolution as u32)];
+        let constants = [
+            (spec::HALF_RESOLUTION, half_resolution as u32),
+            (spec::SKY_VISIBILITY, sky as u32),
+            (spec::SKY_DIRECTIONS, ctx.settings.sample_count()),
+        ];
         let fullscreen =
             FullscreenPipeline::new(ctx, "ssao", crate::shaders::SSAO_FRAG, inputs, &[output], 0, &constants)?;
         Ok(SsaoPass { fullscreen })

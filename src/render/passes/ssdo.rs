@@ -20,8 +20,9 @@ use crate::vk::mips;
 ///
 /// - Reads: `view_depth`, `normal`, `albedo`, `depth_pyramid` (the occluder test's
 ///   front and back depths, far taps from its coarse levels), `sample_directions`, the
-///   shadow factors (when there are shadow maps). With a wide view, the pyramid's layer
-///   1 tests the points outside the G-buffer.
+///   shadow factors (when there are shadow maps), the sky cameras (when the frame has
+///   them: a sky direction is open only if they see nothing in the way either). With a
+///   wide view, the pyramid's layer 1 tests the points outside the G-buffer.
 /// - Writes: `do_ratio` (L_dir over its unoccluded value, per channel: what the blur
 ///   smooths; a: plain DO visibility), `ldir_raw` (rgb: L_dir) when the bounce or the
 ///   view needs it, and `occluder_mask` when the bounce runs; at half resolution
@@ -45,6 +46,8 @@ pub struct SsdoConfig {
     pub pyramid: ImageHandle,
     /// The shadow factors to apply per light, if any.
     pub shadow: Option<ImageHandle>,
+    /// The sky cameras' depths, if the frame has them (world-space sky visibility).
+    pub sky: Option<ImageHandle>,
     /// Record the occluder mask for the bounce (and L_dir, its senders' radiance).
     pub occluder_mask: bool,
     /// Write L_dir itself (the ratio alone suffices for the frame).
@@ -83,9 +86,18 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, c: SsdoCon
     // 64 bits: one per sample for N <= 64 with one point per direction, else 4 per sample
     // (the occluding step) for N <= 16; the bounce re-tests samples beyond.
     let occluder_mask = c.occluder_mask.then(|| graph.create(ImageName::OCCLUDER_MASK, info(vk::Format::R32G32_UINT)));
-    // Optional inputs absent from the frame are replaced by the view depth; the
-    // shader's specialisation constants (USE_BACKFACE, HAS_SHADOWS) then never read them.
-    let inputs = [g.view_depth, g.normal, g.albedo, c.pyramid, samples, c.shadow.unwrap_or(g.view_depth)];
+    // Optional inputs absent from the frame are replaced by an image of the same type
+    // (the view depth, the pyramid); the shader's specialisation constants (HAS_SHADOWS,
+    // SKY_VISIBILITY) then never read them.
+    let inputs = [
+        g.view_depth,
+        g.normal,
+        g.albedo,
+        c.pyramid,
+        samples,
+        c.shadow.unwrap_or(g.view_depth),
+        c.sky.unwrap_or(c.pyramid),
+    ];
     let outputs: Vec<ImageHandle> = [Some(do_ratio), ldir, occluder_mask].into_iter().flatten().collect();
     // The resting blend's shader writes the ratio alone besides.
     assert!(c.resting_blend.is_none() || outputs.len() == 1, "the DO pass blends at rest only with the ratio alone");
@@ -105,7 +117,7 @@ impl SsdoPass {
     pub fn new(
         ctx: &BuildCtx<'_>,
         c: SsdoConfig,
-        inputs: &[ImageHandle; 6],
+        inputs: &[ImageHandle; 7],
         outputs: &[ImageHandle],
         ldir: Option<ImageHandle>,
     ) -> Result<SsdoPass> {
@@ -124,6 +136,7 @@ impl SsdoPass {
             (spec::HALF_RESOLUTION, c.half_resolution as u32),
             (spec::WIDE_VIEW, super::depth_pyramid::has_wide_view(ctx, inputs[3]) as u32),
             (spec::SENDER_LEVELS, c.ldir_levels),
+            (spec::SKY_VISIBILITY, c.sky.is_some() as u32),
         ];
         let fullscreen = FullscreenPipeline::new(ctx, "ssdo", spirv, inputs, outputs, 0, &constants)?;
         // The resting view's: the history after the inputs, the accumulated images after

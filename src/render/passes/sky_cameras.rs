@@ -1,0 +1,93 @@
+//! Sky-camera pass: the scene's depth from S×S directions, for world-space sky
+//! visibility (the report's "additional cameras", §1.2.2, placed where the sky is).
+
+use ash::vk;
+use std::cell::Cell;
+
+use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, RecordCtx};
+use crate::error::Result;
+use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, Use};
+use crate::render::names::ImageName;
+
+/// Renders the scene's depth into one orthographic view per sky direction: the S×S
+/// cell centres of an octahedral map of the sphere (`glsl/common/sky_cameras.glsl`),
+/// each framing the sphere around the scene's bounds at every turn of the main model.
+/// DO tests each of its directions against the camera nearest it (a point is open to
+/// the sky only if nothing stands between it and the sky there), so that occluders no
+/// view of the eye contains (a roof over the camera, the walls behind it) still hide
+/// the sky; AO and GTAO multiply their screen-space visibility by the same cameras'
+/// cosine-weighted visibility.
+///
+/// - Reads: nothing but the scene.
+/// - Writes: `sky_cameras` (S² layers of `size`² D16 texels), a persistent image drawn
+///   again only when what it shows may have changed: the first frame after a build, or
+///   a turn of the main model.
+pub struct SkyCamerasPass {
+    meshes: MeshPipeline,
+    /// The main model's rotation (its bits) the kept depths were drawn with.
+    drawn_for: Cell<Option<u32>>,
+}
+
+/// Adds the sky-camera pass: `side`² cameras of `size`² texels; returns the layered
+/// depth image.
+pub fn add(graph: &mut FrameGraph, side: u32, size: u32) -> ImageHandle {
+    // 16 bits: the depth is linear across the scene's bounding sphere, so a scene 100
+    // units across resolves 1.5 mm, far below a texel's width; half the memory of D32.
+    let info = ImageInfo::fixed_array(vk::Format::D16_UNORM, size, size, side * side).with_layer_views();
+    let depths = graph.persistent(ImageName::SKY_CAMERAS, info);
+    graph
+        .pass("sky_cameras")
+        .uses(depths, Use::DepthKeep)
+        .build(move |ctx| Ok(Box::new(SkyCamerasPass::new(ctx, depths)?)));
+    depths
+}
+
+impl SkyCamerasPass {
+    pub fn new(ctx: &BuildCtx<'_>, depths: ImageHandle) -> Result<SkyCamerasPass> {
+        let image = ctx.image(depths);
+        let framebuffers: Vec<Vec<vk::ImageView>> = image.layer_views.iter().map(|v| vec![*v]).collect();
+        let meshes = MeshPipeline::new(
+            ctx,
+            &MeshDesc {
+                name: "sky_cameras",
+                vertex_spirv: crate::shaders::SKY_CAMERA_VERT,
+                fragment_spirv: None,
+                colors: &[],
+                depth_format: Some(ctx.format(depths)),
+                reversed_depth: false,
+                blend: crate::vk::Blend::None,
+                framebuffers: &framebuffers,
+                extent: image.extent(),
+                // Both sides: a roof is a roof seen from above or below.
+                cull: vk::CullModeFlags::NONE,
+                textured: false,
+                depth_bias: None,
+                position_only: true,
+                // Each mesh's coarse proxy (within 0.1 % of its extent, a quarter of a
+                // texel at the default 256 texels across the scene): the bunny's 70k
+                // triangles, drawn 256 times, cost lavapipe 2.8 s at load.
+                triangles: crate::render::geometry::Triangles::DepthProxy,
+            },
+        )?;
+        Ok(SkyCamerasPass { meshes, drawn_for: Cell::new(None) })
+    }
+}
+
+impl Pass for SkyCamerasPass {
+    fn record(&self, ctx: &RecordCtx<'_>) {
+        // Kept depths of the same main-model rotation: nothing to draw (the executor's
+        // barrier keeps their contents).
+        let key = ctx.settings.main_rotation.to_bits();
+        if self.drawn_for.get() == Some(key) {
+            return;
+        }
+        self.drawn_for.set(Some(key));
+        // One render pass per layer; each writes its own layer, so they need no barriers
+        // between them. Every mesh lies inside every camera's view.
+        for view in 0..self.meshes.views() {
+            self.meshes.record(ctx, view, view as u32, &|_| true);
+        }
+        let drawn = &ctx.views_drawn.sky_cameras;
+        drawn.set(drawn.get() + self.meshes.views() as u64);
+    }
+}
