@@ -10,13 +10,15 @@
 // view sees (wide_view) sends nothing in either case: its L_dir is unknown.
 //
 // Occluders no view of the eye contains: where the sky cameras (SKY_VISIBILITY) close a
-// direction that the screen-space test left open, the occluder is real but unseen, and
-// its radiance unknown. It is taken as the mean radiance of the visible senders around
-// P (the coarsest level of the prefiltered L_dir, 1/32 of the frame: SENDER_LEVELS > 1),
-// the ambient assumption of radiosity's ambient term (Cohen et al. 1988): an unseen
-// surface is lit like the seen ones near it. Each such direction then adds that
-// radiance times its share pi / N of the cosine-weighted hemisphere. Without the
-// prefiltered levels (a blurred sender, bounce_prefilter off) nothing stands in for it.
+// direction that the screen-space test left open (the DO pass records it: HIDDEN), the
+// occluder is real but no screen-space test found it. The camera knows where it is (the
+// surface nearest the sky along its direction: unseen_occluder); where the eye sees that
+// point it sends its own L_dir, elsewhere the mean L_dir of the visible senders around
+// P, the ambient assumption of radiosity's ambient term (Cohen et al. 1988): an unseen
+// surface is lit like the seen ones near it. One hidden direction, drawn uniformly,
+// stands for all of a pixel's, each its share pi / N of the cosine-weighted hemisphere.
+// Both read the prefiltered L_dir's coarsest level (SENDER_LEVELS > 1): without it (a
+// blurred sender, bounce_prefilter off) nothing stands in for them.
 //
 // Clamps: d is clamped to at most r_max (the report's d in [0, 1], in units of r_max),
 // and the patch's solid angle A_s cos(theta_s) / d^2 to at most the solid angle one

@@ -127,7 +127,9 @@ fn moving_the_camera_leaves_a_static_points_visibility() {
 }
 
 /// The sky cameras of a static scene are drawn in the first frame only (S² views, the
-/// default 16 x 16), and again, once, after the main model turns.
+/// default 16 x 16), and again, once, after the main model turns: the frame of the turn
+/// redraws a sixteenth of them (a model that keeps turning redraws that many every
+/// frame), the first frame at rest the rest.
 #[test]
 fn the_sky_cameras_are_drawn_once_and_again_after_a_turn() {
     let device = device();
@@ -144,6 +146,13 @@ fn the_sky_cameras_are_drawn_once_and_again_after_a_turn() {
         r.render().unwrap();
     }
     assert_eq!(r.views_drawn().1, 2 * views, "a turn of the main model draws them once more");
+    for k in 1..=4 {
+        r.set_main_rotation(90.0 + 10.0 * k as f32);
+        r.render().unwrap();
+        assert_eq!(r.views_drawn().1, 2 * views + 16 * k, "a turning model redraws 16 views a frame");
+    }
+    r.render().unwrap();
+    assert_eq!(r.views_drawn().1, 3 * views + 48, "at rest the rest are redrawn at once");
     drop(r);
     assert_clean(&device);
 }

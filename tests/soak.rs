@@ -25,7 +25,12 @@ fn resident_bytes() -> u64 {
 fn ten_thousand_frames_with_steady_memory() {
     let device = device();
     let scene = Scene::builtin().unwrap();
-    let base = settings(&scene, &["samples=2x2", "shadow_map_size=32", "shadow_samples=2"]);
+    // Small shadow maps and few, small sky cameras: the model turns every frame, and
+    // every frame redraws them.
+    let base = settings(
+        &scene,
+        &["samples=2x2", "shadow_map_size=32", "shadow_samples=2", "sky_cameras=4", "sky_camera_size=32"],
+    );
     let toggles: &[&str] = &[
         "blur",
         "bounce",

@@ -2,7 +2,7 @@
 //! visibility (the report's "additional cameras", §1.2.2, placed where the sky is).
 
 use ash::vk;
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 
 use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
@@ -21,12 +21,24 @@ use crate::render::names::ImageName;
 /// - Reads: nothing but the scene.
 /// - Writes: `sky_cameras` (S² layers of `size`² D16 texels), a persistent image drawn
 ///   again only when what it shows may have changed: the first frame after a build, or
-///   a turn of the main model.
+///   a turn of the main model. While the model keeps turning (a new rotation every
+///   frame: the viewer's R key) a frame redraws `VIEWS_WHILE_TURNING` of the views, the
+///   most out of date first, and the first frame at rest redraws the rest, so that a
+///   turning model costs a sixteenth of the views per frame and a model at rest is
+///   exact.
 pub struct SkyCamerasPass {
     meshes: MeshPipeline,
-    /// The main model's rotation (its bits) the kept depths were drawn with.
-    drawn_for: Cell<Option<u32>>,
+    /// The main model's rotation (its bits) each view was last drawn with.
+    drawn_for: RefCell<Vec<Option<u32>>>,
+    /// The rotation of the frame before.
+    last_rotation: Cell<Option<u32>>,
+    /// Where the next partial redraw starts.
+    cursor: Cell<usize>,
 }
+
+/// Views a frame redraws while the main model turns: lavapipe draws the default scene's
+/// 256 in 0.9 s, 16 in about 60 ms.
+pub const VIEWS_WHILE_TURNING: usize = 16;
 
 /// Adds the sky-camera pass: `side`² cameras of `size`² texels; returns the layered
 /// depth image.
@@ -69,7 +81,13 @@ impl SkyCamerasPass {
                 triangles: crate::render::geometry::Triangles::DepthProxy,
             },
         )?;
-        Ok(SkyCamerasPass { meshes, drawn_for: Cell::new(None) })
+        let views = meshes.views();
+        Ok(SkyCamerasPass {
+            meshes,
+            drawn_for: RefCell::new(vec![None; views]),
+            last_rotation: Cell::new(None),
+            cursor: Cell::new(0),
+        })
     }
 }
 
@@ -78,16 +96,33 @@ impl Pass for SkyCamerasPass {
         // Kept depths of the same main-model rotation: nothing to draw (the executor's
         // barrier keeps their contents).
         let key = ctx.settings.main_rotation.to_bits();
-        if self.drawn_for.get() == Some(key) {
+        let mut drawn_for = self.drawn_for.borrow_mut();
+        let views = drawn_for.len();
+        let stale: Vec<usize> = (0..views).filter(|v| drawn_for[*v] != Some(key)).collect();
+        if stale.is_empty() {
+            self.last_rotation.set(Some(key));
             return;
         }
-        self.drawn_for.set(Some(key));
+        // Turning: the rotation changed since the frame before, and the views hold some
+        // rotation already (a first frame draws them all).
+        let turning = self.last_rotation.get().is_some_and(|last| last != key) && drawn_for.iter().all(|d| d.is_some());
+        self.last_rotation.set(Some(key));
+        let chosen: Vec<usize> = if turning {
+            // The next views in turn from the cursor: each is at most S² / 16 frames old.
+            let start = self.cursor.get();
+            let chosen = (0..VIEWS_WHILE_TURNING.min(views)).map(|k| (start + k) % views).collect();
+            self.cursor.set((start + VIEWS_WHILE_TURNING) % views);
+            chosen
+        } else {
+            stale
+        };
         // One render pass per layer; each writes its own layer, so they need no barriers
         // between them. Every mesh lies inside every camera's view.
-        for view in 0..self.meshes.views() {
-            self.meshes.record(ctx, view, view as u32, &|_| true);
+        for view in &chosen {
+            self.meshes.record(ctx, *view, *view as u32, &|_| true);
+            drawn_for[*view] = Some(key);
         }
         let drawn = &ctx.views_drawn.sky_cameras;
-        drawn.set(drawn.get() + self.meshes.views() as u64);
+        drawn.set(drawn.get() + chosen.len() as u64);
     }
 }
