@@ -178,4 +178,18 @@ fn a_black_sky_leaves_the_sky_cameras_out() {
         let plan = ssdo::plan_for_scene(&lit, &off).unwrap();
         assert!(plan.left_out.iter().any(|l| l.name == "sky_cameras" && l.reason == "sky_visibility=off"));
     }
+    // Three quads of 256 x 256 cells, 393,216 triangles: times 256 cameras they exceed
+    // what the cameras may draw (2^26); times 16 they do not.
+    let quad = "[[quad]]\norigin = [-5, 0, 5]\nedge_u = [10, 0, 0]\nedge_v = [0, 0, -10]\ndivisions = 256\n";
+    let dense =
+        scene(&format!("{OPEN_FLOOR}{quad}{quad}").replace("albedo = 0.5\n", "albedo = 0.5\ndivisions = 256\n"));
+    assert_eq!(dense.triangle_count(), 3 * 2 * 256 * 256);
+    let plan = ssdo::plan_for_scene(&dense, &settings(&dense, &[])).unwrap();
+    assert!(
+        plan.left_out.iter().any(|l| l.name == "sky_cameras" && l.reason.contains("exceed")),
+        "{:?}",
+        plan.left_out
+    );
+    let plan = ssdo::plan_for_scene(&dense, &settings(&dense, &["sky_cameras=4"])).unwrap();
+    assert!(plan.passes.iter().any(|p| p.name == "sky_cameras"));
 }

@@ -50,6 +50,9 @@ pub struct GraphOptions {
     /// The scene's sky is black (no radiance anywhere): the sky cameras would find no
     /// light to occlude, so they are left out.
     pub sky_black: bool,
+    /// Triangles the sky cameras would draw per view (each mesh's depth proxy): beyond
+    /// `sky_cameras::MAX_TRIANGLES` over all views they are left out.
+    pub sky_triangles: u64,
 }
 
 /// The sample directions of `settings`, the same every frame: M×M×N texels, independent
@@ -71,6 +74,12 @@ fn sky_cameras(g: &mut FrameGraph, settings: &Settings, options: &GraphOptions) 
         None
     } else if options.sky_black {
         g.leave_out("sky_cameras", "the sky is black: no sky light to occlude");
+        None
+    } else if options.sky_triangles * u64::from(settings.sky_cameras).pow(2) > sky_cameras::MAX_TRIANGLES {
+        g.leave_out(
+            "sky_cameras",
+            "the scene's triangles times the sky cameras exceed what they may draw (lower sky_cameras)",
+        );
         None
     } else {
         Some(sky_cameras::add(g, settings.sky_cameras, settings.sky_camera_size))
@@ -560,7 +569,11 @@ pub fn plan_frame(settings: &Settings, shadowed_lights: usize) -> Result<FramePl
 /// The plan of `settings` for `scene` (which lights get shadow maps).
 pub fn plan_for_scene(scene: &Scene, settings: &Settings) -> Result<FramePlan> {
     settings.lights.check(scene.lights.len()).map_err(Error::Settings)?;
-    let options = GraphOptions { sky_black: scene.sky.is_black(), ..GraphOptions::default() };
+    let options = GraphOptions {
+        sky_black: scene.sky.is_black(),
+        sky_triangles: scene.triangle_count() as u64,
+        ..GraphOptions::default()
+    };
     Ok(build_graph(settings, uniforms::shadowed_lights(scene, settings).len(), &options)?.plan())
 }
 

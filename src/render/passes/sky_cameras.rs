@@ -36,6 +36,12 @@ pub struct SkyCamerasPass {
     cursor: Cell<usize>,
 }
 
+/// Triangles the sky cameras may draw over all their views (each mesh's proxy times S²):
+/// about 3 s on lavapipe. A scene beyond it (a mesh of ten million triangles, which has
+/// no proxy) is built without them, the reason in the plan, rather than stalling its
+/// first frame for minutes; fewer cameras bring it under.
+pub const MAX_TRIANGLES: u64 = 1 << 26;
+
 /// Views a frame redraws while the main model turns: lavapipe draws the default scene's
 /// 256 in 0.9 s, 16 in about 60 ms.
 pub const VIEWS_WHILE_TURNING: usize = 16;
