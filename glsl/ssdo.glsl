@@ -12,6 +12,10 @@
 // surface receives exactly I cos(theta_l) / d^2, the light's physical irradiance, and
 // occlusion removes the fraction of the lobe around l that is blocked. With shadow maps,
 // each light's term is also scaled by its own shadow factor (equation 4 per light).
+//
+// V is the screen-space occluder test (occlusion.glsl); for the sky, with the sky
+// cameras (SKY_VISIBILITY), also theirs: a direction is open to the sky only where both
+// see nothing in the way (sky_cameras.glsl, src/render/passes/sky_cameras.rs).
 #ifndef RESTING_BLEND
 #define RESTING_BLEND 0
 #endif
