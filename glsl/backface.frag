@@ -1,11 +1,2 @@
 #version 450
-// Back-face depth pass (report 2.1 step 2): with front faces culled, the nearest back
-// face's linear depth, for depth peeling (fig. 5).
-
-layout(location = 0) in vec3 v_view_position;
-
-layout(location = 0) out float out_backface_depth;
-
-void main() {
-    out_backface_depth = -v_view_position.z;
-}
+#include "backface_frag.glsl"

@@ -1,16 +1,2 @@
 #version 450
-// Sky-camera pass: one orthographic view of the scene per render pass, from the
-// direction of sky camera draw.flags.y (glsl/common/sky_cameras.glsl), framing the
-// scene's bounding sphere. An orthographic depth is linear: the fixed-function depth
-// is the stored value, and no fragment shader runs.
-#include "frame.glsl"
-#include "draw.glsl"
-#include "sky_cameras.glsl"
-
-layout(location = 0) in vec3 in_position;
-
-void main() {
-    vec3 d = sky_camera_direction(int(draw.flags.y));
-    vec3 world = (draw.model * vec4(in_position, 1.0)).xyz;
-    gl_Position = vec4(sky_camera_ndc(d, world), 1.0);
-}
+#include "sky_camera_vert.glsl"

@@ -1,16 +1,2 @@
 #version 450
-// Wide-view pass (src/render/passes/wide_view.rs): with neither culling nor a depth
-// test, MIN blending keeps the nearest front face's depth in r and the nearest back
-// face's in b (the depth pyramid's channels); each fragment writes `far` to the others.
-#include "frame.glsl"
-
-layout(location = 0) in float v_view_depth;
-
-layout(location = 0) out vec4 out_depths;
-
-void main() {
-    float far = frame.camera_far;
-    // Clamped below `far`: a fragment at or beyond it is "no surface" (is_empty_depth).
-    float d = min(v_view_depth, far);
-    out_depths = gl_FrontFacing ? vec4(d, far, far, far) : vec4(far, far, d, far);
-}
+#include "wide_view_frag.glsl"

@@ -358,7 +358,7 @@ fn ten_million_triangles_render_or_fail_cleanly() {
         for i in 0..side {
             let (x, z) = (i as f32 / (side - 1) as f32 * 4.0 - 2.0, j as f32 / (side - 1) as f32 * 4.0 - 2.0);
             let y = 0.05 * (x * 7.0).sin() * (z * 5.0).cos() + 0.06;
-            vertices.push(Vertex { position: [x, y, z], normal: [0.0, 1.0, 0.0], uv: [0.0, 0.0] });
+            vertices.push(Vertex { position: [x, y, z], normal: [0.0, 1.0, 0.0], uv: [0.0, 0.0], tangent: [0.0; 4] });
         }
     }
     let mut indices = Vec::with_capacity(((side - 1) * (side - 1) * 6) as usize);

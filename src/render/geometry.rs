@@ -1,5 +1,6 @@
-//! The scene on the GPU: one vertex and one index buffer, the albedo textures with a
-//! descriptor set each, and one draw per mesh.
+//! The scene on the GPU: one vertex and one index buffer, the surface textures, a
+//! descriptor set per material (its albedo, normal and metallic-roughness textures), and
+//! one draw per mesh.
 
 use std::sync::Arc;
 
@@ -39,8 +40,12 @@ pub struct Draw {
     pub proxy_first_index: u32,
     pub proxy_index_count: u32,
     pub vertex_offset: i32,
-    /// The descriptor set of its albedo texture (set 1 of the G-buffer pass).
+    /// The descriptor set of its material's textures (set 1 of the G-buffer pass, and of
+    /// the depth passes where the scene has cut-outs).
     pub texture_set: vk::DescriptorSet,
+    /// Its albedo texture has holes (an alpha cutoff and texels below it): every depth
+    /// pass tests the texture, and it has no depth proxy.
+    pub masked: bool,
     /// Model matrix and material, except for the main model's rotation.
     pub push: DrawPush,
     pub main: bool,
@@ -53,8 +58,11 @@ pub struct GpuScene {
     pub vertices: Buffer,
     pub indices: Buffer,
     pub draws: Vec<Draw>,
-    /// Layout of a texture set: binding 0, the albedo map.
+    /// Layout of a material's texture set: binding 0 the albedo map (sRGB), 1 the normal
+    /// map and 2 the metallic-roughness map (linear).
     pub texture_layout: DescriptorSetLayout,
+    /// Some draw is masked: the depth passes draw with the alpha test.
+    pub has_masked: bool,
     _texture_pool: DescriptorPool,
     _textures: Vec<Image>,
     _sampler: Sampler,
@@ -62,12 +70,13 @@ pub struct GpuScene {
     pub main_pivot: Vec3,
 }
 
-/// Vertex layout of [`Vertex`]: position, normal, uv; or the position alone.
+/// Vertex layout of [`Vertex`]: position, normal, uv, tangent; or the position alone.
 pub fn vertex_layout(position_only: bool) -> VertexLayout {
     let mut attributes = vec![(0, vk::Format::R32G32B32_SFLOAT, 0)];
     if !position_only {
         attributes.push((1, vk::Format::R32G32B32_SFLOAT, 12));
         attributes.push((2, vk::Format::R32G32_SFLOAT, 24));
+        attributes.push((3, vk::Format::R32G32B32A32_SFLOAT, 32));
     }
     VertexLayout { stride: std::mem::size_of::<Vertex>() as u32, attributes }
 }
@@ -80,6 +89,19 @@ impl GpuScene {
         let mut vertices: Vec<Vertex> = Vec::with_capacity(vertex_count);
         let mut indices: Vec<u32> = Vec::with_capacity(index_count);
         let mut ranges = Vec::new();
+        let masked_material: Vec<bool> = scene
+            .materials
+            .iter()
+            .map(|m| match m.alpha_cutoff {
+                None => false,
+                Some(cutoff) => {
+                    let alpha = |t: &crate::scene::Texture| {
+                        t.rgba.iter().skip(3).step_by(4).map(|a| *a as f32 / 255.0).fold(1.0f32, f32::min)
+                    };
+                    m.texture.map(|t| alpha(&scene.textures[t])).unwrap_or(1.0) < cutoff
+                }
+            })
+            .collect();
         for m in &scene.meshes {
             let first = indices.len() as u32;
             if m.indices.len() / 3 > proxy::MAX_OPTIMIZED_TRIANGLES {
@@ -91,7 +113,13 @@ impl GpuScene {
                 );
             }
             indices.extend(proxy::cache_order(&m.indices, m.vertices.len()));
-            let proxy_range = match proxy::depth_proxy(&m.vertices, &m.indices, proxy::PROXY_RELATIVE_ERROR) {
+            // A cut-out's holes are in its texture, not its triangles: no proxy.
+            let proxy = if masked_material[m.material] {
+                None
+            } else {
+                proxy::depth_proxy(&m.vertices, &m.indices, proxy::PROXY_RELATIVE_ERROR)
+            };
+            let proxy_range = match proxy {
                 None => (first, m.indices.len() as u32),
                 Some((proxy, error)) => {
                     log::info!(
@@ -114,19 +142,26 @@ impl GpuScene {
         let vertex_buffer = upload::buffer(device, "scene vertices", vk::BufferUsageFlags::VERTEX_BUFFER, vbytes)?;
         let index_buffer = upload::buffer(device, "scene indices", vk::BufferUsageFlags::INDEX_BUFFER, ibytes)?;
 
-        // Textures: the scene's, then a 1x1 white one for untextured materials.
+        // Textures: the scene's, then a white one in sRGB for untextured albedo, a flat
+        // normal (0, 0, 1) and a white one as data for materials without those maps.
         // Surface textures tile in u and v (glTF's default wrap, and OBJ's uv beyond 1).
-        let sampler = Sampler::new(device, true, true, true, "albedo sampler")?;
+        let sampler = Sampler::new(device, true, true, true, "surface texture sampler")?;
         let mut textures = Vec::new();
-        let mut sources: Vec<(String, u32, u32, Vec<u8>)> =
-            scene.textures.iter().map(|t| (t.name.clone(), t.width, t.height, t.rgba.clone())).collect();
-        sources.push(("white".into(), 1, 1, vec![255; 4]));
-        for (name, w, h, rgba) in &sources {
+        let mut sources: Vec<(String, u32, u32, Vec<u8>, bool)> =
+            scene.textures.iter().map(|t| (t.name.clone(), t.width, t.height, t.rgba.clone(), t.srgb)).collect();
+        let white = sources.len();
+        sources.push(("white".into(), 1, 1, vec![255; 4], true));
+        let flat_normal = sources.len();
+        sources.push(("flat normal".into(), 1, 1, vec![128, 128, 255, 255], false));
+        let white_data = sources.len();
+        sources.push(("white data".into(), 1, 1, vec![255; 4], false));
+        for (name, w, h, rgba, srgb) in &sources {
+            let format = if *srgb { vk::Format::R8G8B8A8_SRGB } else { vk::Format::R8G8B8A8_UNORM };
             let image = Image::new(
                 device,
                 ImageDesc::new_2d(
                     format!("texture {name}"),
-                    vk::Format::R8G8B8A8_SRGB,
+                    format,
                     *w,
                     *h,
                     vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
@@ -135,32 +170,58 @@ impl GpuScene {
             upload::image(device, &image, std::slice::from_ref(rgba))?;
             textures.push(image);
         }
-        let bindings = [Binding::fragment_image(0)];
-        let texture_layout = DescriptorSetLayout::new(device, &bindings, "albedo texture layout")?;
-        let pool = DescriptorPool::new(device, textures.len() as u32, &bindings, "albedo texture pool")?;
+        let bindings = [Binding::fragment_image(0), Binding::fragment_image(1), Binding::fragment_image(2)];
+        let texture_layout = DescriptorSetLayout::new(device, &bindings, "material texture layout")?;
+        let pool =
+            DescriptorPool::new(device, scene.materials.len().max(1) as u32, &bindings, "material texture pool")?;
         let mut sets = Vec::new();
-        for t in &textures {
-            let set = pool.allocate(&texture_layout, &t.desc.name)?;
-            pipeline::write_set(device, set, &[Write::Image { binding: 0, view: t.view, sampler: sampler.raw }]);
+        for m in &scene.materials {
+            let set = pool.allocate(&texture_layout, &format!("material {}", m.name))?;
+            let view = |t: usize| textures[t].view;
+            let albedo = m.texture.unwrap_or(white);
+            let normal = m.normal_texture.map(|(t, _)| t).unwrap_or(flat_normal);
+            let mr = m.metallic_roughness.as_ref().map(|mr| mr.texture).unwrap_or(white_data);
+            pipeline::write_set(
+                device,
+                set,
+                &[
+                    Write::Image { binding: 0, view: view(albedo), sampler: sampler.raw },
+                    Write::Image { binding: 1, view: view(normal), sampler: sampler.raw },
+                    Write::Image { binding: 2, view: view(mr), sampler: sampler.raw },
+                ],
+            );
             sets.push(set);
         }
-        let white = sets.len() - 1;
 
         let mut draws = Vec::new();
         for (m, (first_index, index_count, vertex_offset, proxy)) in scene.meshes.iter().zip(ranges) {
             let mat = &scene.materials[m.material];
+            let masked = masked_material[m.material];
+            // With a metallic-roughness texture the shader mixes albedo and F0 per texel
+            // from the base colour; without, the material's values hold.
+            let (albedo, surface_mr) = match &mat.metallic_roughness {
+                Some(mr) => (mr.base_colour, [mr.metallic, mr.roughness]),
+                None => (mat.albedo, [-1.0, 0.0]),
+            };
             draws.push(Draw {
                 first_index,
                 index_count,
                 proxy_first_index: proxy.0,
                 proxy_index_count: proxy.1,
                 vertex_offset,
-                texture_set: sets[mat.texture.unwrap_or(white)],
+                texture_set: sets[m.material],
+                masked,
                 push: DrawPush {
                     model: m.transform.to_cols_array(),
-                    albedo: mat.albedo.extend(1.0).to_array(),
+                    albedo: albedo.extend(1.0).to_array(),
                     specular: mat.specular.extend(mat.roughness).to_array(),
                     flags: [if mat.bounce { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
+                    surface: [
+                        if masked { mat.alpha_cutoff.unwrap_or(0.0) } else { 0.0 },
+                        mat.normal_texture.map(|(_, s)| s).unwrap_or(0.0),
+                        surface_mr[0],
+                        surface_mr[1],
+                    ],
                 },
                 main: m.main,
                 bounds: (Vec3::ZERO, 0.0),
@@ -198,6 +259,7 @@ impl GpuScene {
             indices: index_buffer,
             draws,
             texture_layout,
+            has_masked: masked_material.iter().any(|m| *m),
             _texture_pool: pool,
             _textures: textures,
             _sampler: sampler,

@@ -244,6 +244,10 @@ pub struct DrawPush {
     pub albedo: [f32; 4],
     pub specular: [f32; 4],
     pub flags: [f32; 4],
+    /// x: the alpha cutoff of the albedo texture (0: its alpha is ignored); y: the normal
+    /// texture's scale (0: none); z, w: the metallic and perceptual-roughness factors of a
+    /// per-texel metallic-roughness texture (z < 0: none, and albedo and specular hold).
+    pub surface: [f32; 4],
 }
 
 /// Byte offset of every member of the frame uniforms, by its GLSL name.
@@ -313,6 +317,7 @@ pub const DRAW_PUSH_LAYOUT: &[(&str, usize)] = &[
     ("albedo", offset_of!(DrawPush, albedo)),
     ("specular", offset_of!(DrawPush, specular)),
     ("flags", offset_of!(DrawPush, flags)),
+    ("surface", offset_of!(DrawPush, surface)),
 ];
 
 /// Bytes of the frame uniforms, of one light and of the draw push constants.

@@ -10,8 +10,13 @@
 //! - metallic-roughness materials: albedo ρ = base colour × (1 − metallic), specular
 //!   F0 = 0.04 mixed towards the base colour by metallic, GGX α = roughness² (glTF's
 //!   roughness is perceptual); the base-colour texture multiplies the albedo; a
-//!   metallic-roughness texture contributes its mean (the renderer keeps one F0 and one
-//!   roughness per material);
+//!   metallic-roughness texture is read per texel by the G-buffer pass (its mean stands
+//!   in where one value is needed: an override, the material's listing);
+//! - `alphaMode`: OPAQUE ignores alpha, MASK cuts at `alphaCutoff` (the base colour
+//!   factor's alpha times the texture's) in the G-buffer and in every depth pass, BLEND is
+//!   drawn as a cut-out at one half with a warning (one surface per G-buffer pixel);
+//! - normal textures (TEXCOORD_0) with the file's TANGENT attribute, or MikkTSpace
+//!   tangents where it has none;
 //! - KHR_lights_punctual point lights: candela is lm/sr, and a renderer whose light unit
 //!   is W/sr takes the number as it is (intensity × colour), as Blender's exporter means
 //!   it; spot and directional lights are refused by name;
@@ -181,7 +186,13 @@ pub fn load_gltf(
             for (k, primitive) in mesh.primitives().enumerate() {
                 let mesh_name = mesh.name().map(str::to_string).unwrap_or_else(|| format!("mesh {}", mesh.index()));
                 let name = format!("{mesh_name} primitive {k}");
-                let Some((vertices, indices)) = reader.primitive(&primitive, &name, options.recompute_normals)? else {
+                let Some((vertices, indices)) = reader.primitive(
+                    &primitive,
+                    &name,
+                    options.recompute_normals,
+                    primitive.material().normal_texture().is_some_and(|t| t.tex_coord() == 0),
+                )?
+                else {
                     skipped_modes += 1;
                     continue;
                 };

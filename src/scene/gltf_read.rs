@@ -10,7 +10,7 @@ use gltf::accessor::{DataType, Dimensions};
 
 use super::gltf_file::GltfOptions;
 use super::obj::sanitise;
-use super::{fill_missing_normals, Files, Material, Texture, Vertex};
+use super::{fill_missing_normals, Files, Material, MetallicRoughness, Texture, Vertex};
 use crate::error::{Error, Result};
 
 /// The bytes of a `data:` URI (base64 only, as glTF allows), or None for another URI.
@@ -109,8 +109,8 @@ pub(super) struct Reader<'a> {
     pub(super) files: &'a Files,
     pub(super) document: &'a gltf::Document,
     pub(super) buffers: Vec<Vec<u8>>,
-    /// glTF image index → index into the scene's textures.
-    pub(super) textures: BTreeMap<usize, usize>,
+    /// (glTF image index, decoded as sRGB colour) → index into the scene's textures.
+    pub(super) textures: BTreeMap<(usize, bool), usize>,
 }
 
 impl Reader<'_> {
@@ -240,6 +240,7 @@ impl Reader<'_> {
         p: &gltf::Primitive,
         name: &str,
         recompute_normals: bool,
+        want_tangents: bool,
     ) -> Result<Option<(Vec<Vertex>, Vec<u32>)>> {
         use gltf::mesh::{Mode, Semantic};
         let mode = p.mode();
@@ -261,9 +262,17 @@ impl Reader<'_> {
             Some(a) => Some(self.floats(&a, Dimensions::Vec2, "TEXCOORD_0")?),
             None => None,
         };
-        for (what, len, per) in
-            [("NORMAL", normals.as_ref().map(Vec::len), 3), ("TEXCOORD_0", uvs.as_ref().map(Vec::len), 2)]
-        {
+        let tangents = match p.get(&Semantic::Tangents) {
+            Some(a) if want_tangents && normals.is_some() && !recompute_normals => {
+                Some(self.floats(&a, Dimensions::Vec4, "TANGENT")?)
+            }
+            _ => None,
+        };
+        for (what, len, per) in [
+            ("NORMAL", normals.as_ref().map(Vec::len), 3),
+            ("TEXCOORD_0", uvs.as_ref().map(Vec::len), 2),
+            ("TANGENT", tangents.as_ref().map(Vec::len), 4),
+        ] {
             if len.is_some_and(|l| l != count * per) {
                 return Err(
                     self.fail(format!("{name}: {what} has {} elements, POSITION {count}", len.unwrap_or(0) / per))
@@ -281,6 +290,13 @@ impl Reader<'_> {
                     .map(|t| [t[2 * v], t[2 * v + 1]])
                     .filter(|t| t.iter().all(|x| x.is_finite()))
                     .unwrap_or([0.0; 2]),
+                // A non-finite tangent counts as missing (zero): the G-buffer pass then
+                // keeps the vertex normal.
+                tangent: tangents
+                    .as_ref()
+                    .map(|t| [t[4 * v], t[4 * v + 1], t[4 * v + 2], if t[4 * v + 3] < 0.0 { -1.0 } else { 1.0 }])
+                    .filter(|t| t.iter().all(|x| x.is_finite()))
+                    .unwrap_or([0.0; 4]),
             })
             .collect();
         let list = match p.indices() {
@@ -308,6 +324,9 @@ impl Reader<'_> {
             return Err(self.fail(format!("{name} has no whole triangle")));
         }
         fill_missing_normals(&mut vertices, &indices, !recompute_normals);
+        if want_tangents && tangents.is_none() {
+            super::tangents::generate(&mut vertices, &indices);
+        }
         Ok(Some((vertices, indices)))
     }
 
@@ -323,21 +342,66 @@ impl Reader<'_> {
             Some(i) => format!("material {i}"),
             None => "default".to_string(),
         });
-        let [r, g, b, _alpha] = pbr.base_color_factor();
+        let [r, g, b, alpha] = pbr.base_color_factor();
         let base = Vec3::new(r, g, b);
-        let (mut metallic, mut roughness) = (pbr.metallic_factor(), pbr.roughness_factor());
+        let (factor_metallic, factor_roughness) = (pbr.metallic_factor(), pbr.roughness_factor());
+        let (mut metallic, mut roughness) = (factor_metallic, factor_roughness);
+        let mut metallic_roughness = None;
         if let Some(info) = pbr.metallic_roughness_texture() {
-            let t = self.texture(info.texture().source().index(), textures)?;
-            // Green holds roughness and blue metalness, linear; their means stand in
-            // for the texture (one value per material here).
+            let t = self.texture(info.texture().source().index(), false, textures)?;
+            // Green holds roughness and blue metalness, linear: read per texel by the
+            // G-buffer pass; their means stand in for the texture where one value per
+            // material is needed (the sanitised values below, the overrides).
             let texels = (textures[t].rgba.len() / 4).max(1) as f64;
             let mean =
                 |c: usize| textures[t].rgba.iter().skip(c).step_by(4).map(|v| *v as f64).sum::<f64>() / texels / 255.0;
             roughness *= mean(1) as f32;
             metallic *= mean(2) as f32;
+            metallic_roughness = Some(MetallicRoughness {
+                texture: t,
+                base_colour: base.clamp(Vec3::ZERO, Vec3::ONE),
+                metallic: factor_metallic.clamp(0.0, 1.0),
+                roughness: factor_roughness.clamp(0.0, 1.0),
+            });
         }
+        let normal_texture = match m.normal_texture() {
+            Some(info) if info.tex_coord() == 0 => {
+                // A non-finite or negative scale would flip or break every normal.
+                let scale = if info.scale().is_finite() { info.scale().max(0.0) } else { 1.0 };
+                Some((self.texture(info.texture().source().index(), false, textures)?, scale))
+            }
+            Some(info) => {
+                log::warn!(
+                    "{}: material \"{name}\" takes its normal texture from TEXCOORD_{}; ssdo reads TEXCOORD_0 only, so \
+                     it is left out",
+                    self.path.display(),
+                    info.tex_coord()
+                );
+                None
+            }
+            None => None,
+        };
+        let alpha_cutoff = match m.alpha_mode() {
+            gltf::material::AlphaMode::Opaque => None,
+            gltf::material::AlphaMode::Mask => {
+                Some(m.alpha_cutoff().filter(|c| c.is_finite()).unwrap_or(0.5).clamp(0.0, 1.0))
+            }
+            gltf::material::AlphaMode::Blend => {
+                log::warn!(
+                    "{}: material \"{name}\" blends (alphaMode BLEND); the deferred G-buffer has one surface per \
+                     pixel, so it is drawn as a cut-out at alpha 0.5",
+                    self.path.display()
+                );
+                Some(0.5)
+            }
+        };
+        // The base colour factor's alpha multiplies the texture's: the shaders compare
+        // texel alpha with cutoff / factor.
+        let alpha_cutoff = alpha_cutoff.map(|c| if alpha > 0.0 { (c / alpha).min(2.0) } else { 2.0 });
         let texture = match pbr.base_color_texture() {
-            Some(info) if info.tex_coord() == 0 => Some(self.texture(info.texture().source().index(), textures)?),
+            Some(info) if info.tex_coord() == 0 => {
+                Some(self.texture(info.texture().source().index(), true, textures)?)
+            }
             Some(info) => {
                 log::warn!(
                     "{}: material \"{name}\" takes its base colour from TEXCOORD_{}; ssdo reads TEXCOORD_0 only, so the \
@@ -362,6 +426,9 @@ impl Reader<'_> {
             specular: Vec3::splat(0.04).lerp(base * tint, metallic),
             roughness: roughness * roughness,
             texture,
+            alpha_cutoff,
+            normal_texture,
+            metallic_roughness,
             bounce: true,
         };
         options.all_materials.apply(&mut material);
@@ -378,9 +445,10 @@ impl Reader<'_> {
         Ok(sanitise(material, &origin))
     }
 
-    /// The scene texture of glTF image `image`, decoded once.
-    pub(super) fn texture(&mut self, image: usize, textures: &mut Vec<Texture>) -> Result<usize> {
-        if let Some(t) = self.textures.get(&image) {
+    /// The scene texture of glTF image `image` as colour (sRGB) or as data, decoded once
+    /// for each.
+    pub(super) fn texture(&mut self, image: usize, srgb: bool, textures: &mut Vec<Texture>) -> Result<usize> {
+        if let Some(t) = self.textures.get(&(image, srgb)) {
             return Ok(*t);
         }
         // The JSON, not gltf's `Image::source`, which unwraps a missing mimeType or uri
@@ -408,8 +476,8 @@ impl Reader<'_> {
             return Err(self.fail(format!("{label} is empty (0x0)")));
         }
         let rgba = decoded.to_rgba8();
-        textures.push(Texture { name: label, width: rgba.width(), height: rgba.height(), rgba: rgba.into_raw() });
-        self.textures.insert(image, textures.len() - 1);
+        textures.push(Texture { name: label, width: rgba.width(), height: rgba.height(), rgba: rgba.into_raw(), srgb });
+        self.textures.insert((image, srgb), textures.len() - 1);
         Ok(textures.len() - 1)
     }
 }

@@ -10,6 +10,7 @@ mod obj;
 pub mod proxy;
 mod shapes;
 mod sky;
+mod tangents;
 
 use std::path::{Path, PathBuf};
 
@@ -22,22 +23,40 @@ pub use sky::{Sky, SkyMap, MAX_SKY_RADIANCE};
 use crate::error::{Error, Result};
 use crate::settings::Settings;
 
-/// One vertex as the GPU reads it (32 bytes).
+/// One vertex as the GPU reads it (48 bytes).
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C)]
 pub struct Vertex {
     pub position: [f32; 3],
     pub normal: [f32; 3],
     pub uv: [f32; 2],
+    /// The tangent along +u and, in w, the sign of the bitangent (glTF's TANGENT): zero
+    /// where the material has no normal texture.
+    pub tangent: [f32; 4],
 }
 
-/// An RGBA8 texture in sRGB.
+/// An RGBA8 texture: colour in sRGB (a base colour), or data read as it is (a normal or
+/// a metallic-roughness texture).
 #[derive(Clone, Debug)]
 pub struct Texture {
     pub name: String,
     pub width: u32,
     pub height: u32,
     pub rgba: Vec<u8>,
+    /// sRGB-encoded colour (decoded to linear when sampled), or linear data.
+    pub srgb: bool,
+}
+
+/// A glTF metallic-roughness texture, read per texel by the G-buffer pass.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MetallicRoughness {
+    /// Index into [`Scene::textures`] (linear: green roughness, blue metalness).
+    pub texture: usize,
+    /// The base colour factor, linear RGB (the albedo texture multiplies it).
+    pub base_colour: Vec3,
+    /// Factors multiplying the texture's metalness and perceptual roughness.
+    pub metallic: f32,
+    pub roughness: f32,
 }
 
 /// A material: Lambertian albedo plus a GGX specular lobe.
@@ -52,6 +71,15 @@ pub struct Material {
     pub roughness: f32,
     /// Index into [`Scene::textures`] multiplying the albedo (MTL `map_Kd`).
     pub texture: Option<usize>,
+    /// Texels of `texture` whose alpha is below this are holes, in the G-buffer and in
+    /// every depth pass (glTF `alphaMode: MASK` and its `alphaCutoff`; OBJ textures cut at
+    /// 0.5). None: the texture's alpha is ignored (glTF `OPAQUE`).
+    pub alpha_cutoff: Option<f32>,
+    /// A tangent-space normal texture (linear) and its scale (glTF `normalTexture`).
+    pub normal_texture: Option<(usize, f32)>,
+    /// Metalness and roughness per texel; None: `albedo`, `specular` and `roughness`
+    /// hold for the whole material.
+    pub metallic_roughness: Option<MetallicRoughness>,
     /// Whether surfaces of this material send indirect light (equation 3).
     pub bounce: bool,
 }
@@ -64,6 +92,9 @@ impl Default for Material {
             specular: Vec3::ZERO,
             roughness: 0.5,
             texture: None,
+            alpha_cutoff: Some(0.5),
+            normal_texture: None,
+            metallic_roughness: None,
             bounce: true,
         }
     }

@@ -28,6 +28,10 @@ impl MaterialOverride {
 
     /// Applies the values that are set.
     pub fn apply(&self, m: &mut Material) {
+        // A value set for the whole material replaces the file's per-texel one.
+        if self.albedo.is_some() || self.specular.is_some() || self.roughness.is_some() {
+            m.metallic_roughness = None;
+        }
         if let Some(a) = self.albedo {
             m.albedo = a;
         }
@@ -218,7 +222,13 @@ fn load_texture(files: &Files, path: &Path, cited_at: &Path, line: Option<usize>
         return Err(Error::input(cited_at, line, format!("texture {} is empty (0x0)", path.display())));
     }
     let rgba = img.to_rgba8();
-    Ok(Texture { name: path.display().to_string(), width: rgba.width(), height: rgba.height(), rgba: rgba.into_raw() })
+    Ok(Texture {
+        name: path.display().to_string(),
+        width: rgba.width(),
+        height: rgba.height(),
+        rgba: rgba.into_raw(),
+        srgb: true,
+    })
 }
 
 /// Loads `path`, appending its materials and textures to the scene's.
@@ -286,6 +296,10 @@ pub fn load_obj(
             specular: m.specular.map(Vec3::from).unwrap_or(Vec3::ZERO),
             roughness: m.shininess.map(roughness_from_shininess).unwrap_or(0.5),
             texture: None,
+            // MTL has no alpha mode: a texture's alpha cuts at one half (cut-out leaves).
+            alpha_cutoff: Some(0.5),
+            normal_texture: None,
+            metallic_roughness: None,
             bounce: true,
         };
         if let (Some(tex), Some(mtl)) = (&m.diffuse_texture, &mtl_path) {
@@ -337,6 +351,7 @@ pub fn load_obj(
                 },
                 // OBJ's v grows upwards; image rows grow downwards.
                 uv: if has_uv { [mesh.texcoords[2 * i], 1.0 - mesh.texcoords[2 * i + 1]] } else { [0.0; 2] },
+                tangent: [0.0; 4],
             })
             .collect();
         if let Some(bad) = mesh.indices.iter().find(|i| **i as usize >= count) {

@@ -126,7 +126,12 @@ mod tests {
     fn a_mesh_over_the_limit_is_drawn_as_loaded() {
         let n = MAX_OPTIMIZED_TRIANGLES as u32 + 1;
         let v: Vec<Vertex> = (0..n + 2)
-            .map(|k| Vertex { position: [k as f32, (k % 2) as f32, 0.0], normal: [0.0, 0.0, 1.0], uv: [0.0; 2] })
+            .map(|k| Vertex {
+                position: [k as f32, (k % 2) as f32, 0.0],
+                normal: [0.0, 0.0, 1.0],
+                uv: [0.0; 2],
+                tangent: [0.0; 4],
+            })
             .collect();
         let i: Vec<u32> = (0..n).flat_map(|k| [k, k + 1, k + 2]).collect();
         assert_eq!(cache_order(&i, v.len()), i);

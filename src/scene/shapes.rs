@@ -17,7 +17,12 @@ pub fn sphere(radius: f32, rings: u32) -> (Vec<Vertex>, Vec<u32>) {
             let u = s as f32 / segments as f32;
             let phi = u * std::f32::consts::TAU;
             let n = Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin());
-            vertices.push(Vertex { position: (n * radius).to_array(), normal: n.to_array(), uv: [u, v] });
+            vertices.push(Vertex {
+                position: (n * radius).to_array(),
+                normal: n.to_array(),
+                uv: [u, v],
+                tangent: [0.0; 4],
+            });
         }
     }
     let mut indices = Vec::with_capacity((rings * segments * 6) as usize);
@@ -52,6 +57,7 @@ pub fn quad(origin: Vec3, edge_u: Vec3, edge_v: Vec3, divisions: u32) -> (Vec<Ve
                 position: (origin + edge_u * s + edge_v * t).to_array(),
                 normal: n.to_array(),
                 uv: [s, t],
+                tangent: [0.0; 4],
             });
         }
     }

@@ -99,6 +99,26 @@ impl GltfWriter {
         self.materials.len() - 1
     }
 
+    /// A material given as its glTF JSON (alpha modes, normal and metallic-roughness
+    /// textures); returns its index.
+    pub fn material_json(&mut self, value: Value) -> usize {
+        self.materials.push(value);
+        self.materials.len() - 1
+    }
+
+    /// A VEC4 float accessor (TANGENT).
+    pub fn vec4(&mut self, data: &[[f32; 4]]) -> usize {
+        let bytes: Vec<u8> = data.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
+        let view = self.view(&bytes);
+        self.accessor(json!({"bufferView": view, "componentType": 5126, "count": data.len(), "type": "VEC4"}))
+    }
+
+    /// Adds an attribute (e.g. TANGENT: an accessor index) to the first primitive of
+    /// mesh `mesh`.
+    pub fn set_attribute(&mut self, mesh: usize, name: &str, accessor: usize) {
+        self.meshes[mesh]["primitives"][0]["attributes"][name] = json!(accessor);
+    }
+
     /// A mesh of one triangle primitive; returns the mesh index.
     pub fn mesh(
         &mut self,

@@ -3,7 +3,7 @@
 use ash::vk;
 
 use super::gbuffer::Gbuffer;
-use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, RecordCtx};
+use super::{BuildCtx, DepthShaders, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::geometry::Triangles;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
@@ -39,12 +39,17 @@ impl BackfacePass {
     pub fn new(ctx: &BuildCtx<'_>, backface: ImageHandle, depth: ImageHandle, proxy: bool) -> Result<BackfacePass> {
         let far = ctx.scene.camera.far;
         let views = vec![ctx.image(backface).view, ctx.image(depth).view];
+        let shaders = DepthShaders::choose(
+            ctx,
+            (crate::shaders::BACKFACE_VERT, Some(crate::shaders::BACKFACE_FRAG)),
+            (crate::shaders::BACKFACE_MASKED_VERT, crate::shaders::BACKFACE_MASKED_FRAG),
+        );
         let meshes = MeshPipeline::new(
             ctx,
             &MeshDesc {
                 name: "backface",
-                vertex_spirv: crate::shaders::BACKFACE_VERT,
-                fragment_spirv: Some(crate::shaders::BACKFACE_FRAG),
+                vertex_spirv: shaders.vertex,
+                fragment_spirv: shaders.fragment,
                 colors: &[(ctx.format(backface), [far, 0.0, 0.0, 0.0])],
                 depth_format: Some(ctx.format(depth)),
                 reversed_depth: true,
@@ -52,9 +57,9 @@ impl BackfacePass {
                 framebuffers: &[views],
                 extent: ctx.extent(),
                 cull: vk::CullModeFlags::FRONT,
-                textured: false,
+                textured: shaders.textured,
                 depth_bias: None,
-                position_only: true,
+                position_only: shaders.position_only,
                 triangles: if proxy { Triangles::DepthProxy } else { Triangles::Mesh },
             },
         )?;

@@ -412,6 +412,27 @@ pub struct MeshPipeline {
     triangles: super::geometry::Triangles,
 }
 
+/// The shaders and vertex inputs of a depth pass (shadow maps, back faces, wide view, sky
+/// cameras): its plain pair, or where the scene has cut-outs (`GpuScene::has_masked`) its
+/// pair with the alpha test, which reads uv and the material's texture set. A scene
+/// without cut-outs keeps depth-only shaders with early depth tests.
+pub struct DepthShaders<'a> {
+    pub vertex: &'a [u8],
+    pub fragment: Option<&'a [u8]>,
+    pub textured: bool,
+    pub position_only: bool,
+}
+
+impl<'a> DepthShaders<'a> {
+    pub fn choose(ctx: &BuildCtx<'_>, plain: (&'a [u8], Option<&'a [u8]>), masked: (&'a [u8], &'a [u8])) -> Self {
+        if ctx.geometry.has_masked {
+            DepthShaders { vertex: masked.0, fragment: Some(masked.1), textured: true, position_only: false }
+        } else {
+            DepthShaders { vertex: plain.0, fragment: plain.1, textured: false, position_only: true }
+        }
+    }
+}
+
 /// How a [`MeshPipeline`] is made.
 pub struct MeshDesc<'a> {
     pub name: &'a str,

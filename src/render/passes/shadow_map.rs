@@ -5,7 +5,7 @@ use std::cell::Cell;
 
 use glam::Vec3;
 
-use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, RecordCtx};
+use super::{BuildCtx, DepthShaders, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, Use};
 use crate::render::names::ImageName;
@@ -68,12 +68,17 @@ impl ShadowMapPass {
     pub fn new(ctx: &BuildCtx<'_>, map: ImageHandle, cache: bool) -> Result<ShadowMapPass> {
         let image = ctx.image(map);
         let framebuffers: Vec<Vec<vk::ImageView>> = image.layer_views.iter().map(|v| vec![*v]).collect();
+        let shaders = DepthShaders::choose(
+            ctx,
+            (crate::shaders::SHADOW_MAP_VERT, Some(crate::shaders::SHADOW_MAP_FRAG)),
+            (crate::shaders::SHADOW_MAP_MASKED_VERT, crate::shaders::SHADOW_MAP_MASKED_FRAG),
+        );
         let meshes = MeshPipeline::new(
             ctx,
             &MeshDesc {
                 name: "shadow_map",
-                vertex_spirv: crate::shaders::SHADOW_MAP_VERT,
-                fragment_spirv: Some(crate::shaders::SHADOW_MAP_FRAG),
+                vertex_spirv: shaders.vertex,
+                fragment_spirv: shaders.fragment,
                 colors: &[],
                 depth_format: Some(ctx.format(map)),
                 reversed_depth: false,
@@ -82,9 +87,9 @@ impl ShadowMapPass {
                 extent: image.extent(),
                 // Both sides: the room's walls are single-sided and may face away.
                 cull: vk::CullModeFlags::NONE,
-                textured: false,
+                textured: shaders.textured,
                 depth_bias: None,
-                position_only: true,
+                position_only: shaders.position_only,
                 triangles: crate::render::geometry::Triangles::Mesh,
             },
         )?;

@@ -4,7 +4,7 @@
 use ash::vk;
 use std::cell::{Cell, RefCell};
 
-use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, RecordCtx};
+use super::{BuildCtx, DepthShaders, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, Use};
 use crate::render::names::ImageName;
@@ -64,12 +64,17 @@ impl SkyCamerasPass {
     pub fn new(ctx: &BuildCtx<'_>, depths: ImageHandle) -> Result<SkyCamerasPass> {
         let image = ctx.image(depths);
         let framebuffers: Vec<Vec<vk::ImageView>> = image.layer_views.iter().map(|v| vec![*v]).collect();
+        let shaders = DepthShaders::choose(
+            ctx,
+            (crate::shaders::SKY_CAMERA_VERT, None),
+            (crate::shaders::SKY_CAMERA_MASKED_VERT, crate::shaders::SKY_CAMERA_MASKED_FRAG),
+        );
         let meshes = MeshPipeline::new(
             ctx,
             &MeshDesc {
                 name: "sky_cameras",
-                vertex_spirv: crate::shaders::SKY_CAMERA_VERT,
-                fragment_spirv: None,
+                vertex_spirv: shaders.vertex,
+                fragment_spirv: shaders.fragment,
                 colors: &[],
                 depth_format: Some(ctx.format(depths)),
                 reversed_depth: false,
@@ -78,9 +83,9 @@ impl SkyCamerasPass {
                 extent: image.extent(),
                 // Both sides: a roof is a roof seen from above or below.
                 cull: vk::CullModeFlags::NONE,
-                textured: false,
+                textured: shaders.textured,
                 depth_bias: None,
-                position_only: true,
+                position_only: shaders.position_only,
                 // Each mesh's coarse proxy (within 0.1 % of its extent, a quarter of a
                 // texel at the default 256 texels across the scene): the bunny's 70k
                 // triangles, drawn 256 times, cost lavapipe 2.8 s at load.

@@ -4,7 +4,7 @@
 
 use ash::vk;
 
-use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, RecordCtx};
+use super::{BuildCtx, DepthShaders, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::{Error, Result};
 use crate::render::graph::{FrameGraph, ImageHandle};
 use crate::vk::Blend;
@@ -49,12 +49,17 @@ impl WideViewPass {
         let image = ctx.image(pyramid);
         let layer = *image.layer_views.get(1).expect("the pyramid of a wide view has two layers");
         let extent = vk::Extent2D { width: image.desc.width, height: image.desc.height };
+        let shaders = DepthShaders::choose(
+            ctx,
+            (crate::shaders::WIDE_VIEW_VERT, Some(crate::shaders::WIDE_VIEW_FRAG)),
+            (crate::shaders::WIDE_VIEW_MASKED_VERT, crate::shaders::WIDE_VIEW_MASKED_FRAG),
+        );
         let meshes = MeshPipeline::new(
             ctx,
             &MeshDesc {
                 name: "wide_view",
-                vertex_spirv: crate::shaders::WIDE_VIEW_VERT,
-                fragment_spirv: Some(crate::shaders::WIDE_VIEW_FRAG),
+                vertex_spirv: shaders.vertex,
+                fragment_spirv: shaders.fragment,
                 colors: &[(format, [far; 4])],
                 depth_format: None,
                 reversed_depth: false,
@@ -62,9 +67,9 @@ impl WideViewPass {
                 framebuffers: &[vec![layer]],
                 extent,
                 cull: vk::CullModeFlags::NONE,
-                textured: false,
+                textured: shaders.textured,
                 depth_bias: None,
-                position_only: true,
+                position_only: shaders.position_only,
                 triangles: crate::render::geometry::Triangles::Mesh,
             },
         )?;
