@@ -15,7 +15,8 @@
 //
 // V is the screen-space occluder test (occlusion.glsl); for the sky, with the sky
 // cameras (SKY_VISIBILITY), also theirs: a direction is open to the sky only where both
-// see nothing in the way (sky_cameras.glsl, src/render/passes/sky_cameras.rs).
+// see nothing in the way (sky_cameras.glsl, src/render/passes/sky_cameras.rs), except
+// that a screen-space hit past an opening is left to the sky camera alone (below).
 #ifndef RESTING_BLEND
 #define RESTING_BLEND 0
 #endif
@@ -165,24 +166,31 @@ void main() {
         // Blocked within r_max (one point, or K along the direction: occlusion.glsl).
         ivec2 hit;
         int step;
-        bool occluded = direction_occluded(depth_pyramid, px, p, offset, s.w, radius, hit, step);
+        bool past_opening;
+        bool occluded = direction_occluded_past(depth_pyramid, px, p, offset, s.w, radius, hit, step, past_opening);
         float v = occluded ? 0.0 : 1.0;
-#if WRITE_OCCLUDER_MASK
-        record_occluder(occluders, i, occluded, step);
-#endif
         vec3 w_world = to_world_dir(w);
         // Open to the sky: the screen-space test and the sky camera nearest w both see
         // nothing in the way (the camera jittered per pixel and sample: sky_camera_open). The
         // lights keep the screen-space test alone: a point light stands inside the scene,
         // and a sky camera's occluder may lie beyond it.
+        // A screen-space hit past an opening (the direction was seen against nothing
+        // first: through a window, over a wall; occlusion.glsl) is one the eye cannot
+        // judge: the point lies behind a surface of unknown thickness, outside the room
+        // as often as inside the wall. There the sky camera decides alone. (Trusting it
+        // for every hit beyond a near field instead moved the low sun's shadow: its
+        // snap to 256 directions is coarser than the screen's test of a wall in view.)
         float v_sky = v;
-        if (SKY_VISIBILITY && !occluded) {
+        bool decided_by_camera = !occluded || past_opening;
+        if (SKY_VISIBILITY && decided_by_camera) {
             v_sky = sky_camera_open(sky_depths, p_world, n_world, w_world, sky_hash2(uint(px.x) * 64u + uint(i), uint(px.y)));
-#if WRITE_OCCLUDER_MASK
-            // Closed by an occluder the eye does not see: the bounce's unseen sender.
-            if (v_sky == 0.0) record_hidden(occluders, i);
-#endif
         }
+#if WRITE_OCCLUDER_MASK
+        // The bounce's sender: the screen's hit, unless the sky camera decided (then
+        // the occluder, if any, is one no view of the eye contains: HIDDEN).
+        record_occluder(occluders, i, occluded && !(SKY_VISIBILITY && decided_by_camera), step);
+        if (SKY_VISIBILITY && decided_by_camera && v_sky == 0.0) record_hidden(occluders, i);
+#endif
         visible += v_sky;
         if (SKY_IS_MAP) {
             // The direction's cosine is in its density: the radiance alone.

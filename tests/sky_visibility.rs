@@ -193,3 +193,30 @@ fn a_black_sky_leaves_the_sky_cameras_out() {
     let plan = ssdo::plan_for_scene(&dense, &settings(&dense, &["sky_cameras=4"])).unwrap();
     assert!(plan.passes.iter().any(|p| p.name == "sky_cameras"));
 }
+
+/// A direction that leaves a closed room through an opening (the window, the skylight)
+/// reaches points behind its walls, which the screen-space test would call occluded (a
+/// wall without a back face has no thickness it knows). With the sky cameras such a hit
+/// is theirs to judge: the room's walls and floor, lit only through the openings, keep their
+/// visibility when r_max grows from 0.3 (where few directions reach past an opening) to
+/// 3 (most of the room). Judged by the screen test, it lost 30 % of it.
+#[test]
+fn directions_through_an_opening_are_not_closed_by_the_walls_behind_it() {
+    let device = device();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/interior_room.toml");
+    let sc = Scene::load(&path).unwrap();
+    // Every surface of the room but its ceiling (whose visibility is all but zero).
+    let inside = |p: Vec3| p.y < 2.9;
+    let mut values = Vec::new();
+    for radius in ["0.3", "3"] {
+        let s = settings(&sc, &["half_resolution=off", "samples=8x8", "bounce=off", &format!("radius={radius}")]);
+        let mut r = rendered(&device, &sc, &s, 192, 108);
+        let v = visibility_where(&mut r, inside);
+        println!("r_max {radius}: the room's visibility {v:.4}");
+        values.push(v);
+    }
+    assert!(values[0] > 0.01, "the room sees the sky through the openings ({})", values[0]);
+    let kept = values[1] / values[0];
+    assert!(kept > 0.88, "a longer radius closed directions through the openings: {:.2} of the visibility kept", kept);
+    assert_clean(&device);
+}

@@ -111,7 +111,7 @@ layout(constant_id = 16) const bool WIDE_VIEW = false;
 // 1 (px is then -1: such an occluder has no pixel of the frame, and sends nothing).
 // Only the texel's address differs: lavapipe runs both sides of a divergent branch, so
 // one fetch after it serves both.
-bool sample_occluded_far(sampler2DArray pyramid, ivec2 p_px, vec3 s, float reach, out ivec2 px) {
+bool sample_occluded_far(sampler2DArray pyramid, ivec2 p_px, vec3 s, float reach, out ivec2 px, inout bool saw_empty) {
     float ds = -s.z;
     int level = 0;
     ivec3 texel;
@@ -137,7 +137,10 @@ bool sample_occluded_far(sampler2DArray pyramid, ivec2 p_px, vec3 s, float reach
     }
     vec4 depths = texelFetch(pyramid, texel, level);
     float front = depths.x;
-    if (is_empty_depth(front)) return false;
+    if (is_empty_depth(front)) {
+        saw_empty = true;
+        return false;
+    }
     float bias = occlusion_bias(ds, on_screen ? depths.y : wide_slope);
     if (ds <= front + bias) return false;
     // Behind the back face, and farther behind the front one than a step's reach: the
@@ -167,20 +170,31 @@ vec3 direction_position(vec3 p, vec3 w, float lambda, float radius, int k) {
 // direction blocked beyond its sample point (a ceiling above the floor) looked open.
 // `hit` receives the pixel of the nearest occluded point: the first surface along the
 // direction, the bounce's sender; `step` its index k (0 with one point).
-bool direction_occluded(sampler2DArray pyramid, ivec2 p_px, vec3 p, vec3 offset, float lambda, float radius, out ivec2 hit, out int step) {
+// `past_opening` says whether a point before the occluded one (or the single point of an
+// open direction) was seen against nothing (the background through a window, over a
+// wall): the direction left the surfaces the eye sees through an opening, and what hides
+// its later points may lie anywhere behind them (a wall seen from inside the room is a
+// surface of unknown thickness). Where the sky cameras exist, DO asks them instead.
+bool direction_occluded_past(sampler2DArray pyramid, ivec2 p_px, vec3 p, vec3 offset, float lambda, float radius, out ivec2 hit, out int step, out bool past_opening) {
     step = 0;
-    if (DIRECTION_STEPS == 1) return sample_occluded_far(pyramid, p_px, p + offset * radius, 0.0, hit);
+    past_opening = false;
+    if (DIRECTION_STEPS == 1) return sample_occluded_far(pyramid, p_px, p + offset * radius, 0.0, hit, past_opening);
     // lambda >= 0.05 (MIN_STEP in samples.rs): the division is safe.
     vec3 w = offset * (1.0 / lambda);
     // The points are r_max / K apart along w: their view depths, |w.z| r_max / K.
     float reach = abs(w.z) * radius / float(DIRECTION_STEPS);
     for (int k = 0; k < DIRECTION_STEPS; ++k) {
-        if (sample_occluded_far(pyramid, p_px, direction_position(p, w, lambda, radius, k), reach, hit)) {
+        if (sample_occluded_far(pyramid, p_px, direction_position(p, w, lambda, radius, k), reach, hit, past_opening)) {
             step = k;
             return true;
         }
     }
     return false;
+}
+
+bool direction_occluded(sampler2DArray pyramid, ivec2 p_px, vec3 p, vec3 offset, float lambda, float radius, out ivec2 hit, out int step) {
+    bool past_opening;
+    return direction_occluded_past(pyramid, p_px, p, offset, lambda, radius, hit, step, past_opening);
 }
 
 // The occluder record DO leaves for the bounce (a 64-bit RG32UI texel). With one point
