@@ -19,7 +19,7 @@ pub struct FrameArgs {
     /// Sample directions as PHIxTHETA, e.g. 4x4.
     #[arg(long)]
     pub samples: Option<String>,
-    /// Sampling radius r_max in scene units, or auto (from the scene and the camera).
+    /// Sampling radius r_max in scene units, or auto (the scene's mean free path 4V/S, from its geometry alone).
     #[arg(long, allow_hyphen_values = true)]
     pub radius: Option<String>,
     /// Temporal accumulation over N frames (the accumulate setting): render and eval
