@@ -158,20 +158,14 @@ fn history_is_the_mean_of_its_frames(extra: &[&str], with_bounce: bool) {
 /// A camera moving past an occluder for 30 frames (the default scene: the camera slides
 /// 4 units sideways past the blue sphere) leaves no ghost: where the floor and the wall
 /// were hidden by the sphere in an earlier frame and are seen in the last, the
-/// accumulated frame is within 0.02 (mean luminance difference; the surfaces there are
-/// about 0.15) of a single frame of the same view, and within 0.005 on average in sign
+/// accumulated frame is within 0.008 (mean luminance difference; the surfaces there are
+/// about 0.12) of a single frame of the same view, and within 0.005 on average in sign
 /// of what the same history converges to once the view rests there (24 frames more): no
 /// dark or bright trail left by the motion. The single frame is the mean of four, one per
 /// pattern seed: one draw's own noise over the few hundred pixels uncovered moved their
-/// mean by up to 0.003. Measured: single frame 0.1539, accumulated 0.1485, rested
-/// 0.1510 (the moving pattern converges 0.0029 below the report's fixed one here),
-/// |difference| 0.0117, trail -0.0025; with independent tile patterns turned as a
-/// whole each frame, 0.1486, 0.1514, 0.0105 and -0.0028, and with their history in half
-/// precision, which drifted below its frames' mean (the_history_is_the_mean_of_its_frames),
-/// 0.1482, 0.1506, 0.0106 and -0.0024; 0.0115 while the bounce's cone narrowed with the history cap in
-/// moving frames too; before the cone narrowed with the cap at all (bounce.frag), rested
-/// 0.1522, |difference| 0.0105 and trail -0.0040 (-0.0028 with the bounce's senders
-/// unfiltered).
+/// mean by up to 0.003. Measured: |difference| 0.0071, trail -0.0018 with bilinear
+/// history reads and variance clipping; 0.0087 and -0.0017 with the nearest texel and
+/// clipping; 0.0098 and -0.0015 with the nearest texel and the 3x3 min/max clamp.
 #[test]
 fn a_moving_camera_leaves_no_ghost() {
     let device = device();
@@ -238,7 +232,7 @@ fn a_moving_camera_leaves_no_ghost() {
         mean_over(&accumulated, &uncovered, luminance),
         mean_over(&rested, &uncovered, luminance),
     );
-    assert!(difference < 0.02, "a ghost where the sphere was: mean difference {difference}");
+    assert!(difference < 0.008, "a ghost where the sphere was: mean difference {difference}");
     assert!(signed.abs() < 0.005, "a trail where the sphere was: mean signed difference {signed}");
     assert_clean(&device);
 }
@@ -511,5 +505,62 @@ fn each_accumulated_frame_reads_its_own_pattern() {
         assert!(!seen.contains(&array.data), "frame {k} repeats an earlier frame's directions");
         seen.push(array.data);
     }
+    assert_clean(&device);
+}
+
+/// A camera turning by a quarter of a pixel per frame, accumulated over 48 frames,
+/// ends where a resting accumulation at its last view ends. The history is read where
+/// each surface point was in the last frame, between texel centres: a read of the
+/// nearest texel instead keeps returning the texel the point started in, so the
+/// history trails the view by the sum of the sub-pixel steps it rounded away. The blur
+/// is off, so that what is compared is what the accumulation holds. Measured: 0.27 of
+/// one frame's difference from the rested view with bilinear reads and variance
+/// clipping, 0.36 with the nearest texel and clipping, 0.42 with the nearest texel and
+/// the 3x3 min/max clamp.
+#[test]
+fn a_slowly_turning_camera_does_not_drag_its_history() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    let (w, h) = (320, 180);
+    let base = scene.camera;
+    // A quarter of a pixel of the view's height per frame: fov / h / 4 radians.
+    let step = base.fov_y_deg.to_radians() / h as f32 / 4.0;
+    let turned = |k: u32| {
+        let mut c = base;
+        let forward = c.target - c.eye;
+        let rotation = glam::Quat::from_axis_angle(c.up.normalize(), step * k as f32);
+        c.target = c.eye + rotation * forward;
+        c
+    };
+    let extra = ["accumulate=16", "blur=off"];
+    let frames = 48;
+    let mut moving = rendered(&device, &scene, &settings(&scene, &extra), w, h);
+    moving.restart_history();
+    for k in 0..frames {
+        moving.set_camera(turned(k));
+        moving.render().unwrap();
+    }
+    let panned = moving.read_target(ImageName::FINAL).unwrap();
+    assert!(panned.all_finite());
+    drop(moving);
+    let mut resting = rendered(&device, &scene, &settings(&scene, &extra), w, h);
+    resting.set_camera(turned(frames - 1));
+    resting.restart_history();
+    for _ in 0..frames {
+        resting.render().unwrap();
+    }
+    let rested = resting.read_target(ImageName::FINAL).unwrap();
+    let pos = world_positions(&mut resting);
+    drop(resting);
+    let mut single = rendered(&device, &scene, &settings(&scene, &["blur=off"]), w, h);
+    single.set_camera(turned(frames - 1));
+    single.render().unwrap();
+    let one = single.read_target(ImageName::FINAL).unwrap();
+    drop(single);
+    let surfaces: Vec<bool> = pos.iter().map(|p| p.is_some()).collect();
+    let dragged = mean_abs_difference(&panned, &rested, Some(&surfaces));
+    let noise = mean_abs_difference(&one, &rested, Some(&surfaces));
+    println!("turning view against the rested one: {dragged:.4}; one frame against it: {noise:.4}");
+    assert!(dragged < 0.33 * noise, "the history trails the view: {dragged:.4} against one frame's {noise:.4}");
     assert_clean(&device);
 }

@@ -200,11 +200,12 @@ bool direction_occluded(sampler2DArray pyramid, ivec2 p_px, vec3 p, vec3 offset,
 // The occluder record DO leaves for the bounce (a 64-bit RG32UI texel). With one point
 // per direction, bit i says sample i is occluded (64 samples). With K > 1 points, nibble
 // i holds 1 + the step that found the occluder, 0 for an open direction (16 samples,
-// K <= 8 < 16): the bounce then computes the sender's pixel instead of marching again.
+// 1 + k <= K <= 14 below HIDDEN): the bounce then computes the sender's pixel instead of
+// marching again.
 // Samples past the record are tested by the bounce itself.
 const int RECORDED_SAMPLES = DIRECTION_STEPS == 1 ? 64 : 16;
 
-// With K > 1 points, nibble value HIDDEN (above any step's 1 + k <= 8) marks a sample
+// With K > 1 points, nibble value HIDDEN (above any step's 1 + k <= 14) marks a sample
 // whose direction the screen-space test left open and the sky cameras closed
 // (record_hidden): its occluder is one no view of the eye contains.
 const uint HIDDEN = 15u;

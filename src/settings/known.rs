@@ -34,7 +34,7 @@ pub const KNOWN: &[SettingDoc] = &[
     doc("tile", "1 to 16", "side M of the interleaved M×M sample pattern"),
     doc("backface", "on, off", "depth peeling with the back-face depth (report fig. 5)"),
     doc("backface_proxy", "on, off", "the back-face pass draws each mesh's coarse proxy (meshoptimizer's simplifier, within 0.1 % of the mesh's extent; meshes over a million triangles are drawn whole)"),
-    doc("direction_steps", "1 to 8", "K points tested along each DO direction (multiple sampling, report §1.2.2); K > 1 stratifies them over the whole radius"),
+    doc("direction_steps", "1 to 14", "K points tested along each DO direction (multiple sampling, report §1.2.2); K > 1 stratifies them over the whole radius"),
     doc("accumulate", "1 to 256", "temporal accumulation: frames blended per pixel at most (1 is off; the viewer starts with 16); `render` and `eval` render that many frames of the static camera, the view-invariant passes in the first only and the output passes in the last only"),
     doc("guard_band", "0 to 0.5", "the G-buffer's margin beyond the view on each side, as a fraction of the image height"),
     doc("wide_view", "off, or 1.5 to 8", "the additional camera: a second view from the eye whose tan(fov/2) is this many times the frame's, where DO tests the points that fall outside the G-buffer; left out where the scene lies inside the frame's frustum"),

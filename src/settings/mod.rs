@@ -449,7 +449,7 @@ impl Settings {
             "tile" => self.tile = parse_u32(key, value, 1, 16)?,
             "backface" => self.backface = parse_bool(key, value)?,
             "backface_proxy" => self.backface_proxy = parse_bool(key, value)?,
-            "direction_steps" => self.direction_steps = parse_u32(key, value, 1, 8)?,
+            "direction_steps" => self.direction_steps = parse_u32(key, value, 1, 14)?,
             "far_field" => self.far_field = parse_bool(key, value)?,
             "half_resolution" => self.half_resolution = parse_bool(key, value)?,
             "guard_band" => self.guard_band = parse_f32(key, value, 0.0, 0.5)?,
@@ -663,6 +663,17 @@ mod tests {
         assert!(parse_samples("0x0").unwrap_err().contains("at least 1"));
         assert!(parse_samples("4").is_err());
         assert!(parse_samples("64x64").unwrap_err().contains("at most"));
+    }
+
+    /// The occluder record keeps 1 + k per direction in a nibble whose 15 marks a
+    /// direction the sky cameras closed: 14 points fit, 15 would read as hidden.
+    #[test]
+    fn points_per_direction_fit_the_occluder_record() {
+        let mut s = Settings::default();
+        s.set("direction_steps", "14").unwrap();
+        assert_eq!(s.direction_steps, 14);
+        let e = s.set("direction_steps", "15").unwrap_err();
+        assert!(e.contains("direction_steps") && e.contains("14"), "{e}");
     }
 
     #[test]
