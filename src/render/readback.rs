@@ -39,21 +39,38 @@ impl Renderer {
     /// Copies `target` to the host as floats. sRGB targets are decoded to linear; depth
     /// is in view units. Waits for all work first.
     pub fn read_target(&mut self, target: ImageName) -> Result<TargetPixels> {
+        self.read(target, None)
+    }
+
+    /// Copies mip level `level` of `target` to the host whole (the guard band included,
+    /// at the level's size), every layer: what a pass that reads that level sees.
+    pub fn read_target_level(&mut self, target: ImageName, level: u32) -> Result<TargetPixels> {
+        self.read(target, Some(level))
+    }
+
+    fn read(&mut self, target: ImageName, level: Option<u32>) -> Result<TargetPixels> {
         self.finish()?;
         let Some((img, info)) = self.frame.image(target) else {
             return Err(Error::Settings(format!("image {target} is not part of this frame")));
         };
+        if level.is_some_and(|l| l >= img.desc.mips) {
+            return Err(Error::Settings(format!("image {target} has {} mip levels", img.desc.mips)));
+        }
         let device = self.device.clone();
         // A screen-sized image is read in its visible part (the guard band is the
         // G-buffer's margin, not part of the picture), a half-sized one in its half.
         let visible = match info.size {
+            _ if level.is_some() => None,
             ImageSize::Screen => Some(self.frame.images.visible_rect()),
             ImageSize::HalfScreen => Some(self.frame.images.half_visible_rect()),
             _ => None,
         };
+        let mip_level = level.unwrap_or(0);
         let (offset, (w, h)) = match visible {
             Some(r) => (vk::Offset3D { x: r.offset.x, y: r.offset.y, z: 0 }, (r.extent.width, r.extent.height)),
-            None => (vk::Offset3D::default(), (img.desc.width, img.desc.height)),
+            None => {
+                (vk::Offset3D::default(), ((img.desc.width >> mip_level).max(1), (img.desc.height >> mip_level).max(1)))
+            }
         };
         let layers = img.desc.layers;
         let format = info.format;
@@ -76,7 +93,7 @@ impl Renderer {
                 buffer_image_height: 0,
                 image_subresource: vk::ImageSubresourceLayers {
                     aspect_mask: crate::vk::resources::aspect_of(format),
-                    mip_level: 0,
+                    mip_level,
                     base_array_layer: 0,
                     layer_count: layers,
                 },

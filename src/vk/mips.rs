@@ -1,10 +1,15 @@
-//! Mip chains made on the GPU from level 0 by blits: nearest-texel (depths) or linear
-//! (radiance).
+//! Mip chains made on the GPU from level 0: by blits, nearest-texel or linear (radiance),
+//! or by a fragment shader that chooses what each texel of a level keeps of the level
+//! above it ([`ShaderChain`]).
+
+use std::sync::Arc;
 
 use ash::vk;
 
-use super::resources::{aspect_of, Image};
-use super::Device;
+use super::pipeline::{self, AttachmentDesc, Binding, Blend, GraphicsDesc, Load, Write};
+use super::resources::{aspect_of, Image, ImageView};
+use super::{DescriptorPool, DescriptorSetLayout, Device, Framebuffer, Pipeline, PipelineLayout, RenderPass};
+use crate::error::Result;
 
 /// What recording an image's mip chain needs of it (kept by a pass between frames).
 #[derive(Clone, Copy, Debug)]
@@ -47,11 +52,6 @@ impl MipChain {
         MipChain { filter: vk::Filter::LINEAR, ..self }
     }
 
-    /// The same chain for layer 0 alone (the other layers' levels are not made).
-    pub fn first_layer(self) -> MipChain {
-        MipChain { layers: 1, ..self }
-    }
-
     /// Where the window starts in level 0 (the levels made from it start at 0).
     fn window_origin(&self) -> vk::Offset3D {
         vk::Offset3D { x: self.window.offset.x, y: self.window.offset.y, z: 0 }
@@ -76,7 +76,7 @@ fn level_range(image: &MipChain, base: u32, count: u32) -> vk::ImageSubresourceR
 
 #[allow(clippy::too_many_arguments)]
 fn barrier(
-    image: &MipChain,
+    image: vk::Image,
     range: vk::ImageSubresourceRange,
     (src_stage, src_access, old): (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout),
     (dst_stage, dst_access, new): (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout),
@@ -90,7 +90,7 @@ fn barrier(
         .new_layout(new)
         .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
         .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .image(image.raw)
+        .image(image)
         .subresource_range(range)
 }
 
@@ -115,10 +115,10 @@ pub fn blit_chain(device: &Device, cmd: vk::CommandBuffer, image: &MipChain) {
     let (src, dst) = (vk::ImageLayout::TRANSFER_SRC_OPTIMAL, vk::ImageLayout::TRANSFER_DST_OPTIMAL);
     let (read, write) = (vk::AccessFlags2::TRANSFER_READ, vk::AccessFlags2::TRANSFER_WRITE);
     let first = [
-        barrier(image, level_range(image, 0, 1), (color, color_write, attachment), (blit, read, src)),
+        barrier(image.raw, level_range(image, 0, 1), (color, color_write, attachment), (blit, read, src)),
         // Levels 1.. hold nothing yet: their old contents are dropped.
         barrier(
-            image,
+            image.raw,
             level_range(image, 1, levels - 1),
             (color, vk::AccessFlags2::NONE, vk::ImageLayout::UNDEFINED),
             (blit, write, dst),
@@ -144,14 +144,184 @@ pub fn blit_chain(device: &Device, cmd: vk::CommandBuffer, image: &MipChain) {
             dst_offsets: [vk::Offset3D::default(), corner(b)],
         };
         unsafe { device.raw.cmd_blit_image(cmd, image.raw, src, image.raw, dst, &[region], image.filter) };
-        let next = [barrier(image, level_range(image, level, 1), (blit, write, dst), (blit, read, src))];
+        let next = [barrier(image.raw, level_range(image, level, 1), (blit, write, dst), (blit, read, src))];
         device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&next));
     }
     let last = [barrier(
-        image,
+        image.raw,
         level_range(image, 0, levels),
         (blit, write, src),
         (color, color_write | vk::AccessFlags2::COLOR_ATTACHMENT_READ, attachment),
     )];
     device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&last));
+}
+
+/// One level a [`ShaderChain`] makes: its views, framebuffer and the set that samples
+/// the level above it.
+struct ChainLevel {
+    framebuffer: Framebuffer,
+    set: vk::DescriptorSet,
+    extent: vk::Extent2D,
+    _source: ImageView,
+    _target: ImageView,
+}
+
+/// Levels 1.. of one layer of an image, each drawn by a fragment shader from the one
+/// above it: set 0 is the caller's (bound as given to [`ShaderChain::record`]), and the
+/// shader samples level k − 1 through set 1, binding 0 (a `sampler2D` with
+/// nearest filtering, read with `texelFetch`) and writes level k through its one colour
+/// output, one fragment per texel. What a texel keeps of its 2×2 block is the shader's
+/// choice (a blit can only pick the same texel of every block, or average them).
+///
+/// The image must allow sampling and colour attachment, with every level in
+/// `COLOR_ATTACHMENT_OPTIMAL` and level 0 written as a colour attachment before
+/// [`ShaderChain::record`]; after it, every level is again in that layout, written as if
+/// by a colour attachment, as [`blit_chain`] leaves it.
+pub struct ShaderChain {
+    levels: Vec<ChainLevel>,
+    pipeline: Pipeline,
+    layout: PipelineLayout,
+    render_pass: RenderPass,
+    _set_layout: DescriptorSetLayout,
+    _pool: DescriptorPool,
+    raw: vk::Image,
+    aspect: vk::ImageAspectFlags,
+    layer: u32,
+}
+
+impl ShaderChain {
+    /// The chain of `layer` of `image` (all its levels), drawn by `fragment_spirv` over
+    /// the full-screen triangle of `vertex_spirv`, sampling through `nearest`, with set 0
+    /// of `set0_layout`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        device: &Arc<Device>,
+        set0_layout: &DescriptorSetLayout,
+        image: &Image,
+        layer: u32,
+        vertex_spirv: &[u8],
+        fragment_spirv: &[u8],
+        nearest: vk::Sampler,
+        name: &str,
+    ) -> Result<ShaderChain> {
+        let format = image.desc.format;
+        let colors =
+            [AttachmentDesc { format, load: Load::Overwrite, layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL }];
+        let render_pass = RenderPass::new(device, &colors, None, &format!("{name} render pass"))?;
+        let bindings = [Binding::fragment_image(0)];
+        let set_layout = DescriptorSetLayout::new(device, &bindings, &format!("{name} source"))?;
+        let layout = PipelineLayout::new(device, &[set0_layout, &set_layout], 0, &format!("{name} layout"))?;
+        let pipeline = Pipeline::graphics(
+            device,
+            &GraphicsDesc {
+                name,
+                vertex_spirv,
+                fragment_spirv: Some(fragment_spirv),
+                layout: &layout,
+                render_pass: &render_pass,
+                color_count: 1,
+                vertices: None,
+                cull: vk::CullModeFlags::NONE,
+                depth_test: false,
+                depth_write: false,
+                depth_compare: vk::CompareOp::ALWAYS,
+                depth_bias: None,
+                specialization: &[],
+                color_write_mask: vk::ColorComponentFlags::RGBA,
+                blend: Blend::None,
+            },
+        )?;
+        let count = image.desc.mips.saturating_sub(1);
+        let pool = DescriptorPool::new(device, count, &bindings, &format!("{name} pool"))?;
+        let base = image.extent();
+        let mut levels = Vec::new();
+        for level in 1..image.desc.mips {
+            let source = image.level_view(layer, level - 1)?;
+            let target = image.level_view(layer, level)?;
+            let extent = vk::Extent2D { width: (base.width >> level).max(1), height: (base.height >> level).max(1) };
+            let framebuffer =
+                Framebuffer::new(device, &render_pass, &[target.raw], extent, &format!("{name} level {level}"))?;
+            let set = pool.allocate(&set_layout, &format!("{name} level {} source", level - 1))?;
+            pipeline::write_set(device, set, &[Write::Image { binding: 0, view: source.raw, sampler: nearest }]);
+            levels.push(ChainLevel { framebuffer, set, extent, _source: source, _target: target });
+        }
+        Ok(ShaderChain {
+            levels,
+            pipeline,
+            layout,
+            render_pass,
+            _set_layout: set_layout,
+            _pool: pool,
+            raw: image.raw,
+            aspect: aspect_of(format),
+            layer,
+        })
+    }
+
+    fn range(&self, base: u32, count: u32) -> vk::ImageSubresourceRange {
+        vk::ImageSubresourceRange {
+            aspect_mask: self.aspect,
+            base_mip_level: base,
+            level_count: count,
+            base_array_layer: self.layer,
+            layer_count: 1,
+        }
+    }
+
+    /// Records the levels in order, each after a barrier that makes the level above it
+    /// readable, with `set0` bound as set 0. Records nothing for an image of one level.
+    pub fn record(&self, device: &Device, cmd: vk::CommandBuffer, set0: vk::DescriptorSet) {
+        if self.levels.is_empty() {
+            return;
+        }
+        let color = vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT;
+        let color_write = vk::AccessFlags2::COLOR_ATTACHMENT_WRITE;
+        let attachment = vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL;
+        let fragment = vk::PipelineStageFlags2::FRAGMENT_SHADER;
+        let sampled = vk::AccessFlags2::SHADER_SAMPLED_READ;
+        let read_only = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
+        let d = &device.raw;
+        for (i, level) in self.levels.iter().enumerate() {
+            let above = [barrier(
+                self.raw,
+                self.range(i as u32, 1),
+                (color, color_write, attachment),
+                (fragment, sampled, read_only),
+            )];
+            device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&above));
+            let area = vk::Rect2D { offset: vk::Offset2D::default(), extent: level.extent };
+            let begin = vk::RenderPassBeginInfo::default()
+                .render_pass(self.render_pass.raw)
+                .framebuffer(level.framebuffer.raw)
+                .render_area(area);
+            // SAFETY: the pass, framebuffer, pipeline and set were made on this device for
+            // this image and live as long as the chain; the barrier above ordered level
+            // k − 1's writes before this draw's reads.
+            unsafe {
+                d.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
+                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
+                pipeline::set_viewport(device, cmd, level.extent);
+                d.cmd_bind_descriptor_sets(
+                    cmd,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    self.layout.raw,
+                    0,
+                    &[set0, level.set],
+                    &[],
+                );
+                d.cmd_draw(cmd, 3, 1, 0, 0);
+                d.cmd_end_render_pass(cmd);
+            }
+        }
+        // Every level but the last was read: back to the attachment layout, as if written
+        // by a colour attachment (the layout change is a write that the reads precede).
+        let sampled_levels = self.levels.len() as u32;
+        let back = [barrier(
+            self.raw,
+            self.range(0, sampled_levels),
+            (fragment, sampled, read_only),
+            (color, color_write | vk::AccessFlags2::COLOR_ATTACHMENT_READ, attachment),
+        )];
+        device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&back));
+    }
 }

@@ -337,6 +337,13 @@ impl Image {
         Ok(view)
     }
 
+    /// A 2D view of one layer at one level, owned by the caller (a pass that renders
+    /// into one level of a layered chain and samples the level above it).
+    pub fn level_view(&self, layer: u32, level: u32) -> Result<ImageView> {
+        let raw = self.create_view(vk::ImageViewType::TYPE_2D, layer, 1, (level, 1))?;
+        Ok(ImageView { device: self.device.clone(), raw })
+    }
+
     /// The view a render pass writes: level 0 of an image with several levels (the
     /// others are made from it), the whole image otherwise.
     pub fn attachment_view(&self) -> vk::ImageView {

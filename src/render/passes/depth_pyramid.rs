@@ -18,9 +18,12 @@ pub const MAX_LEVELS: u32 = 6;
 /// Packs what the occluder test of equations 2 and 3 reads at a pixel — front depth,
 /// its change across one pixel, back-face depth — into one texel of level 0 (of level 1,
 /// the image's first, at half resolution: see `add`), then makes the coarser levels
-/// from it. Each texel of level k is one texel of level k − 1 (a nearest-texel blit, as
-/// SAO's rotated-grid subsampling): a coarse level holds real surface depths, never an
-/// average of a near and a far one. The DO pass and the bounce read a tap at the level
+/// from it. Each texel of level k is one texel of its 2×2 block in level k − 1, chosen
+/// on SAO's rotated grid (`glsl/depth_pyramid_level.frag`): a coarse level holds real
+/// surface depths, never an average of a near and a far one, and its texels sit on
+/// average at the centres of the blocks they stand for. (A nearest-texel blit keeps the
+/// same corner of every block: level k's texels then sit up to 2^k − 1 pixels off, all
+/// in one direction, a bias the frames cannot average out.) The DO pass and the bounce read a tap at the level
 /// its screen distance from P asks for
 /// (`glsl/common/occlusion.glsl`): taps near P at full resolution (contact detail),
 /// distant ones from a small level that stays in the cache, so a room-scale r_max and
@@ -33,7 +36,7 @@ pub const MAX_LEVELS: u32 = 6;
 ///   wide view, layer 1 is that pass's, written after this one).
 pub struct DepthPyramidPass {
     fullscreen: FullscreenPipeline,
-    chain: mips::MipChain,
+    chain: mips::ShaderChain,
 }
 
 /// Adds the pyramid pass with up to `levels` levels of the full chain (1: level 0 alone,
@@ -89,7 +92,17 @@ impl DepthPyramidPass {
         )?
         .whole_frame();
         // The coarser levels of layer 0 only: the wide view (layer 1) is read at level 0.
-        Ok(DepthPyramidPass { fullscreen, chain: mips::MipChain::of(ctx.image(pyramid)).first_layer() })
+        let chain = mips::ShaderChain::new(
+            ctx.device,
+            ctx.frame_layout,
+            ctx.image(pyramid),
+            0,
+            crate::shaders::FULLSCREEN_VERT,
+            crate::shaders::DEPTH_PYRAMID_LEVEL_FRAG,
+            ctx.nearest.raw,
+            "depth_pyramid levels",
+        )?;
+        Ok(DepthPyramidPass { fullscreen, chain })
     }
 }
 
@@ -107,6 +120,6 @@ pub fn has_wide_view(ctx: &BuildCtx<'_>, pyramid: ImageHandle) -> bool {
 impl Pass for DepthPyramidPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
         self.fullscreen.record(ctx, None);
-        mips::blit_chain(ctx.device, ctx.cmd, &self.chain);
+        self.chain.record(ctx.device, ctx.cmd, ctx.frame_set);
     }
 }
