@@ -26,8 +26,14 @@ const UNDER_A_ROOF: &str = "[camera]\neye = [0, 1.5, 4]\ntarget = [0, 0, 3.134]\
     [[quad]]\norigin = [-10, 3, -10]\nedge_u = [20, 0, 0]\nedge_v = [0, 0, 20]\nalbedo = 0.5\n";
 
 /// A floor seen at 30 degrees from above, a constant sky, nothing else.
-const OPEN_FLOOR: &str = "[camera]\neye = [0, 3, 5.2]\ntarget = [0, 0, 0]\n[sky]\nradiance = 1\n\
+const FLOOR_ALONE: &str = "[camera]\neye = [0, 3, 5.2]\ntarget = [0, 0, 0]\n[sky]\nradiance = 1\n\
     [[quad]]\norigin = [-50, 0, 50]\nedge_u = [100, 0, 0]\nedge_v = [0, 0, -100]\nalbedo = 0.5\n";
+
+/// The same floor with a wall far outside the view (40 units off), so that the sky
+/// cameras exist (a floor alone leaves them out) and the middle of the floor is open.
+const OPEN_FLOOR: &str = "[camera]\neye = [0, 3, 5.2]\ntarget = [0, 0, 0]\n[sky]\nradiance = 1\n\
+    [[quad]]\norigin = [-50, 0, 50]\nedge_u = [100, 0, 0]\nedge_v = [0, 0, -100]\nalbedo = 0.5\n\
+    [[quad]]\norigin = [-5, 0, -40]\nedge_u = [10, 0, 0]\nedge_v = [0, 2, 0]\nalbedo = 0.5\n";
 
 /// DO's plain visibility (the ratio's alpha, full resolution, unblurred) averaged over
 /// the pixels whose surface lies in `pred`.
@@ -157,8 +163,9 @@ fn the_sky_cameras_are_drawn_once_and_again_after_a_turn() {
     assert_clean(&device);
 }
 
-/// Where the sky is black there is no sky light to occlude: the plan leaves the cameras
-/// out and says why; a lit sky keeps them, and sky_visibility=off leaves them out too.
+/// Where the sky is black there is no sky light to occlude, and over a floor alone no
+/// direction of it is hidden: the plan leaves the cameras out and says why; a lit sky
+/// over a floor and a wall keeps them, and sky_visibility=off leaves them out too.
 #[test]
 fn a_black_sky_leaves_the_sky_cameras_out() {
     let lit = scene(OPEN_FLOOR);
@@ -174,16 +181,24 @@ fn a_black_sky_leaves_the_sky_cameras_out() {
             "mode={mode}: {:?}",
             plan.left_out
         );
+        // A floor alone: nothing rises above it, no direction of the sky is hidden.
+        let alone = scene(FLOOR_ALONE);
+        let plan = ssdo::plan_for_scene(&alone, &settings(&alone, &[&format!("mode={mode}")])).unwrap();
+        assert!(
+            plan.left_out.iter().any(|l| l.name == "sky_cameras" && l.reason.contains("nothing in the scene rises")),
+            "mode={mode}: {:?}",
+            plan.left_out
+        );
         let off = settings(&lit, &[&format!("mode={mode}"), "sky_visibility=off"]);
         let plan = ssdo::plan_for_scene(&lit, &off).unwrap();
         assert!(plan.left_out.iter().any(|l| l.name == "sky_cameras" && l.reason == "sky_visibility=off"));
     }
-    // Three quads of 256 x 256 cells, 393,216 triangles: times 256 cameras they exceed
+    // Four quads of 256 x 256 cells, 524,288 triangles: times 256 cameras they exceed
     // what the cameras may draw (2^26); times 16 they do not.
     let quad = "[[quad]]\norigin = [-5, 0, 5]\nedge_u = [10, 0, 0]\nedge_v = [0, 0, -10]\ndivisions = 256\n";
     let dense =
         scene(&format!("{OPEN_FLOOR}{quad}{quad}").replace("albedo = 0.5\n", "albedo = 0.5\ndivisions = 256\n"));
-    assert_eq!(dense.triangle_count(), 3 * 2 * 256 * 256);
+    assert_eq!(dense.triangle_count(), 4 * 2 * 256 * 256);
     let plan = ssdo::plan_for_scene(&dense, &settings(&dense, &[])).unwrap();
     assert!(
         plan.left_out.iter().any(|l| l.name == "sky_cameras" && l.reason.contains("exceed")),

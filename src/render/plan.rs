@@ -50,6 +50,9 @@ pub struct GraphOptions {
     /// The scene's sky is black (no radiance anywhere): the sky cameras would find no
     /// light to occlude, so they are left out.
     pub sky_black: bool,
+    /// Nothing in the scene rises above any of its points (`Scene::nothing_above`): the
+    /// sky cameras would find every direction open, so they are left out.
+    pub sky_open: bool,
     /// Triangles the sky cameras would draw per view (each mesh's depth proxy): beyond
     /// `sky_cameras::MAX_TRIANGLES` over all views they are left out.
     pub sky_triangles: u64,
@@ -67,13 +70,16 @@ fn sample_directions(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle
 }
 
 /// The sky cameras of world-space sky visibility, or None (and the pass left out) where
-/// `sky_visibility` is off or the sky is black.
+/// `sky_visibility` is off, the sky is black or nothing in the scene is above its ground.
 fn sky_cameras(g: &mut FrameGraph, settings: &Settings, options: &GraphOptions) -> Option<ImageHandle> {
     if !settings.sky_visibility {
         g.leave_out("sky_cameras", "sky_visibility=off");
         None
     } else if options.sky_black {
         g.leave_out("sky_cameras", "the sky is black: no sky light to occlude");
+        None
+    } else if options.sky_open {
+        g.leave_out("sky_cameras", "nothing in the scene rises above its ground: no sky direction is hidden");
         None
     } else if options.sky_triangles * u64::from(settings.sky_cameras).pow(2) > sky_cameras::MAX_TRIANGLES {
         g.leave_out(
@@ -571,6 +577,7 @@ pub fn plan_for_scene(scene: &Scene, settings: &Settings) -> Result<FramePlan> {
     settings.lights.check(scene.lights.len()).map_err(Error::Settings)?;
     let options = GraphOptions {
         sky_black: scene.sky.is_black(),
+        sky_open: scene.nothing_above(),
         sky_triangles: scene.triangle_count() as u64,
         ..GraphOptions::default()
     };

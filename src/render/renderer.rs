@@ -261,6 +261,7 @@ impl Renderer {
             extension: options.extension.clone(),
             wide_view_hidden: !wide_view,
             sky_black: scene.info.sky.is_black(),
+            sky_open: scene.info.nothing_above(),
             sky_triangles: scene.geometry.draws.iter().map(|d| u64::from(d.proxy_index_count) / 3).sum(),
         };
         build_graph(settings, shadowed, &graph_options)

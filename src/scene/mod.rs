@@ -221,6 +221,15 @@ impl Scene {
         }
     }
 
+    /// Whether nothing in the scene rises above any of its points: every vertex at one
+    /// height (within a millionth of the bounds' diagonal), a ground and nothing on it.
+    /// No sky direction is then hidden from any surface, whatever turn the main model
+    /// takes (it turns about the vertical axis).
+    pub fn nothing_above(&self) -> bool {
+        let (lo, hi) = self.bounds();
+        self.triangle_count() > 0 && hi.y - lo.y <= 1e-6 * (hi - lo).length()
+    }
+
     /// The sampling radius r_max a scene gets when its settings do not name one: its
     /// mean free path 4V/S, the mean distance a ray travels between two of its surfaces
     /// (V the volume of its bounds, S the area of its triangles; Sabine's mean free path

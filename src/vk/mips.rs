@@ -232,7 +232,9 @@ impl ShaderChain {
             },
         )?;
         let count = image.desc.mips.saturating_sub(1);
-        let pool = DescriptorPool::new(device, count, &bindings, &format!("{name} pool"))?;
+        // Room for one set at least: a pool of no descriptors is invalid (an image of one
+        // level, a window a pixel high, has no level to make).
+        let pool = DescriptorPool::new(device, count.max(1), &bindings, &format!("{name} pool"))?;
         let base = image.extent();
         let mut levels = Vec::new();
         for level in 1..image.desc.mips {
