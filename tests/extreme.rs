@@ -258,15 +258,20 @@ fn window_sizes_from_one_pixel_to_4096() {
     let s = settings(&sc, &["samples=2x2", "shadow_map_size=64"]);
     check(&device, "1x1", &sc, &s, 1, 1);
     check(&device, "3x1", &sc, &s, 3, 1);
+    // The longest side the device allows (4096 on lavapipe) along each axis in turn: a
+    // frame one pixel thin reaches every per-axis limit (image extents, the pyramid's
+    // levels, the guard band, the tile) that a square frame of that side would, at a
+    // 4096th of its cost.
     let side = 4096.min(device.max_image_dimension_2d());
-    let mut r = Renderer::new(device.clone(), &sc, &s, side, side, RendererOptions::default()).unwrap();
-    r.render().unwrap();
-    // The DO pass's L_dir (half-sized at the defaults) and the frame.
-    for t in [ImageName::LDIR_HALF, ImageName::FINAL] {
-        let px = r.read_target(t).unwrap();
-        assert!(px.all_finite(), "{side}x{side}: {} has NaN or Inf", t.name());
+    for (w, h) in [(side, 1), (1, side), (side, 8)] {
+        let mut r = Renderer::new(device.clone(), &sc, &s, w, h, RendererOptions::default()).unwrap();
+        r.render().unwrap();
+        // The DO pass's L_dir (half-sized at the defaults) and the frame.
+        for t in [ImageName::LDIR_HALF, ImageName::FINAL] {
+            let px = r.read_target(t).unwrap();
+            assert!(px.all_finite(), "{w}x{h}: {} has NaN or Inf", t.name());
+        }
     }
-    drop(r);
     assert_clean(&device);
 }
 

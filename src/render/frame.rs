@@ -228,7 +228,12 @@ pub struct Frame {
 impl Frame {
     /// Allocates the graph's images (taking back from `pool` what fits) and builds its
     /// passes. What the pool held and this frame did not take is freed.
-    pub fn compile(graph: FrameGraph, base: &BuildBase<'_>, pool: &mut ImagePool, size: FrameSize) -> Result<Frame> {
+    pub(crate) fn compile(
+        graph: FrameGraph,
+        base: &BuildBase<'_>,
+        pool: &mut ImagePool,
+        size: FrameSize,
+    ) -> Result<Frame> {
         let plan = graph.plan();
         let FrameGraph { images: graph_images, passes, exports, .. } = graph;
         let mut usage = vec![vk::ImageUsageFlags::empty(); graph_images.len()];
@@ -318,7 +323,7 @@ impl Frame {
 
     /// Gives the frame's images back to `pool` for the next build (the GPU must be done
     /// with them), leaving the frame without passes or images.
-    pub fn release(&mut self, pool: &mut ImagePool) {
+    pub(crate) fn release(&mut self, pool: &mut ImagePool) {
         // The passes' framebuffers and descriptor sets go before the images they view.
         self.passes.clear();
         self.exports.clear();
@@ -436,22 +441,15 @@ fn color_range() -> vk::ImageSubresourceRange {
 /// far end); returns its state after.
 fn clear(device: &Arc<Device>, image: &Image) -> Result<ImageState> {
     let mut state = ImageState::default();
-    commands::one_shot(device, &format!("clear {}", image.desc.name), |cmd| {
+    commands::one_shot(device, &format!("clear {}", image.desc.name), |rec| {
         if let Some(t) = state.transition(Access::TransferDst, true) {
-            let b = [image_barrier(image.raw, image.full_range(), &t)];
-            device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&b));
+            rec.image_barriers(&[image_barrier(image.raw, image.full_range(), &t)]);
         }
-        let layout = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
-        let range = [image.full_range()];
-        unsafe {
-            if crate::vk::resources::is_depth_format(image.desc.format) {
-                let far = vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 };
-                device.raw.cmd_clear_depth_stencil_image(cmd, image.raw, layout, &far, &range);
-            } else {
-                let zero = vk::ClearColorValue { float32: [0.0; 4] };
-                device.raw.cmd_clear_color_image(cmd, image.raw, layout, &zero, &range);
-            }
-        };
+        if crate::vk::resources::is_depth_format(image.desc.format) {
+            rec.clear_depth_image(image.raw, image.full_range(), 1.0);
+        } else {
+            rec.clear_color_image(image.raw, image.full_range(), [0.0; 4]);
+        }
         Ok(())
     })?;
     Ok(state)

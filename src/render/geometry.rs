@@ -10,8 +10,8 @@ use glam::{Mat4, Vec3};
 use crate::error::Result;
 use crate::scene::{proxy, Scene, Vertex};
 use crate::vk::{
-    pipeline, upload, Binding, Buffer, DescriptorPool, DescriptorSetLayout, Device, Image, ImageDesc, Sampler,
-    VertexLayout, Write,
+    pipeline, upload, Binding, Buffer, DescriptorPool, DescriptorSetLayout, Device, Image, ImageDesc, PipelineLayout,
+    Recorder, Sampler, VertexLayout, Write,
 };
 
 pub use super::interface::DrawPush;
@@ -294,9 +294,8 @@ impl GpuScene {
     #[allow(clippy::too_many_arguments)]
     pub fn record_draws(
         &self,
-        device: &Device,
-        cmd: vk::CommandBuffer,
-        layout: vk::PipelineLayout,
+        rec: &Recorder<'_>,
+        layout: &PipelineLayout,
         triangles: Triangles,
         texture_set_index: Option<u32>,
         main_rotation_deg: f32,
@@ -304,40 +303,24 @@ impl GpuScene {
         view_slot: u32,
         visible: &dyn Fn(&Draw) -> bool,
     ) {
-        unsafe {
-            device.raw.cmd_bind_vertex_buffers(cmd, 0, &[self.vertices.raw], &[0]);
-            device.raw.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
-            for d in self.draws.iter().filter(|d| visible(d)) {
-                if let Some(index) = texture_set_index {
-                    device.raw.cmd_bind_descriptor_sets(
-                        cmd,
-                        vk::PipelineBindPoint::GRAPHICS,
-                        layout,
-                        index,
-                        &[d.texture_set],
-                        &[],
-                    );
-                }
-                let mut push = self.push_for(d, main_rotation_deg);
-                push.flags[1] = view_slot as f32;
-                if !specular {
-                    // F0 = 0: every GGX term skips the surface (has_specular), Fresnel's
-                    // grazing rise included; the roughness in w is kept.
-                    push.specular[..3].fill(0.0);
-                }
-                device.raw.cmd_push_constants(
-                    cmd,
-                    layout,
-                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                    0,
-                    push.bytes(),
-                );
-                let (first, count) = match triangles {
-                    Triangles::Mesh => (d.first_index, d.index_count),
-                    Triangles::DepthProxy => (d.proxy_first_index, d.proxy_index_count),
-                };
-                device.raw.cmd_draw_indexed(cmd, count, 1, first, d.vertex_offset, 0);
+        rec.bind_mesh_buffers(&self.vertices, &self.indices);
+        for d in self.draws.iter().filter(|d| visible(d)) {
+            if let Some(index) = texture_set_index {
+                rec.bind_graphics_sets(layout, index, &[d.texture_set]);
             }
+            let mut push = self.push_for(d, main_rotation_deg);
+            push.flags[1] = view_slot as f32;
+            if !specular {
+                // F0 = 0: every GGX term skips the surface (has_specular), Fresnel's
+                // grazing rise included; the roughness in w is kept.
+                push.specular[..3].fill(0.0);
+            }
+            rec.push_constants(layout, push.bytes());
+            let (first, count) = match triangles {
+                Triangles::Mesh => (d.first_index, d.index_count),
+                Triangles::DepthProxy => (d.proxy_first_index, d.proxy_index_count),
+            };
+            rec.draw_indexed(count, first, d.vertex_offset);
         }
     }
 }

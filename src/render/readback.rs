@@ -84,8 +84,8 @@ impl Renderer {
             MemoryLocation::GpuToCpu,
         )?;
         let frame = &mut self.frame;
-        commands::one_shot(&device, &format!("read {}", target.name()), |cmd| {
-            frame.transition_image(&device, cmd, target, crate::vk::Access::TransferSrc);
+        commands::one_shot(&device, &format!("read {}", target.name()), |rec| {
+            frame.transition_image(&device, rec.raw(), target, crate::vk::Access::TransferSrc);
             let (image, _) = frame.image(target).expect("checked above");
             let region = vk::BufferImageCopy {
                 buffer_offset: 0,
@@ -100,15 +100,7 @@ impl Renderer {
                 image_offset: offset,
                 image_extent: vk::Extent3D { width: w, height: h, depth: 1 },
             };
-            unsafe {
-                device.raw.cmd_copy_image_to_buffer(
-                    cmd,
-                    image.raw,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    buffer.raw,
-                    &[region],
-                )
-            };
+            rec.copy_image_to_buffer(image.raw, &buffer, &[region]);
             Ok(())
         })?;
         let bytes = buffer.read()?;

@@ -6,27 +6,27 @@
 //! at no cost. Each setting says what it invalidates ([`Settings::invalidation`]): a
 //! uniform or push constant (radius, exposure, the blur weights) rebuilds nothing.
 
+mod queries;
+mod submit;
+
 use std::sync::Arc;
 
 use ash::vk;
-use glam::Mat4;
 use gpu_allocator::MemoryLocation;
 
-use super::frame::{BuildBase, ExternalTarget, Frame, FrameStamps, FrameTimings, FrameWork, ImagePool};
+use super::frame::{BuildBase, Frame, FrameStamps, FrameTimings, ImagePool};
 use super::geometry::GpuScene;
-use super::graph::{FrameGraph, FramePlan, FrameSize};
-use super::names::ImageName;
-use super::passes::{ExternalImage, RecordCtx, ViewsDrawn};
+use super::graph::{FrameGraph, FrameSize};
+use super::passes::ViewsDrawn;
 use super::pipelines::PipelineStore;
 use super::plan::{build_graph, FrameExtension, GraphOptions};
-use super::scene_gpu::{scene_depth_range, sky_sample_lod, upload_sky, SceneOnGpu};
-use super::uniforms::{self, FrameUniforms, History, SceneExtent};
+use super::scene_gpu::{upload_sky, SceneOnGpu};
+use super::uniforms::{self, FrameUniforms, History};
 use crate::error::{Error, Result};
 use crate::scene::{Camera, Scene};
 use crate::settings::{Invalidation, Settings};
 use crate::vk::{
-    commands, Binding, Buffer, CommandPool, DescriptorPool, DescriptorSetLayout, Device, Fence, ImageState, Sampler,
-    Timestamps, Write,
+    Binding, Buffer, CommandPool, DescriptorPool, DescriptorSetLayout, Device, Fence, Sampler, Timestamps, Write,
 };
 
 /// Options of a renderer that do not change the image.
@@ -393,242 +393,6 @@ impl Renderer {
         self.width = width;
         self.height = height;
         Ok(())
-    }
-
-    /// Moves the camera (orbit, zoom, fly).
-    pub fn set_camera(&mut self, camera: Camera) {
-        self.camera = camera;
-    }
-
-    pub fn camera(&self) -> &Camera {
-        &self.camera
-    }
-
-    pub fn settings(&self) -> &Settings {
-        &self.settings
-    }
-
-    pub fn scene(&self) -> &Scene {
-        &self.scene.info
-    }
-
-    pub fn device(&self) -> &Arc<Device> {
-        &self.device
-    }
-
-    pub fn plan(&self) -> &FramePlan {
-        &self.frame.plan
-    }
-
-    pub fn size(&self) -> (u32, u32) {
-        (self.width, self.height)
-    }
-
-    /// Whether this frame has the image `name`.
-    pub fn has_target(&self, name: ImageName) -> bool {
-        self.frame.image(name).is_some()
-    }
-
-    /// Names of the frame's images (those with memory), in the order they were declared.
-    pub fn image_names(&self) -> Vec<ImageName> {
-        self.frame.image_names()
-    }
-
-    /// GPU timings of the last frame that completed.
-    /// The depth views the shadow-map and sky-camera passes have drawn since the
-    /// renderer began (cube faces, sky cameras): a static scene draws them once.
-    pub fn views_drawn(&self) -> (u64, u64) {
-        (self.views_drawn.shadow_faces.get(), self.views_drawn.sky_cameras.get())
-    }
-
-    pub fn last_timings(&self) -> Option<&FrameTimings> {
-        self.last_timings.as_ref()
-    }
-
-    /// Waits until the frame-in-flight slot the next [`Renderer::submit_frame`] uses is
-    /// free, and returns its index (for per-slot objects such as acquire semaphores).
-    pub fn wait_next_slot(&mut self) -> Result<usize> {
-        self.contexts[self.next_context].fence.wait()?;
-        Ok(self.next_context)
-    }
-
-    /// Number of frames in flight.
-    pub fn frames_in_flight(&self) -> usize {
-        self.contexts.len()
-    }
-
-    /// Brackets every pass with timestamps (or only the frame) from the next frame on.
-    pub fn set_pass_timestamps(&mut self, on: bool) {
-        self.options.pass_timestamps = on;
-    }
-
-    /// Turns the main model without rebuilding the frame (the viewer's R key).
-    pub fn set_main_rotation(&mut self, degrees: f32) {
-        // What the history and a resting frame's kept images show has turned with it.
-        if self.settings.main_rotation != degrees {
-            self.restart_history();
-        }
-        self.settings.main_rotation = degrees;
-    }
-
-    /// Records and submits one frame. With the present pass, `present` is the swapchain
-    /// image of this frame (and what it has been through); `wait`/`signal` are
-    /// semaphores for acquire and present.
-    pub fn submit_frame(
-        &mut self,
-        wait: &[(vk::Semaphore, vk::PipelineStageFlags2)],
-        signal: &[vk::Semaphore],
-        present: Option<(vk::Image, vk::Extent2D, &mut ImageState)>,
-    ) -> Result<()> {
-        self.submit(wait, signal, present, true)
-    }
-
-    /// `submit_frame`; without `output`, only the passes whose images the next frames
-    /// read (the history) run.
-    fn submit(
-        &mut self,
-        wait: &[(vk::Semaphore, vk::PipelineStageFlags2)],
-        signal: &[vk::Semaphore],
-        present: Option<(vk::Image, vk::Extent2D, &mut ImageState)>,
-        output: bool,
-    ) -> Result<()> {
-        // The camera may have brought part of the scene out of the frame's frustum, or all
-        // of it back in: the wide view comes or goes with a
-        // rebuild (its images and pipelines are kept in the pool and the store).
-        if self.scene.needs_wide_view(&self.camera, &self.settings, self.width, self.height) != self.wide_view {
-            let settings = self.settings.clone();
-            self.rebuild(&settings, self.width, self.height)?;
-        }
-        let index = self.next_context;
-        self.next_context = (self.next_context + 1) % self.contexts.len();
-        {
-            let c = &mut self.contexts[index];
-            c.fence.wait()?;
-            if let Some(stamps) = c.pending.take() {
-                let ns = c.timestamps.read_ns()?;
-                self.last_timings = Some(stamps.resolve(&ns));
-            }
-        }
-        let sky_lod = sky_sample_lod(
-            self.scene.sky_base_texels,
-            self.settings.sample_count() * self.settings.tile * self.settings.tile,
-        );
-        let previous = self.history;
-        let uniforms = FrameUniforms::new(
-            &self.scene.info,
-            SceneExtent {
-                bounds: self.scene.bounds,
-                bounds_any_turn: self.scene.bounds_any_turn,
-                auto_radius: self.scene.auto_radius,
-            },
-            &self.camera,
-            &self.settings,
-            self.frame.images.size(),
-            sky_lod,
-            &self.scene.sky_sh,
-            &self.history,
-        );
-        let view_proj = Mat4::from_cols_array(&uniforms.proj) * Mat4::from_cols_array(&uniforms.view);
-        let view_resting = previous.rests_at(view_proj);
-        self.history = History {
-            frame_index: self.history.frame_index + 1,
-            frames: self.history.frames + 1,
-            previous_view_proj: Some(view_proj),
-        };
-        let c = &mut self.contexts[index];
-        c.uniforms.write(0, std::slice::from_ref(&uniforms))?;
-        commands::begin(&self.device, c.cmd)?;
-        let (external, external_state) = match present {
-            Some((raw, extent, state)) => (Some(ExternalImage { raw, extent }), Some(state)),
-            None => (None, None),
-        };
-        let ctx = RecordCtx {
-            views_drawn: &self.views_drawn,
-            device: &self.device,
-            cmd: c.cmd,
-            frame_set: c.set,
-            geometry: &self.scene.geometry,
-            settings: &self.settings,
-            camera: &self.camera,
-            depth_range: scene_depth_range(&self.camera, self.scene.bounds),
-            external,
-            view_resting,
-            history_fresh: previous.frames == 0,
-            slot: index,
-            pattern_frame: previous.frame_index,
-        };
-        let target = match (external, external_state) {
-            (Some(image), Some(state)) => Some(ExternalTarget { image, state }),
-            _ => None,
-        };
-        // A resting view of an unchanged frame keeps what depends on the view alone.
-        let keep_view_invariant = self.options.reuse_at_rest && view_resting && !self.fresh_frame;
-        let work = FrameWork { keep_view_invariant, output };
-        let stamps = self.frame.record(&ctx, &mut c.timestamps, self.options.pass_timestamps, target, work);
-        // Only a frame that ran its view-invariant passes leaves them for the next.
-        let plan = &self.frame.plan;
-        if !keep_view_invariant && (output || plan.history_passes >= plan.kept_at_rest) {
-            self.fresh_frame = false;
-        }
-        c.fence.reset()?;
-        commands::submit(&self.device, c.cmd, wait, signal, c.fence.raw)?;
-        c.pending = Some(stamps);
-        Ok(())
-    }
-
-    /// Renders one frame, waits for it, and returns its GPU timings.
-    pub fn render(&mut self) -> Result<FrameTimings> {
-        self.submit_frame(&[], &[], None)?;
-        self.finish()?;
-        Ok(self.last_timings.clone().unwrap_or_default())
-    }
-
-    /// Renders `frames` frames of the resting view from a fresh history (temporal
-    /// accumulation, headless): the view-invariant passes run in the first frame only,
-    /// the passes after the history in the last only, as nobody reads the frames
-    /// between. Returns the last frame's timings and the GPU time of all of them, ms.
-    pub fn render_accumulated(&mut self, frames: u32) -> Result<(FrameTimings, f64)> {
-        self.restart_history();
-        let reuse = std::mem::replace(&mut self.options.reuse_at_rest, true);
-        let mut total_ms = 0.0;
-        let mut last = FrameTimings::default();
-        for k in 0..frames.max(1) {
-            let output = k + 1 == frames.max(1);
-            let done = self.submit(&[], &[], None, output).and_then(|_| self.finish());
-            if let Err(e) = done {
-                self.options.reuse_at_rest = reuse;
-                return Err(e);
-            }
-            last = self.last_timings.clone().unwrap_or_default();
-            total_ms += last.frame_ms;
-        }
-        self.options.reuse_at_rest = reuse;
-        Ok((last, total_ms))
-    }
-
-    /// Waits for all submitted frames and collects the latest timings.
-    pub fn finish(&mut self) -> Result<()> {
-        let n = self.contexts.len();
-        // Oldest first, so that the last timings are the newest frame's.
-        for k in 0..n {
-            let c = &mut self.contexts[(self.next_context + k) % n];
-            c.fence.wait()?;
-            if let Some(stamps) = c.pending.take() {
-                let ns = c.timestamps.read_ns()?;
-                self.last_timings = Some(stamps.resolve(&ns));
-            }
-        }
-        Ok(())
-    }
-
-    /// Bytes of GPU memory by what holds them: every image, the scene, the sky.
-    pub fn memory(&self) -> Vec<(String, u64)> {
-        let mut rows: Vec<(String, u64)> =
-            self.frame.images.memory().into_iter().map(|(t, b)| (t.name().to_string(), b)).collect();
-        rows.push(("scene geometry and textures".into(), self.scene.geometry.bytes()));
-        rows.push(("sky map".into(), self.scene.sky_image.bytes));
-        rows.push(("uniform buffers".into(), self.contexts.iter().map(|c| c.uniforms.bytes()).sum()));
-        rows
     }
 }
 

@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::{CommandPool, Device, Fence};
+use super::{CommandPool, Device, Fence, Recorder};
 use crate::error::{Result, VkContext};
 
 impl CommandPool {
@@ -13,8 +13,10 @@ impl CommandPool {
         let info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(device.queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { device.raw.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
-        Ok(CommandPool::from_raw(device, raw, name))
+        // SAFETY: created just above on this device, owned by nothing else.
+        Ok(unsafe { CommandPool::from_raw(device, raw, name) })
     }
 
     /// Allocates one primary command buffer (freed with the pool).
@@ -23,14 +25,19 @@ impl CommandPool {
             .command_pool(self.raw)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
+        // SAFETY: the pool and layout are live objects of this device; the pool was sized for its sets.
         let cmd = unsafe { self.device.raw.allocate_command_buffers(&info) }.vk("vkAllocateCommandBuffers")?[0];
         self.device.set_name(cmd, name);
         Ok(cmd)
     }
 }
 
-/// Begins a command buffer for one submission.
-pub fn begin(device: &Device, cmd: vk::CommandBuffer) -> Result<()> {
+/// Begins `cmd`, a command buffer allocated by a [`CommandPool`] of `device` (which
+/// resets buffers one by one), for one submission; returns its recorder.
+pub fn begin(device: &Device, cmd: vk::CommandBuffer) -> Result<Recorder<'_>> {
+    // SAFETY: `cmd` comes from a pool of this device created with RESET_COMMAND_BUFFER
+    // (CommandPool::new), and the caller has waited for its last submission (the frame's
+    // fence, or one_shot's).
     unsafe {
         device.raw.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
         device
@@ -39,7 +46,9 @@ pub fn begin(device: &Device, cmd: vk::CommandBuffer) -> Result<()> {
                 cmd,
                 &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
             )
-            .vk("vkBeginCommandBuffer")
+            .vk("vkBeginCommandBuffer")?;
+        // SAFETY: just begun, on this device.
+        Ok(Recorder::new(device, cmd))
     }
 }
 
@@ -51,6 +60,7 @@ pub fn submit(
     signal: &[vk::Semaphore],
     fence: vk::Fence,
 ) -> Result<()> {
+    // SAFETY: a command buffer in the recording state (begun by begin), not in a render pass.
     unsafe { device.raw.end_command_buffer(cmd) }.vk("vkEndCommandBuffer")?;
     let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
     let waits: Vec<_> =
@@ -68,11 +78,10 @@ pub fn submit(
 
 /// Records `f` into a fresh command buffer, submits it and waits for it to finish.
 /// For uploads and read-backs, never in the frame loop.
-pub fn one_shot<R>(device: &Arc<Device>, name: &str, f: impl FnOnce(vk::CommandBuffer) -> Result<R>) -> Result<R> {
+pub fn one_shot<R>(device: &Arc<Device>, name: &str, f: impl FnOnce(Recorder<'_>) -> Result<R>) -> Result<R> {
     let pool = CommandPool::new(device, name)?;
     let cmd = pool.allocate(name)?;
-    begin(device, cmd)?;
-    let result = f(cmd)?;
+    let result = f(begin(device, cmd)?)?;
     let fence = Fence::new(device, false, name)?;
     submit(device, cmd, &[], &[], fence.raw)?;
     fence.wait()?;

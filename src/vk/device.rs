@@ -51,11 +51,18 @@ impl ValidationLog {
     }
 }
 
+use super::physical::pick_physical_device;
+
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     // A panic elsewhere while holding the lock leaves the data usable for our purposes.
     m.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
+/// The validation layer's messages, collected for `validation_errors` and logged.
+///
+/// # Safety
+/// Called by the loader only: `data` null or a callback-data struct valid for the call,
+/// `user` the `Messages` the messenger was created with, alive as long as the device.
 unsafe extern "system" fn messenger_callback(
     severity: vk::DebugUtilsMessageSeverityFlagsEXT,
     types: vk::DebugUtilsMessageTypeFlagsEXT,
@@ -132,6 +139,7 @@ impl Device {
                     .into(),
             ));
         }
+        // SAFETY: queries on the live instance and a physical device it enumerated; the output is owned memory.
         let instance_exts = unsafe { entry.enumerate_instance_extension_properties(None) }
             .vk("vkEnumerateInstanceExtensionProperties")?;
         let has_ext =
@@ -183,6 +191,7 @@ impl Device {
         if validation_wanted {
             instance_info = instance_info.push_next(&mut validation_features);
         }
+        // SAFETY: the create-info and the extension and layer names it points to outlive the call; the instance is destroyed by Device::drop (or just below on failure).
         let instance = unsafe { entry.create_instance(&instance_info, None) }.vk("vkCreateInstance")?;
 
         let (debug_instance, messenger) = if has_debug_utils {
@@ -192,9 +201,11 @@ impl Device {
                 .message_type(messenger_info.message_type)
                 .pfn_user_callback(Some(messenger_callback))
                 .user_data(user_data);
+            // SAFETY: the callback is a plain function that lives as long as the program; the messenger is destroyed before the instance.
             match unsafe { di.create_debug_utils_messenger(&info, None) } {
                 Ok(m) => (Some(di), m),
                 Err(e) => {
+                    // SAFETY: creating the device failed: nothing was made from the instance, which nothing else holds.
                     unsafe { instance.destroy_instance(None) };
                     return Err(Error::Vk { call: "vkCreateDebugUtilsMessengerEXT", result: e });
                 }
@@ -207,7 +218,9 @@ impl Device {
         let guard = InstanceGuard { instance: &instance, debug: debug_instance.as_ref(), messenger };
         let chosen = pick_physical_device(&instance, options.swapchain)?;
         let (physical, queue_family, api) = chosen;
+        // SAFETY: queries on the live instance and a physical device it enumerated; the output is owned memory.
         let properties = unsafe { instance.get_physical_device_properties(physical) };
+        // SAFETY: queries on the live instance and a physical device it enumerated; the output is owned memory.
         let memory_properties = unsafe { instance.get_physical_device_memory_properties(physical) };
 
         let mut device_exts: Vec<*const c_char> = Vec::new();
@@ -228,7 +241,9 @@ impl Device {
             .enabled_extension_names(&device_exts)
             .enabled_features(&features)
             .push_next(&mut sync2_features);
+        // SAFETY: the physical device was enumerated from this instance; the create-info and the names it points to outlive the call.
         let raw = unsafe { instance.create_device(physical, &device_info, None) }.vk("vkCreateDevice")?;
+        // SAFETY: the device was created with one queue of this family.
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
         let sync2 = (!core13).then(|| ash::khr::synchronization2::Device::new(&instance, &raw));
         let debug_device = debug_instance.as_ref().map(|_| ash::ext::debug_utils::Device::new(&instance, &raw));
@@ -244,6 +259,7 @@ impl Device {
         let allocator = match allocator {
             Ok(a) => a,
             Err(source) => {
+                // SAFETY: nothing made from the device outlives this failure path; nothing else holds it.
                 unsafe { raw.destroy_device(None) };
                 return Err(Error::Alloc { what: "the allocator".into(), source });
             }
@@ -323,6 +339,7 @@ impl Device {
             let Ok(name) = CString::new(name) else { return };
             let info = vk::DebugUtilsObjectNameInfoEXT::default().object_handle(handle).object_name(&name);
             // Naming is a debugging aid; a failure here changes nothing else.
+            // SAFETY: the handle named is a live object of this device; a failure to name is harmless.
             let _ = unsafe { debug.set_debug_utils_object_name(&info) };
         }
     }
@@ -332,6 +349,7 @@ impl Device {
         if let Some(debug) = &self.debug_device {
             let Ok(name) = CString::new(name) else { return };
             let label = vk::DebugUtilsLabelEXT::default().label_name(&name);
+            // SAFETY: a recording command buffer of this device; labels are balanced by the caller (begin_label/end_label).
             unsafe { debug.cmd_begin_debug_utils_label(cmd, &label) };
         }
     }
@@ -339,12 +357,15 @@ impl Device {
     /// Closes the region opened by [`Device::begin_label`].
     pub fn end_label(&self, cmd: vk::CommandBuffer) {
         if let Some(debug) = &self.debug_device {
+            // SAFETY: a recording command buffer of this device; labels are balanced by the caller (begin_label/end_label).
             unsafe { debug.cmd_end_debug_utils_label(cmd) };
         }
     }
 
     /// `vkCmdPipelineBarrier2`, core or through `VK_KHR_synchronization2`.
     pub fn cmd_pipeline_barrier2(&self, cmd: vk::CommandBuffer, info: &vk::DependencyInfo<'_>) {
+        // SAFETY: a recording command buffer of this device (the callers' recorder or
+        // one-shot); the barriers name live images of it.
         unsafe {
             match &self.sync2 {
                 Some(ext) => ext.cmd_pipeline_barrier2(cmd, info),
@@ -361,6 +382,8 @@ impl Device {
         pool: vk::QueryPool,
         query: u32,
     ) {
+        // SAFETY: a recording command buffer of this device; the query is in the pool's
+        // range and was reset this frame (Timestamps).
         unsafe {
             match &self.sync2 {
                 Some(ext) => ext.cmd_write_timestamp2(cmd, stage, pool, query),
@@ -372,6 +395,8 @@ impl Device {
     /// `vkQueueSubmit2`, core or through `VK_KHR_synchronization2`. Serialised: the queue is shared.
     pub fn queue_submit2(&self, submits: &[vk::SubmitInfo2<'_>], fence: vk::Fence) -> Result<()> {
         let _guard = lock(&self.queue_lock);
+        // SAFETY: the queue is this device's and held by the lock; the command buffers
+        // submitted were ended (commands::submit), the fence is unsignalled or null.
         unsafe {
             match &self.sync2 {
                 Some(ext) => ext.queue_submit2(self.queue, submits, fence),
@@ -390,6 +415,7 @@ impl Device {
     /// Waits until the device has finished all work.
     pub fn wait_idle(&self) -> Result<()> {
         let _guard = lock(&self.queue_lock);
+        // SAFETY: a live device; waiting has no other requirement.
         unsafe { self.raw.device_wait_idle() }.vk("vkDeviceWaitIdle")
     }
 
@@ -426,6 +452,8 @@ impl Device {
 
 impl Drop for Device {
     fn drop(&mut self) {
+        // SAFETY: the last Arc<Device> is gone, so every object made from it (each holds
+        // one) has been destroyed; the wait drains what the queue still runs.
         unsafe {
             // Nothing may be in flight when the device goes away.
             let _ = self.raw.device_wait_idle();
@@ -448,6 +476,7 @@ struct InstanceGuard<'a> {
 
 impl Drop for InstanceGuard<'_> {
     fn drop(&mut self) {
+        // SAFETY: creating the device failed: nothing was made from the instance, which nothing else holds.
         unsafe {
             if let Some(debug) = self.debug {
                 debug.destroy_debug_utils_messenger(self.messenger, None);
@@ -455,73 +484,4 @@ impl Drop for InstanceGuard<'_> {
             self.instance.destroy_instance(None);
         }
     }
-}
-
-/// Picks a physical device: Vulkan 1.2+, a graphics queue with timestamps, synchronization2.
-/// Prefers discrete, then integrated, virtual, CPU. `SSDO_DEVICE` filters by name.
-fn pick_physical_device(instance: &ash::Instance, swapchain: bool) -> Result<(vk::PhysicalDevice, u32, u32)> {
-    let devices = unsafe { instance.enumerate_physical_devices() }.vk("vkEnumeratePhysicalDevices")?;
-    let wanted = std::env::var("SSDO_DEVICE").ok().map(|s| s.to_lowercase());
-    let mut best: Option<(u32, vk::PhysicalDevice, u32, u32)> = None;
-    let mut rejected = Vec::new();
-    for pd in devices {
-        let props = unsafe { instance.get_physical_device_properties(pd) };
-        let name = props.device_name_as_c_str().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        if let Some(w) = &wanted {
-            if !name.to_lowercase().contains(w) {
-                rejected.push(format!("{name}: not matching SSDO_DEVICE"));
-                continue;
-            }
-        }
-        if props.api_version < vk::API_VERSION_1_2 {
-            rejected.push(format!(
-                "{name}: Vulkan {}.{} < 1.2",
-                vk::api_version_major(props.api_version),
-                vk::api_version_minor(props.api_version)
-            ));
-            continue;
-        }
-        let mut sync2 = vk::PhysicalDeviceSynchronization2Features::default();
-        let mut features2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut sync2);
-        unsafe { instance.get_physical_device_features2(pd, &mut features2) };
-        if sync2.synchronization2 == vk::FALSE {
-            rejected.push(format!("{name}: no synchronization2"));
-            continue;
-        }
-        if swapchain {
-            let exts = unsafe { instance.enumerate_device_extension_properties(pd) }.unwrap_or_default();
-            if !exts
-                .iter()
-                .any(|e| e.extension_name_as_c_str().map(|n| n == ash::khr::swapchain::NAME).unwrap_or(false))
-            {
-                rejected.push(format!("{name}: no VK_KHR_swapchain"));
-                continue;
-            }
-        }
-        let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
-        let Some(family) = families
-            .iter()
-            .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS) && f.timestamp_valid_bits > 0)
-        else {
-            rejected.push(format!("{name}: no graphics queue with timestamps"));
-            continue;
-        };
-        let rank = match props.device_type {
-            vk::PhysicalDeviceType::DISCRETE_GPU => 4,
-            vk::PhysicalDeviceType::INTEGRATED_GPU => 3,
-            vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
-            vk::PhysicalDeviceType::CPU => 1,
-            _ => 0,
-        };
-        if best.map(|b| rank > b.0).unwrap_or(true) {
-            best = Some((rank, pd, family as u32, props.api_version));
-        }
-    }
-    best.map(|(_, pd, family, api)| (pd, family, api)).ok_or_else(|| {
-        if rejected.is_empty() {
-            Error::NoDevice("no Vulkan device found (Debian: apt-get install mesa-vulkan-drivers for lavapipe)".into())
-        } else {
-            Error::NoDevice(rejected.join("; "))
-        }
-    })
 }

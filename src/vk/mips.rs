@@ -143,6 +143,7 @@ pub fn blit_chain(device: &Device, cmd: vk::CommandBuffer, image: &MipChain) {
             dst_subresource: layers(level),
             dst_offsets: [vk::Offset3D::default(), corner(b)],
         };
+        // SAFETY: a recording command buffer; the levels are in the layouts the barriers around the blit set.
         unsafe { device.raw.cmd_blit_image(cmd, image.raw, src, image.raw, dst, &[region], image.filter) };
         let next = [barrier(image.raw, level_range(image, level, 1), (blit, write, dst), (blit, read, src))];
         device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&next));

@@ -4,7 +4,9 @@
 pub mod commands;
 pub mod device;
 pub mod mips;
+mod physical;
 pub mod pipeline;
+pub mod record;
 pub mod resources;
 pub mod swapchain;
 pub mod sync;
@@ -13,6 +15,7 @@ pub mod upload;
 
 pub use device::{validation_requested, Device, DeviceOptions};
 pub use pipeline::{AttachmentDesc, Binding, Blend, GraphicsDesc, Load, VertexLayout, Write};
+pub use record::Recorder;
 pub use resources::{
     Buffer, CommandPool, DescriptorPool, DescriptorSetLayout, Fence, Framebuffer, Image, ImageDesc, ImageView,
     Pipeline, PipelineLayout, QueryPool, RenderPass, Sampler, Semaphore, ShaderModule,

@@ -74,8 +74,10 @@ impl RenderPass {
         if keeps {
             info = info.dependencies(&dependencies);
         }
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { device.raw.create_render_pass(&info, None) }.vk("vkCreateRenderPass")?;
-        Ok(RenderPass::from_raw(device, raw, name))
+        // SAFETY: created just above on this device, owned by nothing else.
+        Ok(unsafe { RenderPass::from_raw(device, raw, name) })
     }
 }
 
@@ -110,8 +112,10 @@ impl Framebuffer {
             .width(extent.width)
             .height(extent.height)
             .layers(1);
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { device.raw.create_framebuffer(&info, None) }.vk("vkCreateFramebuffer")?;
-        Ok(Framebuffer::from_raw(device, raw, name))
+        // SAFETY: created just above on this device, owned by nothing else.
+        Ok(unsafe { Framebuffer::from_raw(device, raw, name) })
     }
 }
 
@@ -121,8 +125,10 @@ impl ShaderModule {
         let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
             .map_err(|e| Error::Settings(format!("shader {name}: invalid SPIR-V: {e}")))?;
         let info = vk::ShaderModuleCreateInfo::default().code(&words);
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { device.raw.create_shader_module(&info, None) }.vk("vkCreateShaderModule")?;
-        Ok(ShaderModule::from_raw(device, raw, name))
+        // SAFETY: created just above on this device, owned by nothing else.
+        Ok(unsafe { ShaderModule::from_raw(device, raw, name) })
     }
 }
 
@@ -161,8 +167,10 @@ impl DescriptorSetLayout {
             })
             .collect();
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&raw_bindings);
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { device.raw.create_descriptor_set_layout(&info, None) }.vk("vkCreateDescriptorSetLayout")?;
-        Ok(DescriptorSetLayout::from_raw(device, raw, name))
+        // SAFETY: created just above on this device, owned by nothing else.
+        Ok(unsafe { DescriptorSetLayout::from_raw(device, raw, name) })
     }
 }
 
@@ -177,14 +185,17 @@ impl DescriptorPool {
             }
         }
         let info = vk::DescriptorPoolCreateInfo::default().max_sets(sets.max(1)).pool_sizes(&sizes);
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { device.raw.create_descriptor_pool(&info, None) }.vk("vkCreateDescriptorPool")?;
-        Ok(DescriptorPool::from_raw(device, raw, name))
+        // SAFETY: created just above on this device, owned by nothing else.
+        Ok(unsafe { DescriptorPool::from_raw(device, raw, name) })
     }
 
     /// Allocates one set of `layout`.
     pub fn allocate(&self, layout: &DescriptorSetLayout, name: &str) -> Result<vk::DescriptorSet> {
         let layouts = [layout.raw];
         let info = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.raw).set_layouts(&layouts);
+        // SAFETY: the pool and layout are live objects of this device; the pool was sized for its sets.
         let set = unsafe { self.device.raw.allocate_descriptor_sets(&info) }.vk("vkAllocateDescriptorSets")?[0];
         self.device.set_name(set, name);
         Ok(set)
@@ -247,6 +258,7 @@ pub fn write_set(device: &Device, set: vk::DescriptorSet, writes: &[Write]) {
             }
         })
         .collect();
+    // SAFETY: the sets, views, samplers and buffers written are live objects of this device; no command buffer using the set is pending (the owner rewrites only when built).
     unsafe { device.raw.update_descriptor_sets(&raw, &[]) };
 }
 
@@ -268,8 +280,10 @@ impl PipelineLayout {
         if push_bytes > 0 {
             info = info.push_constant_ranges(&ranges);
         }
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { device.raw.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")?;
-        Ok(PipelineLayout::from_raw(device, raw, name))
+        // SAFETY: created just above on this device, owned by nothing else.
+        Ok(unsafe { PipelineLayout::from_raw(device, raw, name) })
     }
 }
 
@@ -422,9 +436,11 @@ impl Pipeline {
             .layout(desc.layout.raw)
             .render_pass(desc.render_pass.raw)
             .subpass(0);
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { device.raw.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) }
             .map_err(|(_, result)| Error::Vk { call: "vkCreateGraphicsPipelines", result })?[0];
-        Ok(Pipeline::from_raw(device, raw, desc.name))
+        // SAFETY: created just above on this device, owned by nothing else.
+        Ok(unsafe { Pipeline::from_raw(device, raw, desc.name) })
     }
 }
 
@@ -444,6 +460,8 @@ pub fn set_viewport_scissor(device: &Device, cmd: vk::CommandBuffer, extent: vk:
         min_depth: 0.0,
         max_depth: 1.0,
     };
+    // SAFETY: a recording command buffer of this device; every pipeline has dynamic
+    // viewport and scissor state.
     unsafe {
         device.raw.cmd_set_viewport(cmd, 0, &[viewport]);
         device.raw.cmd_set_scissor(cmd, 0, &[scissor]);

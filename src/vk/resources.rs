@@ -19,8 +19,12 @@ macro_rules! owned_handle {
             pub raw: $raw,
         }
         impl $name {
-            /// Takes ownership of `raw` and names it.
-            pub fn from_raw(device: &Arc<Device>, raw: $raw, name: &str) -> Self {
+            /// Takes ownership of `raw` and names it; dropping the result destroys it.
+            ///
+            /// # Safety
+            /// `raw` must be a live handle created on `device` that nothing else owns
+            /// (adopting one twice would destroy it twice).
+            pub unsafe fn from_raw(device: &Arc<Device>, raw: $raw, name: &str) -> Self {
                 device.set_name(raw, name);
                 $name { device: device.clone(), raw }
             }
@@ -79,18 +83,22 @@ impl Fence {
     /// A new fence, signalled or not.
     pub fn new(device: &Arc<Device>, signalled: bool, name: &str) -> Result<Fence> {
         let flags = if signalled { vk::FenceCreateFlags::SIGNALED } else { vk::FenceCreateFlags::empty() };
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { device.raw.create_fence(&vk::FenceCreateInfo::default().flags(flags), None) }
             .vk("vkCreateFence")?;
-        Ok(Fence::from_raw(device, raw, name))
+        // SAFETY: created just above on this device, owned by nothing else.
+        Ok(unsafe { Fence::from_raw(device, raw, name) })
     }
 
     /// Waits for the fence without a time limit.
     pub fn wait(&self) -> Result<()> {
+        // SAFETY: a live fence of this device (reset only once waited for).
         unsafe { self.device.raw.wait_for_fences(&[self.raw], true, u64::MAX) }.vk("vkWaitForFences")
     }
 
     /// Returns the fence to the unsignalled state.
     pub fn reset(&self) -> Result<()> {
+        // SAFETY: a live fence of this device (reset only once waited for).
         unsafe { self.device.raw.reset_fences(&[self.raw]) }.vk("vkResetFences")
     }
 }
@@ -98,9 +106,11 @@ impl Fence {
 impl Semaphore {
     /// A new binary semaphore.
     pub fn new(device: &Arc<Device>, name: &str) -> Result<Semaphore> {
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { device.raw.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
             .vk("vkCreateSemaphore")?;
-        Ok(Semaphore::from_raw(device, raw, name))
+        // SAFETY: created just above on this device, owned by nothing else.
+        Ok(unsafe { Semaphore::from_raw(device, raw, name) })
     }
 }
 
@@ -121,8 +131,10 @@ impl Sampler {
             .address_mode_v(mode(repeat_v))
             .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .max_lod(vk::LOD_CLAMP_NONE);
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { device.raw.create_sampler(&info, None) }.vk("vkCreateSampler")?;
-        Ok(Sampler::from_raw(device, raw, name))
+        // SAFETY: created just above on this device, owned by nothing else.
+        Ok(unsafe { Sampler::from_raw(device, raw, name) })
     }
 }
 
@@ -263,6 +275,7 @@ impl Image {
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { device.raw.create_image(&info, None) }.vk("vkCreateImage")?;
         device.count_image();
         device.set_name(raw, &desc.name);
@@ -276,6 +289,7 @@ impl Image {
             bytes: 0,
             desc,
         };
+        // SAFETY: a live handle created just above.
         let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
         let allocation = device
             .allocator()
@@ -290,6 +304,7 @@ impl Image {
                 what: format!("image {} ({} bytes)", image.desc.name, requirements.size),
                 source,
             })?;
+        // SAFETY: the allocation is fresh, sized and aligned by its requirements, and not bound to anything else.
         unsafe { device.raw.bind_image_memory(raw, allocation.memory(), allocation.offset()) }
             .vk("vkBindImageMemory")?;
         image.bytes = allocation.size();
@@ -332,6 +347,7 @@ impl Image {
                 base_array_layer: base_layer,
                 layer_count: layers,
             });
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let view = unsafe { self.device.raw.create_image_view(&info, None) }.vk("vkCreateImageView")?;
         self.device.set_name(view, &format!("{} view {base_layer}+{layers} mip {base_mip}+{mips}", self.desc.name));
         Ok(view)
@@ -378,6 +394,8 @@ impl Image {
 
 impl Drop for Image {
     fn drop(&mut self) {
+        // SAFETY: the views and the image are owned by self; the owner (the frame's pool,
+        // a pass) waited for the GPU work that used them.
         unsafe {
             for v in self.layer_views.drain(..).chain(self.mip_views.drain(..)) {
                 self.device.raw.destroy_image_view(v, None);
@@ -412,9 +430,11 @@ impl Buffer {
     ) -> Result<Buffer> {
         let size = size.max(4);
         let info = vk::BufferCreateInfo::default().size(size).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { device.raw.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
         device.set_name(raw, name);
         let mut buffer = Buffer { device: device.clone(), raw, allocation: None, size, name: name.to_string() };
+        // SAFETY: a live handle created just above.
         let requirements = unsafe { device.raw.get_buffer_memory_requirements(raw) };
         let allocation = device
             .allocator()
@@ -426,6 +446,7 @@ impl Buffer {
                 allocation_scheme: AllocationScheme::GpuAllocatorManaged,
             })
             .map_err(|source| Error::Alloc { what: format!("buffer {name} ({size} bytes)"), source })?;
+        // SAFETY: the allocation is fresh, sized and aligned by its requirements, and not bound to anything else.
         unsafe { device.raw.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) }
             .vk("vkBindBufferMemory")?;
         buffer.allocation = Some(allocation);
@@ -467,6 +488,7 @@ impl Buffer {
 
 impl Drop for Buffer {
     fn drop(&mut self) {
+        // SAFETY: owned by self; the owner waited for the GPU work that used it.
         unsafe { self.device.raw.destroy_buffer(self.raw, None) };
         if let Some(a) = self.allocation.take() {
             let _ = self.device.allocator().free(a);

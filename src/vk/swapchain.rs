@@ -42,6 +42,7 @@ impl Surface {
 impl Drop for Surface {
     fn drop(&mut self) {
         let _ = &self.device;
+        // SAFETY: owned by self; the owner waited for the GPU work that used it.
         unsafe { self.loader.destroy_surface(self.raw, None) };
     }
 }
@@ -80,8 +81,10 @@ impl Swapchain {
         height: u32,
         old: Option<&Swapchain>,
     ) -> Result<Swapchain> {
+        // SAFETY: queries on the live instance and a physical device it enumerated; the output is owned memory.
         let caps = unsafe { surface.loader.get_physical_device_surface_capabilities(device.physical, surface.raw) }
             .vk("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?;
+        // SAFETY: queries on the live instance and a physical device it enumerated; the output is owned memory.
         let formats = unsafe { surface.loader.get_physical_device_surface_formats(device.physical, surface.raw) }
             .vk("vkGetPhysicalDeviceSurfaceFormatsKHR")?;
         let chosen = formats
@@ -120,8 +123,10 @@ impl Swapchain {
             .present_mode(vk::PresentModeKHR::FIFO)
             .clipped(true)
             .old_swapchain(old.map(|o| o.raw).unwrap_or_default());
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { loader.create_swapchain(&info, None) }.vk("vkCreateSwapchainKHR")?;
         device.set_name(raw, "swapchain");
+        // SAFETY: a swapchain created just above.
         let images = unsafe { loader.get_swapchain_images(raw) }.vk("vkGetSwapchainImagesKHR")?;
         let mut rendered = Vec::new();
         for (i, image) in images.iter().enumerate() {
@@ -134,6 +139,7 @@ impl Swapchain {
 
     /// Acquires the next image, signalling `ready` when it may be written.
     pub fn acquire(&self, ready: vk::Semaphore) -> Result<Acquired> {
+        // SAFETY: a live swapchain; the semaphore is unsignalled (its last wait has completed).
         match unsafe { self.loader.acquire_next_image(self.raw, u64::MAX, ready, vk::Fence::null()) } {
             Ok((index, false)) => Ok(Acquired::Image(index)),
             // Suboptimal: the image is usable (and `ready` will be signalled), but the
@@ -152,6 +158,7 @@ impl Swapchain {
         let indices = [index];
         let info =
             vk::PresentInfoKHR::default().wait_semaphores(&waits).swapchains(&swapchains).image_indices(&indices);
+        // SAFETY: the image was acquired and rendered; the wait semaphore is signalled by that frame's submission; the queue is held by with_queue.
         let result = self.device.with_queue(|queue| unsafe { self.loader.queue_present(queue, &info) });
         // The next use of this image starts after another acquire.
         self.states[index as usize] = acquired_state();
@@ -173,6 +180,7 @@ pub fn acquired_state() -> ImageState {
 impl Drop for Swapchain {
     fn drop(&mut self) {
         // The caller waits for the device to be idle before replacing or dropping it.
+        // SAFETY: owned by self; the owner waited for the GPU work that used it.
         unsafe { self.loader.destroy_swapchain(self.raw, None) };
     }
 }

@@ -20,13 +20,16 @@ impl Timestamps {
     /// A pool of `capacity` timestamps.
     pub fn new(device: &Arc<Device>, capacity: u32, name: &str) -> Result<Timestamps> {
         let info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(capacity.max(2));
+        // SAFETY: a valid create-info built above, whose pointers outlive the call; the handle returned is owned by the value made from it.
         let raw = unsafe { device.raw.create_query_pool(&info, None) }.vk("vkCreateQueryPool")?;
+        // SAFETY: queries on the live instance and a physical device it enumerated; the output is owned memory.
         let bits = unsafe { device.instance.get_physical_device_queue_family_properties(device.physical) }
             [device.queue_family as usize]
             .timestamp_valid_bits;
         let valid_mask = if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 };
         Ok(Timestamps {
-            pool: QueryPool::from_raw(device, raw, name),
+            // SAFETY: created just above on this device, owned by nothing else.
+            pool: unsafe { QueryPool::from_raw(device, raw, name) },
             capacity: capacity.max(2),
             used: 0,
             period_ns: device.properties.limits.timestamp_period as f64,
@@ -36,6 +39,7 @@ impl Timestamps {
 
     /// Resets the pool at the start of a frame's command buffer.
     pub fn reset(&mut self, cmd: vk::CommandBuffer) {
+        // SAFETY: a recording command buffer outside any render pass; the pool is live and its queries in range.
         unsafe { self.pool.device.raw.cmd_reset_query_pool(cmd, self.pool.raw, 0, self.capacity) };
         self.used = 0;
     }
@@ -58,6 +62,8 @@ impl Timestamps {
             return Ok(Vec::new());
         }
         let mut raw = vec![0u64; self.used as usize];
+        // SAFETY: a live pool; `raw` holds one u64 per query read, the TYPE_64 results
+        // asked for.
         unsafe {
             self.pool.device.raw.get_query_pool_results(
                 self.pool.raw,

@@ -26,9 +26,9 @@ pub fn buffer(device: &Arc<Device>, name: &str, usage: vk::BufferUsageFlags, byt
         usage | vk::BufferUsageFlags::TRANSFER_DST,
         MemoryLocation::GpuOnly,
     )?;
-    commands::one_shot(device, name, |cmd| {
+    commands::one_shot(device, name, |rec| {
         let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size: bytes.len().max(4) as u64 };
-        unsafe { device.raw.cmd_copy_buffer(cmd, staging.raw, dst.raw, &[region]) };
+        rec.copy_buffer(&staging, &dst, &[region]);
         Ok(())
     })?;
     Ok(dst)
@@ -75,24 +75,14 @@ pub fn image(device: &Arc<Device>, image: &Image, levels: &[Vec<u8>]) -> Result<
         offset += level.len() as u64;
     }
     let mut state = ImageState::default();
-    commands::one_shot(device, &image.desc.name, |cmd| {
+    commands::one_shot(device, &image.desc.name, |rec| {
         let to_dst = state.transition(Access::TransferDst, true).expect("first use needs a barrier");
-        let barriers = [image_barrier(image.raw, image.full_range(), &to_dst)];
-        device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&barriers));
+        rec.image_barriers(&[image_barrier(image.raw, image.full_range(), &to_dst)]);
         let regions: Vec<vk::BufferImageCopy> =
             offsets.iter().enumerate().map(|(mip, off)| level_region(image, mip as u32, *off)).collect();
-        unsafe {
-            device.raw.cmd_copy_buffer_to_image(
-                cmd,
-                staging.raw,
-                image.raw,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &regions,
-            )
-        };
+        rec.copy_buffer_to_image(&staging, image.raw, &regions);
         let to_read = state.transition(Access::FragmentSampled, false).expect("a write needs a barrier before reads");
-        let barriers = [image_barrier(image.raw, image.full_range(), &to_read)];
-        device.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&barriers));
+        rec.image_barriers(&[image_barrier(image.raw, image.full_range(), &to_read)]);
         Ok(())
     })?;
     Ok(state)

@@ -49,16 +49,6 @@ impl Pass for PresentPass {
             dst_subresource: layers,
             dst_offsets: [vk::Offset3D::default(), corner(target.extent)],
         };
-        unsafe {
-            ctx.device.raw.cmd_blit_image(
-                ctx.cmd,
-                self.display,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                target.raw,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &[region],
-                vk::Filter::NEAREST,
-            )
-        };
+        ctx.rec.blit_image(self.display, target.raw, &[region], vk::Filter::NEAREST);
     }
 }

@@ -101,14 +101,6 @@ impl Pass for SamplePatternPass {
         if let Err(e) = buffer.write(0, &pattern.as_half()) {
             log::error!("sample pattern of frame {}: {e}", ctx.pattern_frame);
         }
-        unsafe {
-            ctx.device.raw.cmd_copy_buffer_to_image(
-                ctx.cmd,
-                buffer.raw,
-                self.image,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &[self.region],
-            )
-        };
+        ctx.rec.copy_buffer_to_image(buffer, self.image, &[self.region]);
     }
 }

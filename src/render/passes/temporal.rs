@@ -234,16 +234,7 @@ impl Pass for HistoryCopyPass {
             extent: vk::Extent3D { width: self.area.extent.width, height: self.area.extent.height, depth: 1 },
         };
         for (from, to) in self.pairs {
-            unsafe {
-                ctx.device.raw.cmd_copy_image(
-                    ctx.cmd,
-                    from,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    to,
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    &[region],
-                )
-            };
+            ctx.rec.copy_image(from, to, &[region]);
         }
     }
 }

@@ -1,0 +1,333 @@
+//! Unit tests of `src/render/plan.rs`.
+
+#![allow(clippy::field_reassign_with_default)]
+use super::*;
+use crate::render::graph::ImageSize;
+
+fn names(plan: &FramePlan) -> Vec<&str> {
+    plan.passes.iter().map(|p| p.name.as_str()).collect()
+}
+
+#[test]
+fn ssdo_frame_runs_the_report_passes_in_order() {
+    let mut s = Settings::default();
+    s.half_resolution = false;
+    let plan = plan_frame(&s, 3).unwrap();
+    assert_eq!(
+        names(&plan),
+        [
+            "gbuffer",
+            "backface",
+            "shadow_map",
+            "shadow",
+            "blur_shadow_h",
+            "blur_shadow_v",
+            "sky_cameras",
+            "depth_pyramid",
+            "wide_view",
+            "ssdo",
+            "bounce",
+            "blur_do_bounce_h",
+            "blur_do_bounce_v",
+            "accumulate",
+            "display"
+        ]
+    );
+    assert!(plan.left_out.iter().any(|l| l.name == "ssao"));
+}
+
+#[test]
+fn at_half_resolution_the_blurs_run_on_half_sized_images_and_the_upsample_follows() {
+    let plan = plan_frame(&Settings::default(), 3).unwrap();
+    assert_eq!(
+        names(&plan),
+        [
+            "gbuffer",
+            "backface",
+            "shadow_map",
+            "shadow",
+            "blur_shadow_h",
+            "blur_shadow_v",
+            "sky_cameras",
+            "depth_pyramid",
+            "wide_view",
+            "ssdo",
+            "bounce",
+            "blur_do_bounce_h",
+            "blur_do_bounce_v",
+            "accumulate",
+            "display"
+        ]
+    );
+    let info = |n: ImageName| plan.images.iter().find(|i| i.name == n).unwrap_or_else(|| panic!("{n}")).info;
+    for n in [ImageName::DO_RATIO_HALF, ImageName::LIND_HALF, ImageName::OCCLUDER_MASK, ImageName::SHADOW_RAW_HALF] {
+        assert_eq!(info(n).size, ImageSize::HalfScreen, "{n}");
+    }
+    for n in [ImageName::DO_RATIO_BLURRED_HALF, ImageName::LIND_BLURRED_HALF] {
+        assert_eq!(info(n).size, ImageSize::HalfScreen, "{n}");
+    }
+    // The depth pyramid starts at level 1 (half-sized): no tap reads level 0.
+    let pyramid = info(ImageName::DEPTH_PYRAMID);
+    assert_eq!((pyramid.size, pyramid.mips), (ImageSize::HalfScreen, depth_pyramid::MAX_LEVELS - 1));
+    // Its layer 1 is the wide view's (the default); without one, a single layer.
+    assert_eq!((pyramid.layers, pyramid.array, pyramid.layer_views), (2, true, true));
+    let mut s = Settings::default();
+    s.wide_view = 0.0;
+    let plan_off = plan_frame(&s, 3).unwrap();
+    let pyramid = plan_off.images.iter().find(|i| i.name == ImageName::DEPTH_PYRAMID).unwrap().info;
+    assert_eq!(pyramid.layers, 1);
+    assert!(!names(&plan_off).contains(&"wide_view"));
+    assert!(plan_off.left_out.iter().any(|l| l.name == "wide_view" && l.reason == "wide_view=off"));
+    for (half_resolution, far_field, size, mips) in [
+        (false, true, ImageSize::Screen, depth_pyramid::MAX_LEVELS),
+        (true, false, ImageSize::Screen, 1),
+        (false, false, ImageSize::Screen, 1),
+    ] {
+        let mut s = Settings::default();
+        (s.half_resolution, s.far_field) = (half_resolution, far_field);
+        let plan = plan_frame(&s, 3).unwrap();
+        let pyramid = plan.images.iter().find(|i| i.name == ImageName::DEPTH_PYRAMID).unwrap().info;
+        assert_eq!((pyramid.size, pyramid.mips), (size, mips), "half {half_resolution} far {far_field}");
+    }
+    // The accumulate pass (shading, the lighting pass left out) upsamples the
+    // half-sized shadow factors, the DO ratio and L_ind as it reads them.
+    assert!(!plan.images.iter().any(|i| i.name == ImageName::SHADOW_BLURRED));
+    assert_eq!(info(ImageName::SHADOW_BLURRED_HALF).size, ImageSize::HalfScreen);
+    assert!(!plan.images.iter().any(|i| i.name == ImageName::DO_RATIO_BLURRED));
+    // The raw DO ratio is not needed at full size: its view upsamples it on its own.
+    assert!(!plan.images.iter().any(|i| i.name == ImageName::DO_RATIO));
+    let mut s = Settings::default();
+    s.output = "do_ratio_raw".into();
+    let plan = plan_frame(&s, 3).unwrap();
+    let view = plan.passes.iter().find(|p| p.name == "upsample_view").expect("the view's upsample");
+    assert_eq!(view.io.writes, [ImageName::DO_RATIO]);
+    // With temporal accumulation the history is half-sized too: the temporal pass
+    // follows the bounce on the half-sized texels, the accumulate pass upsamples.
+    let mut s = Settings::default();
+    s.accumulate = 8;
+    let plan = plan_frame(&s, 3).unwrap();
+    let passes = names(&plan).join(" ");
+    assert!(passes.contains("bounce temporal history_copy blur_do_bounce_h"), "{passes}");
+    assert!(!passes.contains("upsample "), "{passes}");
+    // A resting view keeps everything before DO but the frame's sample pattern; the
+    // frames of a headless accumulation before its last stop after the history's copy.
+    assert_eq!(plan.passes[plan.kept_at_rest].name, "sample_pattern", "{passes}");
+    assert_eq!(plan.passes[plan.kept_at_rest + 1].name, "ssdo", "{passes}");
+    assert_eq!(plan.passes[plan.history_passes - 1].name, "history_copy", "{passes}");
+    let history = plan.images.iter().find(|i| i.name == ImageName("history_ratio")).expect("the history");
+    assert_eq!(history.info.size, ImageSize::HalfScreen);
+}
+
+#[test]
+fn switches_leave_passes_and_images_out() {
+    let mut s = Settings::default();
+    s.blur = false;
+    s.backface = false;
+    s.half_resolution = false;
+    let plan = plan_frame(&s, 3).unwrap();
+    assert_eq!(
+        names(&plan),
+        [
+            "gbuffer",
+            "shadow_map",
+            "shadow",
+            "sky_cameras",
+            "depth_pyramid",
+            "wide_view",
+            "ssdo",
+            "bounce",
+            "accumulate",
+            "display"
+        ]
+    );
+    let has = |plan: &FramePlan, n: ImageName| plan.images.iter().any(|i| i.name == n);
+    assert!(!has(&plan, ImageName::BACKFACE_DEPTH));
+    assert!(!has(&plan, ImageName::DO_RATIO_BLURRED));
+    assert!(plan.left_out.iter().any(|l| l.name == "backface" && l.reason.contains("backface=off")));
+
+    s.bounce = false;
+    let plan = plan_frame(&s, 0).unwrap();
+    assert_eq!(names(&plan), ["gbuffer", "sky_cameras", "depth_pyramid", "wide_view", "ssdo", "accumulate", "display"]);
+    for t in [ImageName::SHADOW_MAP, ImageName::SHADOW_RAW, ImageName::OCCLUDER_MASK, ImageName::LIND_RAW] {
+        assert!(!has(&plan, t), "{t}");
+    }
+    assert!(plan.left_out.iter().any(|l| l.name == "shadow_map" && l.reason.contains("no shadow-casting light")));
+    assert!(plan.left_out.iter().any(|l| l.name == "bounce" && l.reason == "bounce=off"));
+}
+
+#[test]
+fn a_shadow_blur_of_no_width_is_left_out_alone() {
+    let mut s = Settings::default();
+    s.shadow_blur_radius = 0;
+    let plan = plan_frame(&s, 3).unwrap();
+    let passes = names(&plan).join(" ");
+    assert!(!passes.contains("blur_shadow"), "{passes}");
+    assert!(
+        passes.contains("shadow sky_cameras depth_pyramid"),
+        "the raw shadow factors are read as they are: {passes}"
+    );
+    assert!(passes.contains("blur_do_bounce_h blur_do_bounce_v"), "the DO blur stays: {passes}");
+    assert!(!plan.images.iter().any(|i| i.name == ImageName::SHADOW_BLURRED_HALF));
+    assert!(plan.left_out.iter().any(|l| l.name == "blur_shadow" && l.reason == "shadow_blur_radius=0"));
+    s.shadow_blur_radius = 2;
+    let passes = names(&plan_frame(&s, 3).unwrap()).join(" ");
+    assert!(passes.contains("shadow blur_shadow_h blur_shadow_v sky_cameras depth_pyramid"), "{passes}");
+}
+
+#[test]
+fn the_accumulate_pass_shades_unless_the_lighting_is_kept_or_shown() {
+    let shaded = |s: &Settings| {
+        let plan = plan_frame(s, 3).unwrap();
+        let ran = plan.passes.iter().any(|p| p.name == "lighting" || p.name == "pbr");
+        let images = [ImageName::LDIFFUSE, ImageName::LSPECULAR, ImageName::LPBR];
+        let made = plan.images.iter().any(|i| images.contains(&i.name));
+        assert_eq!(ran, made, "{s}: the lighting pass and its images go together");
+        if !ran {
+            assert!(plan.left_out.iter().any(|l| l.reason == SHADED_IN_ACCUMULATE), "{s}");
+        }
+        !ran
+    };
+    let with = |edit: &dyn Fn(&mut Settings)| {
+        let mut s = Settings::default();
+        edit(&mut s);
+        s
+    };
+    for mode in [Mode::Ssdo, Mode::Ao, Mode::Ssao] {
+        assert!(shaded(&with(&|s| s.mode = mode)), "{mode:?} at the defaults");
+        // Its images shown: the lighting pass writes them.
+        let output = if mode == Mode::Ssao { "lpbr" } else { "lspecular" };
+        assert!(!shaded(&with(&|s| (s.mode, s.output) = (mode, output.into()))), "{mode:?} showing {output}");
+    }
+    // A bounce from blurred senders reads its diffuse term.
+    assert!(!shaded(&with(&|s| s.bounce_source = BounceSource::Blurred)));
+    // Under accumulation a headless render runs the accumulate pass in its last
+    // frame alone, which shades; the viewer's resting view runs it every frame and
+    // keeps the lighting pass (it depends on the view alone).
+    assert!(shaded(&with(&|s| s.accumulate = 8)));
+    let viewer = GraphOptions { present: true, ..GraphOptions::default() };
+    let plan = build_graph(&with(&|s| s.accumulate = 8), 3, &viewer).unwrap().plan();
+    let lighting = plan.passes.iter().position(|p| p.name == "lighting").unwrap();
+    assert!(lighting < plan.kept_at_rest, "a resting view keeps the lighting pass");
+    let plan = build_graph(&Settings::default(), 3, &viewer).unwrap().plan();
+    assert!(!plan.passes.iter().any(|p| p.name == "lighting"), "without accumulation nothing keeps it");
+}
+
+#[test]
+fn pbr_mode_needs_only_the_gbuffer_and_pbr() {
+    let mut s = Settings::default();
+    s.mode = Mode::Pbr;
+    let plan = plan_frame(&s, 3).unwrap();
+    assert_eq!(names(&plan), ["gbuffer", "pbr", "display"]);
+    assert!(!plan.images.iter().any(|i| i.name == ImageName::SAMPLE_DIRECTIONS));
+}
+
+#[test]
+fn ssao_mode_has_no_backface_pass() {
+    let mut s = Settings::default();
+    s.mode = Mode::Ssao;
+    let plan = plan_frame(&s, 3).unwrap();
+    assert_eq!(names(&plan), ["gbuffer", "ssao", "blur_ssao_h", "blur_ssao_v", "accumulate", "display"]);
+}
+
+/// GTAO mode: the shadow path of AO mode, its own pass and blur, no sample array, no
+/// back-face pass; the blur left out with blur=off; `do_scalar` changes no pass of
+/// SSDO's frame.
+#[test]
+fn gtao_mode_runs_its_pass_with_the_shadow_maps() {
+    let mut s = Settings::default();
+    s.mode = Mode::Gtao;
+    let plan = plan_frame(&s, 3).unwrap();
+    assert_eq!(
+        names(&plan),
+        [
+            "gbuffer",
+            "shadow_map",
+            "shadow",
+            "blur_shadow_h",
+            "blur_shadow_v",
+            "sky_cameras",
+            "gtao",
+            "blur_gtao_h",
+            "blur_gtao_v",
+            "accumulate",
+            "display"
+        ]
+    );
+    assert!(!plan.images.iter().any(|i| i.name == ImageName::SAMPLE_DIRECTIONS));
+    // No blur, and no shadow-casting light on (what shadows=off makes of the scene's).
+    s.blur = false;
+    assert_eq!(names(&plan_frame(&s, 0).unwrap()), ["gbuffer", "sky_cameras", "gtao", "accumulate", "display"]);
+    let ssdo = Settings::default();
+    let scalar = Settings { do_scalar: true, ..Settings::default() };
+    assert_eq!(names(&plan_frame(&ssdo, 3).unwrap()), names(&plan_frame(&scalar, 3).unwrap()));
+}
+
+#[test]
+fn the_blurs_share_one_scratch_image_and_blurred_images_keep_their_source_format() {
+    let mut s = Settings::default();
+    s.half_resolution = false;
+    let plan = plan_frame(&s, 3).unwrap();
+    let count = |n: ImageName| plan.images.iter().filter(|i| i.name == n).count();
+    assert_eq!(count(ImageName::BLUR_SCRATCH), 1);
+    let format = |n: ImageName| plan.images.iter().find(|i| i.name == n).unwrap().info.format;
+    assert_eq!(format(ImageName::SHADOW_BLURRED), format(ImageName::SHADOW_RAW));
+    assert_eq!(format(ImageName::DO_RATIO_BLURRED), format(ImageName::DO_RATIO));
+}
+
+#[test]
+fn outputs_that_the_frame_does_not_produce_are_refused() {
+    let mut s = Settings::default();
+    s.output = "ssao_raw".into();
+    let e = plan_frame(&s, 3).unwrap_err().to_string();
+    assert!(e.contains("mode=ssao"), "{e}");
+    s.output = "nope".into();
+    assert!(plan_frame(&s, 3).unwrap_err().to_string().contains("unknown output"));
+}
+
+#[test]
+fn every_pass_reads_only_what_an_earlier_pass_wrote() {
+    for (mode, blur, half, accumulate) in every_configuration() {
+        {
+            let mut s = Settings::default();
+            s.mode = mode;
+            s.blur = blur;
+            s.half_resolution = half;
+            s.accumulate = accumulate;
+            let plan = plan_frame(&s, 3).unwrap();
+            // Uploaded images and the history (kept from the frame before) hold data
+            // before the first pass.
+            let mut written: Vec<ImageName> = plan
+                .images
+                .iter()
+                .filter(|i| matches!(i.lifetime, "uploaded" | "persistent"))
+                .map(|i| i.name)
+                .collect();
+            for p in &plan.passes {
+                for r in &p.io.reads {
+                    assert!(
+                        written.contains(r),
+                        "{mode:?} blur={blur} half={half} accumulate={accumulate}: {} reads {} before it is written",
+                        p.name,
+                        r.name()
+                    );
+                }
+                written.extend(&p.io.writes);
+            }
+        }
+    }
+}
+
+/// Every mode with the blur, half resolution and temporal accumulation on and off.
+fn every_configuration() -> Vec<(Mode, bool, bool, u32)> {
+    let mut all = Vec::new();
+    for mode in [Mode::Ssdo, Mode::Ssao, Mode::Ao, Mode::Pbr] {
+        for blur in [false, true] {
+            for half in [false, true] {
+                for accumulate in [1, 8] {
+                    all.push((mode, blur, half, accumulate));
+                }
+            }
+        }
+    }
+    all
+}

@@ -1,0 +1,131 @@
+//! The settings that take one of a few named values, and the light selection.
+
+/// How the frame is shaded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Mode {
+    /// Screen-space directional occlusion: equations 2 (and 3, 4).
+    Ssdo,
+    /// Screen-space ambient occlusion: equation 1.
+    Ssao,
+    /// Ambient occlusion as renderers use it, the fair baseline for SSDO: the SSAO kernel
+    /// occludes the sky's diffuse light only; the point lights are shadowed by the same
+    /// shadow maps as in SSDO mode.
+    Ao,
+    /// Physically based shading with no occlusion (the reference of the report's test rendering).
+    Pbr,
+    /// Ground-truth ambient occlusion (Jimenez et al. 2016), the baseline engines ship:
+    /// the visible arc of each slice's horizons integrated against the cosine, and the
+    /// sky's diffuse light looked up at the bent normal times the visibility; the point
+    /// lights through the same shadow maps as SSDO's.
+    Gtao,
+}
+
+impl Mode {
+    /// The name used on the command line and in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Ssdo => "ssdo",
+            Mode::Ssao => "ssao",
+            Mode::Ao => "ao",
+            Mode::Pbr => "pbr",
+            Mode::Gtao => "gtao",
+        }
+    }
+}
+
+/// Which lights are on: `all`, `none`, or a list of indices into the scene's lights.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum LightSelection {
+    All,
+    Only(Vec<usize>),
+}
+
+impl LightSelection {
+    /// Whether light `index` is on.
+    pub fn is_on(&self, index: usize) -> bool {
+        match self {
+            LightSelection::All => true,
+            LightSelection::Only(list) => list.contains(&index),
+        }
+    }
+
+    /// Checks that every listed light exists among `count` scene lights.
+    pub fn check(&self, count: usize) -> Result<(), String> {
+        let LightSelection::Only(list) = self else { return Ok(()) };
+        match list.iter().find(|i| **i >= count) {
+            Some(bad) if count == 0 => Err(format!("lights: light {bad} does not exist (the scene has no lights)")),
+            Some(bad) => Err(format!(
+                "lights: light {bad} does not exist (the scene has {count} light{}, numbered 0 to {})",
+                if count == 1 { "" } else { "s" },
+                count - 1
+            )),
+            None => Ok(()),
+        }
+    }
+
+    /// Switches light `index` on or off, given `count` lights in the scene.
+    pub fn toggle(&mut self, index: usize, count: usize) {
+        let mut on: Vec<usize> = (0..count).filter(|i| self.is_on(*i)).collect();
+        if let Some(pos) = on.iter().position(|i| *i == index) {
+            on.remove(pos);
+        } else if index < count {
+            on.push(index);
+            on.sort_unstable();
+        }
+        *self = if on.len() == count { LightSelection::All } else { LightSelection::Only(on) };
+    }
+}
+
+/// What one occluded sample's sender stands for in equation 3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BouncePatch {
+    /// The solid angle of one sample direction, Δω = 2π/N (times the sender's facing):
+    /// the hemisphere the DO samples split, as the rendering equation integrates it.
+    SolidAngle,
+    /// A disc of radius r_max split among the N samples: A_s = π r_max² / N, seen at
+    /// the sender's distance (A_s cos θ_s / d², at most Δω).
+    Disc,
+    /// The report's fixed A_s = `bounce_area` (does not follow r_max).
+    Fixed,
+}
+
+/// GTAO's slices × steps per side, XeGTAO's quality presets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GtaoQuality {
+    /// 1 slice, 2 steps per side.
+    Low,
+    /// 2 slices, 2 steps.
+    Medium,
+    /// 3 slices, 3 steps.
+    High,
+    /// 9 slices, 3 steps.
+    Ultra,
+}
+
+impl GtaoQuality {
+    /// (slices, steps per side).
+    pub fn slices_steps(self) -> (u32, u32) {
+        match self {
+            GtaoQuality::Low => (1, 2),
+            GtaoQuality::Medium => (2, 2),
+            GtaoQuality::High => (3, 3),
+            GtaoQuality::Ultra => (9, 3),
+        }
+    }
+
+    pub(super) fn name(self) -> &'static str {
+        match self {
+            GtaoQuality::Low => "low",
+            GtaoQuality::Medium => "medium",
+            GtaoQuality::High => "high",
+            GtaoQuality::Ultra => "ultra",
+        }
+    }
+}
+
+/// Where the bounce pass reads the sender's L_dir from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BounceSource {
+    Raw,
+    Blurred,
+}

@@ -1,0 +1,83 @@
+//! Unit tests of `src/settings/mod.rs`.
+
+use super::*;
+
+#[test]
+fn every_known_key_round_trips() {
+    let defaults = Settings::default();
+    for SettingDoc { key, .. } in KNOWN {
+        let value = defaults.get(key).expect("every known key has a value");
+        let mut s = Settings::default();
+        s.set(key, &value).unwrap_or_else(|e| panic!("{key}={value}: {e}"));
+        assert_eq!(s, defaults, "{key}");
+    }
+}
+
+#[test]
+fn uniform_settings_invalidate_nothing_and_the_rest_the_frame() {
+    let a = Settings::default();
+    for (key, value) in [("radius", "2"), ("exposure", "3"), ("blur_radius", "2"), ("main_rotation", "40")] {
+        let mut b = a.clone();
+        b.set(key, value).unwrap();
+        assert_eq!(a.invalidation(&b), Invalidation::Nothing, "{key}");
+    }
+    for (key, value) in [("samples", "2x2"), ("mode", "ssao"), ("blur", "off"), ("direction_steps", "2")] {
+        let mut b = a.clone();
+        b.set(key, value).unwrap();
+        assert_eq!(a.invalidation(&b), Invalidation::Frame, "{key}");
+    }
+    assert!(RECORD_TIME.iter().all(|k| KNOWN.iter().any(|d| d.key == *k)), "every record-time key is a setting");
+}
+
+#[test]
+fn unknown_key_lists_the_known_ones() {
+    let err = Settings::default().set("radiuss", "1").unwrap_err();
+    assert!(err.contains("unknown setting \"radiuss\""), "{err}");
+    assert!(err.contains("radius") && err.contains("shadow_correction"), "{err}");
+}
+
+#[test]
+fn samples_parse_and_reject() {
+    assert_eq!(parse_samples("8x4"), Ok((8, 4)));
+    assert!(parse_samples("0x0").unwrap_err().contains("at least 1"));
+    assert!(parse_samples("4").is_err());
+    assert!(parse_samples("64x64").unwrap_err().contains("at most"));
+}
+
+/// The occluder record keeps 1 + k per direction in a nibble whose 15 marks a
+/// direction the sky cameras closed: 14 points fit, 15 would read as hidden.
+#[test]
+fn points_per_direction_fit_the_occluder_record() {
+    let mut s = Settings::default();
+    s.set("direction_steps", "14").unwrap();
+    assert_eq!(s.direction_steps, 14);
+    let e = s.set("direction_steps", "15").unwrap_err();
+    assert!(e.contains("direction_steps") && e.contains("14"), "{e}");
+}
+
+#[test]
+fn lights_beyond_the_scene_are_refused() {
+    let mut s = Settings::default();
+    s.apply("lights=0,9").unwrap();
+    let e = s.lights.check(3).unwrap_err();
+    assert!(e.contains("light 9 does not exist") && e.contains("0 to 2"), "{e}");
+    assert!(s.lights.check(10).is_ok() && LightSelection::All.check(0).is_ok());
+    assert!(s.lights.check(0).unwrap_err().contains("no lights"));
+}
+
+#[test]
+fn booleans_and_lights() {
+    let mut s = Settings::default();
+    s.apply("blur=off").unwrap();
+    assert!(!s.blur);
+    assert!(s.apply("blur=maybe").is_err());
+    s.apply("lights=2,0").unwrap();
+    assert_eq!(s.lights, LightSelection::Only(vec![0, 2]));
+    assert!(s.lights.is_on(2) && !s.lights.is_on(1));
+    s.lights.toggle(1, 3);
+    assert_eq!(s.lights, LightSelection::All);
+    s.lights.toggle(0, 3);
+    assert_eq!(s.lights, LightSelection::Only(vec![1, 2]));
+    assert!(s.apply("radius=nan").is_err());
+    assert!(s.apply("radius=-1").is_err());
+}
