@@ -54,7 +54,11 @@ fn no_source_file_is_over_500_lines() {
         .filter(|(_, n)| *n > 500)
         .map(|(p, n)| format!("{p}: {n} lines"))
         .collect();
-    assert!(long.is_empty(), "split these files (a module's tests may go to a tests.rs beside it):\n{}", long.join("\n"));
+    assert!(
+        long.is_empty(),
+        "split these files (a module's tests may go to a tests.rs beside it):\n{}",
+        long.join("\n")
+    );
 }
 
 #[test]
