@@ -40,7 +40,9 @@ impl Xvfb {
                 continue;
             }
             let mut child = Command::new("Xvfb")
-                .args([&format!(":{n}"), "-screen", "0", "800x600x24", "-nolisten", "tcp"])
+                // No auto-repeat: a key whose release the server handles late under load
+                // must not come back as a second press.
+                .args([&format!(":{n}"), "-screen", "0", "800x600x24", "-nolisten", "tcp", "-r"])
                 .stdout(Stdio::null())
                 .stderr(Stdio::null())
                 .spawn()
