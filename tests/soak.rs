@@ -9,8 +9,9 @@
 //! run visits 32 configurations over and over. The first 100 frames toggle every 3 frames
 //! and so visit each once (the renderer keeps the pipelines of a configuration it has
 //! built: that memory is a cache, filled once); after that, one toggle every 100 frames
-//! revisits them for the rest of the run: 9 of 1,000 frames are toggles after frame 100,
-//! each configuration of the cycle visited again at least once.
+//! revisits them for the rest of the run: in 1,000 frames, 9 toggles after frame 100
+//! come back to 9 of the 32 configurations, each rendered 100 frames; the long soak
+//! comes back to all of them, three times over.
 
 mod common;
 
