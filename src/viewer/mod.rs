@@ -304,7 +304,11 @@ impl ApplicationHandler for App {
                 event_loop.exit();
                 Ok(())
             }
-            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+            // A synthetic press is winit's report, on focus in, of a key already down: the
+            // press was handled when it happened (handled again, a toggle would undo itself).
+            WindowEvent::KeyboardInput { event, is_synthetic, .. }
+                if event.state == ElementState::Pressed && !is_synthetic =>
+            {
                 let fly = match &event.logical_key {
                     WinitKey::Character(c) => match c.to_lowercase().as_str() {
                         "w" => Some((1.0, 0.0, 0.0)),
