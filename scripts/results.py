@@ -355,6 +355,21 @@ def scaling_section(entry):
             + f"\n![Frame time against sample count](../images/eval/bench_{name}.png)\n")
 
 
+def viewer_section(entry):
+    """The viewer's frame with its panel shown and hidden (scripts/viewer_timings.py)."""
+    txt = (PERF / f"{entry['file']}.txt").read_text(encoding="utf-8")
+    rows = re.findall(r"^panel (\w+): frame ([\d.]+) ms, overlay ([\d.]+) ms \(([\d.]+) % of the frame\), (\d+) samples",
+                      txt, re.M)
+    if len(rows) != 2:
+        fail(f"docs/perf/{entry['file']}.txt: no panel lines")
+    body = [[f"panel {r[0]}", ms(float(r[1])), ms(float(r[2])), f"{float(r[3]):.2f} %", r[4]] for r in rows]
+    return (f"\n## {entry['title']}\n\n{code(entry['command'])}: the viewer under its own Xvfb display, the "
+            "median of its once-a-second GPU timings (`--log-timings`); the overlay pass draws the panel (with "
+            "the panel hidden it is a barrier and nothing else).\n\n"
+            + table(["viewer", "frame ms", "overlay ms", "overlay / frame", "samples"], body,
+                    ["---", "---:", "---:", "---:", "---:"]))
+
+
 def performance(args, device):
     entries = index(PERF)
     passes = next((e for e in entries if e["kind"] == "passes"), None)
@@ -396,6 +411,7 @@ def performance(args, device):
              "timestamps, the DO, bounce and SSAO columns with them.\n\n"
              + "\n".join(bench_table(e) for e in entries if e["kind"] == "sweep"))
     text += "\n" + "\n".join(scaling_section(e) for e in entries if e["kind"] == "scaling")
+    text += "".join(viewer_section(e) for e in entries if e["kind"] == "viewer")
     (OUT / "performance.md").write_text(text, encoding="utf-8")
     return report["device"]
 

@@ -81,9 +81,15 @@ struct Viewer {
 
 impl Viewer {
     fn start(x: &Xvfb, size: &str) -> Viewer {
+        Viewer::start_with(x, size, &[])
+    }
+
+    /// The viewer with more flags (`--panel`, `--split MODE`).
+    fn start_with(x: &Xvfb, size: &str, extra: &[&str]) -> Viewer {
         require("xdotool");
         let mut child = Command::new(env!("CARGO_BIN_EXE_ssdo"))
             .args(["view", "--size", size, "--log-frames", "--accumulate", "1"])
+            .args(extra)
             .env("DISPLAY", &x.display)
             .env("SSDO_VALIDATION", "1")
             .stdout(Stdio::piped())
@@ -270,6 +276,64 @@ fn difference(a: &image::RgbaImage, b: &image::RgbaImage) -> (u8, f32) {
     (max, sum as f32 / (a.width() * a.height() * 3) as f32)
 }
 
+/// A rectangle of pixels, `[x0, x1) × [y0, y1)`.
+type Region = (u32, u32, u32, u32);
+
+/// Max and mean absolute channel difference over the pixels where `inside` holds.
+fn difference_where(a: &image::RgbaImage, b: &image::RgbaImage, inside: impl Fn(u32, u32) -> bool) -> (u8, f32) {
+    assert_eq!(a.dimensions(), b.dimensions());
+    let (mut max, mut sum, mut count) = (0u8, 0u64, 0u64);
+    for ((x, y, p), q) in a.enumerate_pixels().zip(b.pixels()) {
+        if !inside(x, y) {
+            continue;
+        }
+        for c in 0..3 {
+            let d = p.0[c].abs_diff(q.0[c]);
+            max = max.max(d);
+            sum += d as u64;
+        }
+        count += 3;
+    }
+    assert!(count > 0, "an empty region");
+    (max, sum as f32 / count as f32)
+}
+
+fn within(r: Region) -> impl Fn(u32, u32) -> bool {
+    move |x, y| x >= r.0 && x < r.2 && y >= r.1 && y < r.3
+}
+
+/// The numbers in a console line, in order (signs kept).
+fn numbers(line: &str) -> Vec<i64> {
+    line.split(|c: char| !(c.is_ascii_digit() || c == '-'))
+        .filter_map(|t| t.trim_start_matches('-').parse::<i64>().ok().map(|v| if t.starts_with('-') { -v } else { v }))
+        .collect()
+}
+
+/// Screenshots until every `(region, expected)` matches within `within_tolerance`
+/// (for up to two minutes of presented frames); fails naming the first that never did.
+fn screenshot_matching(v: &Viewer, parts: &[(&str, Region, &image::RgbaImage)]) -> image::RgbaImage {
+    let deadline = Instant::now() + Duration::from_secs(120);
+    loop {
+        let since = v.mark();
+        let shot = v.screenshot();
+        let diffs: Vec<(u8, f32)> = parts.iter().map(|(_, r, e)| difference_where(&shot, e, within(*r))).collect();
+        if diffs.iter().all(|d| within_tolerance(*d)) {
+            for ((what, _, _), (max, mean)) in parts.iter().zip(&diffs) {
+                println!("{what}: window vs headless max {max}, mean {mean:.3}");
+            }
+            return shot;
+        }
+        if Instant::now() >= deadline {
+            let (i, (max, mean)) = diffs.iter().enumerate().find(|(_, d)| !within_tolerance(**d)).unwrap();
+            let dir = std::env::temp_dir();
+            let _ = shot.save(dir.join(format!("viewer-{}-actual.png", parts[i].0)));
+            let _ = parts[i].2.save(dir.join(format!("viewer-{}-expected.png", parts[i].0)));
+            panic!("{}: the window differs from the headless render (max {max}, mean {mean})", parts[i].0);
+        }
+        v.wait_for_after(since, |l| l.ends_with("presented"), "a frame presented");
+    }
+}
+
 fn headless(assignments: &[&str], w: u32, h: u32) -> image::RgbaImage {
     let device = device();
     let scene = Scene::builtin().unwrap();
@@ -388,4 +452,81 @@ fn a_hundred_swapchain_recreations() {
     assert!(matches!(shot.dimensions(), (160, 90) | (200, 120)), "{:?}", shot.dimensions());
     let out = v.quit_cleanly();
     assert!(out.matches("presented").count() >= 100);
+}
+
+/// F1's panel: drawn over the rectangle the viewer reports and nowhere else (the rest of
+/// the window is the headless render of the same view); hidden again, the window is the
+/// frame alone.
+#[test]
+fn the_panel_draws_over_its_rectangle_and_nowhere_else() {
+    let _one = ONE_VIEWER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    setup();
+    let x = Xvfb::start();
+    let (w, h) = (640, 360);
+    let mut v = Viewer::start_with(&x, &format!("{w}x{h}"), &["--panel"]);
+    let line = v.wait_for(|l| l.contains("panel shown over pixels"), "the panel's rectangle");
+    let n = numbers(line.split("pixels").nth(1).unwrap());
+    let [x0, x1, y0, y1] = [n[0], n[1], n[2], n[3]].map(|v| v.clamp(0, w.max(h) as i64) as u32);
+    assert!(x1 > x0 + 100 && y1 > y0 + 100 && x1 < w - 100, "a panel of some size at the left: {line}");
+    let expected = headless(&[], w, h);
+    let right_of_panel = (x1, 0, w, h);
+    let shot = screenshot_matching(&v, &[("beside-the-panel", right_of_panel, &expected)]);
+    let outside = difference_where(&shot, &expected, |px, py| !(px >= x0 && px < x1 && py >= y0 && py < y1));
+    assert!(within_tolerance(outside), "the panel drew outside its rectangle: {outside:?}");
+    let (_, inside) = difference_where(&shot, &expected, within((x0, y0, x1, y1)));
+    assert!(inside > 8.0, "the panel covers its rectangle (mean difference {inside})");
+    v.press("F1", "panel hidden");
+    v.screenshot_showing(&expected, "panel-hidden");
+    v.quit_cleanly();
+}
+
+/// F2's split screen: SSDO left of the divider, GTAO right of it, each half the headless
+/// render of its mode; F12 writes both halves and the split into the screenshot's files;
+/// F2 again leaves SSDO alone.
+#[test]
+fn the_split_screen_shows_each_mode_on_its_side_of_the_divider() {
+    let _one = ONE_VIEWER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    setup();
+    let x = Xvfb::start();
+    let dir = std::env::temp_dir().join(format!("ssdo-split-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let (w, h) = (480, 270);
+    let mut v =
+        Viewer::start_with(&x, &format!("{w}x{h}"), &["--split", "gtao", "--screenshot-dir", dir.to_str().unwrap()]);
+    let line = v.wait_for(|l| l.contains("split screen: ssdo left of column"), "the split screen");
+    assert!(line.contains("gtao from it on"), "{line}");
+    let n = numbers(line.split("column").nth(1).unwrap());
+    let (column, label_rows) = (n[0] as u32, n[2] as u32);
+    assert!(column > w / 4 && column < 3 * w / 4 && label_rows < h / 4, "{line}");
+    let ssdo = headless(&[], w, h);
+    let gtao = headless(&["mode=gtao"], w, h);
+    // Left of the divider's line and right of it, below the labels.
+    let left = (0, label_rows, column - 2, h);
+    let right = (column + 2, label_rows, w, h);
+    let (_, apart) = difference_where(&ssdo, &gtao, within(left));
+    assert!(apart > 0.5, "SSDO and GTAO differ there (mean {apart}), or the check would mean nothing");
+    screenshot_matching(&v, &[("split-left-ssdo", left, &ssdo), ("split-right-gtao", right, &gtao)]);
+
+    v.press("F12", "[ssdo] screenshot");
+    let png = dir.join("ssdo-001.png");
+    let written = image::open(&png).expect("the screenshot's PNG").to_rgba8();
+    assert_eq!(written.dimensions(), (w, h));
+    let d = difference_where(&written, &ssdo, within((0, 0, column, h)));
+    assert!(within_tolerance(d), "the PNG's left half is the SSDO frame: {d:?}");
+    let d = difference_where(&written, &gtao, within((column, 0, w, h)));
+    assert!(within_tolerance(d), "the PNG's right half is the GTAO frame: {d:?}");
+    let sidecar = std::fs::read_to_string(dir.join("ssdo-001.toml")).unwrap();
+    assert!(sidecar.contains("right_mode = \"gtao\"") && sidecar.contains(&format!("column = {column}")), "{sidecar}");
+    assert!(sidecar.contains("mode = \"ssdo\"") && sidecar.contains("--eye "), "{sidecar}");
+    for exr in ["ssdo-001.exr", "ssdo-001-right.exr"] {
+        let img = image::open(dir.join(exr)).unwrap_or_else(|e| panic!("{exr}: {e}")).to_rgba32f();
+        assert_eq!(img.dimensions(), (w, h), "{exr}");
+        assert!(img.pixels().all(|p| p.0.iter().all(|c| c.is_finite())), "{exr} holds a NaN or Inf");
+    }
+
+    v.press("F2", "split screen off");
+    v.screenshot_showing(&ssdo, "split-off");
+    v.quit_cleanly();
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -85,7 +85,8 @@ pub fn run() -> Result<()> {
         None if ssdo::viewer::display_available() => view::view(&ViewArgs {
             frame: FrameArgs { scene: cli.scene, ..Default::default() },
             size: "1280x720".into(),
-            log_frames: false,
+            screenshot_dir: PathBuf::from("."),
+            ..Default::default()
         }),
         None => {
             let args = RenderArgs {

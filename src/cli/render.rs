@@ -1,12 +1,11 @@
 //! `ssdo render`: one frame headless, to a PNG and optionally an EXR.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 
 use super::args::{check_writable, load_scene, parse_size, settings_for, FrameArgs};
-use ssdo::render::names::ImageName;
 use ssdo::render::outputs;
 use ssdo::vk::{Device, DeviceOptions};
 use ssdo::{Renderer, RendererOptions};
@@ -89,7 +88,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             .map_err(|e| ssdo::Error::input(&args.out, None, format!("cannot write PNG: {e}")))
     })?;
     if let (Some(path), Some(px)) = (&args.exr, exr_pixels) {
-        write_exr(path, &px)?;
+        px.write_exr(path)?;
     }
     outln!(
         "rendered {} ({}x{}, mode {}, output {}) on {}",
@@ -108,29 +107,5 @@ pub fn render(args: &RenderArgs) -> Result<()> {
             settings.accumulate
         );
     }
-    Ok(())
-}
-
-/// Writes linear floats as an RGBA EXR (one channel is repeated into RGB).
-fn write_exr(path: &Path, px: &ssdo::TargetPixels) -> Result<()> {
-    let mut rgba = Vec::with_capacity((px.width * px.height * 4) as usize);
-    // Every channel count a target can have maps to RGBA by its own rule: one channel
-    // is grey, two (view depth and its change) fill R and G, three leave alpha opaque.
-    // The frame's alpha is coverage, not a value, so its EXR is opaque.
-    for t in px.data.chunks_exact(px.channels.max(1) as usize) {
-        let texel = match *t {
-            [v] => [v, v, v, 1.0],
-            [r, g] => [r, g, 0.0, 1.0],
-            [r, g, b] => [r, g, b, 1.0],
-            [r, g, b, a, ..] => [r, g, b, if px.target == ImageName::FINAL { 1.0 } else { a }],
-            [] => [0.0, 0.0, 0.0, 1.0],
-        };
-        rgba.extend_from_slice(&texel);
-    }
-    let img = image::Rgba32FImage::from_raw(px.width, px.height, rgba).context("EXR buffer size")?;
-    ssdo::write_atomically(path, |tmp| {
-        img.save_with_format(tmp, image::ImageFormat::OpenExr)
-            .map_err(|e| ssdo::Error::input(path, None, format!("cannot write EXR: {e}")))
-    })?;
     Ok(())
 }

@@ -15,6 +15,18 @@ pub struct ViewArgs {
     /// Print a line after every presented frame.
     #[arg(long)]
     pub log_frames: bool,
+    /// Print every pass's GPU time once a second.
+    #[arg(long)]
+    pub log_timings: bool,
+    /// Start with the on-screen panel shown (F1 shows and hides it).
+    #[arg(long)]
+    pub panel: bool,
+    /// Start with the split screen on, MODE right of the divider (F2 switches it).
+    #[arg(long, value_name = "MODE")]
+    pub split: Option<String>,
+    /// Where F12 writes its screenshots (PNG, EXR and a TOML of the settings and camera).
+    #[arg(long, value_name = "DIR", default_value = ".")]
+    pub screenshot_dir: std::path::PathBuf,
 }
 
 pub fn view(args: &ViewArgs) -> Result<()> {
@@ -30,6 +42,26 @@ pub fn view(args: &ViewArgs) -> Result<()> {
         settings.accumulate = ssdo::viewer::VIEWER_HISTORY;
     }
     ssdo::plan_for_scene(&scene, &settings)?;
-    ssdo::viewer::run(scene, settings, ssdo::viewer::ViewerOptions { width, height, log_frames: args.log_frames })?;
+    let split = match &args.split {
+        Some(name) => {
+            let mut s = settings.clone();
+            s.set("mode", name).map_err(|e| anyhow::anyhow!("--split: {e}"))?;
+            Some(s.mode)
+        }
+        None => None,
+    };
+    if !args.screenshot_dir.is_dir() {
+        anyhow::bail!("--screenshot-dir: {} is not a directory", args.screenshot_dir.display());
+    }
+    let options = ssdo::viewer::ViewerOptions {
+        width,
+        height,
+        log_frames: args.log_frames,
+        log_timings: args.log_timings,
+        panel: args.panel,
+        split,
+        screenshot_dir: args.screenshot_dir.clone(),
+    };
+    ssdo::viewer::run(scene, settings, options)?;
     Ok(())
 }

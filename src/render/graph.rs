@@ -192,6 +192,9 @@ pub enum Use {
     TransferSrc,
     /// Destination of a copy or blit, all of it.
     TransferDst,
+    /// Destination of a copy or blit of part of it: the rest is kept (the viewer's split
+    /// screen, where two frames fill one swapchain image).
+    TransferDstPart,
     /// Handed to the presentation engine (an export, after the last pass).
     Present,
 }
@@ -204,7 +207,7 @@ impl Use {
             Use::ColorWrite | Use::ColorReadWrite => Access::ColorWrite,
             Use::DepthWrite | Use::DepthKeep => Access::DepthWrite,
             Use::TransferSrc => Access::TransferSrc,
-            Use::TransferDst => Access::TransferDst,
+            Use::TransferDst | Use::TransferDstPart => Access::TransferDst,
             Use::Present => Access::Present,
         }
     }
@@ -216,7 +219,15 @@ impl Use {
 
     /// Whether the use writes the image.
     pub fn writes(self) -> bool {
-        matches!(self, Use::ColorWrite | Use::DepthWrite | Use::DepthKeep | Use::ColorReadWrite | Use::TransferDst)
+        matches!(
+            self,
+            Use::ColorWrite
+                | Use::DepthWrite
+                | Use::DepthKeep
+                | Use::ColorReadWrite
+                | Use::TransferDst
+                | Use::TransferDstPart
+        )
     }
 
     /// Whether the use reads the image.
@@ -231,7 +242,7 @@ impl Use {
             Use::ColorWrite | Use::ColorReadWrite => vk::ImageUsageFlags::COLOR_ATTACHMENT,
             Use::DepthWrite | Use::DepthKeep => vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             Use::TransferSrc => vk::ImageUsageFlags::TRANSFER_SRC,
-            Use::TransferDst => vk::ImageUsageFlags::TRANSFER_DST,
+            Use::TransferDst | Use::TransferDstPart => vk::ImageUsageFlags::TRANSFER_DST,
             Use::Present => vk::ImageUsageFlags::empty(),
         }
     }

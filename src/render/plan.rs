@@ -15,7 +15,7 @@ use super::passes::gbuffer::{self, Gbuffer};
 use super::passes::lighting::{self, LightingVariant};
 use super::passes::ssdo::{self, SsdoConfig};
 use super::passes::{
-    backface, blur, depth_pyramid, display, gtao, present, sample_pattern, temporal, upsample, wide_view,
+    backface, blur, depth_pyramid, display, gtao, overlay, present, sample_pattern, temporal, upsample, wide_view,
 };
 use super::uniforms;
 use crate::error::{Error, Result};
@@ -421,7 +421,8 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
     };
     let picture = display::add(g, shown, output.view, output.gain);
     if options.present {
-        present::add(g, picture);
+        let swapchain = present::add(g, picture);
+        overlay::add(g, swapchain);
     }
     Ok(graph)
 }

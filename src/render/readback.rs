@@ -22,6 +22,30 @@ pub struct TargetPixels {
 }
 
 impl TargetPixels {
+    /// Writes the values as an RGBA EXR at `path` (whole or not at all). Every channel
+    /// count maps to RGBA by its own rule: one channel is grey, two (view depth and its
+    /// change) fill R and G, three leave alpha opaque. The frame's alpha is coverage,
+    /// not a value, so its EXR is opaque.
+    pub fn write_exr(&self, path: &std::path::Path) -> Result<()> {
+        let mut rgba = Vec::with_capacity((self.width * self.height * 4) as usize);
+        for t in self.data.chunks_exact(self.channels.max(1) as usize) {
+            let texel = match *t {
+                [v] => [v, v, v, 1.0],
+                [r, g] => [r, g, 0.0, 1.0],
+                [r, g, b] => [r, g, b, 1.0],
+                [r, g, b, a, ..] => [r, g, b, if self.target == ImageName::FINAL { 1.0 } else { a }],
+                [] => [0.0, 0.0, 0.0, 1.0],
+            };
+            rgba.extend_from_slice(&texel);
+        }
+        let img = image::Rgba32FImage::from_raw(self.width, self.height, rgba)
+            .ok_or_else(|| Error::input(path, None, "the read-back has the wrong size for an EXR"))?;
+        crate::write_atomically(path, |tmp| {
+            img.save_with_format(tmp, image::ImageFormat::OpenExr)
+                .map_err(|e| Error::input(path, None, format!("cannot write EXR: {e}")))
+        })
+    }
+
     /// The `channels` values of texel (x, y).
     pub fn texel(&self, x: u32, y: u32) -> &[f32] {
         let c = self.channels as usize;

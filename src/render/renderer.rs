@@ -8,6 +8,7 @@
 
 mod queries;
 mod submit;
+pub use submit::Presentation;
 
 use std::sync::Arc;
 

@@ -3,6 +3,7 @@
 mod kinds;
 mod known;
 mod parse;
+mod values;
 
 use std::fmt;
 
@@ -10,6 +11,7 @@ pub use self::kinds::{BouncePatch, BounceSource, GtaoQuality, LightSelection, Mo
 pub use self::known::{listing, reference_markdown, SettingDoc, KNOWN, RECORD_TIME};
 pub use self::parse::parse_samples;
 use self::parse::{parse_bool, parse_f32, parse_u32};
+pub use self::values::{kind_of, ValueKind};
 
 /// Every setting of the renderer. `Default` is the report's configuration with the
 /// deficiencies of its conclusion fixed, and what measured best against the path

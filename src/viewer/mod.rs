@@ -1,12 +1,19 @@
 //! The windowed viewer: the same renderer and passes as the headless path, plus a copy
 //! of the shown image to a swapchain, the report's keys (§2.3.4), console lines and
-//! per-pass timings in the title.
+//! per-pass timings in the title; an on-screen panel (F1), a split screen of two modes
+//! (F2) and screenshots (F12).
 
 pub mod controls;
+mod frame;
+mod overlay;
+pub mod panel;
+pub mod screenshot;
+pub mod split;
 pub mod state;
 pub use state::VIEWER_HISTORY;
 
 use std::ffi::CStr;
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -19,11 +26,14 @@ use winit::keyboard::{Key as WinitKey, NamedKey};
 use winit::window::{Window, WindowId};
 
 use self::controls::CameraControl;
+use self::overlay::EguiOverlay;
+use self::panel::{Panel, PassTimes};
+use self::split::Split;
 use self::state::{Key, ViewerState};
 use crate::error::{Error, Result};
-use crate::scene::Scene;
-use crate::settings::Settings;
-use crate::vk::swapchain::{Acquired, Surface, Swapchain, ACQUIRE_WAIT_STAGE};
+use crate::scene::{Camera, Scene};
+use crate::settings::{Mode, Settings};
+use crate::vk::swapchain::{Surface, Swapchain};
 use crate::vk::{Device, DeviceOptions, Semaphore};
 use crate::{Renderer, RendererOptions};
 
@@ -34,6 +44,14 @@ pub struct ViewerOptions {
     pub height: u32,
     /// Print a line after every presented frame (for tests that wait for a frame).
     pub log_frames: bool,
+    /// Print every pass's GPU time once a second.
+    pub log_timings: bool,
+    /// Start with the panel shown.
+    pub panel: bool,
+    /// Start with the split screen on, this mode on the right.
+    pub split: Option<Mode>,
+    /// Where screenshots go.
+    pub screenshot_dir: PathBuf,
 }
 
 /// True when a window system is reachable (X11 or Wayland).
@@ -50,8 +68,19 @@ pub fn run(scene: Scene, settings: Settings, options: ViewerOptions) -> Result<(
     let mut app = App {
         controls: CameraControl::new(scene.camera, (hi - lo).length()),
         state: ViewerState::new(settings, light_count, scene.auto_radius()),
+        last_camera: scene.camera,
         scene,
+        panel_shown: options.panel,
         options,
+        egui: None,
+        panel: Panel::default(),
+        times: PassTimes::default(),
+        right_times: PassTimes::default(),
+        rest_frames: 0,
+        producible: None,
+        panel_error: None,
+        reported: (None, None),
+        dragging_divider: false,
         window: None,
         gpu: None,
         error: None,
@@ -66,7 +95,11 @@ pub fn run(scene: Scene, settings: Settings, options: ViewerOptions) -> Result<(
     };
     event_loop.run_app(&mut app).map_err(|e| Error::NoDevice(format!("window event loop: {e}")))?;
     let device = app.gpu.as_ref().map(|g| g.device.clone());
-    // Renderer, swapchain and surface go before the device.
+    if let Some(device) = &device {
+        // Nothing may still use what is dropped next (the panel's objects included).
+        device.wait_idle()?;
+    }
+    // Renderers, panel, swapchain and surface go before the device.
     drop(app.gpu.take());
     drop(app.window.take());
     if let Some(e) = app.error.take() {
@@ -79,14 +112,23 @@ pub fn run(scene: Scene, settings: Settings, options: ViewerOptions) -> Result<(
     Ok(())
 }
 
-/// The GPU side of the viewer. Field order is drop order: renderer and swapchain
-/// before the surface, all before the device.
+/// The GPU side of the viewer. Field order is drop order: renderers and the panel's
+/// framebuffers before the swapchain (its views), that before the surface, all before
+/// the device.
 struct Gpu {
+    split: Option<Split>,
     renderer: Renderer,
+    overlay: EguiOverlay,
     acquire: Vec<Semaphore>,
     swapchain: Swapchain,
     surface: Surface,
     device: Arc<Device>,
+}
+
+/// egui's context and its view of the window's events.
+struct EguiInput {
+    ctx: egui::Context,
+    winit: egui_winit::State,
 }
 
 struct App {
@@ -94,6 +136,24 @@ struct App {
     state: ViewerState,
     controls: CameraControl,
     options: ViewerOptions,
+    egui: Option<EguiInput>,
+    panel: Panel,
+    panel_shown: bool,
+    /// Smoothed GPU times of the frame (the left half's in a split screen) and of the
+    /// right half.
+    times: PassTimes,
+    right_times: PassTimes,
+    /// Frames since the camera or the settings last changed (the accumulation's
+    /// progress).
+    rest_frames: u64,
+    last_camera: Camera,
+    /// Which outputs the settings (by their text) produce, worked out once per change.
+    producible: Option<(String, Vec<bool>)>,
+    /// The last change the panel asked for and the settings refused.
+    panel_error: Option<String>,
+    /// The panel's and the split screen's last reported rectangles, in pixels.
+    reported: (Option<[i32; 4]>, Option<[i32; 4]>),
+    dragging_divider: bool,
     window: Option<Arc<Window>>,
     gpu: Option<Gpu>,
     error: Option<Error>,
@@ -152,9 +212,33 @@ impl App {
         let acquire = (0..renderer.frames_in_flight())
             .map(|i| Semaphore::new(&device, &format!("acquire {i}")))
             .collect::<Result<Vec<_>>>()?;
+        let views: Vec<_> = swapchain.views.iter().map(|v| v.raw).collect();
+        let overlay =
+            EguiOverlay::new(&device, swapchain.format, &views, swapchain.extent, renderer.frames_in_flight())?;
+        let ctx = egui::Context::default();
+        // No shadows: the panel covers exactly its rectangle (the tests compare the rest
+        // of the window with a headless render).
+        ctx.all_styles_mut(|style| {
+            style.visuals.window_shadow = egui::Shadow::NONE;
+            style.visuals.popup_shadow = egui::Shadow::NONE;
+        });
+        let max_texture = device.properties.limits.max_image_dimension2_d as usize;
+        let winit = egui_winit::State::new(ctx.clone(), egui::ViewportId::ROOT, &window, None, None, Some(max_texture));
+        self.egui = Some(EguiInput { ctx, winit });
         println!("[ssdo] viewer on {} ({}x{})", device.description, swapchain.extent.width, swapchain.extent.height);
         self.print_state();
-        self.gpu = Some(Gpu { renderer, acquire, swapchain, surface, device });
+        let split = match self.options.split {
+            Some(mode) => Some(Split::new(
+                &device,
+                &self.scene,
+                &self.state.settings,
+                mode,
+                (swapchain.extent.width, swapchain.extent.height),
+                renderer.frames_in_flight(),
+            )?),
+            None => None,
+        };
+        self.gpu = Some(Gpu { split, renderer, overlay, acquire, swapchain, surface, device });
         self.window = Some(window);
         Ok(())
     }
@@ -170,64 +254,15 @@ impl App {
         gpu.device.wait_idle()?;
         let swapchain = Swapchain::new(&gpu.device, &gpu.surface, size.width, size.height, Some(&gpu.swapchain))?;
         gpu.swapchain = swapchain;
-        gpu.renderer.resize(gpu.swapchain.extent.width, gpu.swapchain.extent.height)?;
-        self.needs_recreate = false;
-        Ok(())
-    }
-
-    fn draw(&mut self) -> Result<()> {
-        if self.minimized {
-            return Ok(());
-        }
-        if self.needs_recreate {
-            self.recreate()?;
-            if self.minimized {
-                return Ok(());
-            }
-        }
-        let now = Instant::now();
-        let dt = now.duration_since(self.last_frame).as_secs_f32();
-        self.last_frame = now;
-        let Some(gpu) = self.gpu.as_mut() else { return Ok(()) };
-        if self.state.rotate {
-            // 30 degrees per second of wall time.
-            self.angle = (self.angle + 30.0 * dt) % 360.0;
-            gpu.renderer.set_main_rotation(self.state.settings.main_rotation + self.angle);
-        }
-        gpu.renderer.set_camera(self.controls.camera());
-        let slot = gpu.renderer.wait_next_slot()?;
-        let index = match gpu.swapchain.acquire(gpu.acquire[slot].raw)? {
-            Acquired::Image(i) => i,
-            Acquired::OutOfDate => {
-                self.needs_recreate = true;
-                return Ok(());
-            }
-        };
-        let swap_image = gpu.swapchain.images[index as usize];
         let extent = gpu.swapchain.extent;
-        let state = &mut gpu.swapchain.states[index as usize];
-        let rendered = gpu.swapchain.rendered[index as usize].raw;
-        gpu.renderer.submit_frame(
-            &[(gpu.acquire[slot].raw, ACQUIRE_WAIT_STAGE)],
-            &[rendered],
-            Some((swap_image, extent, state)),
-        )?;
-        if !gpu.swapchain.present(index)? {
-            self.needs_recreate = true;
+        gpu.renderer.resize(extent.width, extent.height)?;
+        if let Some(split) = gpu.split.as_mut() {
+            split.renderer.finish()?;
+            split.renderer.resize(extent.width, extent.height)?;
         }
-        self.frames += 1;
-        if self.options.log_frames {
-            println!("[ssdo] frame {} presented", self.frames);
-        }
-        if self.last_title.elapsed().as_secs_f32() >= 1.0 {
-            self.last_title = Instant::now();
-            if let (Some(t), Some(w)) = (gpu.renderer.last_timings(), self.window.as_ref()) {
-                let mut passes = t.passes.clone();
-                passes.sort_by(|a, b| b.1.total_cmp(&a.1));
-                let top: Vec<String> = passes.iter().take(3).map(|(n, ms)| format!("{n} {ms:.1}")).collect();
-                w.set_title(&format!("ssdo - {:.1} ms/frame - {}", t.frame_ms, top.join(", ")));
-            }
-        }
+        let views: Vec<_> = gpu.swapchain.views.iter().map(|v| v.raw).collect();
+        gpu.overlay.resize(&views, extent)?;
+        self.needs_recreate = false;
         Ok(())
     }
 
@@ -238,11 +273,22 @@ impl App {
         if changed || key == Key::Space {
             self.print_state();
         }
-        let Some(gpu) = self.gpu.as_mut() else { return Ok(()) };
         if changed {
-            let mut s = self.state.settings.clone();
-            s.main_rotation = gpu.renderer.settings().main_rotation;
-            gpu.renderer.set_settings(&s)?;
+            self.apply_settings()?;
+        }
+        Ok(())
+    }
+
+    /// Renders with the state's settings from the next frame on (both halves of a split
+    /// screen): a record-time change rebuilds nothing.
+    fn apply_settings(&mut self) -> Result<()> {
+        self.rest_frames = 0;
+        let Some(gpu) = self.gpu.as_mut() else { return Ok(()) };
+        let mut s = self.state.settings.clone();
+        s.main_rotation = gpu.renderer.settings().main_rotation;
+        gpu.renderer.set_settings(&s)?;
+        if let Some(split) = gpu.split.as_mut() {
+            split.renderer.set_settings(&split::settings_for(&s, split.mode, &self.scene))?;
         }
         Ok(())
     }
@@ -287,6 +333,12 @@ impl ApplicationHandler for App {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        // egui sees every event; what it takes (a click on the panel, typing into one of
+        // its fields) goes no further while the panel is shown.
+        let taken = match (self.egui.as_mut(), self.window.as_ref()) {
+            (Some(e), Some(w)) => e.winit.on_window_event(w, &event).consumed && self.panel_shown,
+            _ => false,
+        };
         let result = match event {
             WindowEvent::CloseRequested => {
                 event_loop.exit();
@@ -298,6 +350,7 @@ impl ApplicationHandler for App {
                 Ok(())
             }
             WindowEvent::RedrawRequested => self.draw(),
+            WindowEvent::KeyboardInput { .. } if taken => Ok(()),
             WindowEvent::KeyboardInput { event, .. }
                 if event.state == ElementState::Pressed && event.logical_key == WinitKey::Named(NamedKey::Escape) =>
             {
@@ -326,23 +379,46 @@ impl ApplicationHandler for App {
                     Ok(())
                 } else if event.repeat {
                     Ok(())
-                } else if let Some(k) = map_key(&event.logical_key) {
-                    self.key(k)
                 } else {
-                    Ok(())
+                    match &event.logical_key {
+                        WinitKey::Named(NamedKey::F1 | NamedKey::Tab) => {
+                            self.toggle_panel();
+                            Ok(())
+                        }
+                        WinitKey::Named(NamedKey::F2) => {
+                            let right = self.gpu.as_ref().is_none_or(|g| g.split.is_none());
+                            self.set_split(right.then(|| panel::default_comparison(self.state.settings.mode)))
+                        }
+                        WinitKey::Named(NamedKey::F12) => self.screenshot(),
+                        key => match map_key(key) {
+                            Some(k) => self.key(k),
+                            None => Ok(()),
+                        },
+                    }
                 }
             }
             WindowEvent::MouseInput { state, button: MouseButton::Left, .. } => {
-                self.dragging = state == ElementState::Pressed;
+                let pressed = state == ElementState::Pressed;
+                if !pressed {
+                    self.dragging = false;
+                    self.dragging_divider = false;
+                } else if !taken {
+                    // A press on the split screen's divider drags it; anywhere else orbits.
+                    self.dragging_divider = self.near_divider();
+                    self.dragging = !self.dragging_divider;
+                }
                 Ok(())
             }
             WindowEvent::CursorMoved { position, .. } => {
-                if let (true, Some((x, y))) = (self.dragging, self.cursor) {
+                if self.dragging_divider {
+                    self.drag_divider(position.x);
+                } else if let (true, Some((x, y))) = (self.dragging, self.cursor) {
                     self.controls.orbit((position.x - x) as f32, (position.y - y) as f32);
                 }
                 self.cursor = Some((position.x, position.y));
                 Ok(())
             }
+            WindowEvent::MouseWheel { .. } if taken => Ok(()),
             WindowEvent::MouseWheel { delta, .. } => {
                 let lines = match delta {
                     MouseScrollDelta::LineDelta(_, y) => y,

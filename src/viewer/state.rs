@@ -58,6 +58,9 @@ pub const VIEWER_HISTORY: u32 = 16;
 /// Whether `settings` can show output `index` (the frame produces its buffer).
 type Producible<'a> = &'a dyn Fn(&Settings) -> bool;
 
+/// Why `settings` cannot be rendered, if they cannot.
+type Check<'a> = &'a dyn Fn(&Settings) -> Result<(), String>;
+
 impl ViewerState {
     pub fn new(settings: Settings, light_count: usize, auto_radius: f32) -> Self {
         let occluding_mode = if settings.mode == Mode::Pbr { Mode::Ssdo } else { settings.mode };
@@ -153,6 +156,33 @@ impl ViewerState {
             self.settings.output = "final".into();
         }
         before != (self.settings.clone(), self.test_output, self.rotate)
+    }
+
+    /// Sets `key` to `value` as `--set` does (the panel's widgets). `check` says why a
+    /// candidate configuration cannot be rendered, if it cannot: a test output the new
+    /// settings no longer produce falls back to the frame, as with the keys. Returns
+    /// whether anything changed, or why the change was refused (nothing changes then).
+    pub fn set(&mut self, key: &str, value: &str, check: Check<'_>) -> Result<bool, String> {
+        let mut s = self.settings.clone();
+        s.set(key, value).map_err(|e| format!("{key}={value}: {e}"))?;
+        if let Err(e) = check(&s) {
+            if s.output == "final" || key == "output" {
+                return Err(format!("{key}={value}: {e}"));
+            }
+            s.output = "final".into();
+            check(&s).map_err(|e| format!("{key}={value}: {e}"))?;
+        }
+        let test_output = OUTPUTS.iter().position(|o| o.name == s.output).filter(|i| *i != 0);
+        if key == "mode" && s.mode != Mode::Pbr {
+            self.occluding_mode = s.mode;
+        }
+        if key == "accumulate" && s.accumulate > 1 {
+            self.history = s.accumulate;
+        }
+        let changed = s != self.settings;
+        self.settings = s;
+        self.test_output = test_output;
+        Ok(changed)
     }
 
     /// The console lines of the current state (report figures 10 and 11).

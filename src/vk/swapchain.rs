@@ -5,7 +5,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::sync::ImageState;
-use super::{Device, Semaphore};
+use super::{Device, ImageView, Semaphore};
 use crate::error::{Error, Result, VkContext};
 
 /// A presentable surface of a window.
@@ -59,6 +59,9 @@ pub struct Swapchain {
     /// Signalled when each image's frame is done, waited on by present. One per image,
     /// so a semaphore is never reused while the presentation engine may still hold it.
     pub rendered: Vec<Semaphore>,
+    /// A colour view of each image, for a render pass that draws over the copied frame
+    /// (the viewer's panel).
+    pub views: Vec<ImageView>,
 }
 
 /// The stage that waits on an acquire semaphore: the copy of the frame into the image.
@@ -129,12 +132,39 @@ impl Swapchain {
         // SAFETY: a swapchain created just above.
         let images = unsafe { loader.get_swapchain_images(raw) }.vk("vkGetSwapchainImagesKHR")?;
         let mut rendered = Vec::new();
+        let mut views = Vec::new();
         for (i, image) in images.iter().enumerate() {
             device.set_name(*image, &format!("swapchain image {i}"));
             rendered.push(Semaphore::new(device, &format!("swapchain image {i} rendered"))?);
+            let info = vk::ImageViewCreateInfo::default()
+                .image(*image)
+                .view_type(vk::ImageViewType::TYPE_2D)
+                .format(chosen.format)
+                .subresource_range(vk::ImageSubresourceRange {
+                    aspect_mask: vk::ImageAspectFlags::COLOR,
+                    base_mip_level: 0,
+                    level_count: 1,
+                    base_array_layer: 0,
+                    layer_count: 1,
+                });
+            // SAFETY: a valid create-info of an image of this swapchain; the view is
+            // dropped before the swapchain (Drop below).
+            let view = unsafe { device.raw.create_image_view(&info, None) }.vk("vkCreateImageView")?;
+            // SAFETY: created just above on this device, owned by nothing else.
+            views.push(unsafe { ImageView::from_raw(device, view, &format!("swapchain image {i} view")) });
         }
         let states = vec![acquired_state(); images.len()];
-        Ok(Swapchain { device: device.clone(), loader, raw, images, states, format: chosen.format, extent, rendered })
+        Ok(Swapchain {
+            device: device.clone(),
+            loader,
+            raw,
+            images,
+            states,
+            format: chosen.format,
+            extent,
+            rendered,
+            views,
+        })
     }
 
     /// Acquires the next image, signalling `ready` when it may be written.
@@ -180,6 +210,8 @@ pub fn acquired_state() -> ImageState {
 impl Drop for Swapchain {
     fn drop(&mut self) {
         // The caller waits for the device to be idle before replacing or dropping it.
+        // The views of its images go first.
+        self.views.clear();
         // SAFETY: owned by self; the owner waited for the GPU work that used it.
         unsafe { self.loader.destroy_swapchain(self.raw, None) };
     }

@@ -15,6 +15,7 @@ pub mod gbuffer;
 pub mod gtao;
 pub mod lighting;
 mod mesh;
+pub mod overlay;
 pub mod present;
 pub mod sample_pattern;
 pub mod shadow;
@@ -102,6 +103,11 @@ impl BuildCtx<'_> {
 pub struct ExternalImage {
     pub raw: vk::Image,
     pub extent: vk::Extent2D,
+    /// Its index in the swapchain (what a drawer over it keeps one framebuffer per).
+    pub index: u32,
+    /// The columns `[start, end)` of the image that this frame's picture fills: all of
+    /// them, or one side of the viewer's split screen.
+    pub columns: (u32, u32),
 }
 
 /// Views drawn by the passes that keep their depths across frames, since the renderer
@@ -134,6 +140,8 @@ pub struct RecordCtx<'a> {
     pub depth_range: (f32, f32),
     /// The swapchain image of this frame, when there is one.
     pub external: Option<ExternalImage>,
+    /// What the overlay pass draws over it this frame (the viewer's panel), if anything.
+    pub overlay: Option<&'a dyn overlay::Overlay>,
     /// The view-projection is the previous frame's and the history holds frames: a
     /// resting view (every setting change restarts the history).
     pub view_resting: bool,

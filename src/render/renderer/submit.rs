@@ -7,10 +7,27 @@ use glam::Mat4;
 use super::Renderer;
 use crate::error::Result;
 use crate::render::frame::{ExternalTarget, FrameTimings, FrameWork};
+use crate::render::passes::overlay::Overlay;
 use crate::render::passes::{ExternalImage, RecordCtx};
 use crate::render::scene_gpu::{scene_depth_range, sky_sample_lod};
 use crate::render::uniforms::{FrameUniforms, History, SceneExtent};
 use crate::vk::{commands, ImageState};
+
+/// The swapchain image a frame with the present pass is copied to, and what else it
+/// does there.
+pub struct Presentation<'a> {
+    pub image: vk::Image,
+    /// Its index in the swapchain.
+    pub index: u32,
+    pub extent: vk::Extent2D,
+    /// What the image has been through (the executor's barriers start from it).
+    pub state: &'a mut ImageState,
+    /// The columns `[start, end)` the picture fills: `(0, width)`, or one side of a split
+    /// screen (the other renderer fills the rest).
+    pub columns: (u32, u32),
+    /// What the overlay pass draws over the image, if anything.
+    pub overlay: Option<&'a dyn Overlay>,
+}
 
 impl Renderer {
     /// Records and submits one frame. With the present pass, `present` is the swapchain
@@ -20,7 +37,7 @@ impl Renderer {
         &mut self,
         wait: &[(vk::Semaphore, vk::PipelineStageFlags2)],
         signal: &[vk::Semaphore],
-        present: Option<(vk::Image, vk::Extent2D, &mut ImageState)>,
+        present: Option<Presentation<'_>>,
     ) -> Result<()> {
         self.submit(wait, signal, present, true)
     }
@@ -31,7 +48,7 @@ impl Renderer {
         &mut self,
         wait: &[(vk::Semaphore, vk::PipelineStageFlags2)],
         signal: &[vk::Semaphore],
-        present: Option<(vk::Image, vk::Extent2D, &mut ImageState)>,
+        present: Option<Presentation<'_>>,
         output: bool,
     ) -> Result<()> {
         // The camera may have brought part of the scene out of the frame's frustum, or all
@@ -80,9 +97,11 @@ impl Renderer {
         let c = &mut self.contexts[index];
         c.uniforms.write(0, std::slice::from_ref(&uniforms))?;
         let rec = commands::begin(&self.device, c.cmd)?;
-        let (external, external_state) = match present {
-            Some((raw, extent, state)) => (Some(ExternalImage { raw, extent }), Some(state)),
-            None => (None, None),
+        let (external, external_state, overlay) = match present {
+            Some(Presentation { image, index, extent, state, columns, overlay }) => {
+                (Some(ExternalImage { raw: image, extent, index, columns }), Some(state), overlay)
+            }
+            None => (None, None, None),
         };
         let ctx = RecordCtx {
             views_drawn: &self.views_drawn,
@@ -95,6 +114,7 @@ impl Renderer {
             camera: &self.camera,
             depth_range: scene_depth_range(&self.camera, self.scene.bounds),
             external,
+            overlay,
             view_resting,
             history_fresh: previous.frames == 0,
             slot: index,
