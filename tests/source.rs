@@ -98,3 +98,110 @@ fn the_unsafe_scan_finds_what_it_should() {
     assert_eq!(found.len(), 1, "{found:?}");
     assert_eq!(found[0].0, 4);
 }
+
+/// The module `src/render/X.rs` or `src/render/X/...` belongs to: `X`.
+fn render_module(path: &str) -> Option<String> {
+    let rest = path.strip_prefix("src/render/")?;
+    let first = rest.split('/').next()?;
+    Some(first.trim_end_matches(".rs").to_string())
+}
+
+/// The modules of `src/render/` a file's `use` declarations name (its own excluded):
+/// `super::X` from a file directly under `src/render/`, `crate::render::X` from any.
+fn render_imports(path: &str, text: &str) -> Vec<String> {
+    let depth = path.strip_prefix("src/render/").map_or(0, |r| r.matches('/').count());
+    let file_is_mod = path.ends_with("/mod.rs");
+    // `super` from src/render/a.rs or src/render/a/mod.rs is src/render.
+    let super_is_render = depth == 0 || (depth == 1 && file_is_mod);
+    let mut out = Vec::new();
+    let code: String = text.split("#[cfg(test)]").next().unwrap_or(text).to_string();
+    for statement in code.split(';') {
+        // Leading comments and attributes (`#[allow(...)]`) are not the statement.
+        let lines: Vec<&str> = statement.lines().map(str::trim).collect();
+        let first = lines.iter().position(|l| !(l.is_empty() || l.starts_with("//") || l.starts_with("#[")));
+        let Some(first) = first else { continue };
+        let joined = lines[first..].join(" ");
+        let s = joined.as_str();
+        let s = s.strip_prefix("pub ").or_else(|| s.strip_prefix("pub(crate) ")).unwrap_or(s);
+        let Some(path) = s.strip_prefix("use ") else { continue };
+        let path = path.trim();
+        let target = if let Some(p) = path.strip_prefix("crate::render::") {
+            Some(p)
+        } else if super_is_render {
+            path.strip_prefix("super::")
+        } else {
+            None
+        };
+        if let Some(t) = target {
+            let name: String = t.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+            if !name.is_empty() {
+                out.push(name);
+            }
+        }
+    }
+    out
+}
+
+/// No module of `src/render/` reaches itself through `use` declarations (a module and
+/// everything under it counted as one): the graph, the passes' interface and the frame
+/// are layers, each importing only the ones below it.
+#[test]
+fn the_render_modules_import_one_another_without_a_circle() {
+    use std::collections::{BTreeMap, BTreeSet};
+    let mut edges: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (path, text) in sources() {
+        let Some(from) = render_module(&path) else { continue };
+        if from == "mod" {
+            continue;
+        }
+        for to in render_imports(&path, &text) {
+            if to != from {
+                edges.entry(from.clone()).or_default().insert(to);
+            }
+        }
+    }
+    assert!(edges.get("frame").is_some_and(|e| e.contains("graph")), "the scan reads the imports: {edges:?}");
+    // Depth-first from every module: a path back to it is a circle.
+    fn reach(
+        edges: &BTreeMap<String, BTreeSet<String>>,
+        start: &str,
+        at: &str,
+        path: &mut Vec<String>,
+    ) -> Option<Vec<String>> {
+        for next in edges.get(at).into_iter().flatten() {
+            if next == start {
+                let mut circle = path.clone();
+                circle.push(next.clone());
+                return Some(circle);
+            }
+            if !path.contains(next) {
+                path.push(next.clone());
+                if let Some(c) = reach(edges, start, next, path) {
+                    return Some(c);
+                }
+                path.pop();
+            }
+        }
+        None
+    }
+    for start in edges.keys() {
+        let mut path = vec![start.clone()];
+        if let Some(circle) = reach(&edges, start, start, &mut path) {
+            panic!("src/render/ imports in a circle: {}", circle.join(" -> "));
+        }
+    }
+}
+
+#[test]
+fn the_import_scan_reads_super_and_crate_paths() {
+    let text =
+        "use super::graph::{A, B};\npub use crate::render::pass::Pass;\nuse crate::vk::Device;\nuse std::sync::Arc;\n\
+                // a comment\n#[allow(unused_imports)]\nuse super::frame::X;";
+    assert_eq!(render_imports("src/render/frame.rs", text), vec!["graph", "pass", "frame"]);
+    // From a file two levels down, `super` is its own directory, not src/render.
+    assert_eq!(
+        render_imports("src/render/passes/ssdo.rs", "use super::Pass;\nuse crate::render::graph::X;"),
+        vec!["graph"]
+    );
+    assert_eq!(render_module("src/render/passes/ssdo.rs").as_deref(), Some("passes"));
+}

@@ -7,18 +7,13 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::geometry::GpuScene;
 use super::graph::{FrameGraph, FramePlan, FrameSize, GraphImage, ImageHandle, ImageInfo, Lifetime, Use};
 use super::names::ImageName;
-use super::passes::{BuildCtx, ExternalImage, Pass, RecordCtx};
-use super::pipelines::PipelineStore;
+use super::pass::{BuildBase, BuildCtx, ExternalImage, Pass, RecordCtx};
+pub use super::resources::{FrameImage, FrameImages};
 use crate::error::{Error, Result};
-use crate::scene::Scene;
-use crate::settings::Settings;
 use crate::vk::sync::image_barrier;
-use crate::vk::{
-    commands, upload, Access, DescriptorSetLayout, Device, Image, ImageDesc, ImageState, Sampler, Timestamps,
-};
+use crate::vk::{commands, upload, Access, Device, Image, ImageDesc, ImageState, Timestamps};
 
 /// What an image in the pool fits: its description, size and usage.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -54,99 +49,6 @@ impl ImagePool {
         self.transient.clear();
         self.persistent.clear();
     }
-}
-
-/// One image of a compiled frame.
-pub struct FrameImage {
-    pub name: ImageName,
-    pub info: ImageInfo,
-    pub lifetime: Lifetime,
-    /// `None` for an external image (supplied at record time).
-    pub image: Option<Image>,
-    pub state: ImageState,
-    usage: vk::ImageUsageFlags,
-}
-
-/// The images of a compiled frame, by handle.
-pub struct FrameImages {
-    images: Vec<FrameImage>,
-    size: FrameSize,
-}
-
-impl FrameImages {
-    /// The image of `handle`. External images have none until record time.
-    pub fn get(&self, handle: ImageHandle) -> &Image {
-        let entry = &self.images[handle.0];
-        entry.image.as_ref().unwrap_or_else(|| panic!("{} is external: it exists only while recording", entry.name))
-    }
-
-    /// The description of `handle`.
-    pub fn info(&self, handle: ImageHandle) -> &ImageInfo {
-        &self.images[handle.0].info
-    }
-
-    /// The image named `name`, if the frame has one.
-    pub fn find(&self, name: ImageName) -> Option<ImageHandle> {
-        self.images.iter().position(|i| i.name == name).map(ImageHandle)
-    }
-
-    /// The size of the screen-sized images (the guard band included).
-    pub fn extent(&self) -> vk::Extent2D {
-        let (width, height) = self.size.render();
-        vk::Extent2D { width, height }
-    }
-
-    /// The frame's size and guard band.
-    pub fn size(&self) -> FrameSize {
-        self.size
-    }
-
-    /// The visible part of a screen-sized image: what a pass that does not fill the
-    /// guard band renders.
-    pub fn visible_rect(&self) -> vk::Rect2D {
-        let g = self.size.guard as i32;
-        vk::Rect2D {
-            offset: vk::Offset2D { x: g, y: g },
-            extent: vk::Extent2D { width: self.size.width, height: self.size.height },
-        }
-    }
-
-    /// The part of a half-sized image whose texels stand for visible pixels: texel
-    /// (x, y) stands for pixel (2x, 2y), so the first texel column is the one holding
-    /// the first visible column or the one just before it, and the last the one holding
-    /// the last visible column.
-    pub fn half_visible_rect(&self) -> vk::Rect2D {
-        let g = self.size.guard;
-        let lo = g / 2;
-        let hi_x = (g + self.size.width).div_ceil(2);
-        let hi_y = (g + self.size.height).div_ceil(2);
-        vk::Rect2D {
-            offset: vk::Offset2D { x: lo as i32, y: lo as i32 },
-            extent: vk::Extent2D { width: hi_x - lo, height: hi_y - lo },
-        }
-    }
-
-    /// Every image with a GPU allocation, with its bytes.
-    pub fn memory(&self) -> Vec<(ImageName, u64)> {
-        self.images.iter().filter_map(|i| i.image.as_ref().map(|im| (i.name, im.bytes))).collect()
-    }
-
-    /// The entry of the image named `name`.
-    pub fn entry_mut(&mut self, name: ImageName) -> Option<&mut FrameImage> {
-        self.images.iter_mut().find(|i| i.name == name)
-    }
-}
-
-/// The renderer-wide objects a pass is built with.
-pub struct BuildBase<'a> {
-    pub device: &'a Arc<Device>,
-    pub frame_layout: &'a DescriptorSetLayout,
-    pub nearest: &'a Sampler,
-    pub settings: &'a Settings,
-    pub scene: &'a Scene,
-    pub geometry: &'a GpuScene,
-    pub store: &'a PipelineStore,
-    pub frames_in_flight: usize,
 }
 
 /// A built pass with its declared uses.
@@ -297,17 +199,7 @@ impl Frame {
         let images = FrameImages { images, size };
         let mut compiled = Vec::with_capacity(passes.len());
         {
-            let ctx = BuildCtx {
-                device,
-                images: &images,
-                frame_layout: base.frame_layout,
-                nearest: base.nearest,
-                settings: base.settings,
-                scene: base.scene,
-                geometry: base.geometry,
-                store: base.store,
-                frames_in_flight: base.frames_in_flight,
-            };
+            let ctx = BuildCtx { base: *base, images: &images };
             for p in passes {
                 let pass = (p.factory)(&ctx).map_err(|e| match e {
                     Error::Vk { .. } | Error::Alloc { .. } | Error::Limit(_) => {

@@ -15,9 +15,10 @@ use std::sync::Arc;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
-use super::frame::{BuildBase, Frame, FrameStamps, FrameTimings, ImagePool};
+use super::frame::{Frame, FrameStamps, FrameTimings, ImagePool};
 use super::geometry::GpuScene;
 use super::graph::{FrameGraph, FrameSize};
+use super::passes::BuildBase;
 use super::passes::ViewsDrawn;
 use super::pipelines::PipelineStore;
 use super::plan::{build_graph, FrameExtension, GraphOptions};

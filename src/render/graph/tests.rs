@@ -1,6 +1,7 @@
 //! Unit tests of `src/render/graph.rs`.
 
 use super::*;
+use ash::vk;
 
 struct Nothing;
 impl Pass for Nothing {

@@ -1,16 +1,8 @@
 //! Overlay pass: what the viewer draws over the presented frame (its panel, the labels
 //! of a split screen), after the copy of the picture.
 
-use super::{ExternalImage, Pass, RecordCtx};
+use super::{Pass, RecordCtx};
 use crate::render::graph::{FrameGraph, ImageHandle, Use};
-use crate::vk::Recorder;
-
-/// A drawer over the swapchain image, supplied per frame (`RecordCtx::overlay`). It
-/// records its own render pass instance: the executor has brought the image to a colour
-/// attachment whose contents (the copied picture) are kept.
-pub trait Overlay {
-    fn record(&self, rec: &Recorder<'_>, target: &ExternalImage);
-}
 
 /// Hands the swapchain image, as a colour attachment kept from the present pass, to the
 /// frame's overlay drawer; records nothing in a frame without one.

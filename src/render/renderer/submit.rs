@@ -7,7 +7,7 @@ use glam::Mat4;
 use super::Renderer;
 use crate::error::Result;
 use crate::render::frame::{ExternalTarget, FrameTimings, FrameWork};
-use crate::render::passes::overlay::Overlay;
+use crate::render::pass::Overlay;
 use crate::render::passes::{ExternalImage, RecordCtx};
 use crate::render::scene_gpu::{scene_depth_range, sky_sample_lod};
 use crate::render::uniforms::{FrameUniforms, History, SceneExtent};
