@@ -81,3 +81,84 @@ fn booleans_and_lights() {
     assert!(s.apply("radius=nan").is_err());
     assert!(s.apply("radius=-1").is_err());
 }
+
+/// The top-level fields of a `Debug` rendering of a struct, by name.
+fn fields(debug: &str) -> std::collections::BTreeMap<String, String> {
+    let inner = debug.split_once('{').map(|(_, r)| r).unwrap_or("").trim_end().trim_end_matches('}');
+    let mut out = std::collections::BTreeMap::new();
+    let (mut depth, mut start) = (0i32, 0usize);
+    let mut parts = Vec::new();
+    for (i, c) in inner.char_indices() {
+        match c {
+            '(' | '[' | '{' => depth += 1,
+            ')' | ']' | '}' => depth -= 1,
+            ',' if depth == 0 => {
+                parts.push(&inner[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    parts.push(&inner[start..]);
+    for p in parts {
+        if let Some((name, value)) = p.split_once(':') {
+            out.insert(name.trim().to_string(), value.trim().to_string());
+        }
+    }
+    out
+}
+
+/// A value of `key` other than its default, as `set` takes it.
+fn another_value(key: &str) -> String {
+    let current = Settings::default().get(key).unwrap();
+    match ValueKind::of(KNOWN.iter().find(|d| d.key == key).unwrap()) {
+        ValueKind::Switch => if current == "on" { "off" } else { "on" }.into(),
+        ValueKind::Choice(names) => names.iter().find(|n| **n != current).unwrap().to_string(),
+        ValueKind::Number { min, max, integer, word } => {
+            let v: f64 = if word == Some(current.as_str()) { min.max(1.5) } else { current.parse().unwrap() };
+            let next = if word == Some(current.as_str()) {
+                v
+            } else if v + 1.0 <= max {
+                v + 1.0
+            } else {
+                (min + v) / 2.0
+            };
+            if integer {
+                format!("{}", next.round() as i64)
+            } else {
+                format!("{next}")
+            }
+        }
+        ValueKind::Text => match key {
+            "samples" => "3x5".into(),
+            "lights" => "0".into(),
+            "seed" => "7".into(),
+            "output" => "view_depth".into(),
+            other => panic!("{other}: a text setting this test has no other value for"),
+        },
+    }
+}
+
+/// Every field of `Settings` is reached by a key of the table: over all keys, changing
+/// one changes some field, and every field is changed by some key. So a new field
+/// without a table row fails here, and `invalidation` (which compares the table's keys)
+/// sees a change of every field.
+#[test]
+fn every_field_is_in_the_table() {
+    let defaults = fields(&format!("{:?}", Settings::default()));
+    assert!(defaults.len() > 40, "the Debug rendering parses into fields: {defaults:?}");
+    let mut reached = std::collections::BTreeSet::new();
+    for d in KNOWN {
+        let value = another_value(d.key);
+        let mut s = Settings::default();
+        s.set(d.key, &value).unwrap_or_else(|e| panic!("{}={value}: {e}", d.key));
+        let changed: Vec<String> =
+            fields(&format!("{s:?}")).into_iter().filter(|(k, v)| defaults.get(k) != Some(v)).map(|(k, _)| k).collect();
+        assert!(!changed.is_empty(), "{}={value} changes no field", d.key);
+        // What `invalidation` compares sees the change.
+        assert_ne!(s.get(d.key), Settings::default().get(d.key), "{}={value}", d.key);
+        reached.extend(changed);
+    }
+    let missing: Vec<&String> = defaults.keys().filter(|k| !reached.contains(*k)).collect();
+    assert!(missing.is_empty(), "fields no key of the table sets: {missing:?}");
+}
