@@ -174,7 +174,7 @@ pub fn evaluate(
     let mut renderer: Option<Renderer> = None;
     for point in combinations(axes) {
         let mut s = base.clone();
-        s.output = "final".into();
+        s.output = crate::settings::Output::Final;
         // The references are Lambertian (tools/reference): the renderer's GGX lobes would
         // count as error of every mode alike, so each configuration renders without them.
         s.specular = false;

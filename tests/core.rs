@@ -211,7 +211,7 @@ fn every_output_gives_a_non_uniform_image() {
         for need in o.needs.split(", ").filter(|n| n.contains('=')) {
             s.apply(need).unwrap();
         }
-        s.output = o.name.to_string();
+        s.set("output", o.name).unwrap();
         r.set_settings(&s).unwrap_or_else(|e| panic!("{}: {e}", o.name));
         r.render().unwrap();
         let img = r.read_display().unwrap();

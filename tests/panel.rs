@@ -89,7 +89,7 @@ fn the_panel_refuses_what_the_frame_cannot_render_and_keeps_the_settings() {
     assert_eq!(state.set("output", "visibility_raw", &check), Ok(true));
     assert_eq!(state.test_output.map(|i| ssdo::render::outputs::OUTPUTS[i].name), Some("visibility_raw"));
     assert_eq!(state.set("mode", "pbr", &check), Ok(true));
-    assert_eq!(state.settings.output, "final");
+    assert_eq!(state.settings.output, ssdo::settings::Output::Final);
     assert_eq!(state.test_output, None);
     // Setting the value it has changes nothing.
     assert_eq!(state.set("mode", "pbr", &check), Ok(false));

@@ -73,10 +73,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     };
     let picture = renderer.read_display()?;
     let exr_pixels = match &args.exr {
-        Some(_) => {
-            let output = outputs::find(&settings.output).expect("plan_frame checked the output");
-            Some(renderer.read_target(outputs::target_in(output, settings.mode))?)
-        }
+        Some(_) => Some(renderer.read_target(outputs::target_in(outputs::info(settings.output), settings.mode))?),
         None => None,
     };
     drop(renderer);
@@ -96,7 +93,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
         width,
         height,
         settings.mode.name(),
-        settings.output,
+        settings.output.name(),
         device.description
     );
     print_timings(&timings)?;

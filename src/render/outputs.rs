@@ -1,7 +1,7 @@
 //! The buffers a user can look at (`--output NAME`, the viewer's test rendering).
 
 use super::names::ImageName;
-use crate::settings::Mode;
+use crate::settings::{Mode, Output};
 
 /// How a buffer is turned into a picture.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -22,7 +22,7 @@ pub enum View {
 
 /// One output of the test rendering.
 #[derive(Clone, Copy, Debug)]
-pub struct Output {
+pub struct OutputInfo {
     pub name: &'static str,
     pub target: ImageName,
     pub view: View,
@@ -34,8 +34,8 @@ pub struct Output {
 }
 
 /// Every output, in the order the viewer's left/right keys step through them.
-pub const OUTPUTS: &[Output] = &[
-    Output {
+pub const OUTPUTS: &[OutputInfo] = &[
+    OutputInfo {
         name: "final",
         target: ImageName::FINAL,
         view: View::Radiance,
@@ -43,7 +43,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "any mode",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "view_depth",
         target: ImageName::VIEW_DEPTH,
         view: View::Depth,
@@ -51,7 +51,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "any mode",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "normal",
         target: ImageName::NORMAL,
         view: View::SignedVector,
@@ -59,7 +59,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "any mode",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "albedo",
         target: ImageName::ALBEDO,
         view: View::Color,
@@ -67,7 +67,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "any mode",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "coverage",
         target: ImageName::ALBEDO,
         view: View::Mask(3),
@@ -75,7 +75,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "any mode",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "specular_f0",
         target: ImageName::MATERIAL,
         view: View::Color,
@@ -83,7 +83,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "any mode",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "roughness",
         target: ImageName::MATERIAL,
         view: View::Channel(3),
@@ -91,7 +91,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "any mode",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "bounce_senders",
         target: ImageName::NORMAL,
         view: View::Mask(3),
@@ -99,7 +99,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "any mode",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "backface_depth",
         target: ImageName::BACKFACE_DEPTH,
         view: View::Depth,
@@ -107,7 +107,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=ssdo, backface=on",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "ldir_raw",
         target: ImageName::LDIR_RAW,
         view: View::Radiance,
@@ -116,7 +116,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=ssdo",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "visibility_raw",
         target: ImageName::DO_RATIO,
         view: View::Channel(3),
@@ -124,7 +124,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=ssdo",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "do_ratio_raw",
         target: ImageName::DO_RATIO,
         view: View::Color,
@@ -132,7 +132,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=ssdo",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "do_ratio_blurred",
         target: ImageName::DO_RATIO_BLURRED,
         view: View::Color,
@@ -140,7 +140,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=ssdo, blur=on",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "visibility_blurred",
         target: ImageName::DO_RATIO_BLURRED,
         view: View::Channel(3),
@@ -148,7 +148,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=ssdo, blur=on",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "ldiffuse",
         target: ImageName::LDIFFUSE,
         view: View::Radiance,
@@ -156,7 +156,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=ssdo",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "lind_raw",
         target: ImageName::LIND_RAW,
         view: View::Radiance,
@@ -164,7 +164,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=ssdo, bounce=on",
         gain: 8.0,
     },
-    Output {
+    OutputInfo {
         name: "lind_blurred",
         target: ImageName::LIND_BLURRED,
         view: View::Radiance,
@@ -172,7 +172,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=ssdo, bounce=on, blur=on",
         gain: 8.0,
     },
-    Output {
+    OutputInfo {
         name: "shadow_raw",
         target: ImageName::SHADOW_RAW,
         view: View::Color,
@@ -181,7 +181,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=ssdo, shadows=on",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "shadow_blurred",
         target: ImageName::SHADOW_BLURRED,
         view: View::Color,
@@ -189,7 +189,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=ssdo, shadows=on, blur=on",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "lspecular",
         target: ImageName::LSPECULAR,
         view: View::Radiance,
@@ -197,7 +197,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=ssdo",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "lpbr",
         target: ImageName::LPBR,
         view: View::Radiance,
@@ -205,7 +205,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "any mode",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "ssao_raw",
         target: ImageName::SSAO_RAW,
         view: View::Channel(0),
@@ -213,7 +213,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=ssao",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "ssao_blurred",
         target: ImageName::SSAO_BLURRED,
         view: View::Channel(0),
@@ -221,7 +221,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=ssao, blur=on",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "gtao_visibility",
         target: ImageName::GTAO_RAW,
         view: View::Channel(3),
@@ -229,7 +229,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=gtao",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "gtao_bent_normal",
         target: ImageName::GTAO_RAW,
         view: View::SignedVector,
@@ -237,7 +237,7 @@ pub const OUTPUTS: &[Output] = &[
         needs: "mode=gtao",
         gain: 1.0,
     },
-    Output {
+    OutputInfo {
         name: "gtao_blurred",
         target: ImageName::GTAO_BLURRED,
         view: View::Channel(3),
@@ -248,12 +248,18 @@ pub const OUTPUTS: &[Output] = &[
 ];
 
 /// The output called `name`.
-pub fn find(name: &str) -> Option<&'static Output> {
+pub fn find(name: &str) -> Option<&'static OutputInfo> {
     OUTPUTS.iter().find(|o| o.name == name)
 }
 
+/// What output `o` shows (`OUTPUTS` lists them in the order of `Output::ALL`, which a
+/// test holds it to).
+pub fn info(o: Output) -> &'static OutputInfo {
+    &OUTPUTS[o as usize]
+}
+
 /// The target that holds output `o` in `mode` (in PBR mode the frame is L_pbr).
-pub fn target_in(o: &Output, mode: Mode) -> ImageName {
+pub fn target_in(o: &OutputInfo, mode: Mode) -> ImageName {
     if o.target == ImageName::FINAL && mode == Mode::Pbr {
         ImageName::LPBR
     } else {
@@ -269,4 +275,19 @@ pub fn listing() -> String {
         .map(|o| format!("{:width$}  {}  [{}]", o.name, o.description, o.needs))
         .collect::<Vec<_>>()
         .join("\n")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_output_has_its_row_in_order() {
+        assert_eq!(OUTPUTS.len(), Output::ALL.len());
+        for (row, o) in OUTPUTS.iter().zip(Output::ALL) {
+            assert_eq!(row.name, o.name());
+            assert_eq!(info(o).name, o.name());
+            assert_eq!(Output::from_name(row.name), Some(o));
+        }
+    }
 }

@@ -20,7 +20,7 @@ use super::passes::{
 use super::uniforms;
 use crate::error::{Error, Result};
 use crate::scene::Scene;
-use crate::settings::{BounceSource, Mode, Settings};
+use crate::settings::{BounceSource, Mode, Output, Settings};
 
 /// The images of a built frame that a [`FrameExtension`] may read.
 #[derive(Clone, Copy, Debug)]
@@ -88,7 +88,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // (and the occluder mask with the bounce). Without it the pass writes the
             // ratio alone, and under accumulation makes a resting view's temporal blend
             // (below).
-            let ldir = settings.bounce || settings.output == "ldir_raw";
+            let ldir = settings.bounce || settings.output == Output::LdirRaw;
             let blend_in_do = !ldir;
             // Shadows come before DO: each light's shadow factor scales that light's own
             // term inside L_dir and L_specular (equation 4 per light), and the bounce
@@ -100,7 +100,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
             // (it depends on the view alone). Where neither holds and its images are not
             // shown, the accumulate pass shades instead (Lit::Here): a headless
             // accumulation runs the accumulate pass in its last frame only.
-            let pbr = settings.output == "lpbr";
+            let pbr = settings.output == Output::Lpbr;
             let blurred_sender = settings.bounce && settings.bounce_source != BounceSource::Raw;
             let kept_at_rest = temporal_on && options.present;
             let light = if kept_at_rest || lighting_shown(settings) || blurred_sender {
@@ -393,10 +393,7 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
         extension(g, &Stages { gbuffer: gb, radiance })?;
     }
 
-    let output = outputs::find(&settings.output).ok_or_else(|| {
-        let names: Vec<&str> = outputs::OUTPUTS.iter().map(|o| o.name).collect();
-        Error::Settings(format!("unknown output \"{}\"; outputs: {}", settings.output, names.join(", ")))
-    })?;
+    let output = outputs::info(settings.output);
     let shown_name = outputs::target_in(output, mode);
     // A buffer made at half resolution that the frame uses only after the blur and the
     // upsample: the view upsamples it on its own.

@@ -33,6 +33,108 @@ impl Mode {
     }
 }
 
+/// The buffer the frame shows (`output`): the frame itself, or one of the buffers the
+/// report's test rendering steps through (`render::outputs` says what each holds and
+/// what the frame must run to make it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Output {
+    Final,
+    ViewDepth,
+    Normal,
+    Albedo,
+    Coverage,
+    SpecularF0,
+    Roughness,
+    BounceSenders,
+    BackfaceDepth,
+    LdirRaw,
+    VisibilityRaw,
+    DoRatioRaw,
+    DoRatioBlurred,
+    VisibilityBlurred,
+    Ldiffuse,
+    LindRaw,
+    LindBlurred,
+    ShadowRaw,
+    ShadowBlurred,
+    Lspecular,
+    Lpbr,
+    SsaoRaw,
+    SsaoBlurred,
+    GtaoVisibility,
+    GtaoBentNormal,
+    GtaoBlurred,
+}
+
+impl Output {
+    /// Every output, in the order of `render::outputs::OUTPUTS` (the viewer's keys).
+    pub const ALL: [Output; 26] = [
+        Output::Final,
+        Output::ViewDepth,
+        Output::Normal,
+        Output::Albedo,
+        Output::Coverage,
+        Output::SpecularF0,
+        Output::Roughness,
+        Output::BounceSenders,
+        Output::BackfaceDepth,
+        Output::LdirRaw,
+        Output::VisibilityRaw,
+        Output::DoRatioRaw,
+        Output::DoRatioBlurred,
+        Output::VisibilityBlurred,
+        Output::Ldiffuse,
+        Output::LindRaw,
+        Output::LindBlurred,
+        Output::ShadowRaw,
+        Output::ShadowBlurred,
+        Output::Lspecular,
+        Output::Lpbr,
+        Output::SsaoRaw,
+        Output::SsaoBlurred,
+        Output::GtaoVisibility,
+        Output::GtaoBentNormal,
+        Output::GtaoBlurred,
+    ];
+
+    /// The name `--output` and the `output` setting take.
+    pub fn name(self) -> &'static str {
+        match self {
+            Output::Final => "final",
+            Output::ViewDepth => "view_depth",
+            Output::Normal => "normal",
+            Output::Albedo => "albedo",
+            Output::Coverage => "coverage",
+            Output::SpecularF0 => "specular_f0",
+            Output::Roughness => "roughness",
+            Output::BounceSenders => "bounce_senders",
+            Output::BackfaceDepth => "backface_depth",
+            Output::LdirRaw => "ldir_raw",
+            Output::VisibilityRaw => "visibility_raw",
+            Output::DoRatioRaw => "do_ratio_raw",
+            Output::DoRatioBlurred => "do_ratio_blurred",
+            Output::VisibilityBlurred => "visibility_blurred",
+            Output::Ldiffuse => "ldiffuse",
+            Output::LindRaw => "lind_raw",
+            Output::LindBlurred => "lind_blurred",
+            Output::ShadowRaw => "shadow_raw",
+            Output::ShadowBlurred => "shadow_blurred",
+            Output::Lspecular => "lspecular",
+            Output::Lpbr => "lpbr",
+            Output::SsaoRaw => "ssao_raw",
+            Output::SsaoBlurred => "ssao_blurred",
+            Output::GtaoVisibility => "gtao_visibility",
+            Output::GtaoBentNormal => "gtao_bent_normal",
+            Output::GtaoBlurred => "gtao_blurred",
+        }
+    }
+
+    /// The output called `name`.
+    pub fn from_name(name: &str) -> Option<Output> {
+        Output::ALL.into_iter().find(|o| o.name() == name)
+    }
+}
+
 /// Which lights are on: `all`, `none`, or a list of indices into the scene's lights.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum LightSelection {

@@ -7,7 +7,7 @@ mod values;
 
 use std::fmt;
 
-pub use self::kinds::{BouncePatch, BounceSource, GtaoQuality, LightSelection, Mode};
+pub use self::kinds::{BouncePatch, BounceSource, GtaoQuality, LightSelection, Mode, Output};
 pub use self::known::{listing, reference_markdown, SettingDoc, KNOWN, RECORD_TIME};
 pub use self::parse::parse_samples;
 use self::parse::{parse_bool, parse_f32, parse_u32};
@@ -130,7 +130,7 @@ pub struct Settings {
     /// K: samples of the DO shadow correction between P and P + b·l.
     pub shadow_samples: u32,
     /// The buffer shown (the report's test rendering); `final` is the frame.
-    pub output: String,
+    pub output: Output,
     /// Rotation of the scene's main model about its vertical axis, in degrees.
     pub main_rotation: f32,
     /// The GGX lobes of every surface; off: the Lambertian terms alone (each surface's F0
@@ -197,7 +197,7 @@ impl Default for Settings {
             shadow_map_size: 512,
             shadow_cache: true,
             shadow_samples: 4,
-            output: "final".into(),
+            output: Output::Final,
             main_rotation: 0.0,
             specular: true,
             do_scalar: false,
@@ -327,7 +327,13 @@ impl Settings {
             "shadow_map_size" => self.shadow_map_size = parse_u32(key, value, 16, 4096)?,
             "shadow_cache" => self.shadow_cache = parse_bool(key, value)?,
             "shadow_samples" => self.shadow_samples = parse_u32(key, value, 1, 32)?,
-            "output" => self.output = value.trim().to_string(),
+            "output" => {
+                let name = value.trim();
+                self.output = Output::from_name(name).ok_or_else(|| {
+                    let names: Vec<&str> = Output::ALL.iter().map(|o| o.name()).collect();
+                    format!("unknown output \"{name}\"; outputs: {}", names.join(", "))
+                })?;
+            }
             "main_rotation" => self.main_rotation = parse_f32(key, value, -1e6, 1e6)?,
             "gtao_quality" => {
                 self.gtao_quality = match value.trim().to_ascii_lowercase().as_str() {
@@ -433,7 +439,7 @@ impl Settings {
             "shadow_map_size" => self.shadow_map_size.to_string(),
             "shadow_cache" => onoff(self.shadow_cache),
             "shadow_samples" => self.shadow_samples.to_string(),
-            "output" => self.output.clone(),
+            "output" => self.output.name().into(),
             "main_rotation" => self.main_rotation.to_string(),
             "gtao_quality" => self.gtao_quality.name().into(),
             "gtao_falloff" => self.gtao_falloff.to_string(),

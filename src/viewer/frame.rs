@@ -8,9 +8,8 @@ use super::panel::{PanelAction, PanelView};
 use super::split::{self, Split};
 use super::{screenshot, App};
 use crate::error::Result;
-use crate::render::outputs::OUTPUTS;
 use crate::render::{Overlay, Presentation};
-use crate::settings::{Mode, Settings};
+use crate::settings::{Mode, Output, Settings};
 use crate::vk::swapchain::{Acquired, ACQUIRE_WAIT_STAGE};
 
 /// How close to the divider, in pixels, a press drags it.
@@ -155,11 +154,11 @@ impl App {
         }
         let key = self.state.settings.to_string();
         if self.producible.as_ref().is_none_or(|(k, _)| *k != key) {
-            let ok = OUTPUTS
+            let ok = Output::ALL
                 .iter()
                 .map(|o| {
                     let mut s = self.state.settings.clone();
-                    s.output = o.name.into();
+                    s.output = *o;
                     crate::render::plan_for_scene(&self.scene, &s).is_ok()
                 })
                 .collect();

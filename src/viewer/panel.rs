@@ -313,10 +313,10 @@ fn pass_bars(ui: &mut egui::Ui, times: &PassTimes) {
 
 /// The shown buffer, from the outputs the frame produces, with its description.
 fn output_choice(ui: &mut egui::Ui, view: &PanelView<'_>, actions: &mut Vec<PanelAction>) {
-    let current = &view.state.settings.output;
+    let current = view.state.settings.output.name();
     ui.horizontal(|ui| {
         ui.label("output");
-        egui::ComboBox::from_id_salt("output").selected_text(current.as_str()).width(180.0).show_ui(ui, |ui| {
+        egui::ComboBox::from_id_salt("output").selected_text(current).width(180.0).show_ui(ui, |ui| {
             for (o, _) in OUTPUTS.iter().zip(view.producible).filter(|(_, ok)| **ok) {
                 if ui.selectable_label(current == o.name, o.name).on_hover_text(o.description).clicked()
                     && current != o.name
@@ -326,9 +326,7 @@ fn output_choice(ui: &mut egui::Ui, view: &PanelView<'_>, actions: &mut Vec<Pane
             }
         });
     });
-    if let Some(o) = OUTPUTS.iter().find(|o| o.name == current) {
-        ui.small(o.description);
-    }
+    ui.small(crate::render::outputs::info(view.state.settings.output).description);
 }
 
 /// The camera's eye, target and field of view, and the flags that reproduce it.

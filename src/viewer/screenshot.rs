@@ -34,9 +34,7 @@ fn free_stem(dir: &Path) -> PathBuf {
 /// The shown output's values in `renderer`'s last frame.
 fn output_pixels(renderer: &mut Renderer) -> Result<crate::TargetPixels> {
     let settings = renderer.settings().clone();
-    let output = outputs::find(&settings.output)
-        .ok_or_else(|| Error::Settings(format!("unknown output \"{}\"", settings.output)))?;
-    renderer.read_target(outputs::target_in(output, settings.mode))
+    renderer.read_target(outputs::target_in(outputs::info(settings.output), settings.mode))
 }
 
 /// Writes the last frame of `left` (and of `right` from column `column` on, when the

@@ -29,7 +29,7 @@ pub fn settings_for(left: &Settings, mode: Mode, scene: &Scene) -> Settings {
     let mut s = left.clone();
     s.mode = mode;
     if crate::render::plan_for_scene(scene, &s).is_err() {
-        s.output = "final".into();
+        s.output = crate::settings::Output::Final;
     }
     s
 }

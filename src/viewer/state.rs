@@ -2,7 +2,7 @@
 //! (report figures 10 and 11). Pure: no window, no GPU.
 
 use crate::render::outputs::OUTPUTS;
-use crate::settings::{Mode, Settings};
+use crate::settings::{Mode, Output, Settings};
 
 /// A key the viewer reacts to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -64,7 +64,7 @@ type Check<'a> = &'a dyn Fn(&Settings) -> Result<(), String>;
 impl ViewerState {
     pub fn new(settings: Settings, light_count: usize, auto_radius: f32) -> Self {
         let occluding_mode = if settings.mode == Mode::Pbr { Mode::Ssdo } else { settings.mode };
-        let test_output = OUTPUTS.iter().position(|o| o.name == settings.output).filter(|i| *i != 0);
+        let test_output = Some(settings.output as usize).filter(|i| *i != 0);
         let history = settings.accumulate.max(VIEWER_HISTORY);
         ViewerState { settings, test_output, rotate: false, light_count, occluding_mode, auto_radius, history }
     }
@@ -100,7 +100,7 @@ impl ViewerState {
                 for _ in 0..n {
                     i = (i + step) % n;
                     let mut candidate = s.clone();
-                    candidate.output = OUTPUTS[i].name.to_string();
+                    candidate.output = Output::ALL[i];
                     if producible(&candidate) {
                         break;
                     }
@@ -149,11 +149,11 @@ impl ViewerState {
             Key::SmallerRadius => s.radius = Some((radius / 1.25).max(1e-5)),
             Key::LargerRadius => s.radius = Some((radius * 1.25).min(1e5)),
         }
-        self.settings.output = self.test_output.map(|i| OUTPUTS[i].name).unwrap_or("final").to_string();
+        self.settings.output = self.test_output.map(|i| Output::ALL[i]).unwrap_or(Output::Final);
         // A test output that the new settings no longer produce falls back to the frame.
         if self.test_output.is_some() && !producible(&self.settings) {
             self.test_output = None;
-            self.settings.output = "final".into();
+            self.settings.output = Output::Final;
         }
         before != (self.settings.clone(), self.test_output, self.rotate)
     }
@@ -166,13 +166,13 @@ impl ViewerState {
         let mut s = self.settings.clone();
         s.set(key, value).map_err(|e| format!("{key}={value}: {e}"))?;
         if let Err(e) = check(&s) {
-            if s.output == "final" || key == "output" {
+            if s.output == Output::Final || key == "output" {
                 return Err(format!("{key}={value}: {e}"));
             }
-            s.output = "final".into();
+            s.output = Output::Final;
             check(&s).map_err(|e| format!("{key}={value}: {e}"))?;
         }
-        let test_output = OUTPUTS.iter().position(|o| o.name == s.output).filter(|i| *i != 0);
+        let test_output = Some(s.output as usize).filter(|i| *i != 0);
         if key == "mode" && s.mode != Mode::Pbr {
             self.occluding_mode = s.mode;
         }
@@ -253,10 +253,10 @@ mod tests {
         v.press(Key::X, &all);
         assert_eq!(v.settings.mode, Mode::Ssdo);
         v.press(Key::Right, &all);
-        assert_eq!(v.settings.output, OUTPUTS[1].name);
+        assert_eq!(v.settings.output.name(), OUTPUTS[1].name);
         assert!(v.console().iter().any(|l| l.contains("Test rendering current output is: view_depth")));
         v.press(Key::X, &all);
-        assert_eq!(v.settings.output, "final");
+        assert_eq!(v.settings.output.name(), "final");
         assert_eq!(v.settings.mode, Mode::Ssdo, "X leaves test rendering without switching mode");
     }
 
@@ -264,13 +264,17 @@ mod tests {
     fn left_right_wrap_round_and_skip_what_the_frame_lacks() {
         let mut v = ViewerState::new(Settings::default(), 3, 2.0);
         v.press(Key::Left, &all);
-        assert_eq!(v.settings.output, OUTPUTS[OUTPUTS.len() - 1].name, "left from the frame wraps to the last output");
+        assert_eq!(
+            v.settings.output.name(),
+            OUTPUTS[OUTPUTS.len() - 1].name,
+            "left from the frame wraps to the last output"
+        );
         v.press(Key::Right, &all);
-        assert_eq!(v.settings.output, "final", "and right wraps back to the frame");
-        let no_ssao = |s: &Settings| !s.output.starts_with("ssao");
+        assert_eq!(v.settings.output.name(), "final", "and right wraps back to the frame");
+        let no_ssao = |s: &Settings| !s.output.name().starts_with("ssao");
         for _ in 0..OUTPUTS.len() * 2 {
             v.press(Key::Right, &no_ssao);
-            assert!(!v.settings.output.starts_with("ssao"));
+            assert!(!v.settings.output.name().starts_with("ssao"));
         }
     }
 

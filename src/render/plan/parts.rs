@@ -13,7 +13,7 @@ use crate::render::passes::gbuffer::Gbuffer;
 use crate::render::passes::lighting::{self, LightingVariant};
 use crate::render::passes::{blur, shadow, shadow_map, sky_cameras, ssao};
 use crate::render::samples::{SamplePattern, Spread};
-use crate::settings::Settings;
+use crate::settings::{Output, Settings};
 
 /// The sample directions of `settings`, the same every frame: M×M×N texels, independent
 /// of the window, the report's independent pattern (SSAO, AO, and DO without
@@ -69,7 +69,7 @@ pub(super) fn ambient_occlusion(
 /// Whether the frame shows one of the lighting pass's images (then it runs as a pass of
 /// its own and writes them).
 pub(super) fn lighting_shown(settings: &Settings) -> bool {
-    matches!(settings.output.as_str(), "ldiffuse" | "lspecular" | "lpbr" | "lsky")
+    matches!(settings.output, Output::Ldiffuse | Output::Lspecular | Output::Lpbr)
 }
 
 /// The lighting of the AO and GTAO modes, whose occlusion scales the sky's diffuse light

@@ -97,7 +97,7 @@ fn at_half_resolution_the_blurs_run_on_half_sized_images_and_the_upsample_follow
     // The raw DO ratio is not needed at full size: its view upsamples it on its own.
     assert!(!plan.images.iter().any(|i| i.name == ImageName::DO_RATIO));
     let mut s = Settings::default();
-    s.output = "do_ratio_raw".into();
+    s.output = Output::DoRatioRaw;
     let plan = plan_frame(&s, 3).unwrap();
     let view = plan.passes.iter().find(|p| p.name == "upsample_view").expect("the view's upsample");
     assert_eq!(view.io.writes, [ImageName::DO_RATIO]);
@@ -195,8 +195,8 @@ fn the_accumulate_pass_shades_unless_the_lighting_is_kept_or_shown() {
     for mode in [Mode::Ssdo, Mode::Ao, Mode::Ssao] {
         assert!(shaded(&with(&|s| s.mode = mode)), "{mode:?} at the defaults");
         // Its images shown: the lighting pass writes them.
-        let output = if mode == Mode::Ssao { "lpbr" } else { "lspecular" };
-        assert!(!shaded(&with(&|s| (s.mode, s.output) = (mode, output.into()))), "{mode:?} showing {output}");
+        let output = if mode == Mode::Ssao { Output::Lpbr } else { Output::Lspecular };
+        assert!(!shaded(&with(&|s| (s.mode, s.output) = (mode, output))), "{mode:?} showing {output:?}");
     }
     // A bounce from blurred senders reads its diffuse term.
     assert!(!shaded(&with(&|s| s.bounce_source = BounceSource::Blurred)));
@@ -277,11 +277,12 @@ fn the_blurs_share_one_scratch_image_and_blurred_images_keep_their_source_format
 #[test]
 fn outputs_that_the_frame_does_not_produce_are_refused() {
     let mut s = Settings::default();
-    s.output = "ssao_raw".into();
+    s.output = Output::SsaoRaw;
     let e = plan_frame(&s, 3).unwrap_err().to_string();
     assert!(e.contains("mode=ssao"), "{e}");
-    s.output = "nope".into();
-    assert!(plan_frame(&s, 3).unwrap_err().to_string().contains("unknown output"));
+    // A name no output has is the parser's to refuse, with the list.
+    let e = s.set("output", "nope").unwrap_err();
+    assert!(e.contains("unknown output") && e.contains("view_depth"), "{e}");
 }
 
 #[test]
