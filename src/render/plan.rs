@@ -381,7 +381,8 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
                 "bounce",
                 "upsample",
                 "temporal",
-                "blur",
+                "blur_do_bounce",
+                "blur_shadow",
                 "accumulate",
             ] {
                 g.leave_out(name, "mode=pbr: no occlusion; L_pbr is the frame");

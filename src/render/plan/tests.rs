@@ -332,3 +332,52 @@ fn every_configuration() -> Vec<(Mode, bool, bool, u32)> {
     }
     all
 }
+
+/// Every name a plan leaves out is a pass some plan runs, the family of a separable
+/// pass's halves (`blur_do` for `blur_do_h` and `blur_do_v`), or the upsample of such a
+/// blur that another pass does: a reason given for a name no pass has would tell
+/// `ssdo passes` readers of a pass that does not exist.
+#[test]
+fn what_a_plan_leaves_out_is_a_pass_some_plan_runs() {
+    let mut configurations = Vec::new();
+    for mode in [Mode::Ssdo, Mode::Ssao, Mode::Ao, Mode::Gtao, Mode::Pbr] {
+        for (blur, half, accumulate, bounce, shadows) in [
+            (true, true, 1, true, true),
+            (false, false, 8, false, false),
+            (true, false, 8, true, false),
+            (false, true, 1, false, true),
+        ] {
+            let mut s =
+                Settings { mode, blur, half_resolution: half, accumulate, bounce, shadows, ..Settings::default() };
+            s.shadow_correction = shadows;
+            configurations.push(s.clone());
+            s.bounce_source = BounceSource::Blurred;
+            s.directional_occlusion = !blur;
+            configurations.push(s);
+        }
+    }
+    let mut run = std::collections::BTreeSet::new();
+    let mut left = Vec::new();
+    let viewer = GraphOptions { present: true, ..GraphOptions::default() };
+    for s in &configurations {
+        // Every buffer shown that the configuration makes, and a shaded frame under
+        // accumulation in the viewer (where the lighting pass may be kept).
+        for output in Output::ALL {
+            let shown = Settings { output, ..s.clone() };
+            for (lights, options) in [(3, &GraphOptions::default()), (0, &viewer)] {
+                let Ok(graph) = build_graph(&shown, lights, options) else { continue };
+                let plan = graph.plan();
+                run.extend(plan.passes.iter().map(|p| p.name.clone()));
+                left.extend(plan.left_out.iter().map(|l| (l.name.clone(), s.mode)));
+            }
+        }
+    }
+    let family = |name: &str| run.contains(&format!("{name}_h")) && run.contains(&format!("{name}_v"));
+    // `upsample_X` says which pass upsamples the half-sized blurred X instead of a pass
+    // of its own (the lighting pass, accumulate): X must be a blur some plan runs.
+    let folded = |name: &str| name.strip_prefix("upsample_").is_some_and(|x| family(&format!("blur_{x}")));
+    let is_run = |name: &str| run.contains(name) || family(name) || folded(name);
+    let unknown: std::collections::BTreeSet<String> =
+        left.iter().filter(|(n, _)| !is_run(n)).map(|(n, m)| format!("{n} ({m:?})")).collect();
+    assert!(unknown.is_empty(), "left out, but no plan runs a pass of that name: {unknown:?}; run: {run:?}");
+}
