@@ -149,6 +149,8 @@ impl App {
         };
         let split = gpu.split.as_ref().map(|s| (s.mode, s.divider));
         if !self.panel_shown && split.is_none() {
+            // egui still gathers the window's events: they are dropped, not kept.
+            drop(egui.winit.take_egui_input(window));
             gpu.overlay.clear();
             return Ok(());
         }
