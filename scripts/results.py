@@ -388,11 +388,18 @@ def viewer_section(entry):
     if len(rows) != 2:
         fail(f"docs/perf/{entry['file']}.txt: no panel lines")
     body = [[f"panel {r[0]}", ms(float(r[1])), ms(float(r[2])), f"{float(r[3]):.2f} %", r[4]] for r in rows]
+    ratio = re.search(r"^frame shown / hidden: median ([\d.]+) \(rounds ([^)]*)\)", txt, re.M)
+    if not ratio:
+        fail(f"docs/perf/{entry['file']}.txt: no ratio line")
     return (f"\n## {entry['title']}\n\n{code(entry['command'])}: the viewer under its own Xvfb display, the "
-            "median of its once-a-second GPU timings (`--log-timings`); the overlay pass draws the panel (with "
-            "the panel hidden it is a barrier and nothing else).\n\n"
+            "panel shown and hidden in turn, the medians of its once-a-second GPU timings (`--log-timings`); the "
+            "overlay pass draws the panel (with the panel hidden it is a barrier and nothing else). On lavapipe "
+            "the panel's CPU work (egui's layout and tessellation) shares the cores with the frame's, which the "
+            "whole frame's ratio includes.\n\n"
             + table(["viewer", "frame ms", "overlay ms", "overlay / frame", "samples"], body,
-                    ["---", "---:", "---:", "---:", "---:"]))
+                    ["---", "---:", "---:", "---:", "---:"])
+            + f"\nFrame with the panel over the frame without it, median of the rounds: **{ratio.group(1)}** "
+              f"(rounds {ratio.group(2)}).\n")
 
 
 def performance(args, device):

@@ -1,10 +1,12 @@
 #!/usr/bin/env python3
 """What the viewer's panel costs: `ssdo view --log-timings` under its own Xvfb display at
-SIZE for SECONDS with the panel shown, then as long with it hidden, each reporting the
-median of its once-a-second GPU timings (the first few left out as warm-up): the frame,
-and the overlay pass that draws the panel. Prints the lines scripts/results.py reads.
+SIZE, with the panel shown and hidden in turn, ROUNDS times for SECONDS each (the
+machine's drift over minutes falls on both alike), each run's once-a-second GPU timings
+after a few of warm-up: the frame, and the overlay pass that draws the panel. Prints the
+medians over all runs, and the median of the rounds' ratios of the frame shown to the
+frame hidden: the lines scripts/results.py reads.
 
-    scripts/viewer_timings.py SSDO SIZE SECONDS
+    scripts/viewer_timings.py SSDO SIZE SECONDS ROUNDS
 """
 
 import os
@@ -50,22 +52,30 @@ def run(ssdo, size, seconds, display, panel):
 
 
 def main():
-    if len(sys.argv) != 4:
+    if len(sys.argv) != 5:
         sys.exit(__doc__)
-    ssdo, size, seconds = sys.argv[1], sys.argv[2], float(sys.argv[3])
+    ssdo, size, seconds, rounds = sys.argv[1], sys.argv[2], float(sys.argv[3]), int(sys.argv[4])
     display = free_display()
     xvfb = subprocess.Popen(["Xvfb", f":{display}", "-screen", "0", "1920x1200x24", "-nolisten", "tcp", "-r"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    runs = {True: [], False: []}
     try:
         time.sleep(1.0)
-        shown = run(ssdo, size, seconds, display, True)
-        hidden = run(ssdo, size, seconds, display, False)
+        for _ in range(rounds):
+            for panel in (True, False):
+                runs[panel].append(run(ssdo, size, seconds, display, panel))
     finally:
         xvfb.terminate()
         xvfb.wait()
-    print(f"size {size}, {seconds:.0f} s each, medians of the once-a-second GPU timings")
-    for name, (frame, overlay, n) in (("shown", shown), ("hidden", hidden)):
+    print(f"size {size}, {rounds} rounds of {seconds:.0f} s shown and {seconds:.0f} s hidden, "
+          "medians of the once-a-second GPU timings")
+    for panel, name in ((True, "shown"), (False, "hidden")):
+        frame = statistics.median(r[0] for r in runs[panel])
+        overlay = statistics.median(r[1] for r in runs[panel])
+        n = sum(r[2] for r in runs[panel])
         print(f"panel {name}: frame {frame:.3f} ms, overlay {overlay:.3f} ms ({100 * overlay / frame:.2f} % of the frame), {n} samples")
+    ratios = [s[0] / h[0] for s, h in zip(runs[True], runs[False])]
+    print(f"frame shown / hidden: median {statistics.median(ratios):.3f} (rounds {', '.join(f'{r:.3f}' for r in ratios)})")
 
 
 if __name__ == "__main__":
