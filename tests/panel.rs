@@ -20,11 +20,11 @@ fn offered(key: &str, state: &ViewerState) -> String {
         ValueKind::Number { min, max, integer, word } => {
             // Leaving the word starts from what it stands for, as the widget does.
             let v: f64 = if word == Some(current.as_str()) { state.radius() as f64 } else { current.parse().unwrap() };
-            let next = if v != 0.0 && (v * 1.5) <= max { v * 1.5 } else { min + (max - min) * 0.25 };
+            let stepped = if v != 0.0 && (v * 1.5) <= max { v * 1.5 } else { min + (max - min) * 0.25 };
             if integer {
-                format!("{}", next.round() as i64)
+                format!("{}", stepped.round() as i64)
             } else {
-                format!("{}", next as f32)
+                format!("{}", stepped as f32)
             }
         }
         ValueKind::Text => panic!("{key}: a record-time setting typed as text"),

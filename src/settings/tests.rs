@@ -116,7 +116,7 @@ fn another_value(key: &str) -> String {
         ValueKind::Choice(names) => names.iter().find(|n| **n != current).unwrap().to_string(),
         ValueKind::Number { min, max, integer, word } => {
             let v: f64 = if word == Some(current.as_str()) { min.max(1.5) } else { current.parse().unwrap() };
-            let next = if word == Some(current.as_str()) {
+            let stepped = if word == Some(current.as_str()) {
                 v
             } else if v + 1.0 <= max {
                 v + 1.0
@@ -124,9 +124,9 @@ fn another_value(key: &str) -> String {
                 (min + v) / 2.0
             };
             if integer {
-                format!("{}", next.round() as i64)
+                format!("{}", stepped.round() as i64)
             } else {
-                format!("{next}")
+                format!("{stepped}")
             }
         }
         ValueKind::Text => match key {
