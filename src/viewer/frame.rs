@@ -61,51 +61,38 @@ impl App {
         let rendered = gpu.swapchain.rendered[i].raw;
         let acquired = [(gpu.acquire[slot].raw, ACQUIRE_WAIT_STAGE)];
         let overlay: &dyn Overlay = &gpu.overlay;
-        match gpu.split.as_mut() {
-            None => gpu.renderer.submit_frame(
-                &acquired,
+        // The frame, or with a split screen its left half, then the right half over the
+        // same image waiting for the left's copy. The panel and the labels are drawn by
+        // whichever submission is last.
+        let column = gpu.split.as_ref().map_or(extent.width, |s| s.column(extent.width));
+        let handoff = gpu.split.as_ref().map(|s| s.handoff[slot].raw);
+        gpu.renderer.submit_frame(
+            &acquired,
+            &[handoff.unwrap_or(rendered)],
+            Some(Presentation {
+                image,
+                index,
+                extent,
+                state: &mut gpu.swapchain.states[i],
+                columns: (0, column),
+                overlay: handoff.is_none().then_some(overlay),
+            }),
+        )?;
+        if let (Some(split), Some(handoff)) = (gpu.split.as_mut(), handoff) {
+            split.renderer.set_camera(camera);
+            split.renderer.wait_next_slot()?;
+            split.renderer.submit_frame(
+                &[(handoff, ACQUIRE_WAIT_STAGE)],
                 &[rendered],
                 Some(Presentation {
                     image,
                     index,
                     extent,
                     state: &mut gpu.swapchain.states[i],
-                    columns: (0, extent.width),
+                    columns: (column, extent.width),
                     overlay: Some(overlay),
                 }),
-            )?,
-            Some(split) => {
-                // The left half, then the right half over the same image, waiting for
-                // the left's copy; the panel and the labels are drawn last.
-                let column = split.column(extent.width);
-                let handoff = split.handoff[slot].raw;
-                gpu.renderer.submit_frame(
-                    &acquired,
-                    &[handoff],
-                    Some(Presentation {
-                        image,
-                        index,
-                        extent,
-                        state: &mut gpu.swapchain.states[i],
-                        columns: (0, column),
-                        overlay: None,
-                    }),
-                )?;
-                split.renderer.set_camera(camera);
-                split.renderer.wait_next_slot()?;
-                split.renderer.submit_frame(
-                    &[(handoff, ACQUIRE_WAIT_STAGE)],
-                    &[rendered],
-                    Some(Presentation {
-                        image,
-                        index,
-                        extent,
-                        state: &mut gpu.swapchain.states[i],
-                        columns: (column, extent.width),
-                        overlay: Some(overlay),
-                    }),
-                )?;
-            }
+            )?;
         }
         if let Some(e) = gpu.overlay.take_error() {
             return Err(e);
