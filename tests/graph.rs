@@ -9,9 +9,11 @@ use std::sync::Arc;
 use ash::vk;
 use common::*;
 use ssdo::render::graph::{FrameGraph, ImageHandle, ImageInfo};
-use ssdo::render::names::ImageName;
+use ssdo::render::names::{ImageName, PassName};
 use ssdo::render::passes::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
-use ssdo::render::plan::{FrameExtension, Stages};
+use ssdo::render::plan::{DoExtension, DoStage, FrameExtension, Stages};
+use ssdo::render::readback::TargetPixels;
+use ssdo::vk::Device;
 use ssdo::{Renderer, RendererOptions, Scene};
 
 /// The example post pass of docs/design/architecture.md: the luminance of the frame's radiance. This
@@ -21,11 +23,12 @@ struct LuminancePass {
 }
 
 const LUMINANCE: ImageName = ImageName("luminance");
+const LUMINANCE_PASS: PassName = PassName("luminance");
 
 impl LuminancePass {
     fn add(graph: &mut FrameGraph, radiance: ImageHandle) -> ImageHandle {
         let out = graph.create(LUMINANCE, ImageInfo::screen(vk::Format::R16_SFLOAT));
-        graph.pass("luminance").read(radiance).write(out).build(move |ctx: &BuildCtx<'_>| {
+        graph.pass(LUMINANCE_PASS).read(radiance).write(out).build(move |ctx: &BuildCtx<'_>| {
             let fullscreen =
                 FullscreenPipeline::new(ctx, "luminance", ssdo::shaders::LUMINANCE_FRAG, &[radiance], &[out], 0, &[])?;
             Ok(Box::new(LuminancePass { fullscreen }) as Box<dyn Pass>)
@@ -46,11 +49,12 @@ struct CountPass {
 }
 
 const FRAMES_SEEN: ImageName = ImageName("frames_seen");
+const COUNT_PASS: PassName = PassName("count_frames");
 
 impl CountPass {
     fn add(graph: &mut FrameGraph) -> ImageHandle {
         let count = graph.persistent(FRAMES_SEEN, ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT));
-        graph.pass("count_frames").read_write(count).build(move |ctx: &BuildCtx<'_>| {
+        graph.pass(COUNT_PASS).read_write(count).build(move |ctx: &BuildCtx<'_>| {
             let fullscreen = FullscreenPipeline::accumulating(
                 ctx,
                 "count_frames",
@@ -66,6 +70,35 @@ impl CountPass {
 }
 
 impl Pass for CountPass {
+    fn record(&self, ctx: &RecordCtx<'_>) {
+        self.fullscreen.record(ctx, None);
+    }
+}
+
+/// The example pass between DO and the blur of docs/design/architecture.md: the DO
+/// ratio halved where a surface was drawn. Two reads, one write, at the ratio's size.
+struct HalveRatioPass {
+    fullscreen: FullscreenPipeline,
+}
+
+const HALVED_RATIO: ImageName = ImageName("do_ratio_halved");
+const HALVE_PASS: PassName = PassName("halve_covered_ratio");
+
+impl HalveRatioPass {
+    fn add(graph: &mut FrameGraph, ratio: ImageHandle, albedo: ImageHandle) -> ImageHandle {
+        // At the ratio's size (half-sized at half resolution), as the blur expects.
+        let out = graph.create(HALVED_RATIO, graph.image(ratio).info);
+        let inputs = [ratio, albedo];
+        graph.pass(HALVE_PASS).reads(&inputs).write(out).build(move |ctx: &BuildCtx<'_>| {
+            let spirv = ssdo::shaders::HALVE_COVERED_RATIO_FRAG;
+            let fullscreen = FullscreenPipeline::new(ctx, HALVE_PASS.0, spirv, &inputs, &[out], 0, &[])?;
+            Ok(Box::new(HalveRatioPass { fullscreen }) as Box<dyn Pass>)
+        });
+        out
+    }
+}
+
+impl Pass for HalveRatioPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
         self.fullscreen.record(ctx, None);
     }
@@ -118,6 +151,80 @@ fn frames_seen(r: &mut Renderer) -> f32 {
     let first = px.data[0];
     assert!(px.data.chunks(4).all(|t| t[0] == first), "every pixel counts alike");
     first
+}
+
+/// The blurred DO ratio with and without the halving pass, and the albedo, of one frame.
+fn halved_and_plain(
+    device: &Arc<Device>,
+    scene: &Scene,
+    s: &ssdo::Settings,
+    blurred: ImageName,
+) -> (Renderer, TargetPixels, TargetPixels) {
+    // The one call, at the place the SSDO builder gives it.
+    let after_do: DoExtension = Arc::new(|g: &mut FrameGraph, stage: &DoStage| {
+        Ok(HalveRatioPass::add(g, stage.do_ratio, stage.gbuffer.albedo))
+    });
+    let options = RendererOptions { after_do: Some(after_do), ..RendererOptions::default() };
+    let mut r = Renderer::new(device.clone(), scene, s, 160, 90, options).unwrap();
+    r.render().unwrap();
+    let with = r.read_target(blurred).unwrap();
+    let plain = rendered(device, scene, s, 160, 90).read_target(blurred).unwrap();
+    (r, with, plain)
+}
+
+#[test]
+fn a_pass_between_do_and_the_blur_is_one_file_its_shader_and_one_line() {
+    let device = device();
+    let scene = Scene::builtin().unwrap();
+    for (half, blurred) in [(false, ImageName::DO_RATIO_BLURRED), (true, ImageName::DO_RATIO_BLURRED_HALF)] {
+        let s = settings(&scene, &[&format!("half_resolution={}", if half { "on" } else { "off" })]);
+        let (mut r, with, plain) = halved_and_plain(&device, &scene, &s, blurred);
+        let plan = r.plan();
+        let names: Vec<&str> = plan.passes.iter().map(|p| p.name.as_str()).collect();
+        let at = names.iter().position(|n| *n == HALVE_PASS.0).expect("the pass runs");
+        // After DO and the raw-sender bounce, before the blur that takes the ratio and L_ind.
+        assert_eq!(&names[at - 2..at + 2], ["ssdo", "bounce", HALVE_PASS.0, "blur_do_bounce_h"], "{names:?}");
+        let ratio = if half { ImageName::DO_RATIO_HALF } else { ImageName::DO_RATIO };
+        assert_eq!(plan.passes[at].io.reads, [ratio, ImageName::ALBEDO]);
+        assert_eq!(plan.passes[at].io.writes, [HALVED_RATIO]);
+        assert!(plan.passes[at + 1].io.reads.contains(&HALVED_RATIO), "the blur reads what the pass wrote");
+        assert!(!plan.passes[at + 1].io.reads.contains(&ratio), "and not the ratio the DO pass wrote");
+        let halved_size = plan.images.iter().find(|i| i.name == HALVED_RATIO).unwrap().info.size;
+        let ratio_size = plan.images.iter().find(|i| i.name == ratio).unwrap().info.size;
+        assert_eq!(halved_size, ratio_size, "at the ratio's size");
+        // The blur's weights depend on depth and normal alone, so a ratio halved wherever
+        // the blur's taps lie is halved after it. At full size: every pixel whose blur
+        // footprint is covered (at half size texel (x, y) is pixel (2x, 2y)).
+        let albedo = r.read_target(ImageName::ALBEDO).unwrap();
+        let reach = s.blur_radius as i32;
+        let (w, h) = (with.width as i32, with.height as i32);
+        let covered = |x: i32, y: i32| {
+            let (px, py) = if half { (2 * x, 2 * y) } else { (x, y) };
+            px < albedo.width as i32
+                && py < albedo.height as i32
+                && albedo.data[((py * albedo.width as i32 + px) * 4 + 3) as usize] > 0.5
+        };
+        let (mut checked, mut halved) = (0usize, 0usize);
+        for y in reach..h - reach {
+            for x in reach..w - reach {
+                if !(-reach..=reach).all(|dy| (-reach..=reach).all(|dx| covered(x + dx, y + dy))) {
+                    continue;
+                }
+                checked += 1;
+                let i = ((y * w + x) * 4) as usize;
+                // Half-float storage: 1/1024 relative at each of the two blur passes.
+                let ok = (0..4).all(|c| {
+                    (with.data[i + c] - 0.5 * plain.data[i + c]).abs() <= 3e-3 * plain.data[i + c].abs() + 1e-4
+                });
+                halved += ok as usize;
+            }
+        }
+        println!("half_resolution={half}: {halved} of {checked} covered texels halved after the blur");
+        assert!(checked > (w * h / 4) as usize, "{checked} texels checked");
+        assert_eq!(halved, checked, "every covered texel's blurred ratio is halved");
+        drop(r);
+    }
+    assert_clean(&device);
 }
 
 #[test]

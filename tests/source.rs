@@ -205,3 +205,28 @@ fn the_import_scan_reads_super_and_crate_paths() {
     );
     assert_eq!(render_module("src/render/passes/ssdo.rs").as_deref(), Some("passes"));
 }
+
+/// A pass is named by the constant its own file declares: the frame's builders
+/// (`src/render/plan.rs`, `src/render/plan/`) construct no `PassName`, so a pass they
+/// leave out or add is one that exists. Every pass file declares its name.
+#[test]
+fn the_frame_names_passes_by_the_constants_of_their_files() {
+    let sources = sources();
+    let builders: Vec<&(String, String)> =
+        sources.iter().filter(|(p, _)| p == "src/render/plan.rs" || p.starts_with("src/render/plan/")).collect();
+    assert!(builders.len() >= 5, "{} builder files", builders.len());
+    for (path, text) in builders {
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            assert!(!code.contains("PassName("), "{path}:{}: a pass name made in the builder: {line}", n + 1);
+            assert!(!code.contains("leave_out(\""), "{path}:{}: a pass left out by a string: {line}", n + 1);
+        }
+    }
+    let passes: Vec<&(String, String)> =
+        sources.iter().filter(|(p, _)| p.starts_with("src/render/passes/") && !p.ends_with("/mod.rs")).collect();
+    for (path, text) in passes {
+        let adds = text.contains(".pass(") || text.contains(".pass_part(");
+        assert!(!adds || text.contains("PassName(\""), "{path} adds a pass but declares no PassName");
+        assert!(!text.contains(".pass(\""), "{path}: a pass named by a string");
+    }
+}

@@ -10,7 +10,7 @@
 
 use std::sync::Arc;
 
-use super::names::ImageName;
+use super::names::{ImageName, PassName};
 use super::pass::{BuildCtx, Pass};
 use crate::error::Result;
 
@@ -107,13 +107,19 @@ impl FrameGraph {
     }
 
     /// Starts a pass named `name`; [`PassBuilder::build`] adds it.
-    pub fn pass(&mut self, name: impl Into<String>) -> PassBuilder<'_> {
-        PassBuilder { graph: self, name: name.into(), uses: Vec::new(), moving_only: false }
+    pub fn pass(&mut self, name: PassName) -> PassBuilder<'_> {
+        PassBuilder { graph: self, name: name.0.to_string(), uses: Vec::new(), moving_only: false }
+    }
+
+    /// Starts one part of the pass family `name` (a separable blur's `_h` and `_v`):
+    /// the pass is called `{name}_{part}`, and the family is left out as a whole.
+    pub fn pass_part(&mut self, name: PassName, part: &str) -> PassBuilder<'_> {
+        PassBuilder { graph: self, name: format!("{name}_{part}"), uses: Vec::new(), moving_only: false }
     }
 
     /// Records that the pass `name` is not part of this frame, and why.
-    pub fn leave_out(&mut self, name: &str, reason: impl Into<String>) {
-        self.left_out.push(LeftOut { name: name.to_string(), reason: reason.into() });
+    pub fn leave_out(&mut self, name: PassName, reason: impl Into<String>) {
+        self.left_out.push(LeftOut { name: name.0.to_string(), reason: reason.into() });
     }
 
     /// Leaves an image in `usage` after the frame (the swapchain image: present).

@@ -6,6 +6,19 @@
 
 use std::fmt;
 
+/// The name of a pass of the frame graph. Each pass's file declares the names of its
+/// passes as constants, and the frame names a pass it leaves out by that constant: a
+/// pass that does not exist cannot be named (`tests/source.rs` checks that the frame's
+/// builders construct none of their own).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct PassName(pub &'static str);
+
+impl fmt::Display for PassName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.0)
+    }
+}
+
 /// The name of an image of the frame graph.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ImageName(pub &'static str);

@@ -21,7 +21,7 @@ use super::graph::{FrameGraph, FrameSize};
 use super::passes::BuildBase;
 use super::passes::ViewsDrawn;
 use super::pipelines::PipelineStore;
-use super::plan::{build_graph, FrameExtension, GraphOptions};
+use super::plan::{build_graph, DoExtension, FrameExtension, GraphOptions};
 use super::scene_gpu::{upload_sky, SceneOnGpu};
 use super::uniforms::{self, FrameUniforms, History};
 use crate::error::{Error, Result};
@@ -43,6 +43,8 @@ pub struct RendererOptions {
     pub present: bool,
     /// Passes added after the frame's radiance (post-processing).
     pub extension: Option<FrameExtension>,
+    /// A pass between DO and the blur (SSDO mode).
+    pub after_do: Option<DoExtension>,
     /// A frame of a resting view (the previous frame's view-projection and settings)
     /// keeps the G-buffer, shadows, lighting and pyramid of the frame before instead of
     /// running those passes again (`FramePlan::kept_at_rest`). The viewer does; the
@@ -57,6 +59,7 @@ impl Default for RendererOptions {
             pass_timestamps: true,
             present: false,
             extension: None,
+            after_do: None,
             reuse_at_rest: false,
         }
     }
@@ -261,6 +264,7 @@ impl Renderer {
         let graph_options = GraphOptions {
             present: options.present,
             extension: options.extension.clone(),
+            after_do: options.after_do.clone(),
             wide_view_hidden: !wide_view,
             sky_black: scene.info.sky.is_black(),
             sky_open: scene.info.nothing_above(),

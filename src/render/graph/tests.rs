@@ -19,19 +19,19 @@ fn a_resting_frame_keeps_only_what_no_later_pass_overwrites() {
         let mut g = FrameGraph::new();
         let scratch = g.scratch(ImageName("scratch"), info);
         let kept = g.create(ImageName("kept"), info);
-        g.pass("a").write(scratch).build(|_| Ok(Box::new(Nothing)));
-        g.pass("b").read(scratch).write(kept).build(|_| Ok(Box::new(Nothing)));
+        g.pass(PassName("a")).write(scratch).build(|_| Ok(Box::new(Nothing)));
+        g.pass(PassName("b")).read(scratch).write(kept).build(|_| Ok(Box::new(Nothing)));
         g.view_invariant_so_far();
         let out = g.create(ImageName("out"), info);
         if shared_read_first {
             // Reads what pass a wrote, then overwrites it: a resting frame would
             // find its own write of the frame before.
-            g.pass("c").read(scratch).read(kept).write(out).build(|_| Ok(Box::new(Nothing)));
-            g.pass("d").write(scratch).build(|_| Ok(Box::new(Nothing)));
+            g.pass(PassName("c")).read(scratch).read(kept).write(out).build(|_| Ok(Box::new(Nothing)));
+            g.pass(PassName("d")).write(scratch).build(|_| Ok(Box::new(Nothing)));
         } else {
             // Writes the shared scratch before reading it: safe.
-            g.pass("c").read(kept).write(scratch).build(|_| Ok(Box::new(Nothing)));
-            g.pass("d").read(scratch).write(out).build(|_| Ok(Box::new(Nothing)));
+            g.pass(PassName("c")).read(kept).write(scratch).build(|_| Ok(Box::new(Nothing)));
+            g.pass(PassName("d")).read(scratch).write(out).build(|_| Ok(Box::new(Nothing)));
         }
         g
     };
@@ -49,8 +49,8 @@ fn passes_declare_uses_and_the_plan_lists_them() {
     let s2 = g.scratch(ImageName("s"), ImageInfo::screen(vk::Format::R8G8B8A8_UNORM));
     assert_eq!(s1, s2, "one scratch image for both asks");
     let h = g.persistent(ImageName("history"), ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT));
-    g.pass("first").write(a).build(|_| Ok(Box::new(Nothing)));
-    g.pass("second").read(a).read_write(h).write(s1).build(|_| Ok(Box::new(Nothing)));
+    g.pass(PassName("first")).write(a).build(|_| Ok(Box::new(Nothing)));
+    g.pass(PassName("second")).read(a).read_write(h).write(s1).build(|_| Ok(Box::new(Nothing)));
     let plan = g.plan();
     assert_eq!(plan.passes.len(), 2);
     assert_eq!(plan.passes[1].io.reads, vec![ImageName("a"), ImageName("history")]);

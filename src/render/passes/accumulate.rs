@@ -8,7 +8,10 @@ use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
 use crate::render::interface::spec;
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("accumulate");
 
 /// The frame's radiance fColor.
 /// - SSDO, equation 4: fColor = L_ind + clamp(1 − shadow, 0, 1)·(L_dir + L_specular).
@@ -129,7 +132,7 @@ pub fn add(graph: &mut FrameGraph, a: AccumulateInputs, g: &Gbuffer) -> ImageHan
     let half = |image: ImageHandle| graph.image(image).info.size == ImageSize::HalfScreen;
     let halves = Halves { ratio: half(ratio), indirect: half(indirect), shadows: shadow.is_some_and(half) };
     graph
-        .pass("accumulate")
+        .pass(NAME)
         .reads(&inputs)
         .write(final_image)
         .build(move |ctx| Ok(Box::new(AccumulatePass::new(ctx, a, &inputs, final_image, halves)?)));

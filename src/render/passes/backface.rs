@@ -7,7 +7,10 @@ use super::{BuildCtx, DepthShaders, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::geometry::Triangles;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("backface");
 
 /// Renders every mesh again with front faces culled, keeping the nearest back face's
 /// linear depth. With the front depth it bounds each object's thickness, so that depth
@@ -28,7 +31,7 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, proxy: bool) -> ImageHandle {
     let backface = graph.create(ImageName::BACKFACE_DEPTH, ImageInfo::screen(vk::Format::R32_SFLOAT));
     let depth = g.depth;
     graph
-        .pass("backface")
+        .pass(NAME)
         .write(backface)
         .depth(depth)
         .build(move |ctx| Ok(Box::new(BackfacePass::new(ctx, backface, depth, proxy)?)));

@@ -6,7 +6,21 @@ use super::{push_bytes, BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
 use crate::render::interface::spec;
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
+
+/// The blurs of the frame, each a family of two passes (`_h`, `_v`).
+/// The DO ratio's alone.
+pub const DO: PassName = PassName("blur_do");
+/// L_ind's alone (its senders read the blurred ratio).
+pub const BOUNCE: PassName = PassName("blur_bounce");
+/// The DO ratio's and L_ind's with shared weights.
+pub const DO_BOUNCE: PassName = PassName("blur_do_bounce");
+/// The shadow factors'.
+pub const SHADOW: PassName = PassName("blur_shadow");
+/// SSAO's occlusion.
+pub const SSAO: PassName = PassName("blur_ssao");
+/// GTAO's bent normal and visibility.
+pub const GTAO: PassName = PassName("blur_gtao");
 
 /// Which way a blur pass runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -75,7 +89,7 @@ const SCRATCH_HALF: [ImageName; 2] = [ImageName::BLUR_SCRATCH_HALF, ImageName::B
 /// its half-width comes from.
 pub fn add(
     graph: &mut FrameGraph,
-    name: &str,
+    name: PassName,
     sources: &[ImageHandle],
     dests: &[ImageName],
     normal: ImageHandle,
@@ -106,7 +120,7 @@ pub fn add(
         let guided = guide.is_some();
         let config = BlurConfig { direction, half_resolution: half, guided, reach };
         graph
-            .pass(pass_name.clone())
+            .pass_part(name, suffix)
             .reads(&inputs)
             .writes(&to)
             .build(move |ctx| Ok(Box::new(BlurPass::new(ctx, &pass_name, &inputs, &to, config)?)));

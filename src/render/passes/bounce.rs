@@ -7,7 +7,10 @@ use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
 use crate::render::interface::spec;
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("bounce");
 
 /// Indirect radiance by equation 3,
 /// L_ind(P) = Σ_i ρ/π · L_pixel · (1 − V(ω_i)) · A_s cos θ_s cos θ_r / d_i²,
@@ -70,7 +73,7 @@ pub fn add(
     let has_sky = sky.is_some();
     let blurred = matches!(sender, Sender::Blurred { .. });
     graph
-        .pass("bounce")
+        .pass(NAME)
         .reads(&inputs)
         .write(lind)
         .build(move |ctx| Ok(Box::new(BouncePass::new(ctx, &inputs, lind, blurred, half, has_sky)?)));

@@ -8,8 +8,11 @@ use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
 use crate::render::interface::spec;
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
 use crate::vk::mips;
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("depth_pyramid");
 
 /// Levels of the pyramid at most: level 5 is 1/32 of the frame (40×23 at 1280×720),
 /// where SAO stops too; a tap farther than 16·2⁵ pixels reads it.
@@ -70,7 +73,7 @@ pub fn add(
     // Without depth peeling the view depth stands in for the back face; the shader's
     // USE_BACKFACE constant then never reads it.
     let inputs = [g.view_depth, backface.unwrap_or(g.view_depth)];
-    let mut pass = graph.pass("depth_pyramid").read(g.view_depth);
+    let mut pass = graph.pass(NAME).read(g.view_depth);
     if let Some(b) = backface {
         pass = pass.read(b);
     }

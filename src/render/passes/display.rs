@@ -5,8 +5,11 @@ use ash::vk;
 use super::{push_bytes, BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
 use crate::render::outputs::View;
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("display");
 
 /// Maps the shown buffer to `display` (sRGB): radiance times exposure, colours as they
 /// are, one channel as grey, vectors as 0.5 + 0.5·v, depth on a log scale between the
@@ -35,7 +38,7 @@ struct DisplayPush {
 pub fn add(graph: &mut FrameGraph, shown: ImageHandle, view: View, gain: f32) -> ImageHandle {
     let display = graph.create(ImageName::DISPLAY, ImageInfo::visible(vk::Format::R8G8B8A8_SRGB));
     graph
-        .pass("display")
+        .pass(NAME)
         .read(shown)
         .write(display)
         .build(move |ctx| Ok(Box::new(DisplayPass::new(ctx, shown, display, view, gain)?)));

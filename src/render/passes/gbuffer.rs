@@ -5,7 +5,10 @@ use ash::vk;
 use super::{BuildCtx, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("gbuffer");
 
 /// Renders every mesh once, storing what the screen-space passes need.
 ///
@@ -44,7 +47,7 @@ pub fn add(graph: &mut FrameGraph) -> Gbuffer {
         albedo: graph.create(ImageName::ALBEDO, ImageInfo::screen(vk::Format::R8G8B8A8_SRGB)),
         material: graph.create(ImageName::MATERIAL, ImageInfo::screen(vk::Format::R8G8B8A8_UNORM)),
     };
-    let mut pass = graph.pass("gbuffer");
+    let mut pass = graph.pass(NAME);
     for c in g.colors() {
         pass = pass.write(c);
     }

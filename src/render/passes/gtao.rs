@@ -8,8 +8,11 @@ use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
 use crate::render::interface::spec;
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
 use crate::settings::GtaoQuality;
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("gtao");
 
 /// The baseline engines ship for sky occlusion. Per pixel, a few slices through the view
 /// direction, each turned by the pixel's place in the interleaved tile; along each, the
@@ -44,7 +47,7 @@ pub fn add(
     };
     let inputs: Vec<ImageHandle> = [Some(g.view_depth), Some(g.normal), sky].into_iter().flatten().collect();
     graph
-        .pass("gtao")
+        .pass(NAME)
         .reads(&inputs)
         .write(raw)
         .build(move |ctx| Ok(Box::new(GtaoPass::new(ctx, &inputs, raw, quality, half_resolution)?)));

@@ -7,7 +7,12 @@ use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
 use crate::render::interface::spec;
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
+
+/// The lighting pass's name in the frame graph (its full and sky-apart variants).
+pub const NAME: PassName = PassName("lighting");
+/// Its variant that writes L_pbr alone.
+pub const PBR: PassName = PassName("pbr");
 
 /// GGX microfacet specular of the point lights and the sky (`lspecular`) and the
 /// unoccluded Lambertian term (`ldiffuse`), each light scaled by its own shadow factor,
@@ -53,7 +58,7 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, variant: LightingVariant) -> Lig
     let radiance = || ImageInfo::screen(vk::Format::R16G16B16A16_SFLOAT);
     let (name, lighting) = match variant {
         LightingVariant::PbrOnly => (
-            "pbr",
+            PBR,
             Lighting {
                 lspecular: None,
                 ldiffuse: None,
@@ -65,13 +70,13 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, variant: LightingVariant) -> Lig
             let lspecular = Some(graph.create(ImageName::LSPECULAR, radiance()));
             let ldiffuse = Some(graph.create(ImageName::LDIFFUSE, radiance()));
             let lpbr = pbr.then(|| graph.create(ImageName::LPBR, radiance()));
-            ("lighting", Lighting { lspecular, ldiffuse, lpbr, lsky: None })
+            (NAME, Lighting { lspecular, ldiffuse, lpbr, lsky: None })
         }
         LightingVariant::SkyApart { .. } => {
             let lspecular = Some(graph.create(ImageName::LSPECULAR, radiance()));
             let ldiffuse = Some(graph.create(ImageName::LDIFFUSE, radiance()));
             let lsky = Some(graph.create(LSKY, radiance()));
-            ("lighting", Lighting { lspecular, ldiffuse, lpbr: None, lsky })
+            (NAME, Lighting { lspecular, ldiffuse, lpbr: None, lsky })
         }
     };
     // The inputs in binding order; without shadow maps `view_depth` stands in at the

@@ -5,27 +5,8 @@
 //! handles. The executor derives every barrier from those uses: passes never write
 //! barriers.
 
-pub mod accumulate;
-pub mod backface;
-pub mod blur;
-pub mod bounce;
-pub mod depth_pyramid;
-pub mod display;
-pub mod gbuffer;
-pub mod gtao;
-pub mod lighting;
-mod mesh;
-pub mod overlay;
-pub mod present;
-pub mod sample_pattern;
-pub mod shadow;
-pub mod shadow_map;
-pub mod sky_cameras;
-pub mod ssao;
-pub mod ssdo;
-pub mod temporal;
-pub mod upsample;
-pub mod wide_view;
+// Every file of this folder is a module (build.rs lists them): a new pass is its file.
+include!(concat!(env!("OUT_DIR"), "/pass_modules.rs"));
 
 pub use super::pass::{BuildBase, BuildCtx, ExternalImage, Pass, RecordCtx, ViewsDrawn};
 pub use mesh::{DepthShaders, MeshDesc, MeshPipeline};

@@ -4,7 +4,10 @@ use ash::vk;
 
 use super::{Pass, RecordCtx};
 use crate::render::graph::{FrameGraph, ImageHandle, Use};
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("present");
 
 /// Blits the sRGB picture onto the swapchain image of the frame, which the executor
 /// then hands to the presentation engine. A blit, not a copy: it converts the RGBA
@@ -26,7 +29,7 @@ pub const SWAPCHAIN: ImageName = ImageName("swapchain");
 pub fn add(graph: &mut FrameGraph, display: ImageHandle) -> ImageHandle {
     let info = graph.image(display).info;
     let swapchain = graph.external(SWAPCHAIN, info);
-    graph.pass("present").uses(display, Use::TransferSrc).uses(swapchain, Use::TransferDstPart).build(move |ctx| {
+    graph.pass(NAME).uses(display, Use::TransferSrc).uses(swapchain, Use::TransferDstPart).build(move |ctx| {
         let image = ctx.image(display);
         Ok(Box::new(PresentPass { display: image.raw, extent: image.extent() }))
     });

@@ -8,10 +8,13 @@ use gpu_allocator::MemoryLocation;
 use super::{BuildCtx, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, Use};
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
 use crate::render::samples::{SamplePattern, Spread};
 use crate::settings::Settings;
 use crate::vk::{upload, Buffer};
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("sample_pattern");
 
 /// Uploads this frame's sample-direction array: under temporal accumulation every frame
 /// continues each stratum's lattice (`SamplePattern::generate_frame`), so that N frames
@@ -45,7 +48,7 @@ pub fn add(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle {
     let image = graph.create(ImageName::SAMPLE_DIRECTIONS, info);
     let seed = settings.seed;
     graph
-        .pass("sample_pattern")
+        .pass(NAME)
         .uses(image, Use::TransferDst)
         .build(move |ctx| Ok(Box::new(SamplePatternPass::new(ctx, image, [phi, theta, tile], seed)?)));
     image

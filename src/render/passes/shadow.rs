@@ -7,7 +7,10 @@ use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
 use crate::render::interface::spec;
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("shadow");
 
 /// Per shadow-casting light, a shadow factor: the cube-map depth comparison with the
 /// slope-scaled bias of §2.2.5, bias = max(bias_min, patchSize·0.5·tan α), and the DO
@@ -41,7 +44,7 @@ pub fn add(
     // USE_BACKFACE constant then never reads.
     let inputs = [g.view_depth, g.normal, backface.unwrap_or(g.view_depth), map];
     graph
-        .pass("shadow")
+        .pass(NAME)
         .reads(&inputs)
         .write(raw)
         .build(move |ctx| Ok(Box::new(ShadowPass::new(ctx, &inputs, raw, half_resolution)?)));

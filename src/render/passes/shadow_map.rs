@@ -8,7 +8,10 @@ use glam::Vec3;
 use super::{BuildCtx, DepthShaders, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, Use};
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("shadow_map");
 
 /// Renders the scene into six 90° views (a cube, as six layers of a layered depth image)
 /// for each shadow-casting light that is on, storing distance / range as depth. Lights
@@ -53,13 +56,13 @@ pub fn add(graph: &mut FrameGraph, size: u32, lights: u32, cache: bool) -> Image
     if cache {
         let map = graph.persistent(ImageName::SHADOW_MAP, info);
         graph
-            .pass("shadow_map")
+            .pass(NAME)
             .uses(map, Use::DepthKeep)
             .build(move |ctx| Ok(Box::new(ShadowMapPass::new(ctx, map, true)?)));
         map
     } else {
         let map = graph.create(ImageName::SHADOW_MAP, info);
-        graph.pass("shadow_map").depth(map).build(move |ctx| Ok(Box::new(ShadowMapPass::new(ctx, map, false)?)));
+        graph.pass(NAME).depth(map).build(move |ctx| Ok(Box::new(ShadowMapPass::new(ctx, map, false)?)));
         map
     }
 }

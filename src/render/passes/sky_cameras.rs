@@ -7,7 +7,10 @@ use std::cell::{Cell, RefCell};
 use super::{BuildCtx, DepthShaders, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, Use};
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("sky_cameras");
 
 /// Renders the scene's depth into one orthographic view per sky direction: the S×S
 /// cell centres of an octahedral map of the sphere (`glsl/common/sky_cameras.glsl`),
@@ -54,7 +57,7 @@ pub fn add(graph: &mut FrameGraph, side: u32, size: u32) -> ImageHandle {
     let info = ImageInfo::fixed_array(vk::Format::D16_UNORM, size, size, side * side).with_layer_views();
     let depths = graph.persistent(ImageName::SKY_CAMERAS, info);
     graph
-        .pass("sky_cameras")
+        .pass(NAME)
         .uses(depths, Use::DepthKeep)
         .build(move |ctx| Ok(Box::new(SkyCamerasPass::new(ctx, depths)?)));
     depths

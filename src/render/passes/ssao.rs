@@ -7,7 +7,10 @@ use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
 use crate::render::interface::spec;
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("ssao");
 
 /// Screen-space ambient occlusion after Shanmugam & Arikan: neighbours within r_far are
 /// sphere occluders, each adding its cap's solid angle times the cosine to the normal,
@@ -43,7 +46,7 @@ pub fn add(
     let inputs = [g.view_depth, g.normal, samples, sky.unwrap_or(samples)];
     let has_sky = sky.is_some();
     graph
-        .pass("ssao")
+        .pass(NAME)
         .reads(&inputs)
         .write(raw)
         .build(move |ctx| Ok(Box::new(SsaoPass::new(ctx, &inputs, raw, half_resolution, has_sky)?)));

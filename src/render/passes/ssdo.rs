@@ -8,8 +8,11 @@ use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
 use crate::render::interface::spec;
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
 use crate::vk::mips;
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("ssdo");
 
 /// Direct radiance with directional occlusion, equation 2:
 /// L_dir(P) = Σ_i ρ/π · L_in(ω_i) · V(ω_i) · cos θ_i · Δω, with N = samplingPhi ×
@@ -104,7 +107,7 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, c: SsdoCon
     let blend_inputs: Vec<ImageHandle> = c.resting_blend.map(|h| h.kept.to_vec()).unwrap_or_default();
     let blend_outputs: Vec<ImageHandle> = c.resting_blend.map(|h| h.accumulated.to_vec()).unwrap_or_default();
     graph
-        .pass("ssdo")
+        .pass(NAME)
         .reads(&inputs)
         .reads(&blend_inputs)
         .writes(&outputs)

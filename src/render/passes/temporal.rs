@@ -8,7 +8,12 @@ use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, Use};
 use crate::render::interface::spec;
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
+
+/// The temporal pass's name in the frame graph.
+pub const NAME: PassName = PassName("temporal");
+/// The copy of the accumulated images into the history for the next frame.
+pub const HISTORY_COPY: PassName = PassName("history_copy");
 
 /// Blends the DO ratio (and L_ind) of this frame with the last frame's, reprojected
 /// through the previous view-projection: the history of a pixel is dropped where the
@@ -140,7 +145,7 @@ pub fn add(
     ];
     let outputs = history.accumulated;
     let indirect = lind.is_some();
-    let pass = graph.pass("temporal").reads(&inputs).writes(&outputs);
+    let pass = graph.pass(NAME).reads(&inputs).writes(&outputs);
     let pass = if blended_at_rest { pass.only_while_moving() } else { pass };
     pass.build(move |ctx| {
         Ok(Box::new(TemporalPass::new(ctx, &inputs, &outputs, indirect, half_resolution, !blended_at_rest)?))
@@ -151,7 +156,7 @@ pub fn add(
         (meta_out, history_meta),
         (moments_out, history_moments),
     ];
-    let mut copy = graph.pass("history_copy");
+    let mut copy = graph.pass(HISTORY_COPY);
     for (from, to) in pairs {
         copy = copy.uses(from, Use::TransferSrc).uses(to, Use::TransferDst);
     }

@@ -3,7 +3,19 @@
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
+
+/// The upsample passes of the frame.
+/// The DO ratio (and L_ind), before a bounce reads the blurred ratio at full size.
+pub const FIRST: PassName = PassName("upsample");
+/// L_ind of a half-sized bounce with blurred senders.
+pub const BOUNCE: PassName = PassName("upsample_bounce");
+/// A half-sized buffer shown that the frame uses only after its blur and upsample.
+pub const VIEW: PassName = PassName("upsample_view");
+/// Never passes of their own (their readers upsample), named where the frame says so.
+pub const SHADOW: PassName = PassName("upsample_shadow");
+pub const SSAO: PassName = PassName("upsample_ssao");
+pub const GTAO: PassName = PassName("upsample_gtao");
 
 /// Joint bilateral upsample (half_resolution): each full-resolution pixel blends the up
 /// to four half-sized texels around it by their bilinear weight times the match of their
@@ -22,7 +34,7 @@ pub struct UpsamplePass {
 /// full-sized images named `dests`, each of its source's format; returns them.
 pub fn add(
     graph: &mut FrameGraph,
-    name: &str,
+    name: PassName,
     sources: &[ImageHandle],
     dests: &[ImageName],
     normal: ImageHandle,
@@ -35,12 +47,12 @@ pub fn add(
         .collect();
     let mut inputs = vec![normal];
     inputs.extend_from_slice(sources);
-    let (pass_name, to) = (name.to_string(), outputs.clone());
+    let (pass_name, to) = (name.0, outputs.clone());
     graph
         .pass(name)
         .reads(&inputs)
         .writes(&outputs)
-        .build(move |ctx| Ok(Box::new(UpsamplePass::new(ctx, &pass_name, &inputs, &to)?)));
+        .build(move |ctx| Ok(Box::new(UpsamplePass::new(ctx, pass_name, &inputs, &to)?)));
     outputs
 }
 

@@ -2,12 +2,16 @@
 //! points outside the view frustum have no surface point; "not implemented in my
 //! codes").
 
+use crate::render::names::PassName;
 use ash::vk;
 
 use super::{BuildCtx, DepthShaders, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::{Error, Result};
 use crate::render::graph::{FrameGraph, ImageHandle};
 use crate::vk::Blend;
+
+/// The pass's name in the frame graph.
+pub const NAME: PassName = PassName("wide_view");
 
 /// Renders every mesh from the eye through a frustum `wide_view` times wider (in
 /// tan(fov/2)) than the rendered one, keeping the nearest front face's and the nearest
@@ -32,7 +36,7 @@ pub struct WideViewPass {
 /// Adds the wide-view pass, writing layer 1 of `pyramid` (made with a wide view by
 /// `depth_pyramid::add`).
 pub fn add(graph: &mut FrameGraph, pyramid: ImageHandle) {
-    graph.pass("wide_view").read_write(pyramid).build(move |ctx| Ok(Box::new(WideViewPass::new(ctx, pyramid)?)));
+    graph.pass(NAME).read_write(pyramid).build(move |ctx| Ok(Box::new(WideViewPass::new(ctx, pyramid)?)));
 }
 
 impl WideViewPass {

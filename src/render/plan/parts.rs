@@ -4,16 +4,16 @@
 
 use ash::vk;
 
-use super::GraphOptions;
+use super::policy::{FramePolicy, SHADED_IN_ACCUMULATE};
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
-use crate::render::names::ImageName;
+use crate::render::names::{ImageName, PassName};
 use crate::render::passes::accumulate::Lit;
 use crate::render::passes::blur::Reach;
 use crate::render::passes::gbuffer::Gbuffer;
 use crate::render::passes::lighting::{self, LightingVariant};
-use crate::render::passes::{blur, shadow, shadow_map, sky_cameras, ssao};
+use crate::render::passes::{blur, shadow, shadow_map, sky_cameras, ssao, upsample};
 use crate::render::samples::{SamplePattern, Spread};
-use crate::settings::{Output, Settings};
+use crate::settings::Settings;
 
 /// The sample directions of `settings`, the same every frame: M×M×N texels, independent
 /// of the window, the report's independent pattern (SSAO, AO, and DO without
@@ -26,26 +26,15 @@ pub(super) fn sample_directions(graph: &mut FrameGraph, settings: &Settings) -> 
     graph.upload(ImageName::SAMPLE_DIRECTIONS, info, bytes)
 }
 
-/// The sky cameras of world-space sky visibility, or None (and the pass left out) where
-/// `sky_visibility` is off, the sky is black or nothing in the scene is above its ground.
-pub(super) fn sky_cameras(g: &mut FrameGraph, settings: &Settings, options: &GraphOptions) -> Option<ImageHandle> {
-    if !settings.sky_visibility {
-        g.leave_out("sky_cameras", "sky_visibility=off");
-        None
-    } else if options.sky_black {
-        g.leave_out("sky_cameras", "the sky is black: no sky light to occlude");
-        None
-    } else if options.sky_open {
-        g.leave_out("sky_cameras", "nothing in the scene rises above its ground: no sky direction is hidden");
-        None
-    } else if options.sky_triangles * u64::from(settings.sky_cameras).pow(2) > sky_cameras::MAX_TRIANGLES {
-        g.leave_out(
-            "sky_cameras",
-            "the scene's triangles times the sky cameras exceed what they may draw (lower sky_cameras)",
-        );
-        None
-    } else {
-        Some(sky_cameras::add(g, settings.sky_cameras, settings.sky_camera_size))
+/// The sky cameras of world-space sky visibility, or None (and the pass left out with
+/// the policy's reason).
+pub(super) fn sky_cameras(g: &mut FrameGraph, policy: &FramePolicy) -> Option<ImageHandle> {
+    match policy.sky_cameras {
+        Ok((side, size)) => Some(sky_cameras::add(g, side, size)),
+        Err(reason) => {
+            g.leave_out(sky_cameras::NAME, reason);
+            None
+        }
     }
 }
 
@@ -55,38 +44,28 @@ pub(super) fn ambient_occlusion(
     g: &mut FrameGraph,
     gb: &Gbuffer,
     settings: &Settings,
+    policy: &FramePolicy,
     sky: Option<ImageHandle>,
 ) -> ImageHandle {
     // Nothing accumulates SSAO (the temporal pass runs in SSDO mode alone).
     let samples = sample_directions(g, settings);
-    let half = settings.half_resolution;
-    let raw = ssao::add(g, gb, samples, sky, half);
+    let raw = ssao::add(g, gb, samples, sky, policy.half_resolution);
     let names = [ImageName::SSAO_BLURRED, ImageName::SSAO_BLURRED_HALF];
     // Half-sized, the accumulate pass upsamples it.
-    blurred(g, gb, settings, Reach::Pattern, "ssao", raw, names, Upsample::InAccumulate)
-}
-
-/// Whether the frame shows one of the lighting pass's images (then it runs as a pass of
-/// its own and writes them).
-pub(super) fn lighting_shown(settings: &Settings) -> bool {
-    matches!(settings.output, Output::Ldiffuse | Output::Lspecular | Output::Lpbr)
+    blurred(g, gb, settings, Reach::Pattern, (blur::SSAO, upsample::SSAO), raw, names, Upsample::InAccumulate)
 }
 
 /// The lighting of the AO and GTAO modes, whose occlusion scales the sky's diffuse light
 /// alone: as in SSDO mode, without a history to keep it at rest, the accumulate pass
 /// shades unless the lighting pass's images are shown.
-pub(super) fn sky_apart(g: &mut FrameGraph, gb: &Gbuffer, settings: &Settings, shadow: Option<ImageHandle>) -> Lit {
-    if lighting_shown(settings) {
+pub(super) fn sky_apart(g: &mut FrameGraph, gb: &Gbuffer, policy: &FramePolicy, shadow: Option<ImageHandle>) -> Lit {
+    if policy.lighting_shown {
         Lit::Read(lighting::add(g, gb, LightingVariant::SkyApart { shadow }))
     } else {
-        g.leave_out("lighting", SHADED_IN_ACCUMULATE);
+        g.leave_out(lighting::NAME, SHADED_IN_ACCUMULATE);
         Lit::Here { shadow }
     }
 }
-
-/// Why the lighting pass is left out where the accumulate pass shades.
-pub(super) const SHADED_IN_ACCUMULATE: &str =
-    "the accumulate pass shades: nothing else reads the lighting and no resting view keeps it";
 
 /// Which pass brings a half-sized image to full size as it reads it (no upsample pass of
 /// its own: pass `upsample_{name}` is left out).
@@ -99,40 +78,40 @@ pub(super) enum Upsample {
     InLighting,
 }
 
-/// The blur of `raw` (pass `blur_{name}`, its half-width from `reach`'s setting; left
-/// out with the blur off or a half-width of 0), at its own size; where it is half-sized,
-/// its reader `upsample` upsamples it. `names`: the full-sized blurred image, the
-/// half-sized blurred one. Returns the blurred image at `raw`'s size.
+/// The blur of `raw` (the pass family `blur_pass`, its half-width from `reach`'s setting;
+/// left out with the blur off or a half-width of 0), at its own size; where it is
+/// half-sized, its reader `upsample` upsamples it (named `upsample_pass` where the frame
+/// says so). `names`: the full-sized blurred image, the half-sized blurred one. Returns
+/// the blurred image at `raw`'s size.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn blurred(
     g: &mut FrameGraph,
     gb: &Gbuffer,
     settings: &Settings,
     reach: Reach,
-    name: &str,
+    (blur_pass, upsample_pass): (PassName, PassName),
     raw: ImageHandle,
     [blurred_name, blurred_half_name]: [ImageName; 2],
     upsample: Upsample,
 ) -> ImageHandle {
+    // Half-sized where its producer was told so (`FramePolicy::half_resolution`).
     let half = g.image(raw).info.size == ImageSize::HalfScreen;
-    let blur_pass = format!("blur_{name}");
-    let upsample_pass = format!("upsample_{name}");
     let blurred = if !settings.blur {
-        g.leave_out(&blur_pass, "blur=off");
+        g.leave_out(blur_pass, "blur=off");
         raw
     } else if reach == Reach::Shadow && settings.shadow_blur_radius == 0 {
-        g.leave_out(&blur_pass, "shadow_blur_radius=0");
+        g.leave_out(blur_pass, "shadow_blur_radius=0");
         raw
     } else {
         let dest = if half { blurred_half_name } else { blurred_name };
-        blur::add(g, &blur_pass, &[raw], &[dest], gb.normal, None, reach)[0]
+        blur::add(g, blur_pass, &[raw], &[dest], gb.normal, None, reach)[0]
     };
     let reason = match upsample {
         _ if !half => "half_resolution=off",
         Upsample::InAccumulate => "the accumulate pass upsamples it",
         Upsample::InLighting => "the lighting pass upsamples it",
     };
-    g.leave_out(&upsample_pass, reason);
+    g.leave_out(upsample_pass, reason);
     blurred
 }
 
@@ -143,19 +122,21 @@ pub(super) fn shadows(
     g: &mut FrameGraph,
     gb: &Gbuffer,
     settings: &Settings,
-    shadowed_lights: usize,
+    policy: &FramePolicy,
     backface: Option<ImageHandle>,
 ) -> Option<ImageHandle> {
-    if shadowed_lights == 0 {
-        let reason = if settings.shadows { "no shadow-casting light is on" } else { "shadows=off" };
-        for name in ["shadow_map", "shadow", "blur_shadow", "upsample_shadow"] {
-            g.leave_out(name, reason);
+    let lights = match policy.shadowed_lights {
+        Ok(lights) => lights,
+        Err(reason) => {
+            for name in [shadow_map::NAME, shadow::NAME, blur::SHADOW, upsample::SHADOW] {
+                g.leave_out(name, reason);
+            }
+            return None;
         }
-        return None;
-    }
-    let map = shadow_map::add(g, settings.shadow_map_size, shadowed_lights as u32, settings.shadow_cache);
-    let raw = shadow::add(g, gb, backface, map, settings.half_resolution);
+    };
+    let map = shadow_map::add(g, settings.shadow_map_size, lights as u32, settings.shadow_cache);
+    let raw = shadow::add(g, gb, backface, map, policy.half_resolution);
     let names = [ImageName::SHADOW_BLURRED, ImageName::SHADOW_BLURRED_HALF];
     // DO reads them at its own size; the lighting pass upsamples them at half resolution.
-    Some(blurred(g, gb, settings, Reach::Shadow, "shadow", raw, names, Upsample::InLighting))
+    Some(blurred(g, gb, settings, Reach::Shadow, (blur::SHADOW, upsample::SHADOW), raw, names, Upsample::InLighting))
 }

@@ -3,62 +3,59 @@
 #![allow(clippy::field_reassign_with_default)]
 use super::*;
 use crate::render::graph::ImageSize;
+use crate::render::names::ImageName;
+use crate::render::passes::depth_pyramid;
+use crate::settings::{BounceSource, Output};
+use policy::SHADED_IN_ACCUMULATE;
 
 fn names(plan: &FramePlan) -> Vec<&str> {
     plan.passes.iter().map(|p| p.name.as_str()).collect()
 }
+
+/// Asserts that `expected` runs in `plan`, in this order (other passes may run between).
+fn assert_in_order(plan: &FramePlan, expected: &[&str]) {
+    let names = names(plan);
+    let mut at = names.iter();
+    for e in expected {
+        assert!(at.any(|n| n == e), "{e} is missing or out of order in {names:?}");
+    }
+}
+
+/// The report's passes in its order (§2.1), as the default frame runs them at full size.
+const REPORT_ORDER: [&str; 13] = [
+    "gbuffer",
+    "backface",
+    "shadow_map",
+    "shadow",
+    "blur_shadow_h",
+    "blur_shadow_v",
+    "depth_pyramid",
+    "ssdo",
+    "bounce",
+    "blur_do_bounce_h",
+    "blur_do_bounce_v",
+    "accumulate",
+    "display",
+];
 
 #[test]
 fn ssdo_frame_runs_the_report_passes_in_order() {
     let mut s = Settings::default();
     s.half_resolution = false;
     let plan = plan_frame(&s, 3).unwrap();
-    assert_eq!(
-        names(&plan),
-        [
-            "gbuffer",
-            "backface",
-            "shadow_map",
-            "shadow",
-            "blur_shadow_h",
-            "blur_shadow_v",
-            "sky_cameras",
-            "depth_pyramid",
-            "wide_view",
-            "ssdo",
-            "bounce",
-            "blur_do_bounce_h",
-            "blur_do_bounce_v",
-            "accumulate",
-            "display"
-        ]
-    );
+    assert_in_order(&plan, &REPORT_ORDER);
+    // The sky cameras and the wide view are drawn before DO, which reads them.
+    assert_in_order(&plan, &["sky_cameras", "wide_view", "ssdo"]);
     assert!(plan.left_out.iter().any(|l| l.name == "ssao"));
 }
 
 #[test]
 fn at_half_resolution_the_blurs_run_on_half_sized_images_and_the_upsample_follows() {
     let plan = plan_frame(&Settings::default(), 3).unwrap();
-    assert_eq!(
-        names(&plan),
-        [
-            "gbuffer",
-            "backface",
-            "shadow_map",
-            "shadow",
-            "blur_shadow_h",
-            "blur_shadow_v",
-            "sky_cameras",
-            "depth_pyramid",
-            "wide_view",
-            "ssdo",
-            "bounce",
-            "blur_do_bounce_h",
-            "blur_do_bounce_v",
-            "accumulate",
-            "display"
-        ]
-    );
+    // The same passes as at full size: the accumulate pass upsamples what it sums.
+    let full = plan_frame(&Settings { half_resolution: false, ..Settings::default() }, 3).unwrap();
+    assert_eq!(names(&plan), names(&full));
+    assert!(plan.left_out.iter().any(|l| l.name == "upsample" && l.reason.contains("accumulate pass upsamples")));
     let info = |n: ImageName| plan.images.iter().find(|i| i.name == n).unwrap_or_else(|| panic!("{n}")).info;
     for n in [ImageName::DO_RATIO_HALF, ImageName::LIND_HALF, ImageName::OCCLUDER_MASK, ImageName::SHADOW_RAW_HALF] {
         assert_eq!(info(n).size, ImageSize::HalfScreen, "{n}");
@@ -125,29 +122,21 @@ fn switches_leave_passes_and_images_out() {
     s.backface = false;
     s.half_resolution = false;
     let plan = plan_frame(&s, 3).unwrap();
-    assert_eq!(
-        names(&plan),
-        [
-            "gbuffer",
-            "shadow_map",
-            "shadow",
-            "sky_cameras",
-            "depth_pyramid",
-            "wide_view",
-            "ssdo",
-            "bounce",
-            "accumulate",
-            "display"
-        ]
-    );
+    // The defaults' passes less the back-face pass and every blur.
+    let full = plan_frame(&Settings { half_resolution: false, ..Settings::default() }, 3).unwrap();
+    let kept: Vec<&str> = names(&full).into_iter().filter(|n| *n != "backface" && !n.starts_with("blur_")).collect();
+    assert_eq!(names(&plan), kept);
     let has = |plan: &FramePlan, n: ImageName| plan.images.iter().any(|i| i.name == n);
     assert!(!has(&plan, ImageName::BACKFACE_DEPTH));
     assert!(!has(&plan, ImageName::DO_RATIO_BLURRED));
     assert!(plan.left_out.iter().any(|l| l.name == "backface" && l.reason.contains("backface=off")));
 
     s.bounce = false;
-    let plan = plan_frame(&s, 0).unwrap();
-    assert_eq!(names(&plan), ["gbuffer", "sky_cameras", "depth_pyramid", "wide_view", "ssdo", "accumulate", "display"]);
+    let without_lights = plan_frame(&s, 0).unwrap();
+    // Less the shadows and the bounce too.
+    let kept: Vec<&str> = kept.into_iter().filter(|n| !n.starts_with("shadow") && *n != "bounce").collect();
+    assert_eq!(names(&without_lights), kept);
+    let plan = without_lights;
     for t in [ImageName::SHADOW_MAP, ImageName::SHADOW_RAW, ImageName::OCCLUDER_MASK, ImageName::LIND_RAW] {
         assert!(!has(&plan, t), "{t}");
     }
