@@ -41,7 +41,7 @@ fn the_settings_reference_is_what_the_code_generates() {
     let generated = ssdo::settings::reference_markdown();
     assert!(
         written == generated,
-        "docs/user/settings.md differs from the settings table in src/settings/known.rs: run \
+        "docs/user/settings.md differs from the settings table in src/settings/table.rs: run \
          `cargo run --release -- settings --markdown > docs/user/settings.md`"
     );
     // Every setting is in it, with its default.

@@ -6,7 +6,7 @@
 mod common;
 
 use common::*;
-use ssdo::settings::{kind_of, ValueKind, RECORD_TIME};
+use ssdo::settings::{kind_of, record_time, ValueKind};
 use ssdo::viewer::state::ViewerState;
 use ssdo::{Renderer, RendererOptions, Scene, Settings};
 
@@ -41,7 +41,7 @@ fn a_record_time_change_from_the_panel_allocates_nothing_and_a_mode_change_rebui
     r.render().unwrap();
     let check = |s: &Settings| ssdo::plan_for_scene(&scene, s).map(|_| ()).map_err(|e| e.to_string());
     let passes_before: Vec<String> = r.plan().passes.iter().map(|p| p.name.clone()).collect();
-    for key in RECORD_TIME {
+    for key in record_time() {
         let value = offered(key, &state);
         let images = device.images_created();
         assert_eq!(state.set(key, &value, &check), Ok(true), "{key}={value} changes the settings");

@@ -499,7 +499,7 @@ fn each_accumulated_frame_reads_its_own_pattern() {
         r.render().unwrap();
         let array = r.read_target(ImageName::SAMPLE_DIRECTIONS).unwrap();
         let expected =
-            SamplePattern::generate_frame(s.samples_phi, s.samples_theta, s.tile, s.seed, Spread::Lattice, k);
+            SamplePattern::generate_frame(s.samples.phi, s.samples.theta, s.tile, s.seed, Spread::Lattice, k);
         let expected: Vec<f32> = expected.as_half().iter().map(|h| h.to_f32()).collect();
         assert_eq!(array.data, expected, "frame {k}'s directions");
         assert!(!seen.contains(&array.data), "frame {k} repeats an earlier frame's directions");

@@ -1,4 +1,33 @@
-//! The settings that take one of a few named values, and the light selection.
+//! The settings that take one of a few named values, the sample counts and the light
+//! selection.
+
+/// A setting that takes one of a few names.
+pub trait Named: Copy + 'static {
+    /// Every value, in the order the messages list them.
+    const ALL: &'static [Self];
+    /// The name used on the command line and in scene files.
+    fn name(self) -> &'static str;
+}
+
+/// samplingPhi × samplingTheta: the strata of the sample directions in elevation and
+/// in azimuth.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Samples {
+    pub phi: u32,
+    pub theta: u32,
+}
+
+impl Samples {
+    /// `PHIxTHETA` (at most `MAX_SAMPLES` directions).
+    pub fn parse(_key: &str, value: &str) -> Result<Samples, String> {
+        super::parse_samples(value).map(|(phi, theta)| Samples { phi, theta })
+    }
+
+    /// N, the number of directions.
+    pub fn count(self) -> u32 {
+        self.phi * self.theta
+    }
+}
 
 /// How the frame is shaded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -18,6 +47,13 @@ pub enum Mode {
     /// sky's diffuse light looked up at the bent normal times the visibility; the point
     /// lights through the same shadow maps as SSDO's.
     Gtao,
+}
+
+impl Named for Mode {
+    const ALL: &'static [Mode] = &[Mode::Ssdo, Mode::Ssao, Mode::Ao, Mode::Gtao, Mode::Pbr];
+    fn name(self) -> &'static str {
+        Mode::name(self)
+    }
 }
 
 impl Mode {
@@ -143,6 +179,27 @@ pub enum LightSelection {
 }
 
 impl LightSelection {
+    /// `all`, `none` (or nothing), or light indices such as `0,2`.
+    pub fn parse(key: &str, value: &str) -> Result<LightSelection, String> {
+        let v = value.trim().to_ascii_lowercase();
+        Ok(match v.as_str() {
+            "all" => LightSelection::All,
+            "none" | "" => LightSelection::Only(Vec::new()),
+            list => {
+                let mut out = Vec::new();
+                for part in list.split(',') {
+                    let i: usize = part.trim().parse().map_err(|_| {
+                        format!("{key}: \"{part}\" is not a light index (expected all, none or e.g. 0,2)")
+                    })?;
+                    out.push(i);
+                }
+                out.sort_unstable();
+                out.dedup();
+                LightSelection::Only(out)
+            }
+        })
+    }
+
     /// Whether light `index` is on.
     pub fn is_on(&self, index: usize) -> bool {
         match self {
@@ -215,7 +272,7 @@ impl GtaoQuality {
         }
     }
 
-    pub(super) fn name(self) -> &'static str {
+    pub fn name(self) -> &'static str {
         match self {
             GtaoQuality::Low => "low",
             GtaoQuality::Medium => "medium",
@@ -230,4 +287,39 @@ impl GtaoQuality {
 pub enum BounceSource {
     Raw,
     Blurred,
+}
+
+impl Named for GtaoQuality {
+    const ALL: &'static [GtaoQuality] = &[GtaoQuality::Low, GtaoQuality::Medium, GtaoQuality::High, GtaoQuality::Ultra];
+    fn name(self) -> &'static str {
+        GtaoQuality::name(self)
+    }
+}
+
+impl Named for BounceSource {
+    const ALL: &'static [BounceSource] = &[BounceSource::Raw, BounceSource::Blurred];
+    fn name(self) -> &'static str {
+        match self {
+            BounceSource::Raw => "raw",
+            BounceSource::Blurred => "blurred",
+        }
+    }
+}
+
+impl Named for BouncePatch {
+    const ALL: &'static [BouncePatch] = &[BouncePatch::SolidAngle, BouncePatch::Disc, BouncePatch::Fixed];
+    fn name(self) -> &'static str {
+        match self {
+            BouncePatch::SolidAngle => "solid_angle",
+            BouncePatch::Disc => "disc",
+            BouncePatch::Fixed => "fixed",
+        }
+    }
+}
+
+impl Named for Output {
+    const ALL: &'static [Output] = &Output::ALL;
+    fn name(self) -> &'static str {
+        Output::name(self)
+    }
 }

@@ -1,4 +1,4 @@
-//! Unit tests of `src/settings/mod.rs`.
+//! Unit tests of the settings (`src/settings/mod.rs`, the table in `table.rs`).
 
 use super::*;
 
@@ -26,7 +26,7 @@ fn uniform_settings_invalidate_nothing_and_the_rest_the_frame() {
         b.set(key, value).unwrap();
         assert_eq!(a.invalidation(&b), Invalidation::Frame, "{key}");
     }
-    assert!(RECORD_TIME.iter().all(|k| KNOWN.iter().any(|d| d.key == *k)), "every record-time key is a setting");
+    assert!(record_time().any(|k| k == "exposure") && !record_time().any(|k| k == "mode"));
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! checked against `Settings::set`: what a widget for the setting offers (the viewer's
 //! panel).
 
-use super::known::{SettingDoc, KNOWN};
+use super::table::{SettingDoc, KNOWN};
 use super::Settings;
 
 /// The values a setting takes, as a widget offers them.

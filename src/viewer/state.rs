@@ -133,7 +133,7 @@ impl ViewerState {
             }
             Key::Space => {}
             Key::FewerSamples | Key::MoreSamples => {
-                let now = (s.samples_phi, s.samples_theta);
+                let now = (s.samples.phi, s.samples.theta);
                 let n = now.0 * now.1;
                 let next = if key == Key::MoreSamples {
                     SAMPLE_STEPS.iter().find(|(a, b)| a * b > n)
@@ -141,7 +141,7 @@ impl ViewerState {
                     SAMPLE_STEPS.iter().rev().find(|(a, b)| a * b < n)
                 };
                 if let Some((a, b)) = next {
-                    (s.samples_phi, s.samples_theta) = (*a, *b);
+                    (s.samples.phi, s.samples.theta) = (*a, *b);
                 }
             }
             // Factor 1.25 per press from the radius shown (the derived one at first);
@@ -219,8 +219,8 @@ impl ViewerState {
             ),
             format!(
                 "Samples: {}x{} = {} [Press keys [ and ] to change]",
-                s.samples_phi,
-                s.samples_theta,
+                s.samples.phi,
+                s.samples.theta,
                 s.sample_count()
             ),
             match s.radius {

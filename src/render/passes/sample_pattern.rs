@@ -43,7 +43,7 @@ pub struct SamplePatternPass {
 
 /// Adds the pass and the array it writes every frame; returns the array.
 pub fn add(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle {
-    let (phi, theta, tile) = (settings.samples_phi.max(1), settings.samples_theta.max(1), settings.tile.max(1));
+    let (phi, theta, tile) = (settings.samples.phi.max(1), settings.samples.theta.max(1), settings.tile.max(1));
     let info = ImageInfo::fixed_array(vk::Format::R16G16B16A16_SFLOAT, tile, tile, phi * theta);
     let image = graph.create(ImageName::SAMPLE_DIRECTIONS, info);
     let seed = settings.seed;

@@ -19,7 +19,7 @@ use crate::settings::Settings;
 /// of the window, the report's independent pattern (SSAO, AO, and DO without
 /// accumulation; under accumulation the `sample_pattern` pass uploads each frame's).
 pub(super) fn sample_directions(graph: &mut FrameGraph, settings: &Settings) -> ImageHandle {
-    let (phi, theta, tile, seed) = (settings.samples_phi, settings.samples_theta, settings.tile, settings.seed);
+    let (phi, theta, tile, seed) = (settings.samples.phi, settings.samples.theta, settings.tile, settings.seed);
     let pattern = SamplePattern::generate(phi, theta, tile, seed, Spread::Independent);
     let info = ImageInfo::fixed_array(vk::Format::R16G16B16A16_SFLOAT, pattern.tile, pattern.tile, pattern.count());
     let bytes = bytemuck::cast_slice(&pattern.as_half()).to_vec();

@@ -16,7 +16,7 @@ fn a_minimal_scene_parses() {
     .unwrap();
     assert_eq!(s.meshes.len(), 1);
     assert_eq!(s.lights[0].intensity, Vec3::splat(10.0));
-    assert_eq!((s.settings.samples_phi, s.settings.samples_theta), (8, 4));
+    assert_eq!((s.settings.samples.phi, s.settings.samples.theta), (8, 4));
     assert!(!s.settings.blur);
     assert_eq!(s.materials[s.meshes[0].material].albedo, Vec3::new(0.5, 0.2, 0.1));
 }
