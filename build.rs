@@ -49,8 +49,13 @@ fn main() {
         let source = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{rel}: {e}"));
         let options = compile_options(&glsl, &common, shaderc::OptimizationLevel::Performance);
         let reflect_options = compile_options(&glsl, &common, shaderc::OptimizationLevel::Zero);
+        let mut inputs = Vec::new();
         match compiler.compile_into_spirv(&source, kind, &rel, "main", Some(&reflect_options)) {
-            Ok(artifact) => failures.extend(check_interface(&rel, artifact.as_binary())),
+            Ok(artifact) => {
+                let (problems, set1) = check_interface(&rel, artifact.as_binary());
+                failures.extend(problems);
+                inputs = set1;
+            }
             Err(e) => failures.push(e.to_string()),
         }
         match compiler.compile_into_spirv(&source, kind, &rel, "main", Some(&options)) {
@@ -65,6 +70,12 @@ fn main() {
                     "/// SPIR-V of `{rel}`.\npub const {ident}: &[u8] = include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{file_name}.spv\"));"
                 )
                 .expect("writing to a String cannot fail");
+                // A full-screen pass's images (a mesh pass, with a vertex shader of its
+                // own, binds material textures in set 1 instead).
+                let mesh_pass = kind == shaderc::ShaderKind::Fragment && path.with_extension("vert").exists();
+                if !inputs.is_empty() && !mesh_pass {
+                    write_inputs(&mut table, &rel, &file_name, &inputs);
+                }
             }
             Err(e) => failures.push(e.to_string()),
         }
@@ -81,6 +92,44 @@ fn main() {
     }
     std::fs::write(out.join("shaders.rs"), table).expect("cannot write shaders.rs");
     write_pass_modules(&root, &out);
+}
+
+/// Writes the struct of a shader's set-1 inputs (`glsl/ssdo.frag` → `SsdoFragInputs`):
+/// one field per binding, named as the GLSL names it, and `in_order`, the handles in
+/// binding order. A pass fills the struct by name, so a Rust pass and its shader that
+/// disagree on an input fail the build.
+fn write_inputs(table: &mut String, rel: &str, file_name: &str, inputs: &[String]) {
+    let camel: String = file_name
+        .split(['.', '_', '-'])
+        .map(|w| {
+            let mut c = w.chars();
+            c.next().map(|f| f.to_ascii_uppercase().to_string() + c.as_str()).unwrap_or_default()
+        })
+        .collect();
+    let field = |name: &str| {
+        if name.is_empty() {
+            return "unnamed".to_string();
+        }
+        const KEYWORDS: &[&str] = &["in", "ref", "type", "move", "loop", "match", "fn", "mod", "use", "where", "self"];
+        if KEYWORDS.contains(&name) {
+            format!("r#{name}")
+        } else {
+            name.to_string()
+        }
+    };
+    writeln!(table, "/// The inputs of `{rel}` (set 1), by their GLSL names.").unwrap();
+    writeln!(table, "#[derive(Clone, Copy, Debug, PartialEq, Eq)]\npub struct {camel}Inputs {{").unwrap();
+    for (k, name) in inputs.iter().enumerate() {
+        writeln!(table, "    /// Binding {k}.\n    pub {}: crate::render::graph::ImageHandle,", field(name)).unwrap();
+    }
+    writeln!(table, "}}\n\nimpl {camel}Inputs {{").unwrap();
+    let names: Vec<String> = inputs.iter().map(|n| format!("{n:?}")).collect();
+    writeln!(table, "    /// The GLSL names of the bindings, in binding order.").unwrap();
+    writeln!(table, "    pub const NAMES: &'static [&'static str] = &[{}];", names.join(", ")).unwrap();
+    writeln!(table, "    /// The handles in binding order, as the pass binds them.").unwrap();
+    writeln!(table, "    pub fn in_order(&self) -> [crate::render::graph::ImageHandle; {}] {{", inputs.len()).unwrap();
+    let fields: Vec<String> = inputs.iter().map(|n| format!("self.{}", field(n))).collect();
+    writeln!(table, "        [{}]\n    }}\n}}", fields.join(", ")).unwrap();
 }
 
 /// Writes `$OUT_DIR/pass_modules.rs`: a `pub mod` for every file of
@@ -217,8 +266,9 @@ fn parse(words: &[u32]) -> Module {
     m
 }
 
-/// Checks one shader's interface against src/render/interface.rs; returns the failures.
-fn check_interface(rel: &str, words: &[u32]) -> Vec<String> {
+/// Checks one shader's interface against src/render/interface.rs; returns the failures
+/// and the names of set 1's bindings in binding order.
+fn check_interface(rel: &str, words: &[u32]) -> (Vec<String>, Vec<String>) {
     let m = parse(words);
     let mut failures = Vec::new();
     let mut fail = |what: String| failures.push(format!("{rel}: {what} (src/render/interface.rs)"));
@@ -303,7 +353,7 @@ fn check_interface(rel: &str, words: &[u32]) -> Vec<String> {
             bindings.len()
         ));
     }
-    failures
+    (failures, set1.into_iter().map(|(_, name)| name).collect())
 }
 
 fn collect(dir: &Path, into: &mut Vec<PathBuf>) {

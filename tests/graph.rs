@@ -13,6 +13,7 @@ use ssdo::render::names::{ImageName, PassName};
 use ssdo::render::passes::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use ssdo::render::plan::{DoExtension, DoStage, FrameExtension, Stages};
 use ssdo::render::readback::TargetPixels;
+use ssdo::shaders::HalveCoveredRatioFragInputs;
 use ssdo::vk::Device;
 use ssdo::{Renderer, RendererOptions, Scene};
 
@@ -88,7 +89,8 @@ impl HalveRatioPass {
     fn add(graph: &mut FrameGraph, ratio: ImageHandle, albedo: ImageHandle) -> ImageHandle {
         // At the ratio's size (half-sized at half resolution), as the blur expects.
         let out = graph.create(HALVED_RATIO, graph.image(ratio).info);
-        let inputs = [ratio, albedo];
+        // By the shader's names: a pass and a shader that disagree do not build.
+        let inputs = HalveCoveredRatioFragInputs { do_ratio: ratio, albedo }.in_order();
         graph.pass(HALVE_PASS).reads(&inputs).write(out).build(move |ctx: &BuildCtx<'_>| {
             let spirv = ssdo::shaders::HALVE_COVERED_RATIO_FRAG;
             let fullscreen = FullscreenPipeline::new(ctx, HALVE_PASS.0, spirv, &inputs, &[out], 0, &[])?;

@@ -6,6 +6,7 @@ use super::gbuffer::Gbuffer;
 use super::lighting::Lighting;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
+use crate::shaders::AccumulateFragInputs;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
 use crate::render::interface::spec;
 use crate::render::names::{ImageName, PassName};
@@ -127,8 +128,19 @@ pub fn add(graph: &mut FrameGraph, a: AccumulateInputs, g: &Gbuffer) -> ImageHan
         (Lit::Read(_), AccumulateInputs::Gtao { multibounce: true, .. }) => ([stand_in, g.albedo, stand_in], None),
         (Lit::Read(_), _) => ([stand_in; 3], None),
     };
-    let inputs =
-        [ratio, diffuse, specular, indirect, g.normal, shaded[0], shaded[1], shaded[2], shadow.unwrap_or(stand_in)];
+    let [view_depth, albedo, material] = shaded;
+    let inputs = AccumulateFragInputs {
+        ratio_or_occlusion: ratio,
+        diffuse_or_pbr: diffuse,
+        specular,
+        indirect,
+        normals: g.normal,
+        view_depth,
+        albedo,
+        material,
+        shadow_factors: shadow.unwrap_or(stand_in),
+    }
+    .in_order();
     let half = |image: ImageHandle| graph.image(image).info.size == ImageSize::HalfScreen;
     let halves = Halves { ratio: half(ratio), indirect: half(indirect), shadows: shadow.is_some_and(half) };
     graph

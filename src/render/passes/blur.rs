@@ -188,3 +188,17 @@ impl Pass for BlurPass {
         self.fullscreen.record(ctx, Some(push_bytes(&push)));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::shaders::{Blur2FragInputs, Blur2GuidedFragInputs, BlurFragInputs, BlurGuidedFragInputs};
+
+    /// `add` binds the first source, the normals, the second source, the guide.
+    #[test]
+    fn the_variants_bind_in_the_order_add_lists_them() {
+        assert_eq!(BlurFragInputs::NAMES, ["source", "normals"]);
+        assert_eq!(Blur2FragInputs::NAMES, ["source", "normals", "source2"]);
+        assert_eq!(BlurGuidedFragInputs::NAMES, ["source", "normals", "moments"]);
+        assert_eq!(Blur2GuidedFragInputs::NAMES, ["source", "normals", "source2", "moments"]);
+    }
+}

@@ -8,6 +8,7 @@ use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
 use crate::render::interface::spec;
 use crate::render::names::{ImageName, PassName};
+use crate::shaders::BounceFragInputs;
 
 /// The pass's name in the frame graph.
 pub const NAME: PassName = PassName("bounce");
@@ -68,13 +69,22 @@ pub fn add(
         Sender::Blurred { ratio, diffuse } => (ratio, diffuse),
     };
     // Without the sky cameras the pyramid stands in for them (unread: SKY_VISIBILITY).
-    let inputs =
-        [g.view_depth, g.normal, g.albedo, radiance, occluder_mask, samples, pyramid, diffuse, sky.unwrap_or(pyramid)];
+    let inputs = BounceFragInputs {
+        view_depth: g.view_depth,
+        normals: g.normal,
+        albedo: g.albedo,
+        sender_radiance: radiance,
+        occluder_mask,
+        sample_directions: samples,
+        depth_pyramid: pyramid,
+        sender_diffuse: diffuse,
+        sky_depths: sky.unwrap_or(pyramid),
+    };
     let has_sky = sky.is_some();
     let blurred = matches!(sender, Sender::Blurred { .. });
     graph
         .pass(NAME)
-        .reads(&inputs)
+        .reads(&inputs.in_order())
         .write(lind)
         .build(move |ctx| Ok(Box::new(BouncePass::new(ctx, &inputs, lind, blurred, half, has_sky)?)));
     lind
@@ -83,7 +93,7 @@ pub fn add(
 impl BouncePass {
     pub fn new(
         ctx: &BuildCtx<'_>,
-        inputs: &[ImageHandle; 9],
+        inputs: &BounceFragInputs,
         output: ImageHandle,
         blurred: bool,
         half_resolution: bool,
@@ -91,25 +101,25 @@ impl BouncePass {
     ) -> Result<BouncePass> {
         // A blurred sender is read at its pixel (its ratio has one level); a raw one with
         // levels at its sample's footprint (bounce_prefilter).
-        let sender_levels = if blurred { 1 } else { ctx.image(inputs[3]).desc.mips };
+        let sender_levels = if blurred { 1 } else { ctx.image(inputs.sender_radiance).desc.mips };
         let fullscreen = FullscreenPipeline::new(
             ctx,
             "bounce",
             crate::shaders::BOUNCE_FRAG,
-            inputs,
+            &inputs.in_order(),
             &[output],
             0,
             &[
                 (spec::SENDER_BLURRED, blurred as u32),
                 (spec::DIRECTION_STEPS, ctx.settings.direction_steps),
-                (spec::PYRAMID_LEVELS, ctx.image(inputs[6]).desc.mips),
-                (spec::PYRAMID_HALF_BASE, super::depth_pyramid::half_base(ctx, inputs[6]) as u32),
-                (spec::WIDE_VIEW, super::depth_pyramid::has_wide_view(ctx, inputs[6]) as u32),
+                (spec::PYRAMID_LEVELS, ctx.image(inputs.depth_pyramid).desc.mips),
+                (spec::PYRAMID_HALF_BASE, super::depth_pyramid::half_base(ctx, inputs.depth_pyramid) as u32),
+                (spec::WIDE_VIEW, super::depth_pyramid::has_wide_view(ctx, inputs.depth_pyramid) as u32),
                 (spec::HALF_RESOLUTION, half_resolution as u32),
                 (spec::SENDER_LEVELS, sender_levels),
                 // N, the array's layers: the loops over the record's words and the
                 // samples past it are bounded at compile time.
-                (spec::KERNEL_SAMPLES, ctx.image(inputs[5]).desc.layers),
+                (spec::KERNEL_SAMPLES, ctx.image(inputs.sample_directions).desc.layers),
                 (spec::SKY_VISIBILITY, sky as u32),
             ],
         )?;

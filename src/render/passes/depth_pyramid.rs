@@ -6,6 +6,7 @@ use ash::vk;
 use super::gbuffer::Gbuffer;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
+use crate::shaders::DepthPyramidFragInputs;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
 use crate::render::interface::spec;
 use crate::render::names::{ImageName, PassName};
@@ -72,7 +73,8 @@ pub fn add(
     let pyramid = graph.create(ImageName::DEPTH_PYRAMID, info);
     // Without depth peeling the view depth stands in for the back face; the shader's
     // USE_BACKFACE constant then never reads it.
-    let inputs = [g.view_depth, backface.unwrap_or(g.view_depth)];
+    let inputs =
+        DepthPyramidFragInputs { view_depth: g.view_depth, backface_depth: backface.unwrap_or(g.view_depth) }.in_order();
     let mut pass = graph.pass(NAME).read(g.view_depth);
     if let Some(b) = backface {
         pass = pass.read(b);

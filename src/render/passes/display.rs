@@ -4,6 +4,7 @@ use ash::vk;
 
 use super::{push_bytes, BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
+use crate::shaders::DisplayFragInputs;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
 use crate::render::names::{ImageName, PassName};
 use crate::render::outputs::View;
@@ -66,7 +67,7 @@ impl DisplayPass {
             ctx,
             "display",
             crate::shaders::DISPLAY_FRAG,
-            &[shown],
+            &DisplayFragInputs { shown }.in_order(),
             &[display],
             std::mem::size_of::<DisplayPush>() as u32,
             &[],

@@ -6,6 +6,7 @@ use ash::vk;
 use super::gbuffer::Gbuffer;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
+use crate::shaders::{GtaoFragInputs, GtaoSkyFragInputs};
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
 use crate::render::interface::spec;
 use crate::render::names::{ImageName, PassName};
@@ -45,7 +46,10 @@ pub fn add(
     } else {
         graph.create(ImageName::GTAO_RAW, ImageInfo::screen(format))
     };
-    let inputs: Vec<ImageHandle> = [Some(g.view_depth), Some(g.normal), sky].into_iter().flatten().collect();
+    // Without the sky cameras the shader binds the first two (the unit test below).
+    let all = GtaoSkyFragInputs { view_depth: g.view_depth, normals: g.normal, sky_depths: sky.unwrap_or(g.view_depth) };
+    let bound = if sky.is_some() { GtaoSkyFragInputs::NAMES.len() } else { GtaoFragInputs::NAMES.len() };
+    let inputs: Vec<ImageHandle> = all.in_order()[..bound].to_vec();
     graph
         .pass(NAME)
         .reads(&inputs)
@@ -82,5 +86,15 @@ impl GtaoPass {
 impl Pass for GtaoPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
         self.fullscreen.record(ctx, None);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::shaders::{GtaoFragInputs, GtaoSkyFragInputs};
+
+    #[test]
+    fn without_the_sky_cameras_gtao_binds_the_first_inputs() {
+        assert_eq!(GtaoFragInputs::NAMES, &GtaoSkyFragInputs::NAMES[..2]);
     }
 }

@@ -5,6 +5,7 @@ use ash::vk;
 use super::gbuffer::Gbuffer;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
+use crate::shaders::{LightingFragInputs, PbrFragInputs};
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, ImageSize};
 use crate::render::interface::spec;
 use crate::render::names::{ImageName, PassName};
@@ -79,14 +80,24 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, variant: LightingVariant) -> Lig
             (NAME, Lighting { lspecular, ldiffuse, lpbr: None, lsky })
         }
     };
-    // The inputs in binding order; without shadow maps `view_depth` stands in at the
-    // shadow binding and HAS_SHADOWS keeps the shader from reading it.
-    let mut inputs = vec![g.view_depth, g.normal, g.albedo, g.material];
-    let mut half_shadows = false;
-    if let LightingVariant::Full { shadow, .. } | LightingVariant::SkyApart { shadow } = variant {
-        inputs.push(shadow.unwrap_or(g.view_depth));
-        half_shadows = shadow.is_some_and(|s| graph.image(s).info.size == ImageSize::HalfScreen);
+    // Without shadow maps `view_depth` stands in at the shadow binding and HAS_SHADOWS
+    // keeps the shader from reading it. Every variant binds `LightingFragInputs` (the
+    // PBR one its first four: the unit test below).
+    let shadow = match variant {
+        LightingVariant::Full { shadow, .. } | LightingVariant::SkyApart { shadow } => shadow,
+        LightingVariant::PbrOnly => None,
+    };
+    let all = LightingFragInputs {
+        view_depth: g.view_depth,
+        normals: g.normal,
+        albedo: g.albedo,
+        material: g.material,
+        shadow_factors: shadow.unwrap_or(g.view_depth),
     }
+    .in_order();
+    let bound = if variant == LightingVariant::PbrOnly { PbrFragInputs::NAMES.len() } else { all.len() };
+    let inputs = all[..bound].to_vec();
+    let half_shadows = shadow.is_some_and(|s| graph.image(s).info.size == ImageSize::HalfScreen);
     let outputs: Vec<ImageHandle> =
         [lighting.lspecular, lighting.ldiffuse, lighting.lpbr, lighting.lsky].into_iter().flatten().collect();
     graph
@@ -124,5 +135,17 @@ impl LightingPass {
 impl Pass for LightingPass {
     fn record(&self, ctx: &RecordCtx<'_>) {
         self.fullscreen.record(ctx, None);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::shaders::{LightingAoFragInputs, LightingFragInputs, PbrFragInputs, SpecularFragInputs};
+
+    #[test]
+    fn every_variant_binds_the_lighting_inputs_in_their_order() {
+        assert_eq!(SpecularFragInputs::NAMES, LightingFragInputs::NAMES);
+        assert_eq!(LightingAoFragInputs::NAMES, LightingFragInputs::NAMES);
+        assert_eq!(PbrFragInputs::NAMES, &LightingFragInputs::NAMES[..4]);
     }
 }

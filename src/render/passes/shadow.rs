@@ -5,6 +5,7 @@ use ash::vk;
 use super::gbuffer::Gbuffer;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
+use crate::shaders::ShadowFragInputs;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
 use crate::render::interface::spec;
 use crate::render::names::{ImageName, PassName};
@@ -42,7 +43,13 @@ pub fn add(
     };
     // An absent back-face depth is replaced by the view depth, which the shader's
     // USE_BACKFACE constant then never reads.
-    let inputs = [g.view_depth, g.normal, backface.unwrap_or(g.view_depth), map];
+    let inputs = ShadowFragInputs {
+        view_depth: g.view_depth,
+        normals: g.normal,
+        backface_depth: backface.unwrap_or(g.view_depth),
+        shadow_maps: map,
+    }
+    .in_order();
     graph
         .pass(NAME)
         .reads(&inputs)

@@ -5,6 +5,7 @@ use ash::vk;
 use super::gbuffer::Gbuffer;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
+use crate::shaders::SsaoFragInputs;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
 use crate::render::interface::spec;
 use crate::render::names::{ImageName, PassName};
@@ -43,7 +44,13 @@ pub fn add(
     };
     // Without the sky cameras the sample array stands in for them (an image of the same
     // type, never read: SKY_VISIBILITY is off).
-    let inputs = [g.view_depth, g.normal, samples, sky.unwrap_or(samples)];
+    let inputs = SsaoFragInputs {
+        view_depth: g.view_depth,
+        normals: g.normal,
+        sample_directions: samples,
+        sky_depths: sky.unwrap_or(samples),
+    }
+    .in_order();
     let has_sky = sky.is_some();
     graph
         .pass(NAME)

@@ -9,6 +9,7 @@ use crate::error::Result;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo};
 use crate::render::interface::spec;
 use crate::render::names::{ImageName, PassName};
+use crate::shaders::{SsdoFragInputs, SsdoRestingFragInputs};
 use crate::vk::mips;
 
 /// The pass's name in the frame graph.
@@ -92,15 +93,15 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, c: SsdoCon
     // Optional inputs absent from the frame are replaced by an image of the same type
     // (the view depth, the pyramid); the shader's specialisation constants (HAS_SHADOWS,
     // SKY_VISIBILITY) then never read them.
-    let inputs = [
-        g.view_depth,
-        g.normal,
-        g.albedo,
-        c.pyramid,
-        samples,
-        c.shadow.unwrap_or(g.view_depth),
-        c.sky.unwrap_or(c.pyramid),
-    ];
+    let inputs = SsdoFragInputs {
+        view_depth: g.view_depth,
+        normals: g.normal,
+        albedo: g.albedo,
+        depth_pyramid: c.pyramid,
+        sample_directions: samples,
+        shadow_factors: c.shadow.unwrap_or(g.view_depth),
+        sky_depths: c.sky.unwrap_or(c.pyramid),
+    };
     let outputs: Vec<ImageHandle> = [Some(do_ratio), ldir, occluder_mask].into_iter().flatten().collect();
     // The resting blend's shader writes the ratio alone besides.
     assert!(c.resting_blend.is_none() || outputs.len() == 1, "the DO pass blends at rest only with the ratio alone");
@@ -108,7 +109,7 @@ pub fn add(graph: &mut FrameGraph, g: &Gbuffer, samples: ImageHandle, c: SsdoCon
     let blend_outputs: Vec<ImageHandle> = c.resting_blend.map(|h| h.accumulated.to_vec()).unwrap_or_default();
     graph
         .pass(NAME)
-        .reads(&inputs)
+        .reads(&inputs.in_order())
         .reads(&blend_inputs)
         .writes(&outputs)
         .writes(&blend_outputs)
@@ -120,10 +121,11 @@ impl SsdoPass {
     pub fn new(
         ctx: &BuildCtx<'_>,
         c: SsdoConfig,
-        inputs: &[ImageHandle; 7],
+        inputs: &SsdoFragInputs,
         outputs: &[ImageHandle],
         ldir: Option<ImageHandle>,
     ) -> Result<SsdoPass> {
+        // The variants bind what `glsl/ssdo.glsl` declares (the unit test below).
         let spirv = if c.occluder_mask {
             crate::shaders::SSDO_BOUNCE_FRAG
         } else if c.ldir {
@@ -134,20 +136,35 @@ impl SsdoPass {
         let constants = [
             (spec::HAS_SHADOWS, c.shadow.is_some() as u32),
             (spec::DIRECTION_STEPS, ctx.settings.direction_steps),
-            (spec::PYRAMID_LEVELS, ctx.image(inputs[3]).desc.mips),
-            (spec::PYRAMID_HALF_BASE, super::depth_pyramid::half_base(ctx, inputs[3]) as u32),
+            (spec::PYRAMID_LEVELS, ctx.image(inputs.depth_pyramid).desc.mips),
+            (spec::PYRAMID_HALF_BASE, super::depth_pyramid::half_base(ctx, inputs.depth_pyramid) as u32),
             (spec::HALF_RESOLUTION, c.half_resolution as u32),
-            (spec::WIDE_VIEW, super::depth_pyramid::has_wide_view(ctx, inputs[3]) as u32),
+            (spec::WIDE_VIEW, super::depth_pyramid::has_wide_view(ctx, inputs.depth_pyramid) as u32),
             (spec::SENDER_LEVELS, c.ldir_levels),
             (spec::SKY_VISIBILITY, c.sky.is_some() as u32),
         ];
-        let fullscreen = FullscreenPipeline::new(ctx, "ssdo", spirv, inputs, outputs, 0, &constants)?;
+        let fullscreen = FullscreenPipeline::new(ctx, "ssdo", spirv, &inputs.in_order(), outputs, 0, &constants)?;
         // The resting view's: the history after the inputs, the accumulated images after
         // the ratio (glsl/ssdo_resting.frag).
         let resting = c
             .resting_blend
             .map(|b| {
-                let inputs: Vec<ImageHandle> = inputs.iter().copied().chain(b.kept).collect();
+                let [history_ratio, history_lind, history_meta, history_moments] = b.kept;
+                let i = inputs;
+                let inputs = SsdoRestingFragInputs {
+                    view_depth: i.view_depth,
+                    normals: i.normals,
+                    albedo: i.albedo,
+                    depth_pyramid: i.depth_pyramid,
+                    sample_directions: i.sample_directions,
+                    shadow_factors: i.shadow_factors,
+                    sky_depths: i.sky_depths,
+                    history_ratio,
+                    history_lind,
+                    history_meta,
+                    history_moments,
+                }
+                .in_order();
                 let outputs: Vec<ImageHandle> = outputs.iter().copied().chain(b.accumulated).collect();
                 let spirv = crate::shaders::SSDO_RESTING_FRAG;
                 FullscreenPipeline::new(ctx, "ssdo (resting, blending)", spirv, &inputs, &outputs, 0, &constants)
@@ -175,5 +192,20 @@ impl Pass for SsdoPass {
         if let Some(chain) = &self.ldir_chain {
             mips::blit_chain(ctx.device, ctx.cmd, chain);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::shaders::{SsdoBounceFragInputs, SsdoFragInputs, SsdoLdirFragInputs, SsdoRestingFragInputs};
+
+    /// The DO pass fills `SsdoFragInputs` for all three of its variants, and the resting
+    /// blend's inputs are those followed by the history.
+    #[test]
+    fn the_variants_bind_the_same_inputs() {
+        assert_eq!(SsdoLdirFragInputs::NAMES, SsdoFragInputs::NAMES);
+        assert_eq!(SsdoBounceFragInputs::NAMES, SsdoFragInputs::NAMES);
+        assert!(SsdoRestingFragInputs::NAMES.starts_with(SsdoFragInputs::NAMES));
+        assert!(SsdoRestingFragInputs::NAMES[SsdoFragInputs::NAMES.len()..].iter().all(|n| n.starts_with("history_")));
     }
 }

@@ -6,6 +6,7 @@ use ash::vk;
 use super::gbuffer::Gbuffer;
 use super::{BuildCtx, FullscreenPipeline, Pass, RecordCtx};
 use crate::error::Result;
+use crate::shaders::TemporalFragInputs;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, Use};
 use crate::render::interface::spec;
 use crate::render::names::{ImageName, PassName};
@@ -133,16 +134,17 @@ pub fn add(
     let half_resolution = history.half_resolution;
     let [history_ratio, history_lind, history_meta, history_moments] = history.kept;
     let [ratio_out, lind_out, meta_out, moments_out] = history.accumulated;
-    let inputs = [
-        g.view_depth,
-        g.normal,
-        ratio,
-        lind.unwrap_or(ratio),
+    let inputs = TemporalFragInputs {
+        view_depth: g.view_depth,
+        normals: g.normal,
+        current_ratio: ratio,
+        current_lind: lind.unwrap_or(ratio),
         history_ratio,
         history_lind,
         history_meta,
         history_moments,
-    ];
+    }
+    .in_order();
     let outputs = history.accumulated;
     let indirect = lind.is_some();
     let pass = graph.pass(NAME).reads(&inputs).writes(&outputs);

@@ -75,3 +75,15 @@ impl Pass for UpsamplePass {
         self.fullscreen.record(ctx, None);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::shaders::{Upsample2FragInputs, UpsampleFragInputs};
+
+    /// `add` binds the normals, then the sources.
+    #[test]
+    fn the_variants_bind_in_the_order_add_lists_them() {
+        assert_eq!(UpsampleFragInputs::NAMES, ["normals", "half_a"]);
+        assert_eq!(Upsample2FragInputs::NAMES, ["normals", "half_a", "half_b"]);
+    }
+}
