@@ -1,3 +1,9 @@
+// The shaders compiled from this file, each with its #defines (build.rs):
+// variant blur.frag: SOURCES=1
+// variant blur2.frag: SOURCES=2
+// variant blur2_guided.frag: SOURCES=2 GUIDED=1
+// variant blur_guided.frag: SOURCES=1 GUIDED=1
+
 // Geometry-aware separable blur (the fix of the report's conclusion: its Gaussian
 // blurred across edges). Weights: a box of width 2R, whose half-weighted end taps
 // cancel the M-periodic interleaved sample pattern exactly when 2R is a multiple of M;

@@ -1,3 +1,7 @@
+// The shaders compiled from this file, each with its #defines (build.rs):
+// variant gtao.frag: GTAO_SKY=0
+// variant gtao_sky.frag: GTAO_SKY=1
+
 // GTAO pass (Jimenez, Wu, Pesce, Jarabo 2016, "Practical Realtime Strategies for
 // Accurate Indirect Occlusion"): ground-truth ambient occlusion and its bent normal.
 //

@@ -1,3 +1,8 @@
+// The shaders compiled from this file, each with its #defines (build.rs):
+// variant lighting.frag: WRITE_PBR=1 WRITE_SKY=0
+// variant lighting_ao.frag: WRITE_PBR=0 WRITE_SKY=1
+// variant specular.frag: WRITE_PBR=0 WRITE_SKY=0
+
 // Lighting pass (report 2.1 step 6): L_specular from the GGX microfacet model, the
 // unoccluded (shadowed) diffuse term the accumulate pass scales by the DO ratio, and (when
 // WRITE_PBR is 1: lighting.frag) the PBR colour L_pbr (diffuse + specular, no occlusion)

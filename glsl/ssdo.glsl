@@ -1,3 +1,9 @@
+// The shaders compiled from this file, each with its #defines (build.rs):
+// variant ssdo.frag: WRITE_LDIR=0 WRITE_OCCLUDER_MASK=0
+// variant ssdo_bounce.frag: WRITE_LDIR=1 WRITE_OCCLUDER_MASK=1
+// variant ssdo_ldir.frag: WRITE_LDIR=1 WRITE_OCCLUDER_MASK=0
+// variant ssdo_resting.frag: WRITE_LDIR=0 WRITE_OCCLUDER_MASK=0 RESTING_BLEND=1
+
 // DO pass (report 2.1 step 4): direct radiance L_dir by equation 2,
 //   L_dir(P) = sum_i rho/pi * L_in(w_i) * V(w_i) * cos(theta_i) * delta_omega,
 // here with cosine-distributed directions w_i (samples.rs: density cos(theta) / pi), so

@@ -1,3 +1,7 @@
+// The shaders compiled from this file, each with its #defines (build.rs):
+// variant upsample.frag: SOURCES=1
+// variant upsample2.frag: SOURCES=2
+
 // Upsample pass (half_resolution): brings half-sized images (DO's ratio and L_ind, the
 // shadow factors, SSAO) to full resolution by joint bilateral upsampling
 // (common/bilateral.glsl), so that everything after them runs as at full resolution.

@@ -1,3 +1,7 @@
+// The shaders compiled from this file, each with its #defines (build.rs):
+// variant backface.frag:
+// variant backface_masked.frag: MASKED
+
 // Back-face depth pass (report 2.1 step 2): with front faces culled, the nearest back
 // face's linear depth, for depth peeling (fig. 5).
 

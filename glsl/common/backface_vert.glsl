@@ -1,3 +1,7 @@
+// The shaders compiled from this file, each with its #defines (build.rs):
+// variant backface.vert:
+// variant backface_masked.vert: MASKED
+
 // Back-face pass: only the view-space position is needed downstream.
 #include "frame.glsl"
 #include "draw.glsl"

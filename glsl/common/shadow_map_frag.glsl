@@ -1,3 +1,7 @@
+// The shaders compiled from this file, each with its #defines (build.rs):
+// variant shadow_map.frag:
+// variant shadow_map_masked.frag: MASKED
+
 // Shadow-map pass (report 2.1 step 9): the distance to the light over the light's range,
 // written as depth, so that the depth test keeps the nearest surface and the stored value
 // is linear in distance (one bias serves every distance).

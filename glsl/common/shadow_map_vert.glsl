@@ -1,3 +1,7 @@
+// The shaders compiled from this file, each with its #defines (build.rs):
+// variant shadow_map.vert:
+// variant shadow_map_masked.vert: MASKED
+
 // Shadow-map pass: one cube face of one light per render pass; draw.flags.y is the view
 // slot (6 * shadow slot + face).
 #include "frame.glsl"

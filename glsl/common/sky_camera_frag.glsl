@@ -1,3 +1,6 @@
+// The shaders compiled from this file, each with its #defines (build.rs):
+// variant sky_camera_masked.frag:
+
 // Sky cameras' fragment stage: only where the scene has cut-outs (the opaque pass has
 // none, depth alone); the depth is the rasterised one.
 #include "frame.glsl"

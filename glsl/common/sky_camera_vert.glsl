@@ -1,3 +1,7 @@
+// The shaders compiled from this file, each with its #defines (build.rs):
+// variant sky_camera.vert:
+// variant sky_camera_masked.vert: MASKED
+
 // Sky-camera pass: one orthographic view of the scene per render pass, from the
 // direction of sky camera draw.flags.y (glsl/common/sky_cameras.glsl), framing the
 // scene's bounding sphere. An orthographic depth is linear: the fixed-function depth

@@ -1,3 +1,7 @@
+// The shaders compiled from this file, each with its #defines (build.rs):
+// variant wide_view.frag:
+// variant wide_view_masked.frag: MASKED
+
 // Wide-view pass (src/render/passes/wide_view.rs): with neither culling nor a depth
 // test, MIN blending keeps the nearest front face's depth in r and the nearest back
 // face's in b (the depth pyramid's channels); each fragment writes `far` to the others.

@@ -1,3 +1,7 @@
+// The shaders compiled from this file, each with its #defines (build.rs):
+// variant wide_view.vert:
+// variant wide_view_masked.vert: MASKED
+
 // Wide-view pass (the additional camera): the scene from the eye through a frustum
 // whose tan(fov/2) is frame.wide_tan_half_fov; only the linear view depth is kept.
 #include "frame.glsl"

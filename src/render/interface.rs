@@ -72,9 +72,9 @@ pub mod spec {
     /// The temporal pass's history starts with this frame: it keeps the frame's values
     /// (glsl/temporal.frag).
     pub const FRESH_HISTORY: u32 = 21;
-    /// GTAO's slices per pixel (glsl/gtao.frag).
+    /// GTAO's slices per pixel (glsl/gtao.glsl).
     pub const GTAO_SLICES: u32 = 22;
-    /// GTAO's steps per side of each slice (glsl/gtao.frag).
+    /// GTAO's steps per side of each slice (glsl/gtao.glsl).
     pub const GTAO_STEPS: u32 = 23;
     /// The accumulate pass applies GTAO's multi-bounce fit to the visibility.
     pub const MULTIBOUNCE: u32 = 24;

@@ -33,7 +33,7 @@ pub enum Direction {
 /// Gaussian (its conclusion: the Gaussian lost detail across edges). Taps on other
 /// surfaces are rejected by depth and normal weights; the box width 2R cancels the
 /// interleaved M×M sample pattern. The DO, SSAO, bounce and shadow blurs are all this
-/// pass, built with another input and output. See `glsl/blur.frag`.
+/// pass, built with another input and output. See `glsl/blur.glsl`.
 ///
 /// Under temporal accumulation the DO blur is guided (`guide`: the temporal pass's
 /// moments): SVGF's luminance weight on the first source, whose tolerance is

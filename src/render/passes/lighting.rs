@@ -19,7 +19,7 @@ pub const PBR: PassName = PassName("pbr");
 /// unoccluded Lambertian term (`ldiffuse`), each light scaled by its own shadow factor,
 /// and, when shown, the PBR colour (`lpbr`, their sum). In the PBR and SSAO modes only
 /// the unshadowed `lpbr` is needed, and a reduced shader writes only that.
-/// See `glsl/lighting.frag`, `glsl/pbr.frag` and `glsl/common/shading.glsl`.
+/// See `glsl/lighting.glsl`, `glsl/pbr.frag` and `glsl/common/shading.glsl`.
 ///
 /// - Reads: `view_depth`, `normal`, `albedo`, `material`, the shadow factors (half-sized
 ///   at half resolution: the pass upsamples them by depth and normal as it reads them,

@@ -145,7 +145,7 @@ impl SsdoPass {
         ];
         let fullscreen = FullscreenPipeline::new(ctx, "ssdo", spirv, &inputs.in_order(), outputs, 0, &constants)?;
         // The resting view's: the history after the inputs, the accumulated images after
-        // the ratio (glsl/ssdo_resting.frag).
+        // the ratio (the `ssdo_resting.frag` variant of glsl/ssdo.glsl).
         let resting = c
             .resting_blend
             .map(|b| {

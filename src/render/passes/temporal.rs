@@ -71,7 +71,7 @@ const MOMENTS: ImageName = ImageName("do_ratio_moments");
 
 /// The history and the accumulated images, made before the passes that fill them. A
 /// resting view's blend may be made by the DO pass as it writes the frame's ratio
-/// (`SsdoConfig::resting_blend`, `glsl/common/history.glsl`, `glsl/ssdo_resting.frag`):
+/// (`SsdoConfig::resting_blend`, `glsl/common/history.glsl`, the `ssdo_resting.frag` variant of `glsl/ssdo.glsl`):
 /// it then reads `kept` after its own inputs and writes `accumulated` after the ratio,
 /// and the temporal pass is left out of the resting frames; while the view moves the DO
 /// pass's own pipeline runs and the temporal pass makes them.

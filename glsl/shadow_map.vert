@@ -1,2 +1,0 @@
-#version 450
-#include "shadow_map_vert.glsl"

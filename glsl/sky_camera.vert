@@ -1,2 +1,0 @@
-#version 450
-#include "sky_camera_vert.glsl"

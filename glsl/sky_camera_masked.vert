@@ -1,4 +1,0 @@
-#version 450
-// The pass for scenes with cut-outs: the alpha test of alpha_mask.glsl.
-#define MASKED
-#include "sky_camera_vert.glsl"

@@ -1,2 +1,0 @@
-#version 450
-#include "wide_view_frag.glsl"
