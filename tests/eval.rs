@@ -1,6 +1,6 @@
 //! Error against path-traced references, on lavapipe with validation on. The references
 //! in tests/references/ come from tools/reference/make_references.sh (Mitsuba 3, 2048
-//! spp).
+//! spp), and each was made from the files its sidecar names, as they are now.
 
 mod common;
 
@@ -29,6 +29,68 @@ fn run_seeds(scene: &str, reference: &str, base: &[&str], sweeps: &[&str], seeds
     }
     assert_clean(&device);
     rows
+}
+
+/// 64-bit FNV-1a of `bytes`, as tools/reference/render_reference.py hashes a reference's
+/// inputs.
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
+/// A reference is only as right as the script and the scene it was rendered from: each
+/// sidecar names every file it was made from (the script, the scene, its maps and
+/// meshes) with its hash, and none may have changed since. A changed one means the
+/// reference must be checked again (tools/reference/check_references.py, which renders
+/// it at a low sample count and updates the hashes where it still holds) or rendered
+/// again (make_references.sh). A reference of a sky map rendered with one-sided surfaces
+/// after the script had become two-sided differed from the script's image by 28 % of its
+/// mean, and every table of its scene with it.
+#[test]
+fn every_reference_was_made_from_its_files_as_they_are() {
+    assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c, "FNV-1a 64 of \"a\"");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = root.join("tests/references");
+    let mut sidecars: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    sidecars.sort();
+    assert!(sidecars.len() >= 20, "{} sidecars", sidecars.len());
+    let mut problems = Vec::new();
+    for path in &sidecars {
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        let sidecar: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        assert!(path.with_extension("exr").is_file(), "{name}: no EXR beside it");
+        let Some(inputs) = sidecar["inputs"].as_object().filter(|i| !i.is_empty()) else {
+            problems.push(format!("{name}: names no inputs"));
+            continue;
+        };
+        let scene = sidecar["scene"].as_str().unwrap().trim_start_matches("../../").trim_start_matches("../");
+        for required in ["tools/reference/render_reference.py"] {
+            if !inputs.contains_key(required) {
+                problems.push(format!("{name}: does not name {required}"));
+            }
+        }
+        if !inputs.keys().any(|k| k.ends_with(scene)) {
+            problems.push(format!("{name}: does not name its scene {scene}"));
+        }
+        for (file, hash) in inputs {
+            let now = match std::fs::read(root.join(file)) {
+                Ok(bytes) => format!("{:016x}", fnv1a64(&bytes)),
+                Err(e) => format!("unreadable ({e})"),
+            };
+            if hash.as_str() != Some(now.as_str()) {
+                problems.push(format!("{name}: {file} has changed since (hash {}, now {now})", hash.as_str().unwrap_or("?")));
+            }
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "references made from other files than today's (run tools/reference/check_references.py, \
+         then render the stale ones again with tools/reference/make_references.sh):\n{}",
+        problems.join("\n")
+    );
 }
 
 fn row<'a>(rows: &'a [EvalRow], point: &[(&str, &str)]) -> &'a EvalRow {

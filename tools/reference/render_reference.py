@@ -10,7 +10,11 @@ with Mitsuba's path tracer: max_depth 2 is direct light with exact visibility, m
 3 adds one diffuse bounce. Every surface is Lambertian with the scene's albedo (MTL Ks
 and roughness are ignored: the references are for the diffuse terms ssdo approximates)
 and two-sided, as ssdo shades it. Sky maps are turned to ssdo's orientation.
-Writes a linear half-float EXR and a JSON sidecar saying how it was made.
+Writes a linear half-float EXR and a JSON sidecar saying how it was made, with the
+FNV-1a hash of every file it was made from (this script, the scene, its maps, meshes and
+textures): `tests/eval.rs` fails when one of them has changed since, and
+`check_references.py` renders each reference again at a low sample count to tell a
+reference that still holds (it updates the hashes) from one to render again.
 
     render_reference.py SCENE.toml|SCENE.gltf|SCENE.glb OUT.exr [--width 640] [--height 360] [--depth 2]
                         [--spp 256] [--variant llvm_ad_rgb]
@@ -38,6 +42,49 @@ import urllib.parse
 # to_world turns it about +Y by this much (tests/eval.rs checks it on
 # tests/scenes/orientation.toml, whose map has a coloured lobe towards each axis).
 ENVMAP_TURN_DEGREES = 180.0
+
+# The repository's root: inputs are named relative to it.
+ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+
+
+def fnv1a64(path):
+    """The 64-bit FNV-1a hash of a file's bytes, as hex (tests/eval.rs computes the same)."""
+    h = 0xCBF29CE484222325
+    with open(path, "rb") as f:
+        for byte in f.read():
+            h = ((h ^ byte) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
+    return f"{h:016x}"
+
+
+def inputs_of(scene_path, width, height, depth, light_filter):
+    """Every file of the repository that making the scene's description reads, with its
+    hash: this script, the scene file, and what the scene names (recorded by watching
+    the files opened while the description is built, plus the sky map Mitsuba opens)."""
+    import builtins
+
+    opened = set()
+    real_open = builtins.open
+
+    def watching_open(file, mode="r", *args, **kwargs):
+        if isinstance(file, (str, bytes, os.PathLike)) and "r" in mode and "+" not in mode:
+            opened.add(os.path.abspath(os.fsdecode(file)))
+        return real_open(file, mode, *args, **kwargs)
+
+    builtins.open = watching_open
+    try:
+        description = build_scene(scene_path, width, height, depth, light_filter)
+    finally:
+        builtins.open = real_open
+    sky = description.get("sky", {})
+    if sky.get("type") == "envmap":
+        opened.add(os.path.abspath(sky["filename"]))
+    opened.add(os.path.abspath(__file__))
+    inputs = {}
+    for path in sorted(opened):
+        rel = os.path.relpath(path, ROOT)
+        if not rel.startswith("..") and os.path.isfile(path):
+            inputs[rel.replace(os.sep, "/")] = fnv1a64(path)
+    return description, inputs
 
 
 def rgb(value, default):
@@ -549,6 +596,26 @@ def lights_of(scene_path, override):
     return {int(v) for v in text.split(",")}
 
 
+# The most samples per pixel one call to mi.render takes: the coloured environment at
+# depth 3, 640x360, in one call of 2048 samples came out 16 % below its blue in calls
+# of 64 to 2048 samples at 320x180 or of 64 at 640x360, which agreed with each other to
+# 0.01 %. Passes of at most this many samples, each with its own seed, averaged.
+SAMPLES_PER_PASS = 256
+
+
+def render_in_passes(mi, scene, spp):
+    """The image of `spp` samples per pixel, the mean of passes of at most
+    SAMPLES_PER_PASS samples with seeds 1, 2, ..."""
+    import numpy as np
+
+    counts = [SAMPLES_PER_PASS] * (spp // SAMPLES_PER_PASS) + ([spp % SAMPLES_PER_PASS] if spp % SAMPLES_PER_PASS else [])
+    total = None
+    for seed, count in enumerate(counts, start=1):
+        image = np.array(mi.render(scene, spp=count, seed=seed), dtype=np.float64)
+        total = image * count if total is None else total + image * count
+    return mi.TensorXf((total / spp).astype(np.float32))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("scene")
@@ -565,9 +632,11 @@ def main():
 
     mi.set_variant(args.variant)
     start = time.time()
-    description = build_scene(args.scene, args.width, args.height, args.depth, lights_of(args.scene, args.lights))
+    description, inputs = inputs_of(
+        args.scene, args.width, args.height, args.depth, lights_of(args.scene, args.lights)
+    )
     scene = mi.load_dict(description)
-    image = mi.render(scene, spp=args.spp, seed=1)
+    image = render_in_passes(mi, scene, args.spp)
     bitmap = mi.Bitmap(image).convert(component_format=mi.Struct.Type.Float16)
     out = os.path.abspath(args.out)
     os.makedirs(os.path.dirname(out), exist_ok=True)
@@ -585,6 +654,7 @@ def main():
         "variant": args.variant,
         "mitsuba": mi.__version__,
         "seconds": round(time.time() - start, 1),
+        "inputs": inputs,
     }
     with open(out[:-4] + ".json", "w", encoding="utf-8") as f:
         json.dump(sidecar, f, indent=2)
