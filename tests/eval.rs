@@ -81,7 +81,10 @@ fn every_reference_was_made_from_its_files_as_they_are() {
                 Err(e) => format!("unreadable ({e})"),
             };
             if hash.as_str() != Some(now.as_str()) {
-                problems.push(format!("{name}: {file} has changed since (hash {}, now {now})", hash.as_str().unwrap_or("?")));
+                problems.push(format!(
+                    "{name}: {file} has changed since (hash {}, now {now})",
+                    hash.as_str().unwrap_or("?")
+                ));
             }
         }
     }
