@@ -14,7 +14,7 @@ use super::passes::{display, overlay, present, upsample};
 use super::uniforms;
 use crate::error::{Error, Result};
 use crate::scene::Scene;
-use crate::settings::{Mode, Settings};
+use crate::settings::Settings;
 
 /// The images of a built frame that a [`FrameExtension`] may read.
 #[derive(Clone, Copy, Debug)]
@@ -70,7 +70,7 @@ mod parts;
 pub mod policy;
 mod ssdo;
 
-pub use policy::FramePolicy;
+pub use policy::{Family, FramePolicy};
 
 /// Builds the frame graph of `settings` with `shadowed_lights` shadow-casting lights:
 /// the G-buffer, the mode family's passes as its builder adds them from the
@@ -80,21 +80,19 @@ pub fn build_graph(settings: &Settings, shadowed_lights: usize, options: &GraphO
     let mut graph = FrameGraph::new();
     let g = &mut graph;
     let gb = gbuffer::add(g);
-    let mode = settings.mode;
-    let radiance = match (mode, &policy.ssdo) {
-        (Mode::Ssdo, Some(p)) => ssdo::build(g, &gb, settings, &policy, p, options)?,
-        (Mode::Ssdo, None) => unreachable!("the policy of SSDO mode has its decisions"),
-        (Mode::Ssao, _) => baselines::ssao_frame(g, &gb, settings, &policy),
-        (Mode::Ao, _) => baselines::ao_frame(g, &gb, settings, &policy),
-        (Mode::Gtao, _) => baselines::gtao_frame(g, &gb, settings, &policy),
-        (Mode::Pbr, _) => baselines::pbr_frame(g, &gb),
+    let radiance = match &policy.family {
+        Family::Ssdo(p) => ssdo::build(g, &gb, settings, &policy, p, options)?,
+        Family::Ssao => baselines::ssao_frame(g, &gb, settings, &policy),
+        Family::Ao => baselines::ao_frame(g, &gb, settings, &policy),
+        Family::Gtao => baselines::gtao_frame(g, &gb, settings, &policy),
+        Family::Pbr => baselines::pbr_frame(g, &gb),
     };
     if let Some(extension) = &options.extension {
         extension(g, &Stages { gbuffer: gb, radiance })?;
     }
 
     let output = outputs::info(settings.output);
-    let shown_name = outputs::target_in(output, mode);
+    let shown_name = outputs::target_in(output, settings.mode);
     // A buffer made at half resolution that the frame uses only after the blur and the
     // upsample: the view upsamples it on its own.
     let produced = g.find(shown_name).is_some_and(|h| g.written(h));

@@ -13,7 +13,6 @@ pub type Needed<T> = Result<T, &'static str>;
 /// The frame's decisions.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FramePolicy {
-    pub mode: Mode,
     /// The screen-space kernels (DO, the bounce, the shadow result, SSAO, GTAO) write
     /// half-sized texels. Decided here alone: the passes that make those images are told,
     /// and every pass that reads them follows its input's size.
@@ -25,8 +24,18 @@ pub struct FramePolicy {
     pub sky_cameras: Needed<(u32, u32)>,
     /// The lighting pass runs to be shown: its images are the output.
     pub lighting_shown: bool,
-    /// SSDO mode's own decisions.
-    pub ssdo: Option<SsdoPolicy>,
+    /// The mode's family, with SSDO mode's own decisions.
+    pub family: Family,
+}
+
+/// Which builder adds the frame's passes after the G-buffer.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Family {
+    Ssdo(SsdoPolicy),
+    Ssao,
+    Ao,
+    Gtao,
+    Pbr,
 }
 
 /// The decisions of SSDO mode.
@@ -118,14 +127,21 @@ impl FramePolicy {
             (_, n) => Ok(n),
         };
         let sky_cameras = sky_cameras_needed(s, options);
-        let ssdo = (s.mode == Mode::Ssdo).then(|| SsdoPolicy::new(s, shadowed_lights.is_ok(), lighting_shown, options));
-        FramePolicy {
-            mode: s.mode,
-            half_resolution: s.half_resolution,
-            shadowed_lights,
-            sky_cameras,
-            lighting_shown,
-            ssdo,
+        let family = match s.mode {
+            Mode::Ssdo => Family::Ssdo(SsdoPolicy::new(s, shadowed_lights.is_ok(), lighting_shown, options)),
+            Mode::Ssao => Family::Ssao,
+            Mode::Ao => Family::Ao,
+            Mode::Gtao => Family::Gtao,
+            Mode::Pbr => Family::Pbr,
+        };
+        FramePolicy { half_resolution: s.half_resolution, shadowed_lights, sky_cameras, lighting_shown, family }
+    }
+
+    /// SSDO mode's decisions, if the frame is SSDO mode's.
+    pub fn ssdo(&self) -> Option<&SsdoPolicy> {
+        match &self.family {
+            Family::Ssdo(p) => Some(p),
+            _ => None,
         }
     }
 }
@@ -240,7 +256,7 @@ mod tests {
     }
 
     fn directional(p: &FramePolicy) -> &DoPolicy {
-        p.ssdo.as_ref().and_then(|s| s.directional.as_ref()).expect("the DO pass runs")
+        p.ssdo().and_then(|s| s.directional.as_ref()).expect("the DO pass runs")
     }
 
     #[test]
@@ -248,7 +264,7 @@ mod tests {
         let p = policy(|_| {}, 3, &GraphOptions::default());
         assert_eq!(p.shadowed_lights, Ok(3));
         assert!(p.half_resolution && p.sky_cameras.is_ok());
-        let ssdo = p.ssdo.as_ref().unwrap();
+        let ssdo = p.ssdo().unwrap();
         assert_eq!(ssdo.backface, Ok(true));
         assert_eq!(ssdo.lighting, Err(SHADED_IN_ACCUMULATE));
         let d = directional(&p);
@@ -262,7 +278,7 @@ mod tests {
     #[test]
     fn blurred_senders_need_the_lighting_pass_and_full_sized_ratios_first() {
         let p = policy(|s| s.bounce_source = BounceSource::Blurred, 1, &GraphOptions::default());
-        assert_eq!(p.ssdo.as_ref().unwrap().lighting, Ok(LightingUse { pbr: false }));
+        assert_eq!(p.ssdo().unwrap().lighting, Ok(LightingUse { pbr: false }));
         let d = directional(&p);
         assert_eq!(d.upsample, DoUpsample::First);
         // No prefiltered mips: the blurred sender is the blurred ratio times its diffuse term.
@@ -283,7 +299,7 @@ mod tests {
         );
         assert_eq!(p.shadowed_lights, Err("no shadow-casting light is on"));
         // The viewer keeps the lighting of a resting view.
-        assert!(p.ssdo.as_ref().unwrap().lighting.is_ok());
+        assert!(p.ssdo().unwrap().lighting.is_ok());
         let d = directional(&p);
         assert!(d.temporal && !d.ldir && d.resting_blend_in_do);
         assert_eq!((d.upsample, d.bounce), (DoUpsample::None, None));
@@ -303,7 +319,7 @@ mod tests {
             3,
             &GraphOptions::default(),
         );
-        let ssdo = none.ssdo.as_ref().unwrap();
+        let ssdo = none.ssdo().unwrap();
         assert!(ssdo.directional.is_none());
         assert_eq!(ssdo.backface, Err("no occluder test runs (directional_occlusion, bounce, shadow_correction off)"));
         assert_eq!(none.sky_cameras, Err("directional_occlusion=off and bounce=off"));

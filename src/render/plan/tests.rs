@@ -5,7 +5,7 @@ use super::*;
 use crate::render::graph::ImageSize;
 use crate::render::names::ImageName;
 use crate::render::passes::depth_pyramid;
-use crate::settings::{BounceSource, Output};
+use crate::settings::{BounceSource, Mode, Output};
 use policy::SHADED_IN_ACCUMULATE;
 
 fn names(plan: &FramePlan) -> Vec<&str> {
