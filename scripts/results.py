@@ -89,14 +89,14 @@ def swept_keys(rows, fixed):
 
 def label(row, keys):
     """A configuration's name: its mode in capitals, then its other swept values (none
-    for PBR, which neither samples nor blurs, nor samples for GTAO, which has no use for
-    them)."""
+    for PBR, which neither samples nor blurs). GTAO keeps its samples: they are the
+    number of directions of its sky cameras' factor (DO's N)."""
     mode = row.get("run_mode", "")
     if mode == "pbr":
         return "PBR"
     parts = [mode.upper()]
     for k in keys:
-        if k == "mode" or (mode == "gtao" and k == "samples"):
+        if k == "mode":
             continue
         parts.append(f"{k}={row[k]}")
     return " ".join(parts)
