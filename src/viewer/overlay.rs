@@ -5,7 +5,6 @@ use std::cell::RefCell;
 use std::sync::Arc;
 
 use ash::vk;
-use egui_ash_renderer::allocator::DefaultAllocator;
 
 use crate::error::{Error, Result};
 use crate::render::{ExternalImage, Overlay};
@@ -18,7 +17,7 @@ pub struct EguiOverlay {
 
 struct Inner {
     // Dropped before the render pass its pipeline was made for.
-    renderer: egui_ash_renderer::Renderer<DefaultAllocator>,
+    renderer: egui_ash_renderer::Renderer,
     /// One per swapchain image (rebuilt with the swapchain).
     framebuffers: Vec<Framebuffer>,
     render_pass: RenderPass,
@@ -56,7 +55,7 @@ impl EguiOverlay {
             &device.instance,
             device.physical,
             device.raw.clone(),
-            egui_ash_renderer::RenderMode::RenderPass(render_pass.raw),
+            render_pass.raw,
             egui_ash_renderer::Options {
                 in_flight_frames: frames_in_flight,
                 // The swapchain's format is sRGB: the shader writes linear values.
@@ -101,19 +100,14 @@ impl EguiOverlay {
             let pool = inner.upload_pool.raw;
             let device = inner.device.clone();
             // What the last frame drew with and egui no longer needs.
-            for id in std::mem::take(&mut inner.to_free) {
-                inner.renderer.free_texture(id).map_err(|e| renderer_error("freeing a texture", e))?;
-            }
-            for (id, images) in delta.set.drain() {
-                for image in images.iter() {
-                    device
-                        .with_queue(|queue| inner.renderer.set_texture(queue, pool, id, image))
-                        .map_err(|e| renderer_error("uploading a texture", e))?;
-                }
-            }
+            let to_free = std::mem::take(&mut inner.to_free);
+            inner.renderer.free_textures(&to_free).map_err(|e| renderer_error("freeing a texture", e))?;
+            device
+                .with_queue(|queue| inner.renderer.set_textures(queue, pool, &delta.set))
+                .map_err(|e| renderer_error("uploading a texture", e))?;
         }
         // This frame may still draw with them: they go before the next.
-        inner.to_free.extend(delta.free.drain());
+        inner.to_free.append(&mut delta.free);
         inner.pixels_per_point = output.pixels_per_point;
         inner.primitives = ctx.tessellate(output.shapes, output.pixels_per_point);
         Ok(())
