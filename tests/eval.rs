@@ -67,10 +67,8 @@ fn every_reference_was_made_from_its_files_as_they_are() {
             continue;
         };
         let scene = sidecar["scene"].as_str().unwrap().trim_start_matches("../../").trim_start_matches("../");
-        for required in ["tools/reference/render_reference.py"] {
-            if !inputs.contains_key(required) {
-                problems.push(format!("{name}: does not name {required}"));
-            }
+        if !inputs.contains_key("tools/reference/render_reference.py") {
+            problems.push(format!("{name}: does not name tools/reference/render_reference.py"));
         }
         if !inputs.keys().any(|k| k.ends_with(scene)) {
             problems.push(format!("{name}: does not name its scene {scene}"));

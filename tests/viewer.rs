@@ -431,13 +431,13 @@ fn the_viewer_shows_what_the_headless_renderer_renders_and_follows_the_keys() {
     v.quit_cleanly();
 }
 
-/// The swapchain is recreated a hundred times (resizes), without a crash or a validation
-/// error, and the viewer still quits cleanly.
 /// Resizes that alternate between two sizes, each followed by a frame presented at the new
 /// size: every one recreates the swapchain (and the frame's screen-sized images), with
 /// validation on. 32 of them (45 s; 100 took 127 s with the same checks).
 const RECREATIONS: usize = 32;
 
+/// The swapchain is recreated RECREATIONS times (resizes), without a crash or a
+/// validation error, and the viewer still quits cleanly.
 #[test]
 fn swapchain_recreations_one_after_another() {
     let _one = ONE_VIEWER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
