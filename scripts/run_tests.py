@@ -12,12 +12,16 @@ last to finish is a short one.
 
     scripts/run_tests.py BUILD_JSON
 
-BUILD_JSON: cargo's messages from the build. Prints one line per binary as it ends and,
-for each that failed, its whole output; exits 1 if any failed.
+BUILD_JSON: cargo's messages from the build. Prints, for each binary as it ends, a line
+with its name and time and the harness's own summary lines ("running N tests", "test
+result: ok. N passed; ..."), so that a reader of the log (or a tool that counts cargo's
+results) sees every test that ran; for each binary that failed, its whole output; and
+the number of tests passed in all. Exits 1 if any failed.
 """
 
 import json
 import os
+import re
 import subprocess
 import sys
 import time
@@ -65,6 +69,15 @@ def run(binary):
     return name, done.returncode, time.monotonic() - start, done.stdout.decode(errors="replace")
 
 
+SUMMARY = re.compile(r"^(running \d+ tests?|test result: .*)$")
+PASSED = re.compile(r"^test result: \w+\. (\d+) passed")
+
+
+def summary_lines(output):
+    """The harness's "running N tests" and "test result: ..." lines of one binary."""
+    return [line for line in output.splitlines() if SUMMARY.match(line)]
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: scripts/run_tests.py BUILD_JSON")
@@ -75,12 +88,17 @@ def main():
     binaries.sort(key=lambda b: -times.get(b[0], float("inf")))
     failed = []
     took = {}
+    passed = 0
     start = time.monotonic()
     with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
         for future in as_completed([pool.submit(run, b) for b in binaries]):
             name, code, seconds, output = future.result()
             took[name] = seconds
+            lines = summary_lines(output)
+            passed += sum(int(m.group(1)) for m in map(PASSED.match, lines) if m)
             print(f"{'ok' if code == 0 else 'FAILED':>6}  {name} ({seconds:.1f} s)", flush=True)
+            for line in lines:
+                print(line, flush=True)
             if code != 0:
                 failed.append((name, output))
     TIMES.parent.mkdir(parents=True, exist_ok=True)
@@ -88,7 +106,10 @@ def main():
     for name, output in failed:
         print(f"\n---- {name} ----\n{output}", flush=True)
     total = sum(took.values())
-    print(f"{len(binaries)} test binaries in {time.monotonic() - start:.0f} s ({total:.0f} s their times added)")
+    print(
+        f"{len(binaries)} test binaries, {passed} tests passed, in {time.monotonic() - start:.0f} s "
+        f"({total:.0f} s their times added)"
+    )
     if failed:
         sys.exit(f"failed: {', '.join(name for name, _ in failed)}")
 
