@@ -2,8 +2,8 @@
 //! synchronization validation on: a floor under a roof that no view of the camera
 //! contains is occluded, an open plane stays open in every mode that reads the
 //! cameras, a static point's visibility does not follow the camera, the cameras are
-//! drawn once for a static scene and again after a turn of the main model, and a black
-//! sky leaves them out.
+//! drawn once for a static scene and again after a turn of the main model (not after a
+//! rebuild that keeps their image), and a black sky leaves them out.
 
 mod common;
 
@@ -159,6 +159,38 @@ fn the_sky_cameras_are_drawn_once_and_again_after_a_turn() {
     }
     r.render().unwrap();
     assert_eq!(r.views_drawn().1, 3 * views + 48, "at rest the rest are redrawn at once");
+    drop(r);
+    assert_clean(&device);
+}
+
+/// A rebuild of the frame that keeps the sky cameras' image (a change of mode, of the
+/// bounce) keeps their views and draws none: DO under the roof reads the same
+/// visibility as before, which it could not if the kept image were taken for new (a new
+/// one is cleared to the far end: every direction open). A new image (another size)
+/// is drawn whole.
+#[test]
+fn a_rebuild_that_keeps_the_sky_cameras_draws_none_of_them() {
+    let device = device();
+    let sc = scene(UNDER_A_ROOF);
+    let s = settings(&sc, &["half_resolution=off", "blur=off"]);
+    let views = (s.sky_cameras * s.sky_cameras) as u64;
+    let mut r = Renderer::new(device.clone(), &sc, &s, 160, 90, RendererOptions::default()).unwrap();
+    r.render().unwrap();
+    let under = |p: Vec3| p.y.abs() < 0.01 && p.x.abs() < 3.0 && p.z.abs() < 3.0;
+    let first = visibility_where(&mut r, under);
+    assert!(first < 0.3, "the roof occludes the floor: {first}");
+    for change in [["mode=ao"], ["mode=ssdo"], ["bounce=off"], ["bounce=on"]] {
+        r.set_settings(&settings(&sc, &[&["half_resolution=off", "blur=off"][..], &change[..]].concat())).unwrap();
+        r.render().unwrap();
+    }
+    assert_eq!(r.views_drawn().1, views, "four rebuilds that keep the image draw no view");
+    let again = visibility_where(&mut r, under);
+    assert_eq!(again, first, "the kept views give the visibility the first frame had");
+    r.set_settings(&settings(&sc, &["half_resolution=off", "blur=off", "sky_camera_size=128"])).unwrap();
+    r.render().unwrap();
+    assert_eq!(r.views_drawn().1, 2 * views, "a new size is a new image, drawn whole");
+    let smaller = visibility_where(&mut r, under);
+    assert!(smaller < 0.3, "128 texels a side see the roof too: {smaller}");
     drop(r);
     assert_clean(&device);
 }

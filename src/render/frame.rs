@@ -3,6 +3,8 @@
 //! before each pass one batched barrier derived from the uses it declared and the
 //! state of each image; around each, a debug label and (optionally) a timestamp pair.
 
+use std::cell::RefCell;
+use std::rc::Rc;
 use std::sync::Arc;
 
 use ash::vk;
@@ -10,7 +12,7 @@ use ash::vk;
 use super::graph::{FrameGraph, FramePlan, FrameSize, GraphImage, ImageHandle, ImageInfo, Lifetime, Use};
 use super::names::ImageName;
 use super::pass::{BuildBase, BuildCtx, ExternalImage, Pass, RecordCtx};
-pub use super::resources::{FrameImage, FrameImages};
+pub use super::resources::{FrameImage, FrameImages, LayerContents};
 use crate::error::{Error, Result};
 use crate::vk::sync::image_barrier;
 use crate::vk::{commands, upload, Access, Device, Image, ImageDesc, ImageState, Timestamps};
@@ -29,7 +31,7 @@ struct PoolKey {
 #[derive(Default)]
 pub struct ImagePool {
     transient: Vec<(PoolKey, Image)>,
-    persistent: Vec<(ImageName, PoolKey, Image, ImageState)>,
+    persistent: Vec<(ImageName, PoolKey, Image, ImageState, LayerContents)>,
 }
 
 impl ImagePool {
@@ -38,10 +40,10 @@ impl ImagePool {
         Some(self.transient.swap_remove(i).1)
     }
 
-    fn take_persistent(&mut self, name: ImageName, key: &PoolKey) -> Option<(Image, ImageState)> {
-        let i = self.persistent.iter().position(|(n, k, _, _)| *n == name && k == key)?;
-        let (_, _, image, state) = self.persistent.swap_remove(i);
-        Some((image, state))
+    fn take_persistent(&mut self, name: ImageName, key: &PoolKey) -> Option<(Image, ImageState, LayerContents)> {
+        let i = self.persistent.iter().position(|(n, k, ..)| *n == name && k == key)?;
+        let (_, _, image, state, contents) = self.persistent.swap_remove(i);
+        Some((image, state, contents))
     }
 
     /// Frees what the last build did not take back.
@@ -168,8 +170,9 @@ impl Frame {
                 desc.mips = info.levels((w, h));
                 Image::new(device, desc)
             };
-            let (image, state) = match &lifetime {
-                Lifetime::External => (None, ImageState::default()),
+            let nothing = LayerContents::default;
+            let (image, state, contents) = match &lifetime {
+                Lifetime::External => (None, ImageState::default(), nothing()),
                 Lifetime::Transient | Lifetime::Scratch => {
                     let mut image = match pool.take_transient(&key) {
                         Some(i) => i,
@@ -177,23 +180,24 @@ impl Frame {
                     };
                     image.rename(name.name());
                     // A transient image's contents mean nothing at a frame's start.
-                    (Some(image), ImageState::default())
+                    (Some(image), ImageState::default(), nothing())
                 }
                 Lifetime::Persistent => match pool.take_persistent(name, &key) {
-                    Some((image, state)) => (Some(image), state),
+                    Some((image, state, contents)) => (Some(image), state, contents),
                     None => {
                         let image = make()?;
                         let state = clear(device, &image)?;
-                        (Some(image), state)
+                        let layers = if info.array { info.layers as usize } else { 1 };
+                        (Some(image), state, Rc::new(RefCell::new(vec![None; layers])))
                     }
                 },
                 Lifetime::Uploaded(bytes) => {
                     let image = make()?;
                     let state = upload::image(device, &image, &[bytes.as_ref().clone()])?;
-                    (Some(image), state)
+                    (Some(image), state, nothing())
                 }
             };
-            images.push(FrameImage { name, info, lifetime, image, state, usage });
+            images.push(FrameImage { name, info, lifetime, image, state, usage, contents });
         }
         pool.drop_unused();
         let images = FrameImages { images, size };
@@ -225,7 +229,7 @@ impl Frame {
             let key = PoolKey { info: entry.info, width: w, height: h, usage: entry.usage };
             match entry.lifetime {
                 Lifetime::Transient | Lifetime::Scratch => pool.transient.push((key, image)),
-                Lifetime::Persistent => pool.persistent.push((entry.name, key, image, entry.state)),
+                Lifetime::Persistent => pool.persistent.push((entry.name, key, image, entry.state, entry.contents)),
                 Lifetime::Uploaded(_) | Lifetime::External => {}
             }
         }

@@ -10,7 +10,7 @@ use super::geometry::GpuScene;
 use super::interface::spec;
 use super::names::ImageName;
 use super::pipelines::PipelineStore;
-use super::resources::{FrameImages, ImageHandle};
+use super::resources::{FrameImages, ImageHandle, LayerContents};
 use crate::scene::{Camera, Scene};
 use crate::settings::Settings;
 use crate::vk::{DescriptorSetLayout, Device, Image, Recorder, Sampler};
@@ -53,6 +53,12 @@ impl BuildCtx<'_> {
     /// The image of `handle`.
     pub fn image(&self, handle: ImageHandle) -> &Image {
         self.images.get(handle)
+    }
+
+    /// What the layers of persistent image `handle` hold, kept across the rebuilds that
+    /// keep the image (`LayerContents`).
+    pub fn contents(&self, handle: ImageHandle) -> LayerContents {
+        self.images.contents(handle)
     }
 
     /// The format of `handle`.

@@ -3,6 +3,8 @@
 //! the images a compiled frame allocated for them. It imports neither the graph nor the
 //! passes, so that each can import it.
 
+use std::cell::RefCell;
+use std::rc::Rc;
 use std::sync::Arc;
 
 use ash::vk;
@@ -241,6 +243,13 @@ impl Use {
     }
 }
 
+/// What each layer of a persistent image holds, as a key its writer chooses (the sky
+/// cameras: the main model's rotation each view was drawn with); `None` for a layer that
+/// holds nothing yet. It goes with the image through the rebuilds that keep it, so that
+/// the new build's writer knows what the kept contents are and draws only what is out of
+/// date; a new image starts with every layer `None`. Other lifetimes have an empty one.
+pub type LayerContents = Rc<RefCell<Vec<Option<u32>>>>;
+
 /// One image of a compiled frame.
 pub struct FrameImage {
     pub name: ImageName,
@@ -250,6 +259,8 @@ pub struct FrameImage {
     pub image: Option<Image>,
     pub state: ImageState,
     pub(super) usage: vk::ImageUsageFlags,
+    /// What its layers hold (persistent images: `LayerContents`).
+    pub(super) contents: LayerContents,
 }
 
 /// The images of a compiled frame, by handle.
@@ -263,6 +274,11 @@ impl FrameImages {
     pub fn get(&self, handle: ImageHandle) -> &Image {
         let entry = &self.images[handle.0];
         entry.image.as_ref().unwrap_or_else(|| panic!("{} is external: it exists only while recording", entry.name))
+    }
+
+    /// What the layers of `handle` hold (`LayerContents`), shared with the image.
+    pub fn contents(&self, handle: ImageHandle) -> LayerContents {
+        self.images[handle.0].contents.clone()
     }
 
     /// The description of `handle`.

@@ -2,10 +2,11 @@
 //! visibility (the report's "additional cameras", §1.2.2, placed where the sky is).
 
 use ash::vk;
-use std::cell::{Cell, RefCell};
+use std::cell::Cell;
 
 use super::{BuildCtx, DepthShaders, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
+use crate::render::resources::LayerContents;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, Use};
 use crate::render::names::{ImageName, PassName};
 
@@ -23,16 +24,19 @@ pub const NAME: PassName = PassName("sky_cameras");
 ///
 /// - Reads: nothing but the scene.
 /// - Writes: `sky_cameras` (S² layers of `size`² D16 texels), a persistent image drawn
-///   again only when what it shows may have changed: the first frame after a build, or
-///   a turn of the main model. While the model keeps turning (a new rotation every
+///   again only when what it shows may have changed: a turn of the main model, or a new
+///   image (the first build, a new S or size). A rebuild of the frame that keeps the
+///   image (a change of mode, of the bounce, of the sample count) keeps its views: the
+///   rotation each was drawn with goes with the image (`LayerContents`). While the model keeps turning (a new rotation every
 ///   frame: the viewer's R key) a frame redraws `VIEWS_WHILE_TURNING` of the views, the
 ///   most out of date first, and the first frame at rest redraws the rest, so that a
 ///   turning model costs a sixteenth of the views per frame and a model at rest is
 ///   exact.
 pub struct SkyCamerasPass {
     meshes: MeshPipeline,
-    /// The main model's rotation (its bits) each view was last drawn with.
-    drawn_for: RefCell<Vec<Option<u32>>>,
+    /// The main model's rotation (its bits) each view was last drawn with: the image's
+    /// own record, kept with it across rebuilds.
+    drawn_for: LayerContents,
     /// The rotation of the frame before.
     last_rotation: Cell<Option<u32>>,
     /// Where the next partial redraw starts.
@@ -95,10 +99,11 @@ impl SkyCamerasPass {
                 triangles: crate::render::geometry::Triangles::DepthProxy,
             },
         )?;
-        let views = meshes.views();
+        let drawn_for = ctx.contents(depths);
+        debug_assert_eq!(drawn_for.borrow().len(), meshes.views(), "a record per layer");
         Ok(SkyCamerasPass {
             meshes,
-            drawn_for: RefCell::new(vec![None; views]),
+            drawn_for,
             last_rotation: Cell::new(None),
             cursor: Cell::new(0),
         })
