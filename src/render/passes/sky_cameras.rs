@@ -6,9 +6,9 @@ use std::cell::Cell;
 
 use super::{BuildCtx, DepthShaders, MeshDesc, MeshPipeline, Pass, RecordCtx};
 use crate::error::Result;
-use crate::render::resources::LayerContents;
 use crate::render::graph::{FrameGraph, ImageHandle, ImageInfo, Use};
 use crate::render::names::{ImageName, PassName};
+use crate::render::resources::LayerContents;
 
 /// The pass's name in the frame graph.
 pub const NAME: PassName = PassName("sky_cameras");
@@ -27,11 +27,11 @@ pub const NAME: PassName = PassName("sky_cameras");
 ///   again only when what it shows may have changed: a turn of the main model, or a new
 ///   image (the first build, a new S or size). A rebuild of the frame that keeps the
 ///   image (a change of mode, of the bounce, of the sample count) keeps its views: the
-///   rotation each was drawn with goes with the image (`LayerContents`). While the model keeps turning (a new rotation every
-///   frame: the viewer's R key) a frame redraws `VIEWS_WHILE_TURNING` of the views, the
-///   most out of date first, and the first frame at rest redraws the rest, so that a
-///   turning model costs a sixteenth of the views per frame and a model at rest is
-///   exact.
+///   rotation each was drawn with goes with the image (`LayerContents`). While the
+///   model keeps turning (a new rotation every frame: the viewer's R key) a frame
+///   redraws `VIEWS_WHILE_TURNING` of the views, the most out of date first, and the
+///   first frame at rest redraws the rest, so that a turning model costs a sixteenth
+///   of the views per frame and a model at rest is exact.
 pub struct SkyCamerasPass {
     meshes: MeshPipeline,
     /// The main model's rotation (its bits) each view was last drawn with: the image's
