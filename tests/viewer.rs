@@ -433,7 +433,7 @@ fn the_viewer_shows_what_the_headless_renderer_renders_and_follows_the_keys() {
 
 /// Resizes that alternate between two sizes, each followed by a frame presented at the new
 /// size: every one recreates the swapchain (and the frame's screen-sized images), with
-/// validation on. 32 of them (45 s; 100 took 127 s with the same checks).
+/// validation on. 32 of them: each takes the same path, so more would check nothing new.
 const RECREATIONS: usize = 32;
 
 /// The swapchain is recreated RECREATIONS times (resizes), without a crash or a
